@@ -1,0 +1,117 @@
+//! Quantities derived from a scenario before any simulation: the reference state, friction
+//! coefficients, the swollen equilibrium and the poroelastic friction, plus design warnings.
+
+use crate::friction::WallLaw;
+use crate::geometry::Confined;
+use crate::material::Gel;
+use crate::scenario::{Scenario, Schedule, Waveform};
+use serde::Serialize;
+
+/// The coldest bath temperature of a schedule [K] (the swelling state phi_S is taken there).
+pub fn coldest_temperature(s: &Schedule) -> f64 {
+    match &s.waveform {
+        Waveform::Square { temp_cold, .. } | Waveform::Sine { temp_cold, .. } => *temp_cold,
+        Waveform::Table { points } => points.iter().map(|p| p.1).fold(f64::INFINITY, f64::min),
+    }
+}
+
+/// The hottest bath temperature of a schedule [K].
+pub fn hottest_temperature(s: &Schedule) -> f64 {
+    match &s.waveform {
+        Waveform::Square { temp_hot, .. } | Waveform::Sine { temp_hot, .. } => *temp_hot,
+        Waveform::Table { points } => points.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max),
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Derived {
+    pub phi0: f64,
+    pub phi_c: f64,
+    pub confinement: f64,
+    pub reference_length_m: f64,
+    pub channel_radius_m: f64,
+    pub mu_plus: f64,
+    pub mu_minus: f64,
+    /// Free-end swollen equilibrium at the cold temperature: s_eq(phi_S) = 0.
+    pub phi_swollen: f64,
+    /// eps_S = lambda(phi_S) - 1.
+    pub eps_swollen: f64,
+    /// Free-end equilibrium at the hot temperature and its strain.
+    pub phi_collapsed: f64,
+    pub eps_collapsed: f64,
+    /// K_ref = -phi ds_eq/dphi at phi_S [Pa].
+    pub stiffness_pa: f64,
+    /// zeta = tau K_ref, cold and hot [Pa s].
+    pub zeta_cold_pa_s: f64,
+    pub zeta_hot_pa_s: f64,
+    /// kT/nu at the cold temperature [Pa].
+    pub osmotic_scale_pa: f64,
+    pub warnings: Vec<String>,
+}
+
+impl Derived {
+    pub fn new(s: &Scenario) -> Derived {
+        let geom = Confined::new(&s.geometry);
+        let gel = Gel::new(&s.material, geom);
+        let wall = WallLaw::new(&s.friction, geom.c);
+        let cold = coldest_temperature(&s.schedule);
+        let hot = hottest_temperature(&s.schedule);
+        let phi_s = gel.free_equilibrium(cold);
+        let phi_h = gel.free_equilibrium(hot);
+        let k_ref = gel.stiffness(cold, phi_s);
+        let tau = |t: f64| {
+            let w = gel.hotness(t);
+            s.kinetics.tau_swell + (s.kinetics.tau_deswell - s.kinetics.tau_swell) * w
+        };
+        let mut warnings = Vec::new();
+        if geom.phi_c > 1.0 {
+            warnings.push(format!(
+                "the channel radius {:.3} cm is smaller than the dry radius {:.3} cm (phi_c = {:.3} > 1): \
+                 the gel can never leave the wall; the formulas stay defined but this is outside \
+                 the paper's model",
+                geom.channel_radius * 100.0,
+                geom.dry_radius * 100.0,
+                geom.phi_c
+            ));
+        }
+        if phi_s >= geom.phi0 {
+            warnings.push(format!(
+                "the cold equilibrium (phi_S = {phi_s:.4}) is not more swollen than the reference \
+                 state (phi0 = {:.4}): the gel does not expand when cooled",
+                geom.phi0
+            ));
+        }
+        if !gel.geom.in_contact(phi_h) {
+            warnings.push(format!(
+                "the hot equilibrium (phi = {phi_h:.4}) is off the wall (phi_c = {:.4}): the gel \
+                 shrinks out of contact when hot",
+                geom.phi_c
+            ));
+        }
+        let (cold_state, hot_state) = (gel.hotness(cold), gel.hotness(hot));
+        if cold_state > 0.1 || hot_state < 0.9 {
+            warnings.push(format!(
+                "the schedule does not cross the transition cleanly: w(T_cold) = {cold_state:.2}, \
+                 w(T_hot) = {hot_state:.2} (w = 0 fully cold, 1 fully hot)"
+            ));
+        }
+        Derived {
+            phi0: geom.phi0,
+            phi_c: geom.phi_c,
+            confinement: geom.c,
+            reference_length_m: geom.reference_length,
+            channel_radius_m: geom.channel_radius,
+            mu_plus: wall.mu_plus,
+            mu_minus: wall.mu_minus,
+            phi_swollen: phi_s,
+            eps_swollen: geom.lambda(phi_s) - 1.0,
+            phi_collapsed: phi_h,
+            eps_collapsed: geom.lambda(phi_h) - 1.0,
+            stiffness_pa: k_ref,
+            zeta_cold_pa_s: tau(cold) * k_ref,
+            zeta_hot_pa_s: tau(hot) * k_ref,
+            osmotic_scale_pa: crate::material::BOLTZMANN * cold / s.material.solvent_volume,
+            warnings,
+        }
+    }
+}

@@ -1,0 +1,148 @@
+//! Friction with the ratcheted wall: the paper's asymmetric Coulomb law (section 3, appendix B)
+//! regularised for stick–slip, plus a small lubrication drag.
+//!
+//! Wall shear stress at a point sliding with velocity v:
+//!   tau_w(v) = -p_n mu(v) v / sqrt(v^2 + v_eps^2) - (eta_w / h_lub) v,
+//! mu = mu_plus forward (v > 0), mu_minus backward. The hard switch of mu at v = 0 is kept (it
+//! is the paper's model); tau_w is continuous there, only its slope jumps. Every velocity solve
+//! goes through the convex dissipation potential below, whose minimiser is unique, so the kink
+//! costs the line-searched Newton of `model::velocity` nothing but a few iterations.
+
+use crate::scenario::{Friction, FrictionLaw};
+
+/// Friction coefficients of eqs. (4.1)-(4.2): mu_inf^(+/-) = mu_inf -/+ b (s/w),
+/// mu^(+/-) = mu_inf^(+/-) + (mu_bar - mu_inf^(+/-)) exp(-c/c0).
+pub fn ratchet_coefficients(
+    mu_inf: f64,
+    mu_bar: f64,
+    b: f64,
+    c0: f64,
+    s_over_w: f64,
+    c: f64,
+) -> (f64, f64) {
+    let decay = (-c / c0).exp();
+    let plus = mu_inf - b * s_over_w;
+    let minus = mu_inf + b * s_over_w;
+    (
+        plus + (mu_bar - plus) * decay,
+        minus + (mu_bar - minus) * decay,
+    )
+}
+
+/// The regularised wall law, with everything resolved to numbers.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WallLaw {
+    pub mu_plus: f64,
+    pub mu_minus: f64,
+    pub v_eps: f64,
+    /// Lubrication drag coefficient eta_w / h_lub [Pa s / m].
+    pub drag: f64,
+}
+
+impl WallLaw {
+    pub fn new(f: &Friction, c: f64) -> WallLaw {
+        let (mu_plus, mu_minus) = match f.law {
+            FrictionLaw::Ratchet {
+                mu_inf,
+                mu_bar,
+                b,
+                c0,
+                s_over_w,
+            } => ratchet_coefficients(mu_inf, mu_bar, b, c0, s_over_w, c),
+            FrictionLaw::Explicit { mu_plus, mu_minus } => (mu_plus, mu_minus),
+        };
+        WallLaw {
+            mu_plus,
+            mu_minus,
+            v_eps: f.v_eps,
+            drag: f.lubrication_viscosity / f.lubrication_gap,
+        }
+    }
+
+    /// The same wall with the ratchet turned round (mu_plus and mu_minus swapped).
+    pub fn mirrored(&self) -> WallLaw {
+        WallLaw {
+            mu_plus: self.mu_minus,
+            mu_minus: self.mu_plus,
+            ..*self
+        }
+    }
+
+    #[inline]
+    fn mu(&self, v: f64) -> f64 {
+        if v > 0.0 { self.mu_plus } else { self.mu_minus }
+    }
+
+    /// Dissipation potential per unit wall area, its derivative (minus the wall shear stress)
+    /// and its curvature at sliding velocity v under normal pressure p_n:
+    ///   psi(v) = p_n mu(v) (sqrt(v^2 + v_eps^2) - v_eps) + drag v^2 / 2.
+    /// psi is convex and C1 (both branches have zero slope at v = 0).
+    #[inline]
+    pub fn potential(&self, p_n: f64, v: f64) -> (f64, f64, f64) {
+        let e = self.v_eps;
+        let r = (v * v + e * e).sqrt();
+        let m = p_n * self.mu(v);
+        (
+            m * (r - e) + 0.5 * self.drag * v * v,
+            m * v / r + self.drag * v,
+            m * e * e / (r * r * r) + self.drag,
+        )
+    }
+
+    /// Curvature of the quadratic majoriser of psi at v (p_n mu / sqrt(v^2 + v_eps^2) + drag):
+    /// never smaller than the true curvature, so a Newton step built on it always descends.
+    #[inline]
+    pub fn majoriser_curvature(&self, p_n: f64, v: f64) -> f64 {
+        let e = self.v_eps;
+        p_n * self.mu(v) / (v * v + e * e).sqrt() + self.drag
+    }
+
+    /// d psi'/d p_n = mu(v) v / sqrt(v^2 + v_eps^2): how the friction force per area grows with
+    /// the normal pressure.
+    #[inline]
+    pub fn slope_per_pressure(&self, v: f64) -> f64 {
+        let e = self.v_eps;
+        self.mu(v) * v / (v * v + e * e).sqrt()
+    }
+
+    /// Wall shear stress on the gel tau_w(v) (the force per area the wall exerts, along +x).
+    #[inline]
+    pub fn shear(&self, p_n: f64, v: f64) -> f64 {
+        -self.potential(p_n, v).1
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn paper_coefficients() {
+        // c = 0.67, s/w = 0.5 with mu_inf = 0.89, mu_bar = 1: exp(-0.67/0.1748) = 0.02164,
+        // mu_inf+ = 0.89 - 1.453*0.5 = 0.1635, mu+ = 0.1635 + 0.8365*0.02164 = 0.1816.
+        let (p, m) = ratchet_coefficients(0.89, 1.0, 1.453, 0.1748, 0.5, 0.67);
+        assert!((p - 0.18160).abs() < 2e-4, "{p}");
+        assert!((m - 1.60317).abs() < 2e-4, "{m}");
+        let (p, m) = ratchet_coefficients(0.89, 1.0, 1.453, 0.1748, 0.0, 0.67);
+        assert_eq!(p, m);
+    }
+
+    #[test]
+    fn potential_derivatives() {
+        let w = WallLaw {
+            mu_plus: 0.2,
+            mu_minus: 1.6,
+            v_eps: 1e-8,
+            drag: 1e3,
+        };
+        for v in [-3e-6, -2e-8, 1e-9, 5e-8, 4e-6] {
+            let h = 1e-4 * v.abs();
+            let (_, d, c) = w.potential(1e4, v);
+            let fd = (w.potential(1e4, v + h).0 - w.potential(1e4, v - h).0) / (2.0 * h);
+            assert!((fd / d - 1.0).abs() < 1e-6);
+            let fd2 = (w.potential(1e4, v + h).1 - w.potential(1e4, v - h).1) / (2.0 * h);
+            assert!((fd2 / c - 1.0).abs() < 1e-5);
+            assert!(w.majoriser_curvature(1e4, v) >= c);
+        }
+    }
+}

@@ -1,0 +1,22 @@
+//! gelcrawl: a time-dependent simulator of temperature-driven hydrogel crawlers in ratcheted
+//! channels, after Vernerey & Shen (2017), "The mechanics of hydrogel crawlers in confined
+//! environment", J. R. Soc. Interface 14:20170242.
+//!
+//! The library is laid out by the physics: [`scenario`] (schema and validation), [`geometry`]
+//! and [`material`] (constitutive laws), [`friction`], [`schedule`] (temperature), [`model`]
+//! (the discretised equations), [`linsolve`] (the O(N) Newton solver), [`simulate`] (time
+//! stepping), [`observe`] (anchor points, steps, locking). The `gelcrawl` binary is a thin CLI
+//! over these.
+
+pub mod derived;
+pub mod friction;
+pub mod geometry;
+pub mod linsolve;
+pub mod material;
+pub mod model;
+pub mod observe;
+
+pub mod scenario;
+pub mod schedule;
+pub mod simulate;
+pub mod units;

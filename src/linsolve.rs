@@ -1,0 +1,569 @@
+//! The Jacobian of the reduced ODE as a structured matrix, and its O(N) linear solver.
+//!
+//! The reduced ODE (see `model`) has the state y = (lambda_0 .. lambda_{N-1}, x_0) and the
+//! right-hand side f = (D v, v_0), where D is the forward difference (v_{e+1} - v_e)/dX and the
+//! node velocities v(lambda) minimise a strictly convex dissipation potential. By the implicit
+//! function theorem dv/dlambda = -H^-1 B, with H the tridiagonal Hessian of the potential and
+//! B = d(grad)/d lambda (bidiagonal), so
+//!
+//!   J = [D; e_0^T] (-H^-1 B),   with a zero column for x_0,
+//!
+//! which is dense. diffsol's implicit solvers only ever form `a I + b J` through
+//! [`Matrix::scale_add_and_assign`] and then hand it to the linear solver, so this type stores
+//! exactly that: the scalars (a, b) and the banded factors (H, B) of J. The solver eliminates
+//! z_lambda from the augmented system [[a I, b D], [B, H]] (z_lambda, u) = (r_lambda, 0) and
+//! solves the tridiagonal Schur complement (H - (b/a) B D) u = -B r_lambda / a in O(N).
+//!
+//! diffsol's `LinearSolver` is implemented for anything implementing diffsol-la's trait, which
+//! is why diffsol-la is a direct, version-pinned dependency.
+
+use diffsol::{Matrix, MatrixCommon, NalgebraContext, NalgebraVec, Scale, Vector, VectorCommon};
+use diffsol_la::error::LaError;
+use diffsol_la::matrix::sparsity::{Dense, DenseRef};
+use diffsol_la::{LinearOp, LinearSolver};
+use std::ops::Mul;
+
+/// `a I + b J`, J = [D; e_0^T] (-H^-1 B) stored through its banded factors.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReducedJacobian {
+    n: usize,
+    ctx: NalgebraContext,
+    /// Coefficient of the identity.
+    pub a: f64,
+    /// Coefficient of J.
+    pub b: f64,
+    /// 1 / dX (the difference operator D).
+    pub inv_dx: f64,
+    /// H: sub-diagonal (h_lower[i] = H[i][i-1], h_lower[0] unused), diagonal, super-diagonal
+    /// (h_upper[i] = H[i][i+1], last unused). Length n = N + 1 each.
+    pub h_lower: Vec<f64>,
+    pub h_diag: Vec<f64>,
+    pub h_upper: Vec<f64>,
+    /// B: b_left[i] = d grad_i / d lambda_{i-1} (b_left[0] = 0),
+    /// b_right[i] = d grad_i / d lambda_i (b_right[N] = 0).
+    pub b_left: Vec<f64>,
+    pub b_right: Vec<f64>,
+}
+
+/// Solve a tridiagonal system in place with partial pivoting (LAPACK gtsv's algorithm).
+/// `dl` (sub-diagonal, dl[i] = A[i+1][i], length n-1), `d` (n), `du` (n-1) are overwritten;
+/// `du2` (n-2) receives the second super-diagonal fill-in. Returns false if singular.
+pub fn tridiagonal_solve(
+    dl: &mut [f64],
+    d: &mut [f64],
+    du: &mut [f64],
+    du2: &mut [f64],
+    x: &mut [f64],
+) -> bool {
+    let n = d.len();
+    if n == 0 {
+        return true;
+    }
+    for i in 0..n - 1 {
+        if d[i].abs() >= dl[i].abs() {
+            // no interchange
+            if d[i] == 0.0 {
+                return false;
+            }
+            let f = dl[i] / d[i];
+            d[i + 1] -= f * du[i];
+            x[i + 1] -= f * x[i];
+            if i < n - 2 {
+                du2[i] = 0.0;
+            }
+        } else {
+            // interchange rows i and i+1
+            let f = d[i] / dl[i];
+            d[i] = dl[i];
+            let tmp = d[i + 1];
+            d[i + 1] = du[i] - f * tmp;
+            if i < n - 2 {
+                du2[i] = du[i + 1];
+                du[i + 1] = -f * du[i + 1];
+            }
+            du[i] = tmp;
+            x.swap(i, i + 1);
+            x[i + 1] -= f * x[i];
+        }
+    }
+    if d[n - 1] == 0.0 {
+        return false;
+    }
+    x[n - 1] /= d[n - 1];
+    if n > 1 {
+        x[n - 2] = (x[n - 2] - du[n - 2] * x[n - 1]) / d[n - 2];
+    }
+    for i in (0..n.saturating_sub(2)).rev() {
+        x[i] = (x[i] - du[i] * x[i + 1] - du2[i] * x[i + 2]) / d[i];
+    }
+    x.iter().all(|v| v.is_finite())
+}
+
+impl ReducedJacobian {
+    /// A matrix of n = N + 1 states holding `a I` (b = 0).
+    pub fn identity(n: usize, a: f64, ctx: NalgebraContext) -> Self {
+        Self {
+            n,
+            ctx,
+            a,
+            b: 0.0,
+            inv_dx: 0.0,
+            h_lower: vec![0.0; n],
+            h_diag: vec![1.0; n],
+            h_upper: vec![0.0; n],
+            b_left: vec![0.0; n],
+            b_right: vec![0.0; n],
+        }
+    }
+
+    pub fn nstates(&self) -> usize {
+        self.n
+    }
+
+    /// Copy the factors of J (H, B, 1/dX) from `other`.
+    fn copy_factors(&mut self, other: &Self) {
+        self.inv_dx = other.inv_dx;
+        self.h_lower.copy_from_slice(&other.h_lower);
+        self.h_diag.copy_from_slice(&other.h_diag);
+        self.h_upper.copy_from_slice(&other.h_upper);
+        self.b_left.copy_from_slice(&other.b_left);
+        self.b_right.copy_from_slice(&other.b_right);
+    }
+
+    /// y = J x (allocates; used by gemv and tests, not by the time stepper).
+    pub fn apply_j(&self, x: &[f64], y: &mut [f64]) {
+        let n = self.n;
+        // u = -H^-1 B x_lambda
+        let mut u: Vec<f64> = (0..n)
+            .map(|i| {
+                let left = if i > 0 {
+                    self.b_left[i] * x[i - 1]
+                } else {
+                    0.0
+                };
+                let right = if i + 1 < n {
+                    self.b_right[i] * x[i]
+                } else {
+                    0.0
+                };
+                -(left + right)
+            })
+            .collect();
+        let mut dl: Vec<f64> = self.h_lower[1..].to_vec();
+        let mut d = self.h_diag.clone();
+        let mut du: Vec<f64> = self.h_upper[..n - 1].to_vec();
+        let mut du2 = vec![0.0; n.saturating_sub(2)];
+        tridiagonal_solve(&mut dl, &mut d, &mut du, &mut du2, &mut u);
+        for e in 0..n - 1 {
+            y[e] = (u[e + 1] - u[e]) * self.inv_dx;
+        }
+        y[n - 1] = u[0];
+    }
+
+    /// The dense matrix a I + b J (for tests and diagnostics; O(n^2) memory).
+    pub fn to_dense(&self) -> nalgebra::DMatrix<f64> {
+        let n = self.n;
+        let mut m = nalgebra::DMatrix::zeros(n, n);
+        let mut x = vec![0.0; n];
+        let mut y = vec![0.0; n];
+        for j in 0..n {
+            x.iter_mut().for_each(|v| *v = 0.0);
+            x[j] = 1.0;
+            self.apply_j(&x, &mut y);
+            for i in 0..n {
+                m[(i, j)] = self.b * y[i] + if i == j { self.a } else { 0.0 };
+            }
+        }
+        m
+    }
+}
+
+fn unsupported(what: &str) -> ! {
+    panic!(
+        "ReducedJacobian::{what} is not supported: this matrix type serves diffsol's implicit \
+         ODE solvers without a mass matrix, which never call it"
+    )
+}
+
+impl MatrixCommon for ReducedJacobian {
+    type V = NalgebraVec<f64>;
+    type T = f64;
+    type C = NalgebraContext;
+    type Inner = Self;
+    fn nrows(&self) -> usize {
+        self.n
+    }
+    fn ncols(&self) -> usize {
+        self.n
+    }
+    fn inner(&self) -> &Self::Inner {
+        self
+    }
+}
+
+impl Mul<Scale<f64>> for ReducedJacobian {
+    type Output = ReducedJacobian;
+    fn mul(mut self, rhs: Scale<f64>) -> Self::Output {
+        self.a *= rhs.value();
+        self.b *= rhs.value();
+        self
+    }
+}
+
+impl Mul<Scale<f64>> for &ReducedJacobian {
+    type Output = ReducedJacobian;
+    fn mul(self, rhs: Scale<f64>) -> Self::Output {
+        self.clone() * rhs
+    }
+}
+
+impl Matrix for ReducedJacobian {
+    type Sparsity = Dense<Self>;
+    type SparsityRef<'a> = DenseRef<'a, Self>;
+
+    fn sparsity(&self) -> Option<Self::SparsityRef<'_>> {
+        None
+    }
+    fn context(&self) -> &Self::C {
+        &self.ctx
+    }
+    fn inner_mut(&mut self) -> &mut Self::Inner {
+        self
+    }
+    fn partition_indices_by_zero_diagonal(
+        &self,
+    ) -> (<Self::V as Vector>::Index, <Self::V as Vector>::Index) {
+        unsupported("partition_indices_by_zero_diagonal")
+    }
+    fn gemv(&self, alpha: f64, x: &Self::V, beta: f64, y: &mut Self::V) {
+        let xs = x.inner().as_slice();
+        let mut jx = vec![0.0; self.n];
+        if self.b != 0.0 {
+            self.apply_j(xs, &mut jx);
+        }
+        let ys = y.inner_mut().as_mut_slice();
+        for i in 0..self.n {
+            ys[i] = alpha * (self.a * xs[i] + self.b * jx[i]) + beta * ys[i];
+        }
+    }
+    fn copy_from(&mut self, other: &Self) {
+        self.a = other.a;
+        self.b = other.b;
+        self.copy_factors(other);
+    }
+    fn zeros(nrows: usize, _ncols: usize, ctx: Self::C) -> Self {
+        Self::identity(nrows, 0.0, ctx)
+    }
+    fn new_from_sparsity(
+        nrows: usize,
+        ncols: usize,
+        _sparsity: Option<Self::Sparsity>,
+        ctx: Self::C,
+    ) -> Self {
+        Self::zeros(nrows, ncols, ctx)
+    }
+    fn from_diagonal(v: &Self::V) -> Self {
+        let d = v.inner().as_slice();
+        let a = d.first().copied().unwrap_or(1.0);
+        if d.iter().any(|&x| x != a) {
+            unsupported("from_diagonal (non-uniform diagonal)")
+        }
+        Self::identity(d.len(), a, *v.context())
+    }
+    fn set_column(&mut self, _j: usize, _v: &Self::V) {
+        unsupported("set_column")
+    }
+    fn add_column_to_vector(&self, _j: usize, _v: &mut Self::V) {
+        unsupported("add_column_to_vector")
+    }
+    fn add_columns_to_batched_vector(&self, _v: &mut Self::V) {
+        unsupported("add_columns_to_batched_vector")
+    }
+    fn set_data_with_indices(
+        &mut self,
+        _dst: &<Self::V as Vector>::Index,
+        _src: &<Self::V as Vector>::Index,
+        _data: &Self::V,
+    ) {
+        unsupported("set_data_with_indices")
+    }
+    fn gather(&mut self, _other: &Self, _indices: &<Self::V as Vector>::Index) {
+        unsupported("gather")
+    }
+    /// self = x + beta y: the identity coefficients add, and the factors of J come from
+    /// whichever operand carries J (in diffsol's use, x is the identity mass and y the RHS
+    /// Jacobian).
+    fn scale_add_and_assign(&mut self, x: &Self, beta: f64, y: &Self) {
+        self.a = x.a + beta * y.a;
+        self.b = x.b + beta * y.b;
+        if y.b != 0.0 {
+            self.copy_factors(y);
+        } else if x.b != 0.0 {
+            self.copy_factors(x);
+        }
+    }
+    fn triplet_iter(
+        &self,
+    ) -> (
+        impl Iterator<Item = (usize, usize)> + '_,
+        impl Iterator<Item = f64> + '_,
+    ) {
+        let dense = self.to_dense();
+        let n = self.n;
+        let idx: Vec<(usize, usize)> = (0..n).flat_map(|j| (0..n).map(move |i| (i, j))).collect();
+        let vals: Vec<f64> = dense.as_slice().to_vec();
+        (idx.into_iter(), vals.into_iter())
+    }
+    fn try_from_triplets(
+        _nrows: usize,
+        _ncols: usize,
+        _indices: Vec<(usize, usize)>,
+        _values: Vec<f64>,
+        _ctx: Self::C,
+    ) -> Result<Self, LaError> {
+        unsupported("try_from_triplets")
+    }
+}
+
+/// O(N) solver for `a I + b J` (see the module comment). Factorises the tridiagonal Schur
+/// complement once per linearisation and reuses it for every Newton iteration.
+#[derive(Debug, Default)]
+pub struct ReducedLu {
+    m: Option<ReducedJacobian>,
+    /// LU factors of the Schur complement S = H - (b/a) B D (gtsv layout).
+    dl: Vec<f64>,
+    d: Vec<f64>,
+    du: Vec<f64>,
+    du2: Vec<f64>,
+    /// Row interchanges of the factorisation (true: rows i and i+1 swapped at step i).
+    swap: Vec<bool>,
+    /// Work vector for u (interior mutability: solve_in_place takes &self).
+    work: std::cell::RefCell<Vec<f64>>,
+}
+
+impl ReducedLu {
+    fn factorise(&mut self) -> bool {
+        let m = self
+            .m
+            .as_ref()
+            .expect("set_sparsity before set_linearisation");
+        let n = m.n;
+        if m.a == 0.0 {
+            return false;
+        }
+        let r = m.b / m.a;
+        let s = m.inv_dx;
+        // S = H - r (B D): (BD)[i][i-1] = -b_left[i]/dX, (BD)[i][i] = (b_left[i] - b_right[i])/dX,
+        // (BD)[i][i+1] = b_right[i]/dX
+        self.d.resize(n, 0.0);
+        self.dl.resize(n.saturating_sub(1), 0.0);
+        self.du.resize(n.saturating_sub(1), 0.0);
+        self.du2.resize(n.saturating_sub(2), 0.0);
+        self.swap.resize(n.saturating_sub(1), false);
+        for i in 0..n {
+            self.d[i] = m.h_diag[i] - r * (m.b_left[i] - m.b_right[i]) * s;
+            if i + 1 < n {
+                self.du[i] = m.h_upper[i] - r * m.b_right[i] * s;
+                self.dl[i] = m.h_lower[i + 1] + r * m.b_left[i + 1] * s;
+            }
+        }
+        // gttrf: LU with partial pivoting; multipliers stored in dl
+        for i in 0..n.saturating_sub(1) {
+            if self.d[i].abs() >= self.dl[i].abs() {
+                self.swap[i] = false;
+                if self.d[i] == 0.0 {
+                    return false;
+                }
+                let f = self.dl[i] / self.d[i];
+                self.dl[i] = f;
+                self.d[i + 1] -= f * self.du[i];
+                if i + 2 < n {
+                    self.du2[i] = 0.0;
+                }
+            } else {
+                self.swap[i] = true;
+                let f = self.d[i] / self.dl[i];
+                self.d[i] = self.dl[i];
+                self.dl[i] = f;
+                let tmp = self.du[i];
+                self.du[i] = self.d[i + 1];
+                self.d[i + 1] = tmp - f * self.d[i + 1];
+                if i + 2 < n {
+                    self.du2[i] = self.du[i + 1];
+                    self.du[i + 1] = -f * self.du[i + 1];
+                }
+            }
+        }
+        self.d.iter().all(|&v| v != 0.0 && v.is_finite())
+    }
+
+    /// Solve S u = rhs in place with the stored factors (gtts2).
+    fn schur_solve(&self, x: &mut [f64]) {
+        let n = self.d.len();
+        for i in 0..n.saturating_sub(1) {
+            if self.swap[i] {
+                x.swap(i, i + 1);
+            }
+            x[i + 1] -= self.dl[i] * x[i];
+        }
+        x[n - 1] /= self.d[n - 1];
+        if n > 1 {
+            x[n - 2] = (x[n - 2] - self.du[n - 2] * x[n - 1]) / self.d[n - 2];
+        }
+        for i in (0..n.saturating_sub(2)).rev() {
+            x[i] = (x[i] - self.du[i] * x[i + 1] - self.du2[i] * x[i + 2]) / self.d[i];
+        }
+    }
+}
+
+impl LinearSolver<ReducedJacobian> for ReducedLu {
+    fn set_linearisation<
+        C: LinearOp<V = NalgebraVec<f64>, T = f64, M = ReducedJacobian, C = NalgebraContext>,
+    >(
+        &mut self,
+        op: &C,
+    ) {
+        let m = self
+            .m
+            .as_mut()
+            .expect("set_sparsity before set_linearisation");
+        op.matrix_inplace(m);
+        // a singular Schur complement leaves non-finite factors; solve_in_place reports it
+        self.factorise();
+    }
+
+    fn set_sparsity<
+        C: LinearOp<V = NalgebraVec<f64>, T = f64, M = ReducedJacobian, C = NalgebraContext>,
+    >(
+        &mut self,
+        op: &C,
+    ) {
+        self.m = Some(ReducedJacobian::zeros(
+            op.nrows(),
+            op.ncols(),
+            *op.context(),
+        ));
+        self.work = std::cell::RefCell::new(vec![0.0; op.nrows()]);
+    }
+
+    fn solve_in_place(&self, b: &mut NalgebraVec<f64>) -> Result<(), LaError> {
+        let Some(m) = self.m.as_ref() else {
+            return Err(diffsol_la::linear_solver_error!(LuNotInitialized));
+        };
+        let n = m.n;
+        let r = b.inner_mut().as_mut_slice();
+        if m.b == 0.0 {
+            r.iter_mut().for_each(|v| *v /= m.a);
+            return Ok(());
+        }
+        if !self.d.iter().all(|&v| v != 0.0 && v.is_finite()) {
+            return Err(diffsol_la::linear_solver_error!(LuSolveFailed));
+        }
+        let mut u = self.work.borrow_mut();
+        // u-equation right-hand side: -B r_lambda / a
+        for i in 0..n {
+            let left = if i > 0 { m.b_left[i] * r[i - 1] } else { 0.0 };
+            let right = if i + 1 < n { m.b_right[i] * r[i] } else { 0.0 };
+            u[i] = -(left + right) / m.a;
+        }
+        self.schur_solve(&mut u);
+        // back-substitute z_lambda = (r_lambda - b D u)/a, z_x = (r_x - b u_0)/a
+        for e in 0..n - 1 {
+            r[e] = (r[e] - m.b * (u[e + 1] - u[e]) * m.inv_dx) / m.a;
+        }
+        r[n - 1] = (r[n - 1] - m.b * u[0]) / m.a;
+        if r.iter().all(|v| v.is_finite()) {
+            Ok(())
+        } else {
+            Err(diffsol_la::linear_solver_error!(LuSolveFailed))
+        }
+    }
+
+    fn solve_transpose_in_place(&self, _b: &mut NalgebraVec<f64>) -> Result<(), LaError> {
+        // adjoint sensitivities are not used by gelcrawl
+        Err(diffsol_la::linear_solver_error!(LuNotInitialized))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn random_reduced(n: usize, seed: u64) -> ReducedJacobian {
+        let mut s = seed;
+        let mut rnd = || {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((s >> 11) as f64 / (1u64 << 53) as f64) - 0.5
+        };
+        let mut m = ReducedJacobian::identity(n, 1.0, NalgebraContext::default());
+        m.b = -0.3;
+        m.inv_dx = 2.0;
+        for i in 0..n {
+            m.h_lower[i] = if i > 0 { -1.0 + 0.2 * rnd() } else { 0.0 };
+            m.h_upper[i] = if i + 1 < n { -1.0 + 0.2 * rnd() } else { 0.0 };
+            m.h_diag[i] = 2.5 + rnd();
+            m.b_left[i] = if i > 0 { rnd() } else { 0.0 };
+            m.b_right[i] = if i + 1 < n { rnd() } else { 0.0 };
+        }
+        // H symmetric, as the Hessian of the dissipation potential
+        for i in 1..n {
+            m.h_lower[i] = m.h_upper[i - 1];
+        }
+        m
+    }
+
+    #[test]
+    fn reduced_solve_matches_dense_lu() {
+        for (n, seed) in [(5, 1), (12, 7), (41, 3)] {
+            let m = random_reduced(n, seed);
+            let dense = m.to_dense();
+            let rhs: Vec<f64> = (0..n).map(|i| (i as f64 * 0.7).sin()).collect();
+            let expected = dense
+                .clone()
+                .lu()
+                .solve(&nalgebra::DVector::from_vec(rhs.clone()))
+                .unwrap();
+            let mut solver = ReducedLu {
+                m: Some(m.clone()),
+                ..Default::default()
+            };
+            solver.work = std::cell::RefCell::new(vec![0.0; n]);
+            assert!(solver.factorise());
+            let mut b = NalgebraVec::from_vec(rhs, NalgebraContext::default());
+            solver.solve_in_place(&mut b).unwrap();
+            for i in 0..n {
+                assert!((b.inner()[i] - expected[i]).abs() < 1e-12 * (1.0 + expected[i].abs()));
+            }
+        }
+    }
+
+    #[test]
+    fn tridiagonal_with_pivoting() {
+        // a matrix that needs row interchanges (zero leading diagonal)
+        let mut dl = vec![1.0, 2.0, 1.0];
+        let mut d = vec![0.0, 1.0, 0.5, 3.0];
+        let mut du = vec![2.0, 1.0, 1.0];
+        let a = nalgebra::DMatrix::from_row_slice(
+            4,
+            4,
+            &[
+                0.0, 2.0, 0.0, 0.0, 1.0, 1.0, 1.0, 0.0, 0.0, 2.0, 0.5, 1.0, 0.0, 0.0, 1.0, 3.0,
+            ],
+        );
+        let rhs = vec![1.0, 2.0, 3.0, 4.0];
+        let expected = a
+            .lu()
+            .solve(&nalgebra::DVector::from_vec(rhs.clone()))
+            .unwrap();
+        let mut x = rhs;
+        let mut du2 = vec![0.0; 2];
+        assert!(tridiagonal_solve(
+            &mut dl, &mut d, &mut du, &mut du2, &mut x
+        ));
+        for i in 0..4 {
+            assert!((x[i] - expected[i]).abs() < 1e-12);
+        }
+    }
+}

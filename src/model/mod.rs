@@ -1,0 +1,355 @@
+//! The discretised crawler: a Lagrangian chain of N elements (stretch lambda_e, hence polymer
+//! fraction phi_e) and N+1 nodes (positions x_i, velocities v_i), MODEL.md section 7.
+//!
+//! Element e carries the axial force (paper eq. 3.1 with the poroelastic law of MODEL.md §5)
+//!   F_e = A_e [ s_eq(phi_e) + zeta k_e (v_{e+1} - v_e) / (lambda_e dX) ],
+//! and node i the balance F_i - F_{i-1} + (wall friction on node i) = 0 with free ends
+//! (F_{-1} = F_N = 0). At fixed lambda these N+1 equations are the stationarity conditions of
+//! the strictly convex dissipation potential
+//!   Psi(v) = sum_e [ A_e s_e dv_e + visc_e dv_e^2 / 2 ] + sum_i a_i psi_w(p_i, v_i),
+//! dv_e = v_{e+1} - v_e, visc_e = A_e zeta k_e / (lambda_e dX), a_i the node's lateral wall
+//! area 2 pi R l_i and psi_w the wall potential of [`crate::friction::WallLaw`]. The time
+//! integrator sees only the reduced ODE in y = (lambda, x_0):
+//!   d lambda_e/dt = (v_{e+1} - v_e)/dX,  d x_0/dt = v_0,
+//! with v(lambda, t) from [`velocity`]; its exact Jacobian is assembled in [`Crawler::jacobian_factors`].
+
+pub mod equations;
+pub mod velocity;
+
+use crate::friction::WallLaw;
+use crate::geometry::Confined;
+use crate::material::{Gel, Mixing};
+use crate::scenario::{Kinetics, Scenario};
+use crate::schedule::TemperatureSchedule;
+use std::f64::consts::PI;
+
+pub use velocity::{VelocityError, VelocityStats};
+
+/// Temperature-dependent coefficients at one instant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Forcing {
+    /// Gel temperature [K].
+    pub temperature: f64,
+    pub mixing: Mixing,
+    /// Poroelastic friction zeta = tau(T) K_ref [Pa s].
+    pub zeta: f64,
+}
+
+/// Element and node coefficients of the velocity problem at fixed lambda (no allocation: the
+/// buffers live in [`Workspace`]).
+#[derive(Debug, Clone, Default)]
+pub struct Coefficients {
+    /// Per element: phi, dphi/dlambda, A, dA/dphi, s_eq, ds_eq/dphi, p_n, dp_n/dphi, k, visc.
+    pub phi: Vec<f64>,
+    pub dphi: Vec<f64>,
+    pub area: Vec<f64>,
+    pub darea: Vec<f64>,
+    pub s: Vec<f64>,
+    pub ds: Vec<f64>,
+    pub pn: Vec<f64>,
+    pub dpn: Vec<f64>,
+    pub k: Vec<f64>,
+    pub visc: Vec<f64>,
+    /// Per node: lateral wall area a_i and averaged normal pressure p_i.
+    pub wall_area: Vec<f64>,
+    pub node_pn: Vec<f64>,
+}
+
+impl Coefficients {
+    pub fn new(n_elements: usize) -> Self {
+        let e = vec![0.0; n_elements];
+        let nd = vec![0.0; n_elements + 1];
+        Self {
+            phi: e.clone(),
+            dphi: e.clone(),
+            area: e.clone(),
+            darea: e.clone(),
+            s: e.clone(),
+            ds: e.clone(),
+            pn: e.clone(),
+            dpn: e.clone(),
+            k: e.clone(),
+            visc: e,
+            wall_area: nd.clone(),
+            node_pn: nd,
+        }
+    }
+}
+
+/// Scratch memory of the velocity solve and the Jacobian assembly.
+#[derive(Debug, Clone, Default)]
+pub struct Workspace {
+    pub coef: Coefficients,
+    pub grad: Vec<f64>,
+    pub step: Vec<f64>,
+    pub trial: Vec<f64>,
+    pub h_lower: Vec<f64>,
+    pub h_diag: Vec<f64>,
+    pub h_upper: Vec<f64>,
+    pub du2: Vec<f64>,
+}
+
+impl Workspace {
+    pub fn new(n_elements: usize) -> Self {
+        let nd = vec![0.0; n_elements + 1];
+        Self {
+            coef: Coefficients::new(n_elements),
+            grad: nd.clone(),
+            step: nd.clone(),
+            trial: nd.clone(),
+            h_lower: nd.clone(),
+            h_diag: nd.clone(),
+            h_upper: nd.clone(),
+            du2: nd,
+        }
+    }
+}
+
+/// The discretised crawler of one scenario.
+#[derive(Debug, Clone)]
+pub struct Crawler {
+    pub gel: Gel,
+    pub wall: WallLaw,
+    pub schedule: TemperatureSchedule,
+    pub kinetics: Kinetics,
+    /// Number of elements N.
+    pub n: usize,
+    /// Reference element length dX = L0 / N.
+    pub dx: f64,
+    /// K_ref = -phi ds_eq/dphi at the cold free swollen state phi_S [Pa] (MODEL.md §5).
+    pub k_ref: f64,
+    /// Cold temperature used for phi_S and K_ref [K].
+    pub temp_cold: f64,
+    /// Relative tolerance of the inner velocity solve.
+    pub velocity_tol: f64,
+}
+
+impl Crawler {
+    pub fn new(s: &Scenario) -> Crawler {
+        let geom = Confined::new(&s.geometry);
+        let gel = Gel::new(&s.material, geom);
+        let wall = WallLaw::new(&s.friction, geom.c);
+        let schedule = TemperatureSchedule::new(&s.schedule, s.kinetics.thermal_lag);
+        let temp_cold = crate::derived::coldest_temperature(&s.schedule);
+        let phi_s = gel.free_equilibrium(temp_cold);
+        let k_ref = gel.stiffness(temp_cold, phi_s);
+        let n = s.numerics.elements;
+        Crawler {
+            gel,
+            wall,
+            schedule,
+            kinetics: s.kinetics.clone(),
+            n,
+            dx: geom.reference_length / n as f64,
+            k_ref,
+            temp_cold,
+            velocity_tol: 1e-10,
+        }
+    }
+
+    pub fn geom(&self) -> &Confined {
+        &self.gel.geom
+    }
+
+    /// Number of ODE states (N stretches and x_0).
+    pub fn nstates(&self) -> usize {
+        self.n + 1
+    }
+
+    /// Relaxation time tau(T), blending tau_swell (cold) and tau_deswell (hot) with w(T).
+    pub fn tau(&self, temperature: f64) -> f64 {
+        let w = self.gel.hotness(temperature);
+        self.kinetics.tau_swell + (self.kinetics.tau_deswell - self.kinetics.tau_swell) * w
+    }
+
+    pub fn forcing(&self, t: f64) -> Forcing {
+        let temperature = self.schedule.gel(t);
+        Forcing {
+            temperature,
+            mixing: self.gel.mixing(temperature),
+            zeta: self.tau(temperature) * self.k_ref,
+        }
+    }
+
+    /// The reference state: uniform lambda = 1, back end at x = 0.
+    pub fn initial_state(&self) -> Vec<f64> {
+        let mut y = vec![1.0; self.n + 1];
+        y[self.n] = 0.0;
+        y
+    }
+
+    /// Fill the element and node coefficients at stretches `lambda`. Returns false if some
+    /// lambda is not admissible (non-finite, or so compressed that phi >= 1).
+    pub fn coefficients(&self, lambda: &[f64], f: &Forcing, c: &mut Coefficients) -> bool {
+        let g = self.geom();
+        let two_pi_r = 2.0 * PI * g.channel_radius;
+        for e in 0..self.n {
+            let l = lambda[e];
+            if !(l.is_finite() && l > 0.0) {
+                return false;
+            }
+            let (phi, dphi) = g.phi(l);
+            if !(phi < 1.0) {
+                return false;
+            }
+            let (a, da) = g.area(phi);
+            let (s, ds) = self.gel.stress(&f.mixing, phi);
+            let (p, dp) = self.gel.normal_pressure(phi);
+            let k = g.k(phi);
+            c.phi[e] = phi;
+            c.dphi[e] = dphi;
+            c.area[e] = a;
+            c.darea[e] = da;
+            c.s[e] = s;
+            c.ds[e] = ds;
+            c.pn[e] = p;
+            c.dpn[e] = dp;
+            c.k[e] = k;
+            c.visc[e] = a * f.zeta * k / (l * self.dx);
+        }
+        let n = self.n;
+        for i in 0..=n {
+            let (len, p) = if i == 0 {
+                (0.5 * lambda[0] * self.dx, c.pn[0])
+            } else if i == n {
+                (0.5 * lambda[n - 1] * self.dx, c.pn[n - 1])
+            } else {
+                (
+                    0.5 * (lambda[i - 1] + lambda[i]) * self.dx,
+                    0.5 * (c.pn[i - 1] + c.pn[i]),
+                )
+            };
+            c.wall_area[i] = two_pi_r * len;
+            c.node_pn[i] = p;
+        }
+        true
+    }
+
+    /// Axial force of element e at node velocities v.
+    #[inline]
+    pub fn element_force(c: &Coefficients, e: usize, v: &[f64]) -> f64 {
+        c.area[e] * c.s[e] + c.visc[e] * (v[e + 1] - v[e])
+    }
+
+    /// Residual of the nodal force balance g_i = F_i - F_{i-1} + a_i tau_w(v_i) [N]
+    /// (minus the gradient of the dissipation potential).
+    pub fn force_residual(&self, c: &Coefficients, v: &[f64], g: &mut [f64]) {
+        let n = self.n;
+        for i in 0..=n {
+            let right = if i < n {
+                Self::element_force(c, i, v)
+            } else {
+                0.0
+            };
+            let left = if i > 0 {
+                Self::element_force(c, i - 1, v)
+            } else {
+                0.0
+            };
+            g[i] = right - left + c.wall_area[i] * self.wall.shear(c.node_pn[i], v[i]);
+        }
+    }
+
+    /// Largest |g_i| of the force residual at v, without storing it.
+    pub fn residual_norm(&self, c: &Coefficients, v: &[f64]) -> f64 {
+        let n = self.n;
+        let mut m: f64 = 0.0;
+        let mut left = 0.0;
+        for i in 0..=n {
+            let right = if i < n {
+                Self::element_force(c, i, v)
+            } else {
+                0.0
+            };
+            let g = right - left + c.wall_area[i] * self.wall.shear(c.node_pn[i], v[i]);
+            m = m.max(g.abs());
+            left = right;
+        }
+        m
+    }
+
+    /// Force scale for relative force-balance checks: the largest |A s_eq| of any element.
+    pub fn force_scale(c: &Coefficients) -> f64 {
+        c.area
+            .iter()
+            .zip(&c.s)
+            .map(|(a, s)| (a * s).abs())
+            .fold(0.0, f64::max)
+    }
+
+    /// Right-hand side of the reduced ODE from converged velocities.
+    pub fn rates(&self, v: &[f64], dy: &mut [f64]) {
+        let inv = 1.0 / self.dx;
+        for e in 0..self.n {
+            dy[e] = (v[e + 1] - v[e]) * inv;
+        }
+        dy[self.n] = v[0];
+    }
+
+    /// Banded factors of the exact Jacobian of the reduced ODE at (lambda, v converged):
+    /// the Hessian H of the dissipation potential (tridiagonal) and B = d grad / d lambda,
+    /// written into `jac` (see [`crate::linsolve::ReducedJacobian`]).
+    pub fn jacobian_factors(
+        &self,
+        lambda: &[f64],
+        v: &[f64],
+        c: &Coefficients,
+        jac: &mut crate::linsolve::ReducedJacobian,
+    ) {
+        let n = self.n;
+        self.hessian(c, v, &mut jac.h_lower, &mut jac.h_diag, &mut jac.h_upper);
+        let half_perimeter_dx = PI * self.geom().channel_radius * self.dx;
+        // dF_e/dlambda_e at fixed v
+        let dforce = |e: usize| {
+            let dv = v[e + 1] - v[e];
+            let dphi = c.dphi[e];
+            let d_as = (c.darea[e] * c.s[e] + c.area[e] * c.ds[e]) * dphi;
+            // visc = A zeta k / (lambda dX): d/dlambda = visc (dA/dphi dphi/A - 1/lambda)
+            let dvisc = c.visc[e] * (c.darea[e] * dphi / c.area[e] - 1.0 / lambda[e]);
+            d_as + dvisc * dv
+        };
+        for i in 0..=n {
+            let (_, dpsi, _) = self.wall.potential(c.node_pn[i], v[i]);
+            let dpsi_dp = self.wall.slope_per_pressure(v[i]);
+            let ends = i == 0 || i == n;
+            let pn_weight = if ends { 1.0 } else { 0.5 };
+            // gradient_i = F_{i-1} - F_i + a_i psi_w'(p_i, v_i)
+            jac.b_left[i] = if i > 0 {
+                let e = i - 1;
+                dforce(e)
+                    + half_perimeter_dx * dpsi
+                    + c.wall_area[i] * dpsi_dp * pn_weight * c.dpn[e] * c.dphi[e]
+            } else {
+                0.0
+            };
+            jac.b_right[i] = if i < n {
+                -dforce(i)
+                    + half_perimeter_dx * dpsi
+                    + c.wall_area[i] * dpsi_dp * pn_weight * c.dpn[i] * c.dphi[i]
+            } else {
+                0.0
+            };
+        }
+        jac.inv_dx = 1.0 / self.dx;
+    }
+
+    /// Tridiagonal Hessian of the dissipation potential at v.
+    pub fn hessian(
+        &self,
+        c: &Coefficients,
+        v: &[f64],
+        lower: &mut [f64],
+        diag: &mut [f64],
+        upper: &mut [f64],
+    ) {
+        let n = self.n;
+        for i in 0..=n {
+            let (_, _, curv) = self.wall.potential(c.node_pn[i], v[i]);
+            let left = if i > 0 { c.visc[i - 1] } else { 0.0 };
+            let right = if i < n { c.visc[i] } else { 0.0 };
+            diag[i] = left + right + c.wall_area[i] * curv;
+            lower[i] = -left;
+            upper[i] = -right;
+        }
+    }
+}

@@ -1,0 +1,166 @@
+//! The velocity problem at fixed stretches: minimise the strictly convex dissipation potential
+//! Psi(v) (see the module comment of `model`) by Newton's method with a backtracking line search.
+//!
+//! Psi is only C1 at v_i = 0 when mu_plus != mu_minus (its curvature jumps between
+//! mu_plus p / v_eps and mu_minus p / v_eps), so a plain Newton step can overshoot a node back
+//! and forth across its stick point. When the full step fails to make progress, the step is
+//! recomputed with the friction curvature replaced by its majoriser p mu / sqrt(v^2 + v_eps^2)
+//! (an iteratively-reweighted step that always descends) and line-searched on Psi.
+
+use super::{Crawler, Workspace};
+use crate::linsolve::tridiagonal_solve;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct VelocityStats {
+    pub iterations: usize,
+}
+
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum VelocityError {
+    #[error("the stretches left the admissible range (phi >= 1 or non-finite lambda)")]
+    Inadmissible,
+    #[error("the velocity Newton iteration did not converge in {0} iterations")]
+    NoConvergence(usize),
+    #[error("the Hessian of the dissipation potential is singular")]
+    Singular,
+}
+
+const MAX_ITERATIONS: usize = 200;
+
+impl Crawler {
+    /// Dissipation potential at v (element part + wall part).
+    fn potential(&self, ws: &Workspace, v: &[f64]) -> f64 {
+        let c = &ws.coef;
+        let mut psi = 0.0;
+        for e in 0..self.n {
+            let dv = v[e + 1] - v[e];
+            psi += c.area[e] * c.s[e] * dv + 0.5 * c.visc[e] * dv * dv;
+        }
+        for i in 0..=self.n {
+            psi += c.wall_area[i] * self.wall.potential(c.node_pn[i], v[i]).0;
+        }
+        psi
+    }
+
+    /// Gradient of the potential (= minus the force residual) into ws.grad; returns its max norm.
+    fn gradient(&self, ws: &mut Workspace, v: &[f64]) -> f64 {
+        self.force_residual(&ws.coef, v, &mut ws.grad);
+        let mut m: f64 = 0.0;
+        for g in ws.grad.iter_mut() {
+            *g = -*g;
+            m = m.max(g.abs());
+        }
+        m
+    }
+
+    /// Newton direction into ws.step: H_theta d = -grad, where the friction curvature is
+    /// blended a fraction `theta` of the way toward its majoriser.
+    fn direction(&self, ws: &mut Workspace, v: &[f64], theta: f64) -> Result<(), VelocityError> {
+        let n = self.n;
+        {
+            let Workspace {
+                coef,
+                h_lower,
+                h_diag,
+                h_upper,
+                ..
+            } = ws;
+            self.hessian(coef, v, h_lower, h_diag, h_upper);
+            if theta > 0.0 {
+                for i in 0..=n {
+                    let (_, _, curv) = self.wall.potential(coef.node_pn[i], v[i]);
+                    let maj = self.wall.majoriser_curvature(coef.node_pn[i], v[i]);
+                    h_diag[i] += theta * coef.wall_area[i] * (maj - curv);
+                }
+            }
+        }
+        for i in 0..=n {
+            ws.step[i] = -ws.grad[i];
+        }
+        // gtsv layout: dl[i] = A[i+1][i] = h_lower[i+1], du[i] = h_upper[i]
+        ws.h_lower.copy_within(1.., 0);
+        let ok = tridiagonal_solve(
+            &mut ws.h_lower[..n],
+            &mut ws.h_diag[..],
+            &mut ws.h_upper[..n],
+            &mut ws.du2[..n.saturating_sub(1)],
+            &mut ws.step[..],
+        );
+        if ok {
+            Ok(())
+        } else {
+            Err(VelocityError::Singular)
+        }
+    }
+
+    /// Solve the force balance for the node velocities at stretches `lambda` and time `t`,
+    /// starting from (and overwriting) `v`. Leaves the coefficients at lambda in `ws.coef`.
+    pub fn solve_velocity(
+        &self,
+        lambda: &[f64],
+        forcing: &super::Forcing,
+        v: &mut [f64],
+        ws: &mut Workspace,
+    ) -> Result<VelocityStats, VelocityError> {
+        if !self.coefficients(lambda, forcing, &mut ws.coef) {
+            return Err(VelocityError::Inadmissible);
+        }
+        if v.iter().any(|x| !x.is_finite()) {
+            v.iter_mut().for_each(|x| *x = 0.0);
+        }
+        let eps = self.wall.v_eps;
+        let mut gnorm = self.gradient(ws, v);
+        let mut psi = self.potential(ws, v);
+        // curvature blend toward the majoriser: raised after a step that needed backtracking
+        // (Newton overshooting a stick point), relaxed after full steps
+        let mut theta: f64 = 0.0;
+        for it in 0..MAX_ITERATIONS {
+            self.direction(ws, v, theta)?;
+            let vmax = v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            let smax = ws.step.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            if smax <= self.velocity_tol * (vmax + eps) {
+                // converged: the last tiny step refines to round-off
+                for i in 0..=self.n {
+                    v[i] += ws.step[i];
+                }
+                return Ok(VelocityStats { iterations: it + 1 });
+            }
+            let slope: f64 = ws.grad.iter().zip(&ws.step).map(|(g, d)| g * d).sum();
+            let mut alpha = 1.0;
+            let mut accepted = false;
+            for _ in 0..60 {
+                for i in 0..=self.n {
+                    ws.trial[i] = v[i] + alpha * ws.step[i];
+                }
+                let trial_psi = self.potential(ws, &ws.trial);
+                // near the minimum Psi differences drown in round-off: also accept a full step
+                // that halves the force residual
+                let ok = trial_psi <= psi + 1e-4 * alpha * slope
+                    || (alpha == 1.0 && self.residual_norm(&ws.coef, &ws.trial) <= 0.5 * gnorm);
+                if ok {
+                    v.copy_from_slice(&ws.trial);
+                    psi = trial_psi;
+                    accepted = true;
+                    break;
+                }
+                alpha *= 0.5;
+            }
+            if !accepted {
+                if theta >= 1.0 {
+                    return Err(VelocityError::NoConvergence(it + 1));
+                }
+                theta = 1.0;
+                continue;
+            }
+            theta = if alpha < 1.0 {
+                (2.0 * theta + 0.25).min(1.0)
+            } else if theta < 0.02 {
+                0.0
+            } else {
+                0.5 * theta
+            };
+            gnorm = self.gradient(ws, v);
+        }
+        Err(VelocityError::NoConvergence(MAX_ITERATIONS))
+    }
+}

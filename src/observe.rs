@@ -1,0 +1,364 @@
+//! Observables of the crawler (MODEL.md section 8): centre, ends and length, anchor points
+//! (zero crossings of the nodal velocity), strains, stick/slip, the step of each cycle and the
+//! friction-locking verdict.
+
+use crate::schedule::Phase;
+use serde::Serialize;
+
+/// A node counts as stuck when |v| < STICK_FACTOR v_eps: regularisation creep of a stuck core
+/// runs at a few v_eps, real sliding at 1e-7..1e-5 m/s.
+pub const STICK_FACTOR: f64 = 10.0;
+
+/// A run is reported friction-locked when a core at least this fraction of L0 stays stuck
+/// through a whole swelling phase (an unlocked crawler's anchor point moves, so no finite core
+/// stays stuck; near the AP the stuck window is ~ STICK_FACTOR v_eps / (dv/dX), microns).
+pub const LOCKED_CORE_FRACTION: f64 = 0.05;
+
+/// One anchor point: where the nodal velocity changes sign.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct AnchorPoint {
+    /// Reference position X_AP [m].
+    pub reference_m: f64,
+    /// Current position x_AP [m].
+    pub position_m: f64,
+    /// alpha = 1 - 2 X_AP / L0 (3.6): +1 at the back, -1 at the front.
+    pub alpha: f64,
+    /// True where v goes from backward (behind) to forward (in front): the AP of an extension.
+    pub extending: bool,
+}
+
+/// The kinematic state of the chain at one instant.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Snapshot<'a> {
+    pub t: f64,
+    /// Stretches lambda_e (N) and back-end position x_0.
+    pub lambda: &'a [f64],
+    pub x0: f64,
+    /// Node velocities (N + 1).
+    pub v: &'a [f64],
+    pub dx: f64,
+    pub v_eps: f64,
+}
+
+impl Snapshot<'_> {
+    pub fn n(&self) -> usize {
+        self.lambda.len()
+    }
+    pub fn reference_length(&self) -> f64 {
+        self.dx * self.n() as f64
+    }
+    pub fn length(&self) -> f64 {
+        self.lambda.iter().sum::<f64>() * self.dx
+    }
+    pub fn back(&self) -> f64 {
+        self.x0
+    }
+    pub fn front(&self) -> f64 {
+        self.x0 + self.length()
+    }
+    /// The paper's geometric centre (x_0 + x_N)/2.
+    pub fn centre(&self) -> f64 {
+        self.x0 + 0.5 * self.length()
+    }
+    /// Current node positions.
+    pub fn positions(&self, out: &mut Vec<f64>) {
+        out.clear();
+        let mut x = self.x0;
+        out.push(x);
+        for l in self.lambda {
+            x += l * self.dx;
+            out.push(x);
+        }
+    }
+    /// Largest strain lambda - 1 along the particle.
+    pub fn eps_max(&self) -> f64 {
+        self.lambda
+            .iter()
+            .fold(f64::NEG_INFINITY, |m, &l| m.max(l - 1.0))
+    }
+    /// Strain at reference position X, linear between element centres.
+    pub fn strain_at(&self, x_ref: f64) -> f64 {
+        let n = self.n();
+        let s = (x_ref / self.dx - 0.5).clamp(0.0, (n - 1) as f64);
+        let e = (s.floor() as usize).min(n - 1);
+        let f = s - e as f64;
+        let next = (e + 1).min(n - 1);
+        (1.0 - f) * self.lambda[e] + f * self.lambda[next] - 1.0
+    }
+    fn stuck(&self, i: usize) -> bool {
+        self.v[i].abs() < STICK_FACTOR * self.v_eps
+    }
+    /// Anchor points: sign changes between consecutive sliding nodes (stuck nodes, |v| below
+    /// STICK_FACTOR v_eps, are skipped so creep noise does not count), placed by linear
+    /// interpolation of v in X between the two sliding nodes.
+    pub fn anchor_points(&self, out: &mut Vec<AnchorPoint>) {
+        out.clear();
+        let l0 = self.reference_length();
+        let mut prev: Option<usize> = None;
+        let mut x_cur = self.x0;
+        for i in 0..=self.n() {
+            if i > 0 {
+                x_cur += self.lambda[i - 1] * self.dx;
+            }
+            if self.stuck(i) {
+                continue;
+            }
+            if let Some(j) = prev {
+                let (vj, vi) = (self.v[j], self.v[i]);
+                if vj.signum() != vi.signum() {
+                    let f = vj / (vj - vi);
+                    let xr = (j as f64 + f * (i - j) as f64) * self.dx;
+                    // current position: interpolate the node positions between j and i
+                    let xj = self.x0 + self.lambda[..j].iter().sum::<f64>() * self.dx;
+                    out.push(AnchorPoint {
+                        reference_m: xr,
+                        position_m: xj + f * (x_cur - xj),
+                        alpha: 1.0 - 2.0 * xr / l0,
+                        extending: vj < 0.0,
+                    });
+                }
+            }
+            prev = Some(i);
+        }
+    }
+}
+
+/// What one cycle did.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CycleRecord {
+    /// 1-based cycle number.
+    pub index: usize,
+    /// Displacement of the centre over the cycle [m].
+    pub step_m: f64,
+    /// Centre and length at the end of the cycle [m].
+    pub centre_m: f64,
+    pub length_m: f64,
+    /// Mean alpha of the extension AP while swelling, and of the contraction AP while
+    /// shrinking, weighted by the rate of length change (null when no AP existed).
+    pub alpha_swell: Option<f64>,
+    pub alpha_deswell: Option<f64>,
+    /// Largest strain anywhere during the cycle.
+    pub eps_max: f64,
+    /// Strain at the swelling AP at the end of the swelling phase.
+    pub eps_ap: Option<f64>,
+    /// Longest run of nodes stuck through the whole swelling phase [m of reference length].
+    pub stuck_length_m: f64,
+    /// Largest number of velocity sign changes seen at one instant of the cycle.
+    pub max_sign_changes: usize,
+}
+
+#[derive(Debug, Clone, Default)]
+struct PhaseAccumulator {
+    alpha_weighted: f64,
+    weight: f64,
+    /// Per node: stuck at every observation of the phase so far.
+    stuck_throughout: Vec<bool>,
+    observed: bool,
+}
+
+impl PhaseAccumulator {
+    fn reset(&mut self, nodes: usize) {
+        self.alpha_weighted = 0.0;
+        self.weight = 0.0;
+        self.stuck_throughout.clear();
+        self.stuck_throughout.resize(nodes, true);
+        self.observed = false;
+    }
+    fn alpha(&self) -> Option<f64> {
+        (self.weight > 0.0).then(|| self.alpha_weighted / self.weight)
+    }
+    fn longest_stuck_run(&self) -> usize {
+        let (mut best, mut run) = (0, 0);
+        for &s in &self.stuck_throughout {
+            run = if s { run + 1 } else { 0 };
+            best = best.max(run);
+        }
+        best
+    }
+}
+
+/// Accumulates per-cycle observables from the accepted steps of a run.
+#[derive(Debug, Clone)]
+pub struct CycleTracker {
+    n_nodes: usize,
+    dx: f64,
+    current_cycle: usize,
+    cycle_start_centre: f64,
+    centre_history: Vec<f64>,
+    swell: PhaseAccumulator,
+    deswell: PhaseAccumulator,
+    eps_max: f64,
+    eps_ap: Option<f64>,
+    max_sign_changes: usize,
+    prev_length: Option<(f64, f64)>,
+    aps: Vec<AnchorPoint>,
+    last_phase: Option<Phase>,
+    pub cycles: Vec<CycleRecord>,
+}
+
+impl CycleTracker {
+    pub fn new(initial: &Snapshot) -> CycleTracker {
+        let n_nodes = initial.n() + 1;
+        let mut t = CycleTracker {
+            n_nodes,
+            dx: initial.dx,
+            current_cycle: 0,
+            cycle_start_centre: initial.centre(),
+            centre_history: vec![initial.centre()],
+            swell: PhaseAccumulator::default(),
+            deswell: PhaseAccumulator::default(),
+            eps_max: initial.eps_max(),
+            eps_ap: None,
+            max_sign_changes: 0,
+            prev_length: Some((initial.t, initial.length())),
+            aps: Vec::new(),
+            last_phase: None,
+            cycles: Vec::new(),
+        };
+        t.swell.reset(n_nodes);
+        t.deswell.reset(n_nodes);
+        t
+    }
+
+    /// Centres at the start of the run and at the end of every finished cycle.
+    pub fn centre_history(&self) -> &[f64] {
+        &self.centre_history
+    }
+
+    /// Anchor points found at the last observation.
+    pub fn last_anchor_points(&self) -> &[AnchorPoint] {
+        &self.aps
+    }
+
+    /// Observe an accepted step ending at `s.t`; `phase` and `cycle` (0-based) are those of the
+    /// step's interval.
+    pub fn observe(&mut self, s: &Snapshot, phase: Phase, cycle: usize) {
+        let length = s.length();
+        let rate = match self.prev_length {
+            Some((t0, l0)) if s.t > t0 => ((length - l0) / (s.t - t0)).abs() * (s.t - t0),
+            _ => 0.0,
+        };
+        self.prev_length = Some((s.t, length));
+        s.anchor_points(&mut self.aps);
+        self.max_sign_changes = self.max_sign_changes.max(self.aps.len());
+        self.eps_max = self.eps_max.max(s.eps_max());
+        let acc = match phase {
+            Phase::Swell => &mut self.swell,
+            Phase::Deswell => &mut self.deswell,
+        };
+        acc.observed = true;
+        // the AP of the phase: extension while swelling, contraction while shrinking; the one
+        // with the steepest velocity change if several
+        let want_extending = phase == Phase::Swell;
+        let ap = self
+            .aps
+            .iter()
+            .filter(|a| a.extending == want_extending)
+            .max_by(|a, b| {
+                let slope = |ap: &AnchorPoint| {
+                    let i = ((ap.reference_m / self.dx) as usize).min(self.n_nodes - 2);
+                    (s.v[i + 1] - s.v[i]).abs()
+                };
+                slope(a).total_cmp(&slope(b))
+            });
+        if let Some(ap) = ap {
+            acc.alpha_weighted += ap.alpha * rate;
+            acc.weight += rate;
+        }
+        for (i, st) in acc.stuck_throughout.iter_mut().enumerate() {
+            *st &= s.v[i].abs() < STICK_FACTOR * s.v_eps;
+        }
+        if phase == Phase::Swell {
+            // strain at the mean swelling AP, refreshed until the phase ends
+            self.eps_ap = self
+                .swell
+                .alpha()
+                .map(|a| s.strain_at((1.0 - a) * 0.5 * s.reference_length()));
+        }
+        self.last_phase = Some(phase);
+        let _ = cycle;
+    }
+
+    /// Close the cycle that ends at snapshot `s` (the state at the cycle's end time).
+    pub fn end_cycle(&mut self, s: &Snapshot) {
+        let centre = s.centre();
+        let stuck_nodes = if self.swell.observed {
+            self.swell.longest_stuck_run()
+        } else {
+            0
+        };
+        self.current_cycle += 1;
+        self.cycles.push(CycleRecord {
+            index: self.current_cycle,
+            step_m: centre - self.cycle_start_centre,
+            centre_m: centre,
+            length_m: s.length(),
+            alpha_swell: self.swell.alpha(),
+            alpha_deswell: self.deswell.alpha(),
+            eps_max: self.eps_max,
+            eps_ap: self.eps_ap,
+            stuck_length_m: stuck_nodes.saturating_sub(1) as f64 * self.dx,
+            max_sign_changes: self.max_sign_changes,
+        });
+        self.centre_history.push(centre);
+        self.cycle_start_centre = centre;
+        self.swell.reset(self.n_nodes);
+        self.deswell.reset(self.n_nodes);
+        self.eps_max = s.eps_max();
+        self.eps_ap = None;
+        self.max_sign_changes = 0;
+    }
+}
+
+/// Least-squares slope of y_k against k (k = 0, 1, ...), as the paper fits its 8 cycles.
+pub fn least_squares_slope(y: &[f64]) -> Option<f64> {
+    let n = y.len();
+    if n < 2 {
+        return None;
+    }
+    let nf = n as f64;
+    let kbar = (nf - 1.0) / 2.0;
+    let ybar = y.iter().sum::<f64>() / nf;
+    let (mut sxy, mut sxx) = (0.0, 0.0);
+    for (k, &v) in y.iter().enumerate() {
+        let dk = k as f64 - kbar;
+        sxy += dk * (v - ybar);
+        sxx += dk * dk;
+    }
+    Some(sxy / sxx)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn slope_of_a_line_is_exact() {
+        let y: Vec<f64> = (0..9).map(|k| 0.3 + 0.0032 * k as f64).collect();
+        assert!((least_squares_slope(&y).unwrap() - 0.0032).abs() < 1e-15);
+        assert_eq!(least_squares_slope(&[1.0]), None);
+    }
+
+    #[test]
+    fn anchor_point_of_a_linear_velocity_field() {
+        // v = X - X_AP with X_AP at 0.3 L0 -> alpha = 0.4
+        let n = 10;
+        let lambda = vec![1.0; n];
+        let dx = 0.1;
+        let v: Vec<f64> = (0..=n).map(|i| (i as f64 * dx - 0.3) * 1e-5).collect();
+        let s = Snapshot {
+            t: 0.0,
+            lambda: &lambda,
+            x0: 0.0,
+            v: &v,
+            dx,
+            v_eps: 1e-8,
+        };
+        let mut aps = Vec::new();
+        s.anchor_points(&mut aps);
+        assert_eq!(aps.len(), 1);
+        assert!((aps[0].alpha - 0.4).abs() < 1e-12);
+        assert!(aps[0].extending);
+        assert!((aps[0].position_m - 0.3).abs() < 1e-12);
+    }
+}

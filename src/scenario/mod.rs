@@ -1,0 +1,205 @@
+//! Scenarios: what a user describes (geometry, material, kinetics, friction, schedule,
+//! numerics, output), fully resolved to SI units.
+//!
+//! The types in this file are the resolved, validated form every other module works with. The
+//! TOML schema with units lives in [`file`], range checks in [`validate`].
+
+pub mod file;
+pub mod validate;
+
+use serde::Serialize;
+
+pub use file::{
+    ScenarioError, apply_overrides, load_scenario, load_scenario_file, parse_scenario_str,
+    to_resolved_toml,
+};
+
+/// The paper's c = 0.67, s/w = 0.5 experiment, compiled into the binary.
+pub const DEFAULT_SCENARIO_TOML: &str = include_str!("../../scenarios/paper-c0.67-sw0.5.toml");
+/// Name shown for the embedded default scenario.
+pub const DEFAULT_SCENARIO_NAME: &str = "embedded default (paper-c0.67-sw0.5.toml)";
+
+/// A complete, validated scenario (SI units throughout: m, s, Pa, K).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Scenario {
+    pub name: String,
+    pub description: String,
+    pub geometry: Geometry,
+    pub material: Material,
+    pub kinetics: Kinetics,
+    pub friction: Friction,
+    pub schedule: Schedule,
+    pub numerics: Numerics,
+    pub output: Output,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Geometry {
+    /// Dry radius R_d [m].
+    pub dry_radius: f64,
+    /// Dry length L_d [m].
+    pub dry_length: f64,
+    /// Free-swollen reference radius R_0 [m].
+    pub reference_radius: f64,
+    /// Confinement: either c directly or the channel radius R (eq. 2.1: c = R_0/R - 1).
+    pub confinement: Confinement,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Confinement {
+    /// c = R_0/R - 1 (dimensionless).
+    Ratio(f64),
+    /// Channel radius R [m].
+    ChannelRadius(f64),
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Material {
+    /// Shear modulus G of the dry network [Pa].
+    pub shear_modulus: f64,
+    /// Molecular volume of the solvent nu [m^3] (kT/nu is the osmotic stress scale).
+    pub solvent_volume: f64,
+    /// Transition temperature T_c of w(T) [K].
+    pub lcst: f64,
+    /// Width dT of the tanh switch w(T) [K].
+    pub transition_width: f64,
+    pub chi_law: ChiLaw,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ChiLaw {
+    /// The paper's law: chi = chi_cold + (chi_hot - chi_cold) w(T).
+    TwoState { chi_cold: f64, chi_hot: f64 },
+    /// Afroze et al. (2000): chi = (a0 + b0 T) + (a1 + b1 T) phi, T in kelvin.
+    Afroze { a0: f64, b0: f64, a1: f64, b1: f64 },
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Kinetics {
+    /// Relaxation time when cold (swelling) [s].
+    pub tau_swell: f64,
+    /// Relaxation time when hot (deswelling) [s].
+    pub tau_deswell: f64,
+    /// First-order lag of the gel temperature behind the bath [s]; 0 = none.
+    pub thermal_lag: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Friction {
+    pub law: FrictionLaw,
+    /// Stick regularisation velocity v_eps [m/s].
+    pub v_eps: f64,
+    /// Lubricating film viscosity eta_w [Pa s].
+    pub lubrication_viscosity: f64,
+    /// Lubricating film thickness h_lub [m].
+    pub lubrication_gap: f64,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FrictionLaw {
+    /// Eqs. (4.1)-(4.2): coefficients from the ratchet design s/w and the confinement.
+    Ratchet {
+        mu_inf: f64,
+        mu_bar: f64,
+        b: f64,
+        c0: f64,
+        s_over_w: f64,
+    },
+    /// Coefficients given directly (forward, backward).
+    Explicit { mu_plus: f64, mu_minus: f64 },
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Schedule {
+    pub waveform: Waveform,
+    /// Number of full temperature cycles.
+    pub cycles: u32,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Waveform {
+    /// Starts hot; each cycle is a cold phase then a hot phase, each beginning with a linear ramp.
+    Square {
+        temp_cold: f64,
+        temp_hot: f64,
+        t_cold: f64,
+        t_hot: f64,
+        t_ramp: f64,
+    },
+    /// T = mid + amp cos(2 pi t / period): starts at the hot peak.
+    Sine {
+        temp_cold: f64,
+        temp_hot: f64,
+        period: f64,
+    },
+    /// One period as (time [s], temperature [K]) points, linearly interpolated and repeated.
+    /// The first time is 0, times increase strictly, the last time is the period.
+    Table { points: Vec<(f64, f64)> },
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SolverKind {
+    Bdf,
+    Esdirk34,
+    TrBdf2,
+}
+
+impl SolverKind {
+    pub fn name(self) -> &'static str {
+        match self {
+            SolverKind::Bdf => "bdf",
+            SolverKind::Esdirk34 => "esdirk34",
+            SolverKind::TrBdf2 => "tr-bdf2",
+        }
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Numerics {
+    /// Number of Lagrangian elements N.
+    pub elements: usize,
+    pub solver: SolverKind,
+    /// Relative tolerance of the time integrator.
+    pub rtol: f64,
+    /// Absolute tolerance on the stretches lambda (dimensionless) and on x_0 / L0.
+    pub atol: f64,
+    /// Largest number of time steps for the whole run.
+    pub max_steps: usize,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Output {
+    /// Simulated time between logged samples [s].
+    pub sample_interval: f64,
+    /// Simulated seconds per second of playback.
+    pub time_scale: f64,
+}
+
+impl Scenario {
+    /// The embedded default scenario (always valid).
+    pub fn embedded_default() -> Scenario {
+        parse_scenario_str(DEFAULT_SCENARIO_TOML, DEFAULT_SCENARIO_NAME)
+            .expect("the embedded default scenario is valid")
+    }
+
+    /// Total simulated time [s].
+    pub fn duration(&self) -> f64 {
+        self.schedule.period() * self.schedule.cycles as f64
+    }
+}
+
+impl Schedule {
+    /// Period of one temperature cycle [s].
+    pub fn period(&self) -> f64 {
+        match &self.waveform {
+            Waveform::Square { t_cold, t_hot, .. } => t_cold + t_hot,
+            Waveform::Sine { period, .. } => *period,
+            Waveform::Table { points } => points.last().map(|p| p.0).unwrap_or(0.0),
+        }
+    }
+}

@@ -1,0 +1,567 @@
+//! Physical range checks on a resolved [`Scenario`].
+//!
+//! [`validate`] reports the first violation, in file order (geometry, material, kinetics,
+//! friction, schedule, numerics, output), as [`ScenarioError::Invalid`] naming the dotted key,
+//! its value in SI units and the accepted range. Conditions that are legal but questionable (for
+//! example a channel narrower than the dry radius, c = 1 in the paper) are not errors here.
+
+use super::file::ScenarioError;
+use super::{ChiLaw, Confinement, FrictionLaw, Geometry, Scenario, Waveform};
+
+/// Accepted number of temperature cycles.
+pub const CYCLES_RANGE: (u64, u64) = (1, 10_000);
+/// Accepted number of elements N.
+pub const ELEMENTS_RANGE: (u64, u64) = (4, 100_000);
+/// Accepted step budget (the upper bound only guards against absurd values).
+pub const MAX_STEPS_RANGE: (u64, u64) = (1, 1_000_000_000_000);
+
+/// Temperatures accepted anywhere (bath, LCST), in kelvin.
+pub const TEMPERATURE_RANGE: (f64, f64) = (250.0, 400.0);
+
+/// Largest accepted confinement c.
+pub const MAX_CONFINEMENT: f64 = 5.0;
+/// Largest accepted friction coefficient.
+pub const MAX_FRICTION: f64 = 10.0;
+
+/// A number for messages: plain decimals for ordinary magnitudes, scientific otherwise.
+pub fn fmt_num(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() || (1e-4..1e7).contains(&x.abs()) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
+}
+
+/// A derived number for messages, to about four significant digits.
+pub fn fmt_approx(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() || !(1e-4..1e7).contains(&x.abs()) {
+        return fmt_num(x);
+    }
+    let decimals = (3 - x.abs().log10().floor() as i32).max(0) as usize;
+    let text = format!("{x:.decimals$}");
+    if text.contains('.') {
+        text.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        text
+    }
+}
+
+fn with_unit(x: f64, unit: &str) -> String {
+    if unit.is_empty() {
+        fmt_num(x)
+    } else {
+        format!("{} {unit}", fmt_num(x))
+    }
+}
+
+fn invalid(field: &str, x: f64, unit: &str, range: impl Into<String>) -> ScenarioError {
+    ScenarioError::Invalid {
+        field: field.to_string(),
+        value: with_unit(x, unit),
+        range: range.into(),
+    }
+}
+
+fn finite(field: &str, x: f64, unit: &str) -> Result<(), ScenarioError> {
+    if x.is_finite() {
+        Ok(())
+    } else {
+        Err(invalid(field, x, unit, "must be a finite number"))
+    }
+}
+
+/// x > 0 (and finite).
+fn positive(field: &str, x: f64, unit: &str) -> Result<(), ScenarioError> {
+    finite(field, x, unit)?;
+    if x > 0.0 {
+        Ok(())
+    } else {
+        Err(invalid(field, x, unit, format!("must be > 0{}", sp(unit))))
+    }
+}
+
+/// x >= 0 (and finite).
+fn non_negative(field: &str, x: f64, unit: &str) -> Result<(), ScenarioError> {
+    finite(field, x, unit)?;
+    if x >= 0.0 {
+        Ok(())
+    } else {
+        Err(invalid(field, x, unit, format!("must be >= 0{}", sp(unit))))
+    }
+}
+
+/// lo <= x <= hi.
+fn closed(field: &str, x: f64, unit: &str, lo: f64, hi: f64) -> Result<(), ScenarioError> {
+    if x.is_finite() && lo <= x && x <= hi {
+        Ok(())
+    } else {
+        Err(invalid(
+            field,
+            x,
+            unit,
+            format!(
+                "must be in [{}, {}]",
+                with_unit(lo, unit),
+                with_unit(hi, unit)
+            ),
+        ))
+    }
+}
+
+/// 0 < x <= hi.
+fn positive_up_to(field: &str, x: f64, unit: &str, hi: f64) -> Result<(), ScenarioError> {
+    if x.is_finite() && 0.0 < x && x <= hi {
+        Ok(())
+    } else {
+        Err(invalid(
+            field,
+            x,
+            unit,
+            format!("must be > 0 and <= {}", with_unit(hi, unit)),
+        ))
+    }
+}
+
+fn sp(unit: &str) -> String {
+    if unit.is_empty() {
+        String::new()
+    } else {
+        format!(" {unit}")
+    }
+}
+
+/// An absolute temperature in [`TEMPERATURE_RANGE`]; values that look like Celsius get a hint.
+fn temperature(field: &str, t: f64) -> Result<(), ScenarioError> {
+    let (lo, hi) = TEMPERATURE_RANGE;
+    if t.is_finite() && lo <= t && t <= hi {
+        return Ok(());
+    }
+    let mut range = format!("must be in [{lo} K, {hi} K]");
+    if t.is_finite() && (-50.0..=150.0).contains(&t) {
+        range.push_str(&format!(
+            " (bare numbers are kelvin; write \"{} degC\" for Celsius)",
+            fmt_num(t)
+        ));
+    }
+    Err(invalid(field, t, "K", range))
+}
+
+/// A whole number in `[min, max]` (also used while resolving the file, before the value is
+/// converted to an integer type).
+pub fn check_count(field: &str, x: f64, min: u64, max: u64) -> Result<(), ScenarioError> {
+    if x.is_finite() && x.fract() == 0.0 && x >= min as f64 && x <= max as f64 {
+        Ok(())
+    } else {
+        Err(invalid(
+            field,
+            x,
+            "",
+            format!("must be a whole number in [{min}, {max}]"),
+        ))
+    }
+}
+
+/// The confinement c = R_0/R - 1 (eq. 2.1), whichever way the scenario gives it.
+pub fn confinement_ratio(geometry: &Geometry) -> f64 {
+    match geometry.confinement {
+        Confinement::Ratio(c) => c,
+        Confinement::ChannelRadius(r) => geometry.reference_radius / r - 1.0,
+    }
+}
+
+/// Friction coefficients (mu_plus, mu_minus) of the ratchet law, eqs. (4.1)-(4.2):
+/// mu_inf^(+/-) = mu_inf -/+ b s/w, mu^(+/-) = mu_inf^(+/-) + (mu_bar - mu_inf^(+/-)) exp(-c/c0).
+pub fn ratchet_coefficients(
+    mu_inf: f64,
+    mu_bar: f64,
+    b: f64,
+    c0: f64,
+    s_over_w: f64,
+    c: f64,
+) -> (f64, f64) {
+    let decay = (-c / c0).exp();
+    let plus_inf = mu_inf - b * s_over_w;
+    let minus_inf = mu_inf + b * s_over_w;
+    (
+        plus_inf + (mu_bar - plus_inf) * decay,
+        minus_inf + (mu_bar - minus_inf) * decay,
+    )
+}
+
+/// Checks every physical range; returns the first violation.
+pub fn validate(s: &Scenario) -> Result<(), ScenarioError> {
+    geometry(s)?;
+    material(s)?;
+    kinetics(s)?;
+    friction(s)?;
+    schedule(s)?;
+    numerics(s)?;
+    output(s)
+}
+
+fn geometry(s: &Scenario) -> Result<(), ScenarioError> {
+    let g = &s.geometry;
+    positive("geometry.dry_radius", g.dry_radius, "m")?;
+    positive("geometry.dry_length", g.dry_length, "m")?;
+    positive("geometry.reference_radius", g.reference_radius, "m")?;
+    if g.dry_radius >= g.reference_radius {
+        return Err(invalid(
+            "geometry.dry_radius",
+            g.dry_radius,
+            "m",
+            format!(
+                "must be < geometry.reference_radius = {} (the reference state is the freely \
+                 swollen gel, so R_d >= R_0 is unphysical)",
+                with_unit(g.reference_radius, "m")
+            ),
+        ));
+    }
+    match g.confinement {
+        Confinement::Ratio(c) => {
+            finite("geometry.confinement", c, "")?;
+            if c < 0.0 {
+                return Err(invalid(
+                    "geometry.confinement",
+                    c,
+                    "",
+                    "must be >= 0 (c < 0 is not supported in v1: the gel would start out of \
+                     contact with the channel wall)",
+                ));
+            }
+            if c > MAX_CONFINEMENT {
+                return Err(invalid(
+                    "geometry.confinement",
+                    c,
+                    "",
+                    format!("must be in [0, {MAX_CONFINEMENT}]"),
+                ));
+            }
+        }
+        Confinement::ChannelRadius(r) => {
+            positive("geometry.channel_radius", r, "m")?;
+            if r > g.reference_radius {
+                return Err(invalid(
+                    "geometry.channel_radius",
+                    r,
+                    "m",
+                    format!(
+                        "must be <= geometry.reference_radius = {} (a wider channel means \
+                         c = R_0/R - 1 < 0, not supported in v1: the gel would start out of \
+                         contact with the channel wall)",
+                        with_unit(g.reference_radius, "m")
+                    ),
+                ));
+            }
+            let min_r = g.reference_radius / (1.0 + MAX_CONFINEMENT);
+            if r < min_r {
+                return Err(invalid(
+                    "geometry.channel_radius",
+                    r,
+                    "m",
+                    format!(
+                        "must be >= R_0/{} = {} m (confinement c = R_0/R - 1 must be <= \
+                         {MAX_CONFINEMENT})",
+                        1.0 + MAX_CONFINEMENT,
+                        fmt_approx(min_r)
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+fn material(s: &Scenario) -> Result<(), ScenarioError> {
+    let m = &s.material;
+    if !(m.shear_modulus.is_finite() && m.shear_modulus > 0.0 && m.shear_modulus < 1e9) {
+        return Err(invalid(
+            "material.shear_modulus",
+            m.shear_modulus,
+            "Pa",
+            "must be > 0 Pa and < 1e9 Pa",
+        ));
+    }
+    closed(
+        "material.solvent_volume",
+        m.solvent_volume,
+        "m^3",
+        1e-31,
+        1e-26,
+    )?;
+    match m.chi_law {
+        ChiLaw::TwoState { chi_cold, chi_hot } => {
+            closed("material.chi_cold", chi_cold, "", -1.0, 1.5)?;
+            closed("material.chi_hot", chi_hot, "", -1.0, 1.5)?;
+        }
+        ChiLaw::Afroze { a0, b0, a1, b1 } => {
+            finite("material.afroze_a0", a0, "")?;
+            finite("material.afroze_b0", b0, "1/K")?;
+            finite("material.afroze_a1", a1, "")?;
+            finite("material.afroze_b1", b1, "1/K")?;
+        }
+    }
+    temperature("material.lcst", m.lcst)?;
+    positive_up_to("material.transition_width", m.transition_width, "K", 20.0)
+}
+
+fn kinetics(s: &Scenario) -> Result<(), ScenarioError> {
+    let k = &s.kinetics;
+    positive("kinetics.tau_swell", k.tau_swell, "s")?;
+    positive("kinetics.tau_deswell", k.tau_deswell, "s")?;
+    non_negative("kinetics.thermal_lag", k.thermal_lag, "s")
+}
+
+fn friction(s: &Scenario) -> Result<(), ScenarioError> {
+    let f = &s.friction;
+    match f.law {
+        FrictionLaw::Ratchet {
+            mu_inf,
+            mu_bar,
+            b,
+            c0,
+            s_over_w,
+        } => {
+            closed("friction.mu_inf", mu_inf, "", 0.0, MAX_FRICTION)?;
+            closed("friction.mu_bar", mu_bar, "", 0.0, MAX_FRICTION)?;
+            non_negative("friction.b", b, "")?;
+            positive("friction.c0", c0, "")?;
+            if !(s_over_w.is_finite() && (0.0..1.0).contains(&s_over_w)) {
+                return Err(invalid(
+                    "friction.s_over_w",
+                    s_over_w,
+                    "",
+                    "must be >= 0 and < 1",
+                ));
+            }
+            ratchet_mu_plus(s, mu_inf, mu_bar, b, c0, s_over_w)?;
+        }
+        FrictionLaw::Explicit { mu_plus, mu_minus } => {
+            positive_up_to("friction.mu_plus", mu_plus, "", MAX_FRICTION)?;
+            positive_up_to("friction.mu_minus", mu_minus, "", MAX_FRICTION)?;
+        }
+    }
+    if !(f.v_eps.is_finite() && f.v_eps > 0.0 && f.v_eps < 1e-3) {
+        return Err(invalid(
+            "friction.v_eps",
+            f.v_eps,
+            "m/s",
+            "must be > 0 m/s and < 1e-3 m/s (it regularises stick and must stay well below the \
+             sliding speeds)",
+        ));
+    }
+    non_negative(
+        "friction.lubrication_viscosity",
+        f.lubrication_viscosity,
+        "Pa s",
+    )?;
+    positive("friction.lubrication_gap", f.lubrication_gap, "m")
+}
+
+/// mu_plus from eqs. (4.1)-(4.2) must be > 0; names the key to change and its admissible range.
+fn ratchet_mu_plus(
+    s: &Scenario,
+    mu_inf: f64,
+    mu_bar: f64,
+    b: f64,
+    c0: f64,
+    s_over_w: f64,
+) -> Result<(), ScenarioError> {
+    let c = confinement_ratio(&s.geometry);
+    let (mu_plus, _) = ratchet_coefficients(mu_inf, mu_bar, b, c0, s_over_w, c);
+    if mu_plus.is_finite() && mu_plus > 0.0 {
+        return Ok(());
+    }
+    let decay = (-c / c0).exp();
+    let context = format!(
+        "it gives mu_plus = {} <= 0 at confinement c = {} (eqs. 4.1-4.2 with mu_inf = {}, \
+         mu_bar = {}, b = {}, c0 = {})",
+        fmt_approx(mu_plus),
+        fmt_approx(c),
+        fmt_num(mu_inf),
+        fmt_num(mu_bar),
+        fmt_num(b),
+        fmt_num(c0)
+    );
+    // mu_plus = (mu_inf - b s/w)(1 - decay) + mu_bar decay > 0  <=>  s/w < s_max.
+    if s_over_w > 0.0 && b > 0.0 && decay < 1.0 {
+        let s_max = (mu_inf + mu_bar * decay / (1.0 - decay)) / b;
+        // Rounded down, so that the printed value is admissible.
+        let shown = (s_max * 1e4).floor() / 1e4;
+        if shown > 0.0 {
+            return Err(invalid(
+                "friction.s_over_w",
+                s_over_w,
+                "",
+                format!(
+                    "{context}; the largest admissible s_over_w is about {shown:.4} (or raise \
+                     friction.mu_inf)"
+                ),
+            ));
+        }
+    }
+    if decay >= 1.0 {
+        return Err(invalid(
+            "friction.mu_bar",
+            mu_bar,
+            "",
+            format!("{context}; at c = 0, mu_plus = mu_bar, so mu_bar must be > 0"),
+        ));
+    }
+    Err(invalid(
+        "friction.mu_inf",
+        mu_inf,
+        "",
+        format!("{context}; friction.mu_inf or friction.mu_bar must be > 0"),
+    ))
+}
+
+fn schedule(s: &Scenario) -> Result<(), ScenarioError> {
+    let sc = &s.schedule;
+    match &sc.waveform {
+        Waveform::Square {
+            temp_cold,
+            temp_hot,
+            t_cold,
+            t_hot,
+            t_ramp,
+        } => {
+            temperatures(*temp_cold, *temp_hot)?;
+            positive("schedule.t_cold", *t_cold, "s")?;
+            positive("schedule.t_hot", *t_hot, "s")?;
+            let shortest = t_cold.min(*t_hot);
+            if !(t_ramp.is_finite() && *t_ramp >= 0.0 && *t_ramp < shortest) {
+                return Err(invalid(
+                    "schedule.t_ramp",
+                    *t_ramp,
+                    "s",
+                    format!(
+                        "must be >= 0 s and < min(schedule.t_cold, schedule.t_hot) = {}",
+                        with_unit(shortest, "s")
+                    ),
+                ));
+            }
+        }
+        Waveform::Sine {
+            temp_cold,
+            temp_hot,
+            period,
+        } => {
+            temperatures(*temp_cold, *temp_hot)?;
+            positive("schedule.period", *period, "s")?;
+        }
+        Waveform::Table { points } => {
+            if points.len() < 2 {
+                return Err(ScenarioError::Invalid {
+                    field: "schedule.table".to_string(),
+                    value: format!(
+                        "{} point{}",
+                        points.len(),
+                        if points.len() == 1 { "" } else { "s" }
+                    ),
+                    range: "needs at least 2 [time, temperature] points (the first at time 0, \
+                            the last at the period)"
+                        .to_string(),
+                });
+            }
+            let mut previous: Option<f64> = None;
+            for (i, &(t, temp)) in points.iter().enumerate() {
+                let field = format!("schedule.table[{i}][0]");
+                finite(&field, t, "s")?;
+                match previous {
+                    None if t != 0.0 => {
+                        return Err(invalid(&field, t, "s", "the first time must be 0 s"));
+                    }
+                    Some(p) if t <= p => {
+                        return Err(invalid(
+                            &field,
+                            t,
+                            "s",
+                            format!(
+                                "times must increase strictly: must be > {} (schedule.table[{}][0])",
+                                with_unit(p, "s"),
+                                i - 1
+                            ),
+                        ));
+                    }
+                    _ => {}
+                }
+                previous = Some(t);
+                temperature(&format!("schedule.table[{i}][1]"), temp)?;
+            }
+        }
+    }
+    let (min, max) = CYCLES_RANGE;
+    check_count("schedule.cycles", f64::from(sc.cycles), min, max)
+}
+
+fn temperatures(cold: f64, hot: f64) -> Result<(), ScenarioError> {
+    temperature("schedule.temp_cold", cold)?;
+    temperature("schedule.temp_hot", hot)?;
+    if cold < hot {
+        Ok(())
+    } else {
+        Err(invalid(
+            "schedule.temp_cold",
+            cold,
+            "K",
+            format!("must be < schedule.temp_hot = {}", with_unit(hot, "K")),
+        ))
+    }
+}
+
+fn numerics(s: &Scenario) -> Result<(), ScenarioError> {
+    let n = &s.numerics;
+    let (min, max) = ELEMENTS_RANGE;
+    check_count("numerics.elements", n.elements as f64, min, max)?;
+    positive_up_to("numerics.rtol", n.rtol, "", 0.1)?;
+    positive("numerics.atol", n.atol, "")?;
+    let (min, max) = MAX_STEPS_RANGE;
+    check_count("numerics.max_steps", n.max_steps as f64, min, max)
+}
+
+fn output(s: &Scenario) -> Result<(), ScenarioError> {
+    positive("output.sample_interval", s.output.sample_interval, "s")?;
+    positive("output.time_scale", s.output.time_scale, "")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn formats_numbers() {
+        assert_eq!(fmt_num(0.0028), "0.0028");
+        assert_eq!(fmt_num(158000.0), "158000");
+        assert_eq!(fmt_num(3e-29), "3e-29");
+        assert_eq!(fmt_num(-0.1), "-0.1");
+        assert_eq!(fmt_num(0.0), "0");
+        assert_eq!(fmt_num(f64::NAN), "NaN");
+        assert_eq!(fmt_approx(-0.3870129981004589), "-0.387");
+        assert_eq!(fmt_approx(0.0008333333333333334), "0.0008333");
+        assert_eq!(fmt_approx(0.6666666666666667), "0.6667");
+        assert_eq!(fmt_approx(1234.5678), "1235");
+        assert_eq!(fmt_approx(2.0), "2");
+    }
+
+    #[test]
+    fn ratchet_law_matches_the_paper_form() {
+        // s/w = 0: no asymmetry.
+        let (p, m) = ratchet_coefficients(0.89, 1.0, 1.453, 0.1748, 0.0, 0.67);
+        assert_eq!(p, m);
+        // c = 0: both coefficients equal mu_bar.
+        let (p, m) = ratchet_coefficients(0.89, 1.0, 1.453, 0.1748, 0.5, 0.0);
+        assert!((p - 1.0).abs() < 1e-15 && (m - 1.0).abs() < 1e-15);
+        // Large c: mu_inf -/+ b s/w.
+        let (p, m) = ratchet_coefficients(0.89, 1.0, 1.453, 0.1748, 0.5, 100.0);
+        assert!((p - (0.89 - 0.7265)).abs() < 1e-12 && (m - (0.89 + 0.7265)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn counts() {
+        assert!(check_count("x", 4.0, 4, 10).is_ok());
+        assert!(check_count("x", 3.0, 4, 10).is_err());
+        assert!(check_count("x", 4.5, 4, 10).is_err());
+        assert!(check_count("x", f64::NAN, 4, 10).is_err());
+        assert!(check_count("x", -1.0, 0, 10).is_err());
+    }
+}

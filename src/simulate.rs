@@ -1,0 +1,393 @@
+//! Time stepping: integrate the reduced ODE with one of diffsol's implicit solvers, stopping
+//! exactly at every schedule breakpoint (and restarting the method there, since the forcing has
+//! a kink), observing every accepted step.
+
+use crate::derived::Derived;
+use crate::linsolve::{ReducedJacobian, ReducedLu};
+use crate::model::equations::CrawlerEquations;
+use crate::model::{Crawler, VelocityError};
+use crate::observe::{
+    AnchorPoint, CycleRecord, CycleTracker, LOCKED_CORE_FRACTION, Snapshot, least_squares_slope,
+};
+use crate::scenario::{Scenario, SolverKind};
+use crate::schedule::Phase;
+use diffsol::{OdeBuilder, OdeSolverMethod, OdeSolverStopReason, VectorCommon};
+use serde::Serialize;
+use std::time::Instant;
+
+/// What an observer sees after every accepted step.
+pub struct StepEvent<'a> {
+    pub snapshot: Snapshot<'a>,
+    pub phase: Phase,
+    /// 0-based cycle of the step.
+    pub cycle: usize,
+    pub bath_temperature: f64,
+    pub gel_temperature: f64,
+    pub anchor_points: &'a [AnchorPoint],
+    /// Coefficients of the velocity problem at this state (phi, p_n, forces...).
+    pub coefficients: &'a crate::model::Coefficients,
+    pub crawler: &'a Crawler,
+    /// The cycle just finished at this instant, if the step ends one.
+    pub finished_cycle: Option<&'a CycleRecord>,
+}
+
+/// Receives every accepted step (e.g. the MCAP recorder, a progress bar).
+pub trait StepObserver {
+    fn step(&mut self, event: &StepEvent) -> Result<(), String>;
+}
+
+impl<F: FnMut(&StepEvent) -> Result<(), String>> StepObserver for F {
+    fn step(&mut self, event: &StepEvent) -> Result<(), String> {
+        self(event)
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SolverStats {
+    pub method: String,
+    pub steps: usize,
+    pub rhs_evals: usize,
+    pub jacobian_evals: usize,
+    pub linear_solver_setups: usize,
+    pub newton_iterations: usize,
+    pub error_test_failures: usize,
+    pub newton_failures: usize,
+    pub velocity_solves: usize,
+    pub velocity_iterations: usize,
+    /// Largest |force residual| / force scale over the accepted steps.
+    pub max_force_residual: f64,
+    pub wall_time_s: f64,
+}
+
+/// Evidence for the friction-locking verdict.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct LockingEvidence {
+    /// Longest core stuck through the whole swelling phase of the last cycle [m].
+    pub stuck_length_m: f64,
+    /// The same as a fraction of L0.
+    pub stuck_fraction: f64,
+    /// Most velocity sign changes seen at one instant in the last cycle.
+    pub max_sign_changes: usize,
+    /// Step of the last cycle over the step of the first (steps decaying to creep when locked).
+    pub step_ratio_last_first: Option<f64>,
+    pub criterion: String,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RunResult {
+    pub scenario: String,
+    pub mean_step_m: Option<f64>,
+    pub mean_step_steady_m: Option<f64>,
+    pub speed_m_per_s: Option<f64>,
+    pub period_s: f64,
+    pub cycles: Vec<CycleRecord>,
+    pub derived: Derived,
+    pub solver: SolverStats,
+    pub locked: bool,
+    pub locking: LockingEvidence,
+    pub elements: usize,
+}
+
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SimError {
+    #[error(
+        "the {method} solver failed at t = {t_min:.3} min (cycle {cycle}, {phase} phase): {reason}. {hint}"
+    )]
+    Solver {
+        method: String,
+        t_min: f64,
+        cycle: usize,
+        phase: String,
+        reason: String,
+        hint: String,
+    },
+    #[error("observer failed at t = {t_min:.3} min: {message}")]
+    Observer { t_min: f64, message: String },
+    #[error("interrupted at t = {t_min:.3} min (cycle {cycle})")]
+    Interrupted { t_min: f64, cycle: usize },
+}
+
+/// Build the diffsol problem of a scenario.
+pub fn problem(
+    s: &Scenario,
+) -> Result<diffsol::OdeSolverProblem<CrawlerEquations>, diffsol::DiffsolError> {
+    let crawler = Crawler::new(s);
+    let n = crawler.nstates();
+    let l0 = crawler.geom().reference_length;
+    // lambda is dimensionless; x_0 gets the same tolerance relative to L0
+    let mut atol = vec![s.numerics.atol; n];
+    atol[n - 1] = s.numerics.atol * l0;
+    let mut p = OdeBuilder::<ReducedJacobian>::new()
+        .rtol(s.numerics.rtol)
+        .atol(atol)
+        .h0(1e-3)
+        .build_from_eqn(CrawlerEquations::new(crawler))?;
+    p.ode_options.max_number_timesteps = s.numerics.max_steps;
+    Ok(p)
+}
+
+/// Run a scenario to the end. `stop` is polled between steps (for Ctrl-C).
+pub fn run(
+    s: &Scenario,
+    observer: &mut dyn StepObserver,
+    stop: &dyn Fn() -> bool,
+) -> Result<RunResult, SimError> {
+    let problem = problem(s).map_err(|e| SimError::Solver {
+        method: s.numerics.solver.name().into(),
+        t_min: 0.0,
+        cycle: 1,
+        phase: Phase::Swell.name().into(),
+        reason: e.to_string(),
+        hint: "could not set up the problem".into(),
+    })?;
+    let start = Instant::now();
+    let setup_error = |e: diffsol::DiffsolError| SimError::Solver {
+        method: s.numerics.solver.name().into(),
+        t_min: 0.0,
+        cycle: 1,
+        phase: Phase::Swell.name().into(),
+        reason: e.to_string(),
+        hint: "the initial state could not be set up".into(),
+    };
+    match s.numerics.solver {
+        SolverKind::Bdf => integrate(
+            s,
+            &problem,
+            problem.bdf::<ReducedLu>().map_err(setup_error)?,
+            observer,
+            stop,
+            start,
+        ),
+        SolverKind::Esdirk34 => integrate(
+            s,
+            &problem,
+            problem.esdirk34::<ReducedLu>().map_err(setup_error)?,
+            observer,
+            stop,
+            start,
+        ),
+        SolverKind::TrBdf2 => integrate(
+            s,
+            &problem,
+            problem.tr_bdf2::<ReducedLu>().map_err(setup_error)?,
+            observer,
+            stop,
+            start,
+        ),
+    }
+}
+
+fn integrate<'a, S: OdeSolverMethod<'a, CrawlerEquations>>(
+    s: &Scenario,
+    problem: &'a diffsol::OdeSolverProblem<CrawlerEquations>,
+    mut solver: S,
+    observer: &mut dyn StepObserver,
+    stop: &dyn Fn() -> bool,
+    start: Instant,
+) -> Result<RunResult, SimError> {
+    let eqn = &problem.eqn;
+    let crawler = &eqn.crawler;
+    let schedule = &crawler.schedule;
+    let n = crawler.n;
+    let method = s.numerics.solver.name().to_string();
+    let mut y = crawler.initial_state();
+    let v_eps = crawler.wall.v_eps;
+    let dx = crawler.dx;
+
+    // consistent initial velocities from the convex solve at t = 0
+    let fail = |t: f64, reason: String, hint: &str| SimError::Solver {
+        method: method.clone(),
+        t_min: t / 60.0,
+        cycle: schedule.cycle_of(t) + 1,
+        phase: schedule.phase(t).name().into(),
+        reason,
+        hint: hint.into(),
+    };
+    eqn.solve_at(&y, 0.0)
+        .map_err(|e| fail(0.0, e.to_string(), "the initial velocity solve failed"))?;
+    let mut v = eqn.inner().v.clone();
+    let mut tracker = CycleTracker::new(&Snapshot {
+        t: 0.0,
+        lambda: &y[..n],
+        x0: y[n],
+        v: &v,
+        dx,
+        v_eps,
+    });
+    let mut max_residual: f64 = 0.0;
+    let mut residual = vec![0.0; n + 1];
+    let mut t_prev = 0.0;
+    let period = schedule.period();
+    let mut cycles_done = 0usize;
+
+    for &t_break in schedule.breakpoints() {
+        solver
+            .set_stop_time(t_break)
+            .map_err(|e| fail(t_prev, e.to_string(), "could not set the stop time"))?;
+        loop {
+            if stop() {
+                return Err(SimError::Interrupted {
+                    t_min: t_prev / 60.0,
+                    cycle: schedule.cycle_of(t_prev) + 1,
+                });
+            }
+            let reason = solver.step().map_err(|e| {
+                let steps = solver.get_statistics().number_of_steps;
+                let inner_failure = eqn.take_failure();
+                if steps >= s.numerics.max_steps {
+                    fail(
+                        t_prev,
+                        format!("reached numerics.max_steps = {} time steps", s.numerics.max_steps),
+                        "raise numerics.max_steps (e.g. --set numerics.max_steps=1000000) or loosen numerics.rtol",
+                    )
+                } else {
+                    let why = match inner_failure {
+                        Some((t, VelocityError::Inadmissible)) => format!(
+                            "{e}; the gel was driven to an inadmissible state (phi >= 1) at t = {:.3} min",
+                            t / 60.0
+                        ),
+                        Some((t, ve)) => format!("{e}; velocity solve at t = {:.3} min: {ve}", t / 60.0),
+                        None => e.to_string(),
+                    };
+                    fail(
+                        t_prev,
+                        why,
+                        "try a tighter numerics.rtol, the bdf solver, or a larger friction.v_eps",
+                    )
+                }
+            })?;
+            let (t, ended) = {
+                let st = solver.state();
+                y.copy_from_slice(st.y.inner().as_slice());
+                (st.t, matches!(reason, OdeSolverStopReason::TstopReached))
+            };
+            eqn.take_failure(); // failures inside rejected attempts are not errors
+            eqn.solve_at(&y, t).map_err(|e| {
+                fail(
+                    t,
+                    e.to_string(),
+                    "the velocity solve at an accepted step failed",
+                )
+            })?;
+            let inner = eqn.inner();
+            v.copy_from_slice(&inner.v);
+            crawler.force_residual(&inner.ws.coef, &v, &mut residual);
+            let scale = Crawler::force_scale(&inner.ws.coef).max(f64::MIN_POSITIVE);
+            let r = residual.iter().fold(0.0f64, |m, g| m.max(g.abs())) / scale;
+            max_residual = max_residual.max(r);
+            let mid = 0.5 * (t_prev + t);
+            let phase = schedule.phase(mid);
+            let cycle = schedule.cycle_of(mid);
+            let snap = Snapshot {
+                t,
+                lambda: &y[..n],
+                x0: y[n],
+                v: &v,
+                dx,
+                v_eps,
+            };
+            tracker.observe(&snap, phase, cycle);
+            // a cycle ends exactly at a breakpoint that is a multiple of the period
+            let ends_cycle = ended
+                && (t_break / period).round() as usize > cycles_done
+                && ((t_break / period) - (t_break / period).round()).abs() < 1e-9;
+            if ends_cycle {
+                tracker.end_cycle(&snap);
+                cycles_done += 1;
+            }
+            let event = StepEvent {
+                snapshot: snap.clone(),
+                phase,
+                cycle,
+                bath_temperature: schedule.bath(t),
+                gel_temperature: schedule.gel(t),
+                anchor_points: tracker.last_anchor_points(),
+                coefficients: &inner.ws.coef,
+                crawler,
+                finished_cycle: if ends_cycle {
+                    tracker.cycles.last()
+                } else {
+                    None
+                },
+            };
+            observer
+                .step(&event)
+                .map_err(|message| SimError::Observer {
+                    t_min: t / 60.0,
+                    message,
+                })?;
+            drop(inner);
+            t_prev = t;
+            if ended {
+                break;
+            }
+        }
+        // the forcing has a kink here: restart the method at order one
+        let _ = solver.state_mut();
+    }
+
+    let stats = solver.get_statistics();
+    let inner = eqn.inner();
+    let solver_stats = SolverStats {
+        method,
+        steps: stats.number_of_steps,
+        rhs_evals: inner.rhs_evals,
+        jacobian_evals: inner.jacobian_evals,
+        linear_solver_setups: stats.number_of_linear_solver_setups,
+        newton_iterations: stats.number_of_nonlinear_solver_iterations,
+        error_test_failures: stats.number_of_error_test_failures,
+        newton_failures: stats.number_of_nonlinear_solver_fails,
+        velocity_solves: inner.velocity_solves,
+        velocity_iterations: inner.velocity_iterations,
+        max_force_residual: max_residual,
+        wall_time_s: start.elapsed().as_secs_f64(),
+    };
+    drop(inner);
+    Ok(summarise(s, tracker, solver_stats))
+}
+
+fn summarise(s: &Scenario, tracker: CycleTracker, solver: SolverStats) -> RunResult {
+    let derived = Derived::new(s);
+    let centres = tracker.centre_history();
+    let mean_step = least_squares_slope(centres);
+    let steady = if centres.len() >= 3 {
+        least_squares_slope(&centres[1..])
+    } else {
+        mean_step
+    };
+    let period = s.schedule.period();
+    let cycles = tracker.cycles.clone();
+    let l0 = derived.reference_length_m;
+    let last = cycles.last();
+    let stuck = last.map(|c| c.stuck_length_m).unwrap_or(0.0);
+    let locking = LockingEvidence {
+        stuck_length_m: stuck,
+        stuck_fraction: stuck / l0,
+        max_sign_changes: last.map(|c| c.max_sign_changes).unwrap_or(0),
+        step_ratio_last_first: match (cycles.first(), last) {
+            (Some(f), Some(l)) if f.step_m.abs() > 0.0 && cycles.len() > 1 => {
+                Some(l.step_m / f.step_m)
+            }
+            _ => None,
+        },
+        criterion: format!(
+            "locked when a core of at least {:.0} % of L0 keeps |v| < {} v_eps through the whole \
+             swelling phase of the last cycle",
+            LOCKED_CORE_FRACTION * 100.0,
+            crate::observe::STICK_FACTOR
+        ),
+    };
+    RunResult {
+        scenario: s.name.clone(),
+        mean_step_m: mean_step,
+        mean_step_steady_m: steady,
+        speed_m_per_s: steady.map(|x| x / period),
+        period_s: period,
+        locked: locking.stuck_fraction >= LOCKED_CORE_FRACTION,
+        locking,
+        cycles,
+        derived,
+        solver,
+        elements: s.numerics.elements,
+    }
+}
