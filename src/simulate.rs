@@ -29,11 +29,22 @@ pub struct StepEvent<'a> {
     pub crawler: &'a Crawler,
     /// The cycle just finished at this instant, if the step ends one.
     pub finished_cycle: Option<&'a CycleRecord>,
+    /// The last finished cycle so far (its step is the "last step" of a replay).
+    pub last_cycle: Option<&'a CycleRecord>,
 }
 
-/// Receives every accepted step (e.g. the MCAP recorder, a progress bar).
+/// Receives every accepted step (e.g. a progress bar) and, if it asks for them, samples at a
+/// fixed simulated interval interpolated from the solver's dense output (e.g. the MCAP recorder).
 pub trait StepObserver {
     fn step(&mut self, event: &StepEvent) -> Result<(), String>;
+    /// Interval between samples [s]; None for no samples.
+    fn sample_interval(&self) -> Option<f64> {
+        None
+    }
+    /// A sample at t = k * interval (k = 0, 1, ...), interpolated between accepted steps.
+    fn sample(&mut self, _event: &StepEvent) -> Result<(), String> {
+        Ok(())
+    }
 }
 
 impl<F: FnMut(&StepEvent) -> Result<(), String>> StepObserver for F {
@@ -219,6 +230,54 @@ fn integrate<'a, S: OdeSolverMethod<'a, CrawlerEquations>>(
     let mut t_prev = 0.0;
     let period = schedule.period();
     let mut cycles_done = 0usize;
+    let end = schedule.end();
+    let sample_dt = observer.sample_interval().filter(|d| *d > 0.0);
+    let mut sample_y = y.clone();
+    let mut sample_aps = Vec::new();
+    let mut samples_done = 0usize;
+    let mut next_sample = f64::INFINITY;
+    let emit_sample = |observer: &mut dyn StepObserver,
+                       tracker: &CycleTracker,
+                       ys: &[f64],
+                       ts: f64,
+                       aps: &mut Vec<AnchorPoint>|
+     -> Result<(), SimError> {
+        let inner = eqn.inner();
+        let mid = ts.max(1e-9);
+        let snap = Snapshot {
+            t: ts,
+            lambda: &ys[..n],
+            x0: ys[n],
+            v: &inner.v,
+            dx,
+            v_eps,
+        };
+        snap.anchor_points(aps);
+        let event = StepEvent {
+            snapshot: snap,
+            phase: schedule.phase(mid),
+            cycle: schedule.cycle_of(mid),
+            bath_temperature: schedule.bath(ts),
+            gel_temperature: schedule.gel(ts),
+            anchor_points: aps,
+            coefficients: &inner.ws.coef,
+            crawler,
+            finished_cycle: None,
+            last_cycle: tracker.cycles.last(),
+        };
+        observer
+            .sample(&event)
+            .map_err(|message| SimError::Observer {
+                t_min: ts / 60.0,
+                message,
+            })
+    };
+    if let Some(dt) = sample_dt {
+        let y0 = y.clone();
+        emit_sample(observer, &tracker, &y0, 0.0, &mut sample_aps)?;
+        samples_done = 1;
+        next_sample = dt;
+    }
 
     for &t_break in schedule.breakpoints() {
         solver
@@ -269,6 +328,30 @@ fn integrate<'a, S: OdeSolverMethod<'a, CrawlerEquations>>(
                     "the velocity solve at an accepted step failed",
                 )
             })?;
+            // fixed-interval samples in (t_prev, t], from the solver's interpolant
+            if let Some(dt) = sample_dt {
+                while next_sample <= t * (1.0 + 1e-12) && next_sample <= end * (1.0 + 1e-12) {
+                    let ts = next_sample.min(t);
+                    let ys = solver.interpolate(ts).map_err(|e| {
+                        fail(ts, e.to_string(), "interpolation for sampling failed")
+                    })?;
+                    sample_y.copy_from_slice(ys.inner().as_slice());
+                    eqn.solve_at(&sample_y, ts).map_err(|e| {
+                        fail(ts, e.to_string(), "the velocity solve at a sample failed")
+                    })?;
+                    emit_sample(observer, &tracker, &sample_y, ts, &mut sample_aps)?;
+                    samples_done += 1;
+                    next_sample = samples_done as f64 * dt;
+                }
+                // leave the warm start at the accepted state
+                eqn.solve_at(&y, t).map_err(|e| {
+                    fail(
+                        t,
+                        e.to_string(),
+                        "the velocity solve at an accepted step failed",
+                    )
+                })?;
+            }
             let inner = eqn.inner();
             v.copy_from_slice(&inner.v);
             crawler.force_residual(&inner.ws.coef, &v, &mut residual);
@@ -309,6 +392,7 @@ fn integrate<'a, S: OdeSolverMethod<'a, CrawlerEquations>>(
                 } else {
                     None
                 },
+                last_cycle: tracker.cycles.last(),
             };
             observer
                 .step(&event)

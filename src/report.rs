@@ -1,0 +1,244 @@
+//! Human-readable reports in the units researchers use (cm, min, kPa, degC).
+
+use crate::derived::Derived;
+use crate::scenario::{ChiLaw, FrictionLaw, Scenario, Waveform};
+use crate::simulate::RunResult;
+use std::fmt::Write;
+
+const CELSIUS: f64 = 273.15;
+
+fn cm(x: f64) -> f64 {
+    x * 100.0
+}
+
+fn opt(x: Option<f64>, prec: usize) -> String {
+    match x {
+        Some(v) if v.is_finite() => format!("{v:.prec$}"),
+        _ => "-".into(),
+    }
+}
+
+/// One line describing the schedule.
+pub fn schedule_line(s: &Scenario) -> String {
+    let c = |t: f64| t - CELSIUS;
+    let w = match &s.schedule.waveform {
+        Waveform::Square {
+            temp_cold,
+            temp_hot,
+            t_cold,
+            t_hot,
+            t_ramp,
+        } => format!(
+            "square wave {:.1} / {:.1} degC, cold {:.2} min, hot {:.2} min, ramps {:.0} s",
+            c(*temp_cold),
+            c(*temp_hot),
+            t_cold / 60.0,
+            t_hot / 60.0,
+            t_ramp
+        ),
+        Waveform::Sine {
+            temp_cold,
+            temp_hot,
+            period,
+        } => format!(
+            "sine {:.1} / {:.1} degC, period {:.2} min",
+            c(*temp_cold),
+            c(*temp_hot),
+            period / 60.0
+        ),
+        Waveform::Table { points } => format!(
+            "table of {} points, period {:.2} min",
+            points.len(),
+            s.schedule.period() / 60.0
+        ),
+    };
+    format!("{w}, {} cycles", s.schedule.cycles)
+}
+
+/// The derived quantities (`gelcrawl check`).
+pub fn derived_report(s: &Scenario, d: &Derived) -> String {
+    let mut o = String::new();
+    let _ = writeln!(o, "scenario       {}", s.name);
+    if !s.description.is_empty() {
+        let _ = writeln!(o, "               {}", s.description);
+    }
+    let g = &s.geometry;
+    let _ = writeln!(
+        o,
+        "geometry       dry R_d = {:.3} cm, L_d = {:.3} cm; free-swollen R_0 = {:.3} cm",
+        cm(g.dry_radius),
+        cm(g.dry_length),
+        cm(g.reference_radius)
+    );
+    let _ = writeln!(
+        o,
+        "channel        R = {:.4} cm, confinement c = R_0/R - 1 = {:.4}",
+        cm(d.channel_radius_m),
+        d.confinement
+    );
+    let _ = writeln!(
+        o,
+        "reference      phi0 = {:.5}, phi_c = {:.5}, L0 = {:.4} cm (eq. 3.9)",
+        d.phi0,
+        d.phi_c,
+        cm(d.reference_length_m)
+    );
+    let law = match s.material.chi_law {
+        ChiLaw::TwoState { chi_cold, chi_hot } => {
+            format!("two-state chi: {chi_cold} cold, {chi_hot} hot")
+        }
+        ChiLaw::Afroze { .. } => "Afroze et al. chi(T, phi)".to_string(),
+    };
+    let _ = writeln!(
+        o,
+        "material       G = {:.1} kPa, kT/nu = {:.1} MPa, {law}, LCST {:.1} degC",
+        s.material.shear_modulus / 1e3,
+        d.osmotic_scale_pa / 1e6,
+        s.material.lcst - CELSIUS
+    );
+    let _ = writeln!(
+        o,
+        "equilibria     cold phi_S = {:.5}, eps_S = {:+.4}; hot phi = {:.5}, eps = {:+.4}",
+        d.phi_swollen, d.eps_swollen, d.phi_collapsed, d.eps_collapsed
+    );
+    let _ = writeln!(
+        o,
+        "kinetics       tau = {:.0} s cold, {:.0} s hot; K_ref = {:.1} kPa; zeta = {:.3e} / {:.3e} Pa s",
+        s.kinetics.tau_swell,
+        s.kinetics.tau_deswell,
+        d.stiffness_pa / 1e3,
+        d.zeta_cold_pa_s,
+        d.zeta_hot_pa_s
+    );
+    let source = match s.friction.law {
+        FrictionLaw::Ratchet { s_over_w, .. } => format!("ratchet s/w = {s_over_w} (eqs. 4.1-4.2)"),
+        FrictionLaw::Explicit { .. } => "given explicitly".to_string(),
+    };
+    let _ = writeln!(
+        o,
+        "friction       mu+ = {:.4}, mu- = {:.4}, {source}; v_eps = {:.1e} m/s",
+        d.mu_plus, d.mu_minus, s.friction.v_eps
+    );
+    let _ = writeln!(o, "schedule       {}", schedule_line(s));
+    let _ = writeln!(
+        o,
+        "numerics       N = {} elements, {} rtol {:.0e} atol {:.0e}, at most {} steps",
+        s.numerics.elements,
+        s.numerics.solver.name(),
+        s.numerics.rtol,
+        s.numerics.atol,
+        s.numerics.max_steps
+    );
+    for w in &d.warnings {
+        let _ = writeln!(o, "warning: {w}");
+    }
+    o
+}
+
+/// The per-cycle table and summary of a run (`gelcrawl run`).
+pub fn run_report(s: &Scenario, r: &RunResult) -> String {
+    let mut o = String::new();
+    let d = &r.derived;
+    let _ = writeln!(
+        o,
+        "{}: R = {:.3} cm (c = {:.3}), L0 = {:.3} cm, mu+ = {:.3}, mu- = {:.3}, eps_S = {:.3}",
+        s.name,
+        cm(d.channel_radius_m),
+        d.confinement,
+        cm(d.reference_length_m),
+        d.mu_plus,
+        d.mu_minus,
+        d.eps_swollen
+    );
+    let _ = writeln!(o, "schedule: {}", schedule_line(s));
+    for w in &d.warnings {
+        let _ = writeln!(o, "warning: {w}");
+    }
+    let _ = writeln!(o);
+    let _ = writeln!(
+        o,
+        "{:>5} {:>10} {:>11} {:>11} {:>11} {:>13} {:>8} {:>8} {:>10}",
+        "cycle",
+        "step [cm]",
+        "centre [cm]",
+        "length [cm]",
+        "alpha_swell",
+        "alpha_deswell",
+        "eps_max",
+        "eps_AP",
+        "stuck [cm]"
+    );
+    for c in &r.cycles {
+        let _ = writeln!(
+            o,
+            "{:>5} {:>10.4} {:>11.4} {:>11.4} {:>11} {:>13} {:>8.4} {:>8} {:>10.3}",
+            c.index,
+            cm(c.step_m),
+            cm(c.centre_m),
+            cm(c.length_m),
+            opt(c.alpha_swell, 3),
+            opt(c.alpha_deswell, 3),
+            c.eps_max,
+            opt(c.eps_ap, 4),
+            cm(c.stuck_length_m)
+        );
+    }
+    let _ = writeln!(o);
+    let n = r.cycles.len();
+    let _ = writeln!(
+        o,
+        "mean step (LSQ, cycles 1-{n})   {} cm/cycle",
+        opt(r.mean_step_m.map(cm), 4)
+    );
+    if n >= 2 {
+        let _ = writeln!(
+            o,
+            "steady step (cycles 2-{n})     {} cm/cycle",
+            opt(r.mean_step_steady_m.map(cm), 4)
+        );
+    }
+    let _ = writeln!(
+        o,
+        "speed                         {} cm/min (period {:.2} min)",
+        opt(r.speed_m_per_s.map(|v| cm(v) * 60.0), 4),
+        r.period_s / 60.0
+    );
+    let l = &r.locking;
+    if r.locked {
+        let _ = writeln!(
+            o,
+            "FRICTION-LOCKED: a core of {:.3} cm ({:.0} % of L0) stayed stuck through the whole last \
+             swelling phase; only the ends breathe and the step decays to creep (last/first cycle \
+             step = {}). The paper's closed form ignores locking. To crawl: raise s/w, lower the \
+             confinement or shorten the particle.",
+            cm(l.stuck_length_m),
+            l.stuck_fraction * 100.0,
+            opt(l.step_ratio_last_first, 3)
+        );
+    } else {
+        let _ = writeln!(
+            o,
+            "friction locking              no (longest core stuck through the last swelling phase: \
+             {:.3} cm = {:.1} % of L0; up to {} velocity sign changes)",
+            cm(l.stuck_length_m),
+            l.stuck_fraction * 100.0,
+            l.max_sign_changes
+        );
+    }
+    let st = &r.solver;
+    let _ = writeln!(
+        o,
+        "solver                        {}: {} steps, {} RHS, {} Jacobians, {} factorisations, {} Newton \
+         iterations, {:.1} velocity iterations/solve, max force residual {:.1e}, {:.3} s",
+        st.method,
+        st.steps,
+        st.rhs_evals,
+        st.jacobian_evals,
+        st.linear_solver_setups,
+        st.newton_iterations,
+        st.velocity_iterations as f64 / st.velocity_solves.max(1) as f64,
+        st.max_force_residual,
+        st.wall_time_s
+    );
+    o
+}
