@@ -8,6 +8,9 @@
 //! stepping), [`observe`] (anchor points, steps, locking). The `gelcrawl` binary is a thin CLI
 //! over these.
 
+// Index loops mirror the discretisation's subscripts (element e, node i) in the formulas.
+#![allow(clippy::needless_range_loop)]
+
 pub mod derived;
 pub mod friction;
 pub mod geometry;

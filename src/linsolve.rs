@@ -79,7 +79,7 @@ pub fn tridiagonal_solve(
             d[i + 1] = du[i] - f * tmp;
             if i < n - 2 {
                 du2[i] = du[i + 1];
-                du[i + 1] = -f * du[i + 1];
+                du[i + 1] *= -f;
             }
             du[i] = tmp;
             x.swap(i, i + 1);
@@ -390,7 +390,7 @@ impl ReducedLu {
                 self.d[i + 1] = tmp - f * self.d[i + 1];
                 if i + 2 < n {
                     self.du2[i] = self.du[i + 1];
-                    self.du[i + 1] = -f * self.du[i + 1];
+                    self.du[i + 1] *= -f;
                 }
             }
         }

@@ -189,7 +189,7 @@ impl Crawler {
                 return false;
             }
             let (phi, dphi) = g.phi(l);
-            if !(phi < 1.0) {
+            if phi.is_nan() || phi >= 1.0 {
                 return false;
             }
             let (a, da) = g.area(phi);
