@@ -1,0 +1,87 @@
+//! Criterion benchmarks: one cycle of the default scenario at several N, the full 8-cycle
+//! default run, and one right-hand-side / Jacobian / velocity evaluation.
+
+use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
+use diffsol::{
+    NalgebraContext, NalgebraVec, NonLinearOp, NonLinearOpJacobian, OdeEquations, Vector,
+};
+use gelcrawl::linsolve::ReducedJacobian;
+use gelcrawl::model::Crawler;
+use gelcrawl::model::equations::CrawlerEquations;
+use gelcrawl::scenario::{DEFAULT_SCENARIO_TOML, Scenario, load_scenario};
+use gelcrawl::simulate::{StepEvent, run};
+use std::hint::black_box;
+
+fn scenario(n: usize, cycles: u32) -> Scenario {
+    let o = vec![
+        format!("numerics.elements={n}"),
+        format!("schedule.cycles={cycles}"),
+    ];
+    load_scenario(DEFAULT_SCENARIO_TOML, "bench", &o).unwrap()
+}
+
+fn simulate(s: &Scenario) -> f64 {
+    let mut obs = |_: &StepEvent| -> Result<(), String> { Ok(()) };
+    run(s, &mut obs, &|| false).unwrap().mean_step_m.unwrap()
+}
+
+fn one_cycle(c: &mut Criterion) {
+    let mut g = c.benchmark_group("one_cycle");
+    g.sample_size(10);
+    for n in [25, 50, 100, 200, 400] {
+        let s = scenario(n, 1);
+        g.bench_with_input(BenchmarkId::from_parameter(n), &s, |b, s| {
+            b.iter(|| simulate(black_box(s)))
+        });
+    }
+    g.finish();
+}
+
+fn full_default(c: &mut Criterion) {
+    let mut g = c.benchmark_group("default_8_cycles");
+    g.sample_size(10);
+    for n in [25, 50, 100, 200, 400, 800, 1600] {
+        let s = scenario(n, 8);
+        g.bench_with_input(BenchmarkId::from_parameter(n), &s, |b, s| {
+            b.iter(|| simulate(black_box(s)))
+        });
+    }
+    g.finish();
+}
+
+fn evaluations(c: &mut Criterion) {
+    let mut g = c.benchmark_group("evaluation");
+    for n in [100, 1600] {
+        let eq = CrawlerEquations::new(Crawler::new(&scenario(n, 1)));
+        let mut y: Vec<f64> = (0..n)
+            .map(|e| 1.1 + 0.05 * (3.0 * e as f64 / n as f64).sin())
+            .collect();
+        y.push(0.0);
+        let x = NalgebraVec::from_vec(y.clone(), NalgebraContext::default());
+        let mut out = NalgebraVec::zeros(n + 1, NalgebraContext::default());
+        let mut jac = ReducedJacobian::identity(n + 1, 0.0, NalgebraContext::default());
+        eq.rhs().call_inplace(&x, 60.0, &mut out); // warm start
+        g.bench_function(BenchmarkId::new("rhs_warm", n), |b| {
+            b.iter(|| eq.rhs().call_inplace(black_box(&x), 60.0, &mut out))
+        });
+        g.bench_function(BenchmarkId::new("jacobian", n), |b| {
+            b.iter(|| eq.rhs().jacobian_inplace(black_box(&x), 60.0, &mut jac))
+        });
+        let crawler = &eq.crawler;
+        let f = crawler.forcing(60.0);
+        let mut ws = gelcrawl::model::Workspace::new(n);
+        let mut v = vec![0.0; n + 1];
+        g.bench_function(BenchmarkId::new("velocity_cold_start", n), |b| {
+            b.iter(|| {
+                v.iter_mut().for_each(|x| *x = 0.0);
+                crawler
+                    .solve_velocity(black_box(&y[..n]), &f, &mut v, &mut ws)
+                    .unwrap()
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, one_cycle, full_default, evaluations);
+criterion_main!(benches);
