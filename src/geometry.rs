@@ -20,6 +20,9 @@ pub struct Confined {
     pub phi_c: f64,
     /// Reference length L0 = L_d R (1+c)^3 / R_d (3.9).
     pub reference_length: f64,
+    /// phi_c^(1/3) and phi_c^(4/3), precomputed for the stress laws (3.3)-(3.4).
+    pub phi_c_cbrt: f64,
+    pub phi_c_4_3: f64,
 }
 
 impl Confined {
@@ -37,6 +40,8 @@ impl Confined {
             phi0,
             phi_c,
             reference_length: g.dry_length * r * (1.0 + c).powi(3) / g.dry_radius,
+            phi_c_cbrt: phi_c.cbrt(),
+            phi_c_4_3: phi_c * phi_c.cbrt(),
         }
     }
 

@@ -99,6 +99,30 @@ pub fn tridiagonal_solve(
     x.iter().all(|v| v.is_finite())
 }
 
+/// Solve a diagonally dominant tridiagonal system in place by the Thomas algorithm (no
+/// pivoting needed: the Hessian of the dissipation potential has diag >= |lower| + |upper|).
+/// `lower[i]` = A[i][i-1] (lower[0] unused), `upper[i]` = A[i][i+1] (last unused); `diag` is
+/// overwritten by the eliminated pivots. Returns false on a zero pivot.
+pub fn thomas_solve(lower: &[f64], diag: &mut [f64], upper: &[f64], x: &mut [f64]) -> bool {
+    let n = diag.len();
+    for i in 1..n {
+        if diag[i - 1] == 0.0 {
+            return false;
+        }
+        let f = lower[i] / diag[i - 1];
+        diag[i] -= f * upper[i - 1];
+        x[i] -= f * x[i - 1];
+    }
+    if diag[n - 1] == 0.0 {
+        return false;
+    }
+    x[n - 1] /= diag[n - 1];
+    for i in (0..n - 1).rev() {
+        x[i] = (x[i] - upper[i] * x[i + 1]) / diag[i];
+    }
+    true
+}
+
 impl ReducedJacobian {
     /// A matrix of n = N + 1 states holding `a I` (b = 0).
     pub fn identity(n: usize, a: f64, ctx: NalgebraContext) -> Self {

@@ -77,6 +77,18 @@ impl From<ScenarioError> for Failure {
     }
 }
 
+/// Write to stdout; a closed pipe (e.g. `gelcrawl run | head`) is not an error.
+fn emit(text: &str) -> Result<(), Failure> {
+    use std::io::Write;
+    match std::io::stdout().lock().write_all(text.as_bytes()) {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(Failure {
+            code: 1,
+            message: format!("could not write to stdout: {e}"),
+        }),
+        _ => Ok(()),
+    }
+}
+
 fn load(args: &ScenarioArgs) -> Result<(Scenario, String), Failure> {
     Ok(match &args.file {
         Some(path) => scenario::load_scenario_file(path, &args.overrides)?,
@@ -93,20 +105,16 @@ fn load(args: &ScenarioArgs) -> Result<(Scenario, String), Failure> {
 
 fn check(args: &ScenarioArgs) -> Result<(), Failure> {
     let (s, _) = load(args)?;
-    print!(
-        "{}",
-        gelcrawl::report::derived_report(&s, &Derived::new(&s))
-    );
-    println!("ok: scenario is valid");
-    Ok(())
+    emit(&gelcrawl::report::derived_report(&s, &Derived::new(&s)))?;
+    emit("ok: scenario is valid\n")
 }
 
 fn print_scenario(args: &ScenarioArgs) -> Result<(), Failure> {
     if args.file.is_none() && args.overrides.is_empty() {
-        print!("{DEFAULT_SCENARIO_TOML}");
+        emit(DEFAULT_SCENARIO_TOML)?;
     } else {
         let (s, _) = load(args)?;
-        print!("{}", scenario::to_resolved_toml(&s));
+        emit(&scenario::to_resolved_toml(&s))?;
     }
     Ok(())
 }
@@ -145,11 +153,10 @@ fn run(args: &RunArgs) -> Result<(), Failure> {
             code: 1,
             message: format!("could not encode the result as JSON: {e}"),
         })?;
-        println!("{text}");
+        emit(&format!("{text}\n"))
     } else {
-        print!("{}", gelcrawl::report::run_report(&s, &r));
+        emit(&gelcrawl::report::run_report(&s, &r))
     }
-    Ok(())
 }
 
 fn main() -> ExitCode {

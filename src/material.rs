@@ -100,9 +100,8 @@ impl Gel {
     pub fn stress(&self, mix: &Mixing, phi: f64) -> (f64, f64) {
         let g = self.material_g;
         let (pi, dpi) = mix.osmotic(phi);
-        let pc = self.geom.phi_c;
         if self.geom.in_contact(phi) {
-            let a = pc.powf(4.0 / 3.0);
+            let a = self.geom.phi_c_4_3;
             (g * (a / phi - phi) - pi, g * (-a / (phi * phi) - 1.0) - dpi)
         } else {
             let c = phi.cbrt();
@@ -117,7 +116,7 @@ impl Gel {
         if !self.geom.in_contact(phi) {
             return (0.0, 0.0);
         }
-        let s = self.material_g * pc.cbrt() / 3.0;
+        let s = self.material_g * self.geom.phi_c_cbrt / 3.0;
         (
             s * (pc / phi - phi / pc),
             s * (-pc / (phi * phi) - 1.0 / pc),

@@ -141,6 +141,9 @@ pub struct CycleRecord {
     pub eps_max: f64,
     /// Strain at the swelling AP at the end of the swelling phase.
     pub eps_ap: Option<f64>,
+    /// Strain of the back and front end elements at the end of the swelling phase.
+    pub eps_back_swell: f64,
+    pub eps_front_swell: f64,
     /// Longest run of nodes stuck through the whole swelling phase [m of reference length].
     pub stuck_length_m: f64,
     /// Largest number of velocity sign changes seen at one instant of the cycle.
@@ -189,10 +192,10 @@ pub struct CycleTracker {
     deswell: PhaseAccumulator,
     eps_max: f64,
     eps_ap: Option<f64>,
+    eps_ends: (f64, f64),
     max_sign_changes: usize,
     prev_length: Option<(f64, f64)>,
     aps: Vec<AnchorPoint>,
-    last_phase: Option<Phase>,
     pub cycles: Vec<CycleRecord>,
 }
 
@@ -209,10 +212,10 @@ impl CycleTracker {
             deswell: PhaseAccumulator::default(),
             eps_max: initial.eps_max(),
             eps_ap: None,
+            eps_ends: (0.0, 0.0),
             max_sign_changes: 0,
             prev_length: Some((initial.t, initial.length())),
             aps: Vec::new(),
-            last_phase: None,
             cycles: Vec::new(),
         };
         t.swell.reset(n_nodes);
@@ -230,9 +233,8 @@ impl CycleTracker {
         &self.aps
     }
 
-    /// Observe an accepted step ending at `s.t`; `phase` and `cycle` (0-based) are those of the
-    /// step's interval.
-    pub fn observe(&mut self, s: &Snapshot, phase: Phase, cycle: usize) {
+    /// Observe an accepted step ending at `s.t`; `phase` is that of the step's interval.
+    pub fn observe(&mut self, s: &Snapshot, phase: Phase) {
         let length = s.length();
         let rate = match self.prev_length {
             Some((t0, l0)) if s.t > t0 => ((length - l0) / (s.t - t0)).abs() * (s.t - t0),
@@ -274,9 +276,8 @@ impl CycleTracker {
                 .swell
                 .alpha()
                 .map(|a| s.strain_at((1.0 - a) * 0.5 * s.reference_length()));
+            self.eps_ends = (s.lambda[0] - 1.0, s.lambda[s.n() - 1] - 1.0);
         }
-        self.last_phase = Some(phase);
-        let _ = cycle;
     }
 
     /// Close the cycle that ends at snapshot `s` (the state at the cycle's end time).
@@ -297,6 +298,8 @@ impl CycleTracker {
             alpha_deswell: self.deswell.alpha(),
             eps_max: self.eps_max,
             eps_ap: self.eps_ap,
+            eps_back_swell: self.eps_ends.0,
+            eps_front_swell: self.eps_ends.1,
             stuck_length_m: stuck_nodes.saturating_sub(1) as f64 * self.dx,
             max_sign_changes: self.max_sign_changes,
         });

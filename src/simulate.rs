@@ -369,7 +369,7 @@ fn integrate<'a, S: OdeSolverMethod<'a, CrawlerEquations>>(
                 dx,
                 v_eps,
             };
-            tracker.observe(&snap, phase, cycle);
+            tracker.observe(&snap, phase);
             // a cycle ends exactly at a breakpoint that is a multiple of the period
             let ends_cycle = ended
                 && (t_break / period).round() as usize > cycles_done

@@ -86,7 +86,6 @@ pub struct Workspace {
     pub h_lower: Vec<f64>,
     pub h_diag: Vec<f64>,
     pub h_upper: Vec<f64>,
-    pub du2: Vec<f64>,
 }
 
 impl Workspace {
@@ -99,8 +98,7 @@ impl Workspace {
             trial: nd.clone(),
             h_lower: nd.clone(),
             h_diag: nd.clone(),
-            h_upper: nd.clone(),
-            du2: nd,
+            h_upper: nd,
         }
     }
 }

@@ -8,7 +8,7 @@
 //! (an iteratively-reweighted step that always descends) and line-searched on Psi.
 
 use super::{Crawler, Workspace};
-use crate::linsolve::tridiagonal_solve;
+use crate::linsolve::thomas_solve;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct VelocityStats {
@@ -77,15 +77,7 @@ impl Crawler {
         for i in 0..=n {
             ws.step[i] = -ws.grad[i];
         }
-        // gtsv layout: dl[i] = A[i+1][i] = h_lower[i+1], du[i] = h_upper[i]
-        ws.h_lower.copy_within(1.., 0);
-        let ok = tridiagonal_solve(
-            &mut ws.h_lower[..n],
-            &mut ws.h_diag[..],
-            &mut ws.h_upper[..n],
-            &mut ws.du2[..n.saturating_sub(1)],
-            &mut ws.step[..],
-        );
+        let ok = thomas_solve(&ws.h_lower, &mut ws.h_diag, &ws.h_upper, &mut ws.step);
         if ok {
             Ok(())
         } else {
@@ -110,7 +102,7 @@ impl Crawler {
         }
         let eps = self.wall.v_eps;
         let mut gnorm = self.gradient(ws, v);
-        let mut psi = self.potential(ws, v);
+        let mut psi: Option<f64> = None;
         // curvature blend toward the majoriser: raised after a step that needed backtracking
         // (Newton overshooting a stick point), relaxed after full steps
         let mut theta: f64 = 0.0;
@@ -132,14 +124,24 @@ impl Crawler {
                 for i in 0..=self.n {
                     ws.trial[i] = v[i] + alpha * ws.step[i];
                 }
-                let trial_psi = self.potential(ws, &ws.trial);
-                // near the minimum Psi differences drown in round-off: also accept a full step
-                // that halves the force residual
-                let ok = trial_psi <= psi + 1e-4 * alpha * slope
-                    || (alpha == 1.0 && self.residual_norm(&ws.coef, &ws.trial) <= 0.5 * gnorm);
+                // near the minimum Psi differences drown in round-off: a full step that halves
+                // the force residual is accepted first (the common case of a warm start);
+                // otherwise the Armijo test on Psi decides (Psi is evaluated only then)
+                let halves = alpha == 1.0 && self.residual_norm(&ws.coef, &ws.trial) <= 0.5 * gnorm;
+                let ok = halves || {
+                    let base = *psi.get_or_insert_with(|| self.potential(ws, v));
+                    let trial_psi = self.potential(ws, &ws.trial);
+                    let armijo = trial_psi <= base + 1e-4 * alpha * slope;
+                    if armijo {
+                        psi = Some(trial_psi);
+                    }
+                    armijo
+                };
                 if ok {
                     v.copy_from_slice(&ws.trial);
-                    psi = trial_psi;
+                    if halves {
+                        psi = None;
+                    }
                     accepted = true;
                     break;
                 }

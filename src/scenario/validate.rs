@@ -163,30 +163,10 @@ pub fn check_count(field: &str, x: f64, min: u64, max: u64) -> Result<(), Scenar
 
 /// The confinement c = R_0/R - 1 (eq. 2.1), whichever way the scenario gives it.
 pub fn confinement_ratio(geometry: &Geometry) -> f64 {
-    match geometry.confinement {
-        Confinement::Ratio(c) => c,
-        Confinement::ChannelRadius(r) => geometry.reference_radius / r - 1.0,
-    }
+    crate::geometry::Confined::new(geometry).c
 }
 
-/// Friction coefficients (mu_plus, mu_minus) of the ratchet law, eqs. (4.1)-(4.2):
-/// mu_inf^(+/-) = mu_inf -/+ b s/w, mu^(+/-) = mu_inf^(+/-) + (mu_bar - mu_inf^(+/-)) exp(-c/c0).
-pub fn ratchet_coefficients(
-    mu_inf: f64,
-    mu_bar: f64,
-    b: f64,
-    c0: f64,
-    s_over_w: f64,
-    c: f64,
-) -> (f64, f64) {
-    let decay = (-c / c0).exp();
-    let plus_inf = mu_inf - b * s_over_w;
-    let minus_inf = mu_inf + b * s_over_w;
-    (
-        plus_inf + (mu_bar - plus_inf) * decay,
-        minus_inf + (mu_bar - minus_inf) * decay,
-    )
-}
+pub use crate::friction::ratchet_coefficients;
 
 /// Checks every physical range; returns the first violation.
 pub fn validate(s: &Scenario) -> Result<(), ScenarioError> {
