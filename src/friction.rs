@@ -89,6 +89,20 @@ impl WallLaw {
         )
     }
 
+    /// Slope psi', curvature psi'' and majoriser curvature of the wall potential at v, sharing
+    /// one square root (the inner loop of the velocity solve).
+    #[inline]
+    pub fn slope_and_curvatures(&self, p_n: f64, v: f64) -> (f64, f64, f64) {
+        let e = self.v_eps;
+        let r = (v * v + e * e).sqrt();
+        let m = p_n * self.mu(v) / r;
+        (
+            m * v + self.drag * v,
+            m * e * e / (r * r) + self.drag,
+            m + self.drag,
+        )
+    }
+
     /// Curvature of the quadratic majoriser of psi at v (p_n mu / sqrt(v^2 + v_eps^2) + drag):
     /// never smaller than the true curvature, so a Newton step built on it always descends.
     #[inline]

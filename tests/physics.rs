@@ -139,7 +139,8 @@ fn force_balance_and_polymer_conservation() {
         Ok(())
     };
     let r = run(&s, &mut obs, &|| false).unwrap();
-    // the inner velocity solve converges to a relative step of 1e-10; residuals are round-off
+    // the inner velocity solve stops at a relative Newton step of 1e-10 (or after a full step
+    // below 1e-7, whose quadratic successor would be ~1e-14): residuals ~1e-9 of the forces
     assert!(
         r.solver.max_force_residual < 1e-9,
         "force residual {:e}",

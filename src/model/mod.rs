@@ -76,15 +76,23 @@ impl Coefficients {
     }
 }
 
-/// Scratch memory of the velocity solve and the Jacobian assembly.
+/// Scratch memory of the velocity solve and the Jacobian assembly. The gradient and the
+/// v-dependent Hessian diagonal are kept for the current iterate and for the trial point, and
+/// swapped when a trial is accepted.
 #[derive(Debug, Clone, Default)]
 pub struct Workspace {
     pub coef: Coefficients,
     pub grad: Vec<f64>,
+    pub diag: Vec<f64>,
+    /// a_i (majoriser curvature - curvature): what blending adds to the diagonal.
+    pub extra: Vec<f64>,
+    pub trial_grad: Vec<f64>,
+    pub trial_diag: Vec<f64>,
+    pub trial_extra: Vec<f64>,
     pub step: Vec<f64>,
     pub trial: Vec<f64>,
+    pub work: Vec<f64>,
     pub h_lower: Vec<f64>,
-    pub h_diag: Vec<f64>,
     pub h_upper: Vec<f64>,
 }
 
@@ -94,10 +102,15 @@ impl Workspace {
         Self {
             coef: Coefficients::new(n_elements),
             grad: nd.clone(),
+            diag: nd.clone(),
+            extra: nd.clone(),
+            trial_grad: nd.clone(),
+            trial_diag: nd.clone(),
+            trial_extra: nd.clone(),
             step: nd.clone(),
             trial: nd.clone(),
+            work: nd.clone(),
             h_lower: nd.clone(),
-            h_diag: nd.clone(),
             h_upper: nd,
         }
     }

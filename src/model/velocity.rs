@@ -7,7 +7,7 @@
 //! recomputed with the friction curvature replaced by its majoriser p mu / sqrt(v^2 + v_eps^2)
 //! (an iteratively-reweighted step that always descends) and line-searched on Psi.
 
-use super::{Crawler, Workspace};
+use super::{Coefficients, Crawler, Workspace};
 use crate::linsolve::thomas_solve;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -29,8 +29,7 @@ const MAX_ITERATIONS: usize = 200;
 
 impl Crawler {
     /// Dissipation potential at v (element part + wall part).
-    fn potential(&self, ws: &Workspace, v: &[f64]) -> f64 {
-        let c = &ws.coef;
+    fn potential(&self, c: &Coefficients, v: &[f64]) -> f64 {
         let mut psi = 0.0;
         for e in 0..self.n {
             let dv = v[e + 1] - v[e];
@@ -42,47 +41,36 @@ impl Crawler {
         psi
     }
 
-    /// Gradient of the potential (= minus the force residual) into ws.grad; returns its max norm.
-    fn gradient(&self, ws: &mut Workspace, v: &[f64]) -> f64 {
-        self.force_residual(&ws.coef, v, &mut ws.grad);
+    /// One pass over the chain at v: the gradient of the potential (minus the force residual),
+    /// the Hessian diagonal and the majoriser excess; returns max |gradient|.
+    fn evaluate(
+        &self,
+        c: &Coefficients,
+        v: &[f64],
+        grad: &mut [f64],
+        diag: &mut [f64],
+        extra: &mut [f64],
+    ) -> f64 {
+        let n = self.n;
         let mut m: f64 = 0.0;
-        for g in ws.grad.iter_mut() {
-            *g = -*g;
+        let (mut left_force, mut left_visc) = (0.0, 0.0);
+        for i in 0..=n {
+            let (right_force, right_visc) = if i < n {
+                (Self::element_force(c, i, v), c.visc[i])
+            } else {
+                (0.0, 0.0)
+            };
+            let (slope, curv, maj) = self.wall.slope_and_curvatures(c.node_pn[i], v[i]);
+            let a = c.wall_area[i];
+            let g = left_force - right_force + a * slope;
+            grad[i] = g;
             m = m.max(g.abs());
+            diag[i] = left_visc + right_visc + a * curv;
+            extra[i] = a * (maj - curv);
+            left_force = right_force;
+            left_visc = right_visc;
         }
         m
-    }
-
-    /// Newton direction into ws.step: H_theta d = -grad, where the friction curvature is
-    /// blended a fraction `theta` of the way toward its majoriser.
-    fn direction(&self, ws: &mut Workspace, v: &[f64], theta: f64) -> Result<(), VelocityError> {
-        let n = self.n;
-        {
-            let Workspace {
-                coef,
-                h_lower,
-                h_diag,
-                h_upper,
-                ..
-            } = ws;
-            self.hessian(coef, v, h_lower, h_diag, h_upper);
-            if theta > 0.0 {
-                for i in 0..=n {
-                    let (_, _, curv) = self.wall.potential(coef.node_pn[i], v[i]);
-                    let maj = self.wall.majoriser_curvature(coef.node_pn[i], v[i]);
-                    h_diag[i] += theta * coef.wall_area[i] * (maj - curv);
-                }
-            }
-        }
-        for i in 0..=n {
-            ws.step[i] = -ws.grad[i];
-        }
-        let ok = thomas_solve(&ws.h_lower, &mut ws.h_diag, &ws.h_upper, &mut ws.step);
-        if ok {
-            Ok(())
-        } else {
-            Err(VelocityError::Singular)
-        }
     }
 
     /// Solve the force balance for the node velocities at stretches `lambda` and time `t`,
@@ -100,19 +88,32 @@ impl Crawler {
         if v.iter().any(|x| !x.is_finite()) {
             v.iter_mut().for_each(|x| *x = 0.0);
         }
+        let n = self.n;
+        // the off-diagonal of the Hessian (-visc) does not depend on v
+        for i in 0..=n {
+            ws.h_lower[i] = if i > 0 { -ws.coef.visc[i - 1] } else { 0.0 };
+            ws.h_upper[i] = if i < n { -ws.coef.visc[i] } else { 0.0 };
+        }
         let eps = self.wall.v_eps;
-        let mut gnorm = self.gradient(ws, v);
+        let mut gnorm = self.evaluate(&ws.coef, v, &mut ws.grad, &mut ws.diag, &mut ws.extra);
         let mut psi: Option<f64> = None;
         // curvature blend toward the majoriser: raised after a step that needed backtracking
         // (Newton overshooting a stick point), relaxed after full steps
         let mut theta: f64 = 0.0;
         for it in 0..MAX_ITERATIONS {
-            self.direction(ws, v, theta)?;
+            // Newton direction: (H + theta * extra) d = -grad
+            for i in 0..=n {
+                ws.work[i] = ws.diag[i] + theta * ws.extra[i];
+                ws.step[i] = -ws.grad[i];
+            }
+            if !thomas_solve(&ws.h_lower, &mut ws.work, &ws.h_upper, &mut ws.step) {
+                return Err(VelocityError::Singular);
+            }
             let vmax = v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
             let smax = ws.step.iter().fold(0.0f64, |m, x| m.max(x.abs()));
             if smax <= self.velocity_tol * (vmax + eps) {
                 // converged: the last tiny step refines to round-off
-                for i in 0..=self.n {
+                for i in 0..=n {
                     v[i] += ws.step[i];
                 }
                 return Ok(VelocityStats { iterations: it + 1 });
@@ -121,16 +122,23 @@ impl Crawler {
             let mut alpha = 1.0;
             let mut accepted = false;
             for _ in 0..60 {
-                for i in 0..=self.n {
+                for i in 0..=n {
                     ws.trial[i] = v[i] + alpha * ws.step[i];
                 }
+                let tnorm = self.evaluate(
+                    &ws.coef,
+                    &ws.trial,
+                    &mut ws.trial_grad,
+                    &mut ws.trial_diag,
+                    &mut ws.trial_extra,
+                );
                 // near the minimum Psi differences drown in round-off: a full step that halves
                 // the force residual is accepted first (the common case of a warm start);
                 // otherwise the Armijo test on Psi decides (Psi is evaluated only then)
-                let halves = alpha == 1.0 && self.residual_norm(&ws.coef, &ws.trial) <= 0.5 * gnorm;
+                let halves = alpha == 1.0 && tnorm <= 0.5 * gnorm;
                 let ok = halves || {
-                    let base = *psi.get_or_insert_with(|| self.potential(ws, v));
-                    let trial_psi = self.potential(ws, &ws.trial);
+                    let base = *psi.get_or_insert_with(|| self.potential(&ws.coef, v));
+                    let trial_psi = self.potential(&ws.coef, &ws.trial);
                     let armijo = trial_psi <= base + 1e-4 * alpha * slope;
                     if armijo {
                         psi = Some(trial_psi);
@@ -139,6 +147,10 @@ impl Crawler {
                 };
                 if ok {
                     v.copy_from_slice(&ws.trial);
+                    std::mem::swap(&mut ws.grad, &mut ws.trial_grad);
+                    std::mem::swap(&mut ws.diag, &mut ws.trial_diag);
+                    std::mem::swap(&mut ws.extra, &mut ws.trial_extra);
+                    gnorm = tnorm;
                     if halves {
                         psi = None;
                     }
@@ -146,6 +158,16 @@ impl Crawler {
                     break;
                 }
                 alpha *= 0.5;
+            }
+            // Newton converges quadratically once the stick/slip pattern has settled: after a
+            // full, unblended step of relative size below sqrt(tol), the next one would be below
+            // tol, so stop without computing it
+            if accepted
+                && alpha == 1.0
+                && theta == 0.0
+                && smax <= self.velocity_tol.sqrt() * 0.01 * (vmax + eps)
+            {
+                return Ok(VelocityStats { iterations: it + 1 });
             }
             if !accepted {
                 if theta >= 1.0 {
@@ -161,7 +183,6 @@ impl Crawler {
             } else {
                 0.5 * theta
             };
-            gnorm = self.gradient(ws, v);
         }
         Err(VelocityError::NoConvergence(MAX_ITERATIONS))
     }
