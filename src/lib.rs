@@ -24,3 +24,7 @@ pub mod scenario;
 pub mod schedule;
 pub mod simulate;
 pub mod units;
+
+// the quasi-static reference theory and the dynamic-vs-quasi-static comparison
+pub mod compare;
+pub mod quasistatic;

@@ -1,0 +1,338 @@
+//! `gelcrawl compare`: the dynamic simulation side by side with the paper's quasi-static theory
+//! (numerical profile and closed form, [`crate::quasistatic`]) and the paper's measurements,
+//! for one scenario or a grid of scenarios run in parallel.
+
+pub mod grid;
+pub mod output;
+
+use crate::friction::WallLaw;
+use crate::geometry::Confined;
+use crate::quasistatic::{
+    ClosedForm, Optimum, QuasiStatic, Regime, StepModel, Swelling, closed_form,
+    critical_confinement, critical_friction_scale, critical_length, critical_s_over_w,
+    optimal_confinement,
+};
+use crate::scenario::{DEFAULT_SCENARIO_NAME, DEFAULT_SCENARIO_TOML, FrictionLaw, Scenario};
+use crate::simulate::{self, RunResult, StepEvent};
+use anyhow::{Context, Result};
+use grid::{Axis, Point, build_points, parse_axis};
+use rayon::prelude::*;
+use serde::Serialize;
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+
+/// Arguments of `gelcrawl compare`.
+#[derive(clap::Args, Debug, Clone, Default)]
+pub struct CompareArgs {
+    /// Scenario TOML file (default: the embedded paper experiment c = 0.67, s/w = 0.5).
+    pub file: Option<PathBuf>,
+    /// A grid axis KEY=VALUES: any scenario key with a comma list (0,0.2,0.5 or "2 min,40 min")
+    /// or a linear range START:STOP:COUNT, both ends included (0.1:1:10). Repeat for a grid:
+    /// every combination is run, the last axis varying fastest. geometry.confinement and
+    /// geometry.channel_radius replace each other, as do the ratchet keys and mu_plus/mu_minus.
+    #[arg(long = "axis", value_name = "KEY=VALUES")]
+    pub axes: Vec<String>,
+    /// Override a scenario value at every grid point, e.g. --set "schedule.t_cold=40 min".
+    /// Repeatable; same syntax as `run --set`.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub overrides: Vec<String>,
+    /// Also write one CSV row per grid point (SI units, same columns as --json) to FILE.
+    #[arg(long, value_name = "FILE")]
+    pub csv: Option<PathBuf>,
+    /// Print one JSON document (SI units in the key names) on stdout instead of the tables.
+    #[arg(long)]
+    pub json: bool,
+    /// Also find the optimal confinement c* in [0.05, 1] for every ratchet s/w of the grid,
+    /// for the three models (closed form and quasi-static to 1e-4 in c, dynamic to 1e-2; the
+    /// dynamic search costs about 20 simulations per s/w).
+    #[arg(long)]
+    pub optimum: bool,
+    /// Skip the dynamic simulation: quasi-static theory only (instant).
+    #[arg(long)]
+    pub no_dynamic: bool,
+    /// Number of worker threads (default: all cores).
+    #[arg(long, value_name = "N")]
+    pub jobs: Option<usize>,
+}
+
+/// One measured step of the paper [m] (section 2.2, fig. 3): 0.32 cm per cycle at c = 0.67
+/// (R = 0.3 cm), s/w = 0.5; a zero mean step on symmetric ridges (s/w = 0), reported for the
+/// four channels of fig. 3b.
+const MEASURED: [(f64, f64, f64); 5] = [
+    (2.0 / 3.0, 0.5, 0.0032),
+    (0.25, 0.0, 0.0),
+    (3.0 / 7.0, 0.0, 0.0),
+    (2.0 / 3.0, 0.0, 0.0),
+    (1.0, 0.0, 0.0),
+];
+
+/// The paper's measured step for this scenario, if it reproduces one of the measured
+/// experiments: the paper's particle (R_d = 0.28 cm, L_d = 0.8 cm, R_0 = 0.5 cm) with c within
+/// 0.01 (the paper rounds c to two digits) and s/w within 0.005 of a measured point.
+pub fn measured_step(s: &Scenario) -> Option<f64> {
+    let g = &s.geometry;
+    let near = |a: f64, b: f64| (a / b - 1.0).abs() < 1e-6;
+    if !(near(g.dry_radius, 0.0028) && near(g.dry_length, 0.008) && near(g.reference_radius, 0.005))
+    {
+        return None;
+    }
+    let FrictionLaw::Ratchet { s_over_w, .. } = s.friction.law else {
+        return None;
+    };
+    let c = Confined::new(g).c;
+    MEASURED
+        .iter()
+        .find(|(mc, ms, _)| (c - mc).abs() <= 0.01 && (s_over_w - ms).abs() <= 0.005)
+        .map(|m| m.2)
+}
+
+/// (a - b)/|b|, when b is at least a micron (otherwise a relative difference means nothing).
+fn relative(a: Option<f64>, b: Option<f64>) -> Option<f64> {
+    let (a, b) = (a?, b?);
+    (b.abs() >= 1e-6).then(|| (a - b) / b.abs())
+}
+
+/// One grid point compared across the models (SI units).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Row {
+    /// The axis values of this point.
+    pub axes: BTreeMap<String, String>,
+    pub scenario: String,
+    pub confinement: f64,
+    pub s_over_w: Option<f64>,
+    pub mu_plus: f64,
+    pub mu_minus: f64,
+    pub reference_length_m: f64,
+    pub eps_s: f64,
+    /// Dynamic mean step over the steady cycles (2..n) and over all cycles [m].
+    pub dynamic_step_m: Option<f64>,
+    pub dynamic_step_all_cycles_m: Option<f64>,
+    pub quasistatic_step_m: Option<f64>,
+    pub closed_form_step_m: Option<f64>,
+    pub measured_step_m: Option<f64>,
+    /// (dynamic - reference)/|reference|.
+    pub rel_diff_dynamic_vs_quasistatic: Option<f64>,
+    pub rel_diff_dynamic_vs_closed_form: Option<f64>,
+    pub rel_diff_dynamic_vs_measured: Option<f64>,
+    /// Swelling anchor point alpha = 1 - 2 X_AP/L0: dynamic (last cycle), quasi-static, (3.6).
+    pub dynamic_alpha: Option<f64>,
+    pub quasistatic_alpha: Option<f64>,
+    pub closed_form_alpha: Option<f64>,
+    /// Strain at the swelling AP: dynamic (end of the last swelling phase), quasi-static, (3.11).
+    pub dynamic_eps_ap: Option<f64>,
+    pub quasistatic_eps_ap: Option<f64>,
+    pub closed_form_eps_ap: Option<f64>,
+    pub dynamic_locked: Option<bool>,
+    pub quasistatic_locked: Option<bool>,
+    pub quasistatic_regime: Option<Regime>,
+    pub quasistatic_l_minus_m: Option<f64>,
+    pub quasistatic_l_plus_m: Option<f64>,
+    /// L0 - (l- + l+): positive = locked.
+    pub locking_margin_m: Option<f64>,
+    /// Quasi-static design rule: the longest dry particle that still crawls [m], the largest
+    /// factor on both friction coefficients, the smallest ratchet s/w and the largest
+    /// confinement c (searched up to 1) that still crawl.
+    pub critical_dry_length_m: Option<f64>,
+    pub critical_friction_scale: Option<f64>,
+    pub critical_s_over_w: Option<f64>,
+    pub critical_confinement: Option<f64>,
+    pub dynamic_error: Option<String>,
+    pub quasistatic_error: Option<String>,
+    pub warnings: Vec<String>,
+}
+
+fn run_dynamic(s: &Scenario) -> Result<RunResult, String> {
+    let mut obs = |_: &StepEvent| -> Result<(), String> { Ok(()) };
+    simulate::run(s, &mut obs, &|| false).map_err(|e| e.to_string())
+}
+
+/// Evaluates the three models (and the measurement) at one grid point.
+pub fn compare_point(point: &Point, dynamic: bool) -> Row {
+    let s = &point.scenario;
+    let sw = Swelling::new(s);
+    let cf: ClosedForm = closed_form(&sw);
+    let qs = QuasiStatic::solve(&sw);
+    let dy = dynamic.then(|| run_dynamic(s));
+    let dyn_ok = dy.as_ref().and_then(|r| r.as_ref().ok());
+    let last = dyn_ok.and_then(|r| r.cycles.last());
+    let qs_ok = qs.as_ref().ok();
+    let measured = measured_step(s);
+    let dynamic_step = dyn_ok.and_then(|r| r.mean_step_steady_m);
+    let qs_step = qs_ok.and_then(|q| q.step_m);
+    let closed_step = cf.step_m.is_finite().then_some(cf.step_m);
+    let s_over_w = match s.friction.law {
+        FrictionLaw::Ratchet { s_over_w, .. } => Some(s_over_w),
+        FrictionLaw::Explicit { .. } => None,
+    };
+    let wall = WallLaw::new(&s.friction, cf.confinement);
+    Row {
+        axes: point.labels.iter().cloned().collect(),
+        scenario: s.name.clone(),
+        confinement: cf.confinement,
+        s_over_w,
+        mu_plus: wall.mu_plus,
+        mu_minus: wall.mu_minus,
+        reference_length_m: cf.reference_length_m,
+        eps_s: cf.eps_s,
+        dynamic_step_m: dynamic_step,
+        dynamic_step_all_cycles_m: dyn_ok.and_then(|r| r.mean_step_m),
+        quasistatic_step_m: qs_step,
+        closed_form_step_m: closed_step,
+        measured_step_m: measured,
+        rel_diff_dynamic_vs_quasistatic: relative(dynamic_step, qs_step),
+        rel_diff_dynamic_vs_closed_form: relative(dynamic_step, closed_step),
+        rel_diff_dynamic_vs_measured: relative(dynamic_step, measured),
+        dynamic_alpha: last.and_then(|c| c.alpha_swell),
+        quasistatic_alpha: qs_ok.and_then(|q| q.alpha),
+        closed_form_alpha: cf.alpha.is_finite().then_some(cf.alpha),
+        dynamic_eps_ap: last.and_then(|c| c.eps_ap),
+        quasistatic_eps_ap: qs_ok.and_then(|q| q.eps_ap),
+        closed_form_eps_ap: cf.eps_ap.is_finite().then_some(cf.eps_ap),
+        dynamic_locked: dyn_ok.map(|r| r.locked),
+        quasistatic_locked: qs_ok.map(|q| q.regime.is_locked()),
+        quasistatic_regime: qs_ok.map(|q| q.regime),
+        quasistatic_l_minus_m: qs_ok.and_then(|q| q.l_minus_m),
+        quasistatic_l_plus_m: qs_ok.and_then(|q| q.l_plus_m),
+        locking_margin_m: qs_ok.and_then(|q| q.locking_margin_m),
+        critical_dry_length_m: critical_length(&sw).map(|l| l.dry_length_m),
+        critical_friction_scale: critical_friction_scale(&sw),
+        critical_s_over_w: critical_s_over_w(s),
+        critical_confinement: critical_confinement(s, 1.0),
+        dynamic_error: dy.and_then(|r| r.err()),
+        quasistatic_error: qs.err().map(|e| e.to_string()),
+        warnings: crate::derived::Derived::new(s).warnings,
+    }
+}
+
+/// The optimal confinements of one group of grid points that differ only in confinement.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct GroupOptimum {
+    /// The axis values shared by the group (every axis but the confinement).
+    pub axes: BTreeMap<String, String>,
+    pub s_over_w: Option<f64>,
+    pub closed_form: Optimum,
+    pub quasistatic: Optimum,
+    pub dynamic: Option<Optimum>,
+}
+
+fn is_confinement_key(k: &str) -> bool {
+    matches!(k, "geometry.confinement" | "geometry.channel_radius")
+}
+
+/// One representative point per group of points equal in everything but the confinement.
+fn optimum_groups(points: &[Point]) -> Vec<&Point> {
+    let mut seen: Vec<Vec<(String, String)>> = Vec::new();
+    let mut reps = Vec::new();
+    for p in points {
+        let key: Vec<_> = p
+            .labels
+            .iter()
+            .filter(|(k, _)| !is_confinement_key(k))
+            .cloned()
+            .collect();
+        if !seen.contains(&key) {
+            seen.push(key);
+            reps.push(p);
+        }
+    }
+    reps
+}
+
+fn group_optimum(p: &Point, dynamic: bool) -> GroupOptimum {
+    let s = &p.scenario;
+    GroupOptimum {
+        axes: p
+            .labels
+            .iter()
+            .filter(|(k, _)| !is_confinement_key(k))
+            .cloned()
+            .collect(),
+        s_over_w: match s.friction.law {
+            FrictionLaw::Ratchet { s_over_w, .. } => Some(s_over_w),
+            FrictionLaw::Explicit { .. } => None,
+        },
+        closed_form: optimal_confinement(s, StepModel::ClosedForm),
+        quasistatic: optimal_confinement(s, StepModel::QuasiStatic),
+        dynamic: dynamic.then(|| optimal_confinement(s, StepModel::Dynamic)),
+    }
+}
+
+/// Everything `compare` computes.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Comparison {
+    /// Name of the base scenario and the common overrides.
+    pub scenario: String,
+    pub overrides: Vec<String>,
+    /// The grid axes in order (key, values).
+    pub axes: Vec<(String, Vec<String>)>,
+    pub points: Vec<Row>,
+    pub optimum: Option<Vec<GroupOptimum>>,
+}
+
+/// Reads the scenario and the grid, then evaluates every point (and the optima) in parallel.
+pub fn run_comparison(args: &CompareArgs) -> Result<Comparison> {
+    let axes: Vec<Axis> = args
+        .axes
+        .iter()
+        .map(|a| parse_axis(a))
+        .collect::<Result<_>>()?;
+    let (text, source) = match &args.file {
+        Some(path) => (
+            std::fs::read_to_string(path)
+                .with_context(|| format!("cannot read scenario file {}", path.display()))?,
+            path.display().to_string(),
+        ),
+        None => (
+            DEFAULT_SCENARIO_TOML.to_string(),
+            DEFAULT_SCENARIO_NAME.to_string(),
+        ),
+    };
+    let points = build_points(&text, &source, &args.overrides, &axes)?;
+    let dynamic = !args.no_dynamic;
+    let work = || {
+        let rows: Vec<Row> = points
+            .par_iter()
+            .map(|p| compare_point(p, dynamic))
+            .collect();
+        let optimum = args.optimum.then(|| {
+            optimum_groups(&points)
+                .par_iter()
+                .map(|p| group_optimum(p, dynamic))
+                .collect()
+        });
+        (rows, optimum)
+    };
+    let (points_out, optimum) = match args.jobs {
+        Some(n) => rayon::ThreadPoolBuilder::new()
+            .num_threads(n.max(1))
+            .build()
+            .context("cannot start the worker threads")?
+            .install(work),
+        None => work(),
+    };
+    Ok(Comparison {
+        scenario: points
+            .first()
+            .map(|p| p.scenario.name.clone())
+            .unwrap_or_default(),
+        overrides: args.overrides.clone(),
+        axes: axes.into_iter().map(|a| (a.key, a.values)).collect(),
+        points: points_out,
+        optimum,
+    })
+}
+
+/// The `compare` subcommand: tables on stdout (or JSON with `--json`), CSV with `--csv`.
+pub fn compare_command(args: &CompareArgs) -> Result<()> {
+    let cmp = run_comparison(args)?;
+    if let Some(path) = &args.csv {
+        std::fs::write(path, output::csv(&cmp))
+            .with_context(|| format!("cannot write {}", path.display()))?;
+    }
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&cmp)?);
+    } else {
+        print!("{}", output::tables(&cmp));
+    }
+    Ok(())
+}

@@ -1,0 +1,92 @@
+//! The paper's quasi-static theory of one swelling stroke (Vernerey & Shen 2017, section 3;
+//! MODEL.md section 9), the reference the dynamic simulation is compared with.
+//!
+//! Two versions of the theory:
+//! * [`closed_form`]: the paper's closed-form step, eqs. (3.6)-(3.11) with friction (4.1)-(4.2);
+//! * [`profile`]: the swollen profile obtained by integrating the force balance (3.1) with
+//!   s_eq(phi) = S (eq. 3.5) from both free ends, the anchor point placed by continuity of the
+//!   axial stress, and the friction-locked profile when the single-AP one does not exist.
+//!
+//! On top of them: the locking design rules ([`design`]) and the optimal confinement c*
+//! ([`optimum`]). [`ode`] and [`roots`] are the small numerical tools they use.
+//!
+//! Both versions describe the end of a long cold phase starting from the reference state
+//! (phi = phi0 everywhere) and, like the paper, take the shrinking stroke as the mirror image of
+//! the swelling one.
+
+pub mod closed_form;
+pub mod design;
+pub mod ode;
+pub mod optimum;
+pub mod profile;
+pub mod roots;
+
+pub use closed_form::{C_BAR, ClosedForm, closed_form};
+pub use design::{
+    CriticalLength, critical_confinement, critical_friction_scale, critical_length,
+    critical_s_over_w, locking_margin,
+};
+pub use optimum::{Optimum, StepModel, optimal_confinement};
+pub use profile::{QuasiStatic, Regime};
+
+use crate::derived::coldest_temperature;
+use crate::friction::WallLaw;
+use crate::geometry::Confined;
+use crate::material::{Gel, Mixing};
+use crate::scenario::Scenario;
+
+/// Everything the quasi-static theory needs from a scenario: the gel in its channel at the cold
+/// temperature, the two friction coefficients and the free swollen state phi_S.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Swelling {
+    pub gel: Gel,
+    /// Mixing law at the cold (swelling) temperature.
+    pub mix: Mixing,
+    /// The coldest bath temperature of the schedule [K].
+    pub temperature: f64,
+    /// Forward and backward friction coefficients (4.1)-(4.2) (or as given).
+    pub mu_plus: f64,
+    pub mu_minus: f64,
+    /// Free-end swollen state: s_eq(phi_S) = 0 at the cold temperature.
+    pub phi_s: f64,
+}
+
+impl Swelling {
+    pub fn new(s: &Scenario) -> Swelling {
+        let geom = Confined::new(&s.geometry);
+        let gel = Gel::new(&s.material, geom);
+        let wall = WallLaw::new(&s.friction, geom.c);
+        let temperature = coldest_temperature(&s.schedule);
+        Swelling {
+            gel,
+            mix: gel.mixing(temperature),
+            temperature,
+            mu_plus: wall.mu_plus,
+            mu_minus: wall.mu_minus,
+            phi_s: gel.free_equilibrium(temperature),
+        }
+    }
+
+    /// The same gel against other friction coefficients.
+    pub fn with_friction(&self, mu_plus: f64, mu_minus: f64) -> Swelling {
+        Swelling {
+            mu_plus,
+            mu_minus,
+            ..*self
+        }
+    }
+
+    pub fn geom(&self) -> &Confined {
+        &self.gel.geom
+    }
+
+    /// Reference length L0 (3.9) [m].
+    pub fn reference_length(&self) -> f64 {
+        self.gel.geom.reference_length
+    }
+
+    /// Free swollen strain eps_S = phi0/phi_S - 1 (text after eq. 3.10).
+    pub fn eps_s(&self) -> f64 {
+        self.gel.geom.phi0 / self.phi_s - 1.0
+    }
+}
