@@ -39,7 +39,9 @@ fn newton_matrix(n: usize, c: f64) -> ReducedJacobian {
     let mut s = Scenario::embedded_default();
     s.numerics.elements = n;
     let eq = CrawlerEquations::new(Crawler::new(&s));
-    let mut y: Vec<f64> = (0..n).map(|e| 1.1 + 0.05 * (3.0 * e as f64 / n as f64).sin()).collect();
+    let mut y: Vec<f64> = (0..n)
+        .map(|e| 1.1 + 0.05 * (3.0 * e as f64 / n as f64).sin())
+        .collect();
     y.push(0.0);
     let x = NalgebraVec::from_vec(y, NalgebraContext::default());
     let mut j = ReducedJacobian::identity(n + 1, 0.0, NalgebraContext::default());
@@ -105,7 +107,8 @@ fn solvers(c: &mut Criterion) {
             })
         });
         let size = 2 * (n + 1);
-        let sparse = SparseColMat::<usize, f64>::try_new_from_triplets(size, size, &augmented(&m)).unwrap();
+        let sparse =
+            SparseColMat::<usize, f64>::try_new_from_triplets(size, size, &augmented(&m)).unwrap();
         let mut full_rhs = rhs.clone();
         full_rhs.resize(size, 0.0);
         let col = faer::col::Col::from_fn(size, |i| full_rhs[i]);
@@ -117,11 +120,21 @@ fn solvers(c: &mut Criterion) {
             let mut x = NalgebraVec::from_vec(rhs.clone(), NalgebraContext::default());
             solver.solve_in_place(&mut x).unwrap();
             let xf = sparse.sp_lu().unwrap().solve(&col);
-            let xd = dense.clone().lu().solve(&nalgebra::DVector::from_vec(rhs.clone())).unwrap();
+            let xd = dense
+                .clone()
+                .lu()
+                .solve(&nalgebra::DVector::from_vec(rhs.clone()))
+                .unwrap();
             for i in 0..=n {
                 let r = x.get_index(i);
-                assert!((r - xf[i]).abs() < 1e-8 * (1.0 + r.abs()), "faer differs at {i}");
-                assert!((r - xd[i]).abs() < 1e-8 * (1.0 + r.abs()), "dense differs at {i}");
+                assert!(
+                    (r - xf[i]).abs() < 1e-8 * (1.0 + r.abs()),
+                    "faer differs at {i}"
+                );
+                assert!(
+                    (r - xd[i]).abs() < 1e-8 * (1.0 + r.abs()),
+                    "dense differs at {i}"
+                );
             }
         }
         g.bench_function(BenchmarkId::new("faer_sparse_lu_augmented", n), |b| {

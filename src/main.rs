@@ -36,6 +36,9 @@ enum Command {
     Run(RunArgs),
     /// Validate a scenario and print the derived quantities, without simulating.
     Check(ScenarioArgs),
+    /// Compare the dynamic step with the paper's quasi-static theory and measurements, for one
+    /// scenario or a grid of scenarios.
+    Compare(gelcrawl::compare::CompareArgs),
     /// Print a scenario file: the embedded default, or FILE fully resolved (every default filled in, SI units).
     Scenario(ScenarioArgs),
 }
@@ -159,12 +162,26 @@ fn run(args: &RunArgs) -> Result<(), Failure> {
     }
 }
 
+fn compare(args: &gelcrawl::compare::CompareArgs) -> Result<(), Failure> {
+    gelcrawl::compare::compare_command(args).map_err(|e| {
+        // a solver failure at a grid point is exit 1; everything else is bad input
+        let solver = e
+            .chain()
+            .any(|c| c.downcast_ref::<simulate::SimError>().is_some());
+        Failure {
+            code: if solver { 1 } else { 2 },
+            message: format!("{e:#}"),
+        }
+    })
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let outcome = match &cli.command {
         Command::Run(a) => run(a),
         Command::Check(a) => check(a),
         Command::Scenario(a) => print_scenario(a),
+        Command::Compare(a) => compare(a),
     };
     match outcome {
         Ok(()) => ExitCode::SUCCESS,

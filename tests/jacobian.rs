@@ -14,7 +14,11 @@ use gelcrawl::scenario::{DEFAULT_SCENARIO_TOML, load_scenario};
 fn equations(overrides: &[&str]) -> CrawlerEquations {
     let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
     let s = load_scenario(DEFAULT_SCENARIO_TOML, "test", &o).unwrap();
-    CrawlerEquations::new(Crawler::new(&s))
+    let mut crawler = Crawler::new(&s);
+    // finite differences with steps of 1e-6 need the function to ~1e-14: solve the
+    // velocities to round-off (the time stepper uses 1e-10)
+    crawler.velocity_tol = 1e-14;
+    CrawlerEquations::new(crawler)
 }
 
 /// A smooth, non-uniform state: lambda_e = base + amp sin(...) with x_0 = 0.
