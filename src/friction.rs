@@ -135,7 +135,7 @@ mod tests {
             v_eps: 1e-8,
             drag: 1e3,
         };
-        for v in [-3e-6, -2e-8, 1e-9, 5e-8, 4e-6] {
+        for v in [-3e-6f64, -2e-8, 1e-9, 5e-8, 4e-6] {
             let h = 1e-4 * v.abs();
             let (_, d, c) = w.potential(1e4, v);
             let fd = (w.potential(1e4, v + h).0 - w.potential(1e4, v - h).0) / (2.0 * h);

@@ -15,6 +15,7 @@ pub mod linsolve;
 pub mod material;
 pub mod model;
 pub mod observe;
+pub mod record;
 pub mod report;
 
 pub mod scenario;

@@ -3,13 +3,16 @@
 
 use clap::{Args, Parser, Subcommand};
 use gelcrawl::derived::Derived;
+use gelcrawl::record::{self, RecordConfig, RecordError};
 use gelcrawl::scenario::{
     self, DEFAULT_SCENARIO_NAME, DEFAULT_SCENARIO_TOML, Scenario, ScenarioError,
 };
-use gelcrawl::simulate::{self, StepEvent};
+use gelcrawl::simulate::{self, SimError, StepEvent};
 use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 #[derive(Parser)]
 #[command(
@@ -38,6 +41,15 @@ enum Command {
     Check(ScenarioArgs),
     /// Print a scenario file: the embedded default, or FILE fully resolved (every default filled in, SI units).
     Scenario(ScenarioArgs),
+    /// Summarise an MCAP recording written by `gelcrawl run -o`: topics, counts, duration, the
+    /// stored scenario and the per-cycle steps recomputed from the logged states.
+    Inspect(InspectArgs),
+}
+
+#[derive(Args)]
+struct InspectArgs {
+    /// The recording (.mcap).
+    file: PathBuf,
 }
 
 #[derive(Args)]
@@ -60,7 +72,17 @@ struct RunArgs {
     /// No progress indicator on stderr.
     #[arg(long, short)]
     quiet: bool,
+    /// Record the run as an MCAP file that replays in Foxglove (see docs/foxglove.md). Written
+    /// to a temporary file and renamed when complete.
+    #[arg(long, short = 'o', value_name = "FILE.mcap")]
+    output: Option<PathBuf>,
+    /// Simulated seconds per second of playback in the recording (overrides output.time_scale).
+    #[arg(long, value_name = "X")]
+    time_scale: Option<f64>,
 }
+
+/// Attachment name of the embedded default scenario in a recording.
+const DEFAULT_SCENARIO_FILE_NAME: &str = "paper-c0.67-sw0.5.toml";
 
 /// An error with the exit code it deserves.
 struct Failure {
@@ -111,8 +133,43 @@ fn print_scenario(args: &ScenarioArgs) -> Result<(), Failure> {
     Ok(())
 }
 
+/// The command line, quoted where needed, as stored in a recording.
+fn command_line() -> String {
+    std::env::args()
+        .map(|a| {
+            if a.is_empty() || a.contains(|c: char| c.is_whitespace() || "'\"\\$".contains(c)) {
+                format!("'{}'", a.replace('\'', "'\\''"))
+            } else {
+                a
+            }
+        })
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+/// A flag raised by SIGINT/SIGTERM (Ctrl-C), polled by the simulation between steps.
+fn interrupt_flag() -> Arc<AtomicBool> {
+    let flag = Arc::new(AtomicBool::new(false));
+    let f = flag.clone();
+    if let Err(e) = ctrlc::set_handler(move || f.store(true, Ordering::SeqCst)) {
+        eprintln!("warning: cannot install the interrupt handler: {e}");
+    }
+    flag
+}
+
 fn run(args: &RunArgs) -> Result<(), Failure> {
-    let (s, _text) = load(&args.scenario)?;
+    let (mut s, text) = load(&args.scenario)?;
+    if let Some(x) = args.time_scale {
+        if !(x.is_finite() && x > 0.0) {
+            return Err(Failure {
+                code: 2,
+                message: format!(
+                    "--time-scale must be a positive number of simulated seconds per second, got {x}"
+                ),
+            });
+        }
+        s.output.time_scale = x;
+    }
     let progress = (!args.quiet && std::io::stderr().is_terminal()).then(|| {
         let bar = indicatif::ProgressBar::new(1000);
         bar.set_style(
@@ -132,14 +189,64 @@ fn run(args: &RunArgs) -> Result<(), Failure> {
         }
         Ok(())
     };
-    let result = simulate::run(&s, &mut observer, &|| false);
+    let flag = interrupt_flag();
+    let stop = || flag.load(Ordering::SeqCst);
+    let interrupted = |e: &SimError| matches!(e, SimError::Interrupted { .. });
+    let result = match &args.output {
+        None => simulate::run(&s, &mut observer, &stop).map_err(|e| Failure {
+            code: if interrupted(&e) { 130 } else { 1 },
+            message: e.to_string(),
+        }),
+        Some(path) => {
+            let existed = path.is_file();
+            let cfg = RecordConfig {
+                command_line: command_line(),
+                scenario_text: text,
+                scenario_file_name: match &args.scenario.file {
+                    Some(f) => f
+                        .file_name()
+                        .map(|n| n.to_string_lossy().into_owned())
+                        .unwrap_or_else(|| f.display().to_string()),
+                    None => DEFAULT_SCENARIO_FILE_NAME.to_string(),
+                },
+            };
+            match record::record_run(&s, &cfg, path, &mut observer, &stop) {
+                Ok((r, stats)) => {
+                    if !args.quiet {
+                        let counts: Vec<String> = stats
+                            .messages
+                            .iter()
+                            .map(|(t, n)| format!("{n} {t}"))
+                            .collect();
+                        eprintln!(
+                            "wrote {} ({:.1} kB): {}",
+                            path.display(),
+                            stats.bytes as f64 / 1e3,
+                            counts.join(", ")
+                        );
+                    }
+                    Ok(r)
+                }
+                Err(e) => {
+                    let code = match &e {
+                        RecordError::Run { source, .. } if interrupted(source) => 130,
+                        RecordError::Run { .. } => 1,
+                        RecordError::Output { .. } => 2,
+                    };
+                    let mut message = e.to_string();
+                    if existed {
+                        message
+                            .push_str(&format!(" (the existing {} is unchanged)", path.display()));
+                    }
+                    Err(Failure { code, message })
+                }
+            }
+        }
+    };
     if let Some(bar) = &progress {
         bar.finish_and_clear();
     }
-    let r = result.map_err(|e| Failure {
-        code: 1,
-        message: e.to_string(),
-    })?;
+    let r = result?;
     if args.json {
         let text = serde_json::to_string_pretty(&r).map_err(|e| Failure {
             code: 1,
@@ -152,12 +259,20 @@ fn run(args: &RunArgs) -> Result<(), Failure> {
     Ok(())
 }
 
+fn inspect(args: &InspectArgs) -> Result<(), Failure> {
+    let i = record::inspect::inspect_file(&args.file)
+        .map_err(|message| Failure { code: 2, message })?;
+    print!("{}", record::inspect::report(&args.file, &i));
+    Ok(())
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let outcome = match &cli.command {
         Command::Run(a) => run(a),
         Command::Check(a) => check(a),
         Command::Scenario(a) => print_scenario(a),
+        Command::Inspect(a) => inspect(a),
     };
     match outcome {
         Ok(()) => ExitCode::SUCCESS,

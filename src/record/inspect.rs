@@ -1,0 +1,262 @@
+//! Reading a gelcrawl recording back: topics, counts, duration, the stored scenario, and the
+//! per-cycle steps recomputed from the logged cycle-end states.
+
+use super::schemas::{METADATA_NAME, TOPIC_STATE};
+use crate::observe::least_squares_slope;
+use std::collections::BTreeMap;
+use std::fmt::Write;
+use std::path::Path;
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct TopicSummary {
+    pub topic: String,
+    pub schema: String,
+    pub messages: u64,
+}
+
+/// One cycle as recomputed from the log.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LoggedCycle {
+    /// 1-based.
+    pub index: usize,
+    /// Simulated time of the cycle end [s].
+    pub t_s: f64,
+    /// Centre at the cycle end [m].
+    pub centre_m: f64,
+    /// Centre at the cycle end minus the centre at its start [m].
+    pub step_m: f64,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Inspection {
+    pub bytes: u64,
+    pub chunks: usize,
+    pub compression: String,
+    pub topics: Vec<TopicSummary>,
+    /// First and last log time [ns].
+    pub log_start_ns: u64,
+    pub log_end_ns: u64,
+    /// Simulated time span of the states [s].
+    pub simulated_start_s: f64,
+    pub simulated_end_s: f64,
+    /// The gelcrawl metadata record (version, command line, resolved scenario...).
+    pub metadata: BTreeMap<String, String>,
+    /// Attachments: name, media type, size in bytes.
+    pub attachments: Vec<(String, String, u64)>,
+    pub sample_states: u64,
+    pub cycles: Vec<LoggedCycle>,
+    /// Least-squares step over the cycles (as `gelcrawl run` reports it) [m].
+    pub mean_step_m: Option<f64>,
+}
+
+fn bad(msg: impl std::fmt::Display) -> String {
+    format!("not a readable gelcrawl recording: {msg}")
+}
+
+/// Reads a recording from its bytes.
+pub fn inspect_bytes(data: &[u8]) -> Result<Inspection, String> {
+    if !data.starts_with(mcap::MAGIC) {
+        return Err(bad("not an MCAP file"));
+    }
+    let summary = mcap::Summary::read(data)
+        .map_err(bad)?
+        .ok_or_else(|| bad("the file has no summary section"))?;
+    let mut counts: BTreeMap<u16, u64> = BTreeMap::new();
+    let (mut start, mut end) = (u64::MAX, 0u64);
+    let (mut t0, mut t1) = (f64::INFINITY, f64::NEG_INFINITY);
+    let mut initial_centre: Option<f64> = None;
+    let mut ends: Vec<(usize, f64, f64)> = Vec::new();
+    let mut sample_states = 0;
+    for m in mcap::MessageStream::new(data).map_err(bad)? {
+        let m = m.map_err(bad)?;
+        *counts.entry(m.channel.id).or_default() += 1;
+        start = start.min(m.log_time);
+        end = end.max(m.log_time);
+        if m.channel.topic != TOPIC_STATE {
+            continue;
+        }
+        let v: serde_json::Value = serde_json::from_slice(&m.data)
+            .map_err(|e| bad(format!("a {TOPIC_STATE} message is not JSON: {e}")))?;
+        let num = |k: &str| {
+            v.get(k)
+                .and_then(|x| x.as_f64())
+                .ok_or_else(|| bad(format!("a {TOPIC_STATE} message has no number {k}")))
+        };
+        let t = num("t_s")?;
+        let centre = num("centre_m")?;
+        t0 = t0.min(t);
+        t1 = t1.max(t);
+        match v.get("record").and_then(|r| r.as_str()) {
+            Some("cycle_end") => {
+                let index = v
+                    .get("finished_cycle")
+                    .and_then(|c| c.as_u64())
+                    .ok_or_else(|| bad("a cycle_end state has no finished_cycle"))?;
+                ends.push((index as usize, t, centre));
+            }
+            Some("sample") => {
+                sample_states += 1;
+                if t == 0.0 && initial_centre.is_none() {
+                    initial_centre = Some(centre);
+                }
+            }
+            _ => return Err(bad("a state message has no valid record kind")),
+        }
+    }
+    ends.sort_by_key(|e| e.0);
+    let mut cycles = Vec::with_capacity(ends.len());
+    if !ends.is_empty() {
+        let mut prev = initial_centre.ok_or_else(|| bad("no state at t = 0"))?;
+        for (i, &(index, t_s, centre_m)) in ends.iter().enumerate() {
+            if index != i + 1 {
+                return Err(bad(format!("cycle-end records skip from {i} to {index}")));
+            }
+            cycles.push(LoggedCycle {
+                index,
+                t_s,
+                centre_m,
+                step_m: centre_m - prev,
+            });
+            prev = centre_m;
+        }
+    }
+    let centres: Vec<f64> = initial_centre
+        .into_iter()
+        .chain(cycles.iter().map(|c| c.centre_m))
+        .collect();
+    let mut channels: Vec<_> = summary.channels.values().collect();
+    channels.sort_by_key(|c| c.id);
+    let topics = channels
+        .iter()
+        .map(|c| TopicSummary {
+            topic: c.topic.clone(),
+            schema: c
+                .schema
+                .as_ref()
+                .map(|s| s.name.clone())
+                .unwrap_or_default(),
+            messages: counts.get(&c.id).copied().unwrap_or(0),
+        })
+        .collect();
+    let mut metadata = BTreeMap::new();
+    for idx in summary
+        .metadata_indexes
+        .iter()
+        .filter(|m| m.name == METADATA_NAME)
+    {
+        metadata = mcap::read::metadata(data, idx).map_err(bad)?.metadata;
+    }
+    let mut attachments = Vec::new();
+    for idx in &summary.attachment_indexes {
+        let a = mcap::read::attachment(data, idx).map_err(bad)?;
+        attachments.push((a.name, a.media_type, a.data.len() as u64));
+    }
+    let compression = summary
+        .chunk_indexes
+        .first()
+        .map(|c| c.compression.clone())
+        .unwrap_or_default();
+    if start == u64::MAX {
+        start = 0;
+    }
+    Ok(Inspection {
+        bytes: data.len() as u64,
+        chunks: summary.chunk_indexes.len(),
+        compression,
+        topics,
+        log_start_ns: start,
+        log_end_ns: end,
+        simulated_start_s: if t0.is_finite() { t0 } else { 0.0 },
+        simulated_end_s: if t1.is_finite() { t1 } else { 0.0 },
+        metadata,
+        attachments,
+        sample_states,
+        cycles,
+        mean_step_m: least_squares_slope(&centres),
+    })
+}
+
+/// Reads a recording from a file.
+pub fn inspect_file(path: &Path) -> Result<Inspection, String> {
+    let data = std::fs::read(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    inspect_bytes(&data).map_err(|e| format!("{}: {e}", path.display()))
+}
+
+/// The human-readable summary (`gelcrawl inspect`).
+pub fn report(path: &Path, i: &Inspection) -> String {
+    let mut o = String::new();
+    let meta = |k: &str| i.metadata.get(k).map(String::as_str).unwrap_or("-");
+    let _ = writeln!(
+        o,
+        "file        {} ({:.1} kB, {} {} chunks)",
+        path.display(),
+        i.bytes as f64 / 1e3,
+        i.chunks,
+        if i.compression.is_empty() {
+            "uncompressed"
+        } else {
+            &i.compression
+        }
+    );
+    let _ = writeln!(o, "written by  gelcrawl {}", meta("gelcrawl_version"));
+    let _ = writeln!(o, "command     {}", meta("command_line"));
+    let _ = writeln!(
+        o,
+        "scenario    {} (from {})",
+        meta("scenario_name"),
+        meta("scenario_file")
+    );
+    let _ = writeln!(
+        o,
+        "duration    {:.2} min simulated, {:.2} s of playback (time scale {}, samples every {} s)",
+        (i.simulated_end_s - i.simulated_start_s) / 60.0,
+        (i.log_end_ns - i.log_start_ns) as f64 / 1e9,
+        meta("time_scale"),
+        meta("sample_interval_s")
+    );
+    let _ = writeln!(o, "\ntopics");
+    for t in &i.topics {
+        let _ = writeln!(
+            o,
+            "  {:<18} {:<22} {:>7} messages",
+            t.topic, t.schema, t.messages
+        );
+    }
+    for (name, media, size) in &i.attachments {
+        let _ = writeln!(o, "attachment  {name} ({media}, {size} bytes)");
+    }
+    let _ = writeln!(o, "\ncycles recomputed from the logged cycle-end states");
+    let _ = writeln!(
+        o,
+        "{:>5} {:>10} {:>11} {:>10}",
+        "cycle", "step [cm]", "centre [cm]", "t [min]"
+    );
+    for c in &i.cycles {
+        let _ = writeln!(
+            o,
+            "{:>5} {:>10.4} {:>11.4} {:>10.2}",
+            c.index,
+            c.step_m * 100.0,
+            c.centre_m * 100.0,
+            c.t_s / 60.0
+        );
+    }
+    match i.mean_step_m {
+        Some(m) if !i.cycles.is_empty() => {
+            let _ = writeln!(
+                o,
+                "mean step (LSQ, cycles 1-{})   {:.4} cm/cycle",
+                i.cycles.len(),
+                m * 100.0
+            );
+        }
+        _ => {
+            let _ = writeln!(o, "no finished cycle in the log");
+        }
+    }
+    let _ = writeln!(o, "\nresolved scenario stored in the file:");
+    for line in meta("resolved_scenario").lines() {
+        let _ = writeln!(o, "  {line}");
+    }
+    o
+}

@@ -1,0 +1,451 @@
+//! Recording a run as an MCAP file that replays in Foxglove (docs/foxglove.md), and reading
+//! one back ([`inspect`]).
+//!
+//! The file is written to a temporary file beside the requested name and renamed over it only
+//! when complete, so an interrupted or failed run never leaves a truncated file there, and a
+//! file already under that name stays as it was.
+
+pub mod inspect;
+pub mod messages;
+pub mod scene;
+pub mod schemas;
+
+use crate::derived::Derived;
+use crate::scenario::{Scenario, to_resolved_toml};
+use crate::schedule::Phase;
+use crate::simulate::{self, RunResult, SimError, StepEvent, StepObserver};
+use messages::{ProfileMessage, RecordKind, StateMessage, phase_name};
+use scene::StrainScale;
+use schemas::*;
+use std::collections::BTreeMap;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+/// What the file says about where it came from.
+#[derive(Debug, Clone)]
+pub struct RecordConfig {
+    /// The command line that produced the run.
+    pub command_line: String,
+    /// The original scenario file text (stored as an attachment).
+    pub scenario_text: String,
+    /// Name of the attachment (the scenario file's name).
+    pub scenario_file_name: String,
+}
+
+/// What was written.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RecordStats {
+    pub path: PathBuf,
+    pub bytes: u64,
+    /// Messages per topic.
+    pub messages: BTreeMap<String, u64>,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum RecordError {
+    #[error("cannot write the recording {}: {message}", path.display())]
+    Output { path: PathBuf, message: String },
+    #[error("{source}; the recording {} was not written", path.display())]
+    Run {
+        path: PathBuf,
+        source: Box<SimError>,
+    },
+}
+
+/// Log time [ns] of simulated time `t` [s] at `time_scale` simulated seconds per second.
+pub fn log_time_ns(t: f64, time_scale: f64) -> u64 {
+    (t.max(0.0) / time_scale * 1e9).round() as u64
+}
+
+/// Expected number of fixed-interval samples of a run of `duration` at `interval`.
+pub fn expected_samples(duration: f64, interval: f64) -> u64 {
+    (duration / interval * (1.0 + 1e-12)).floor() as u64 + 1
+}
+
+struct Channel {
+    id: u16,
+    sequence: u32,
+}
+
+/// A [`StepObserver`] that writes the MCAP messages and forwards every step to `inner`.
+struct Recorder<'a, W: Write + std::io::Seek> {
+    writer: mcap::Writer<W>,
+    inner: &'a mut dyn StepObserver,
+    channels: [Channel; 4],
+    counts: [u64; 4],
+    time_scale: f64,
+    interval: f64,
+    cycles: u32,
+    end: f64,
+    scale: StrainScale,
+    profile: ProfileMessage,
+    phase: Option<Phase>,
+    buf: Vec<u8>,
+    /// Samples not yet written: those at the end time of the accepted step still to come wait
+    /// for it, so that a sample exactly at a cycle end carries the step that cycle made.
+    pending: Vec<Pending>,
+}
+
+struct Pending {
+    t: f64,
+    state: serde_json::Value,
+    profile: Vec<u8>,
+    scene: scene::SceneUpdate,
+    label: Label,
+}
+
+/// What the scene's text label says.
+struct Label {
+    cycle: usize,
+    phase: Phase,
+    last_step_m: Option<f64>,
+}
+
+impl Label {
+    fn text(&self, t: f64, cycles: u32) -> String {
+        format!(
+            "t = {:.2} min   cycle {}/{} ({})   last step {}",
+            t / 60.0,
+            self.cycle,
+            cycles,
+            phase_name(self.phase),
+            match self.last_step_m {
+                Some(s) => format!("{:.4} cm", s * 100.0),
+                None => "-".into(),
+            }
+        )
+    }
+}
+
+const STATE: usize = 0;
+const PROFILE: usize = 1;
+const SCENE: usize = 2;
+const LOG: usize = 3;
+
+fn mcap_err(e: mcap::McapError) -> String {
+    format!("MCAP write failed: {e}")
+}
+
+impl<'a, W: Write + std::io::Seek> Recorder<'a, W> {
+    fn new(
+        w: W,
+        s: &Scenario,
+        cfg: &RecordConfig,
+        inner: &'a mut dyn StepObserver,
+    ) -> Result<Self, String> {
+        let mut writer = mcap::WriteOptions::new()
+            .compression(Some(mcap::Compression::Zstd))
+            .profile("")
+            .library(format!("gelcrawl {}", env!("CARGO_PKG_VERSION")))
+            .create(w)
+            .map_err(mcap_err)?;
+        let schema_data = [
+            (STATE_SCHEMA_NAME, state_schema().to_string()),
+            (PROFILE_SCHEMA_NAME, profile_schema().to_string()),
+            (SCENE_SCHEMA_NAME, FOXGLOVE_SCENE_UPDATE.to_string()),
+            (LOG_SCHEMA_NAME, FOXGLOVE_LOG.to_string()),
+        ];
+        let mut ids = [0u16; 4];
+        for (k, ((name, data), topic)) in schema_data.iter().zip(TOPICS).enumerate() {
+            let schema = writer
+                .add_schema(name, "jsonschema", data.as_bytes())
+                .map_err(mcap_err)?;
+            ids[k] = writer
+                .add_channel(schema, topic, "json", &BTreeMap::new())
+                .map_err(mcap_err)?;
+        }
+        let resolved = to_resolved_toml(s);
+        let mut meta = BTreeMap::new();
+        meta.insert("gelcrawl_version".into(), env!("CARGO_PKG_VERSION").into());
+        meta.insert("command_line".into(), cfg.command_line.clone());
+        meta.insert("scenario_name".into(), s.name.clone());
+        meta.insert("scenario_file".into(), cfg.scenario_file_name.clone());
+        meta.insert("resolved_scenario".into(), resolved);
+        meta.insert("time_scale".into(), format!("{:?}", s.output.time_scale));
+        meta.insert(
+            "sample_interval_s".into(),
+            format!("{:?}", s.output.sample_interval),
+        );
+        meta.insert("cycles".into(), s.schedule.cycles.to_string());
+        meta.insert("duration_s".into(), format!("{:?}", s.duration()));
+        writer
+            .write_metadata(&mcap::records::Metadata {
+                name: METADATA_NAME.into(),
+                metadata: meta,
+            })
+            .map_err(mcap_err)?;
+        writer
+            .attach(&mcap::Attachment {
+                log_time: 0,
+                create_time: 0,
+                name: cfg.scenario_file_name.clone(),
+                media_type: "application/toml".into(),
+                data: std::borrow::Cow::Borrowed(cfg.scenario_text.as_bytes()),
+            })
+            .map_err(mcap_err)?;
+        let d = Derived::new(s);
+        Ok(Recorder {
+            writer,
+            inner,
+            channels: ids.map(|id| Channel { id, sequence: 0 }),
+            counts: [0; 4],
+            time_scale: s.output.time_scale,
+            interval: s.output.sample_interval,
+            cycles: s.schedule.cycles,
+            end: s.duration(),
+            scale: StrainScale::new(d.eps_collapsed, d.eps_swollen),
+            profile: ProfileMessage::default(),
+            phase: None,
+            buf: Vec::new(),
+            pending: Vec::new(),
+        })
+    }
+
+    fn write_json<T: serde::Serialize + ?Sized>(
+        &mut self,
+        k: usize,
+        t: f64,
+        msg: &T,
+    ) -> Result<(), String> {
+        self.buf.clear();
+        serde_json::to_writer(&mut self.buf, msg).map_err(|e| format!("JSON encoding: {e}"))?;
+        let data = std::mem::take(&mut self.buf);
+        let r = self.write_bytes(k, t, &data);
+        self.buf = data;
+        r
+    }
+
+    fn write_bytes(&mut self, k: usize, t: f64, data: &[u8]) -> Result<(), String> {
+        let ns = log_time_ns(t, self.time_scale);
+        let ch = &mut self.channels[k];
+        let header = mcap::records::MessageHeader {
+            channel_id: ch.id,
+            sequence: ch.sequence,
+            log_time: ns,
+            publish_time: ns,
+        };
+        ch.sequence += 1;
+        self.counts[k] += 1;
+        self.writer
+            .write_to_known_channel(&header, data)
+            .map_err(mcap_err)
+    }
+
+    /// Writes the pending samples, first giving those at a cycle end that cycle's step.
+    fn flush(&mut self, finished: Option<(f64, usize, f64)>) -> Result<(), String> {
+        for mut p in std::mem::take(&mut self.pending) {
+            if let Some((t, index, step)) = finished
+                && p.t == t
+            {
+                p.state["last_step_m"] = step.into();
+                p.state["cycles_finished"] = index.into();
+                p.label.last_step_m = Some(step);
+                p.scene.set_label(p.label.text(p.t, self.cycles));
+            }
+            self.write_json(STATE, p.t, &p.state)?;
+            self.write_bytes(PROFILE, p.t, &p.profile)?;
+            self.write_json(SCENE, p.t, &p.scene)?;
+        }
+        Ok(())
+    }
+
+    fn log(&mut self, t: f64, message: String) -> Result<(), String> {
+        let ns = log_time_ns(t, self.time_scale);
+        let msg = serde_json::json!({
+            "timestamp": { "sec": ns / 1_000_000_000, "nsec": ns % 1_000_000_000 },
+            "level": 2,
+            "message": message,
+            "name": "gelcrawl",
+            "file": "",
+            "line": 0
+        });
+        self.write_json(LOG, t, &msg)
+    }
+
+    fn finish(mut self) -> Result<(W, BTreeMap<String, u64>), String> {
+        self.flush(None)?;
+        self.writer.finish().map_err(mcap_err)?;
+        let counts = TOPICS
+            .iter()
+            .zip(self.counts)
+            .map(|(t, c)| (t.to_string(), c))
+            .collect();
+        Ok((self.writer.into_inner(), counts))
+    }
+}
+
+impl<W: Write + std::io::Seek> StepObserver for Recorder<'_, W> {
+    fn step(&mut self, e: &StepEvent) -> Result<(), String> {
+        self.inner.step(e)?;
+        let t = e.snapshot.t;
+        self.flush(e.finished_cycle.map(|c| (t, c.index, c.step_m)))?;
+        if let Some(c) = e.finished_cycle {
+            let state = StateMessage::new(e, RecordKind::CycleEnd);
+            self.write_json(STATE, t, &state)?;
+            self.log(
+                t,
+                format!(
+                    "cycle {}/{} finished at t = {:.2} min: step {:.4} cm, centre {:.4} cm, length {:.4} cm",
+                    c.index,
+                    self.cycles,
+                    t / 60.0,
+                    c.step_m * 100.0,
+                    c.centre_m * 100.0,
+                    c.length_m * 100.0
+                ),
+            )?;
+        }
+        // the phase just after this step: a switch is logged at the step that reaches it
+        if t < self.end * (1.0 - 1e-12) {
+            let sched = &e.crawler.schedule;
+            let after = sched.phase(t + 1e-9 * self.end.max(1.0));
+            if self.phase != Some(after) {
+                self.phase = Some(after);
+                let cycle = sched.cycle_of(t + 1e-9 * self.end.max(1.0)) + 1;
+                self.log(
+                    t,
+                    format!(
+                        "{} phase begins at t = {:.2} min (cycle {cycle}/{})",
+                        phase_name(after),
+                        t / 60.0,
+                        self.cycles
+                    ),
+                )?;
+            }
+        }
+        Ok(())
+    }
+
+    fn sample_interval(&self) -> Option<f64> {
+        Some(self.interval)
+    }
+
+    fn sample(&mut self, e: &StepEvent) -> Result<(), String> {
+        let t = e.snapshot.t;
+        if self.phase.is_none() {
+            self.phase = Some(e.phase);
+            self.log(
+                t,
+                format!(
+                    "run started: {} cycles, {} phase (cycle 1/{}), bath {:.2} degC",
+                    self.cycles,
+                    phase_name(e.phase),
+                    self.cycles,
+                    e.bath_temperature - 273.15
+                ),
+            )?;
+        }
+        let state = serde_json::to_value(StateMessage::new(e, RecordKind::Sample))
+            .map_err(|e| format!("JSON encoding: {e}"))?;
+        self.profile.fill(e);
+        let profile =
+            serde_json::to_vec(&self.profile).map_err(|e| format!("JSON encoding: {e}"))?;
+        let label = Label {
+            cycle: e.cycle + 1,
+            phase: e.phase,
+            last_step_m: e.last_cycle.map(|c| c.step_m),
+        };
+        let ns = log_time_ns(t, self.time_scale);
+        let scene = scene::scene_update(e, ns, &self.scale, &label.text(t, self.cycles));
+        self.pending.push(Pending {
+            t,
+            state,
+            profile,
+            scene,
+            label,
+        });
+        Ok(())
+    }
+}
+
+fn output_error(path: &Path, message: impl Into<String>) -> RecordError {
+    RecordError::Output {
+        path: path.to_path_buf(),
+        message: message.into(),
+    }
+}
+
+/// Runs `s` and records it to `path` (written to a temporary file beside it, renamed when
+/// complete). Every accepted step is also passed to `inner` (e.g. a progress bar).
+pub fn record_run(
+    s: &Scenario,
+    cfg: &RecordConfig,
+    path: &Path,
+    inner: &mut dyn StepObserver,
+    stop: &dyn Fn() -> bool,
+) -> Result<(RunResult, RecordStats), RecordError> {
+    if !(s.output.time_scale.is_finite() && s.output.time_scale > 0.0) {
+        return Err(output_error(path, "output.time_scale must be positive"));
+    }
+    if !(s.output.sample_interval.is_finite() && s.output.sample_interval > 0.0) {
+        return Err(output_error(
+            path,
+            "output.sample_interval must be positive",
+        ));
+    }
+    if path.is_dir() {
+        return Err(output_error(path, "it is a directory"));
+    }
+    let name = path
+        .file_name()
+        .ok_or_else(|| output_error(path, "the path names no file"))?;
+    let dir = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    if !dir.is_dir() {
+        return Err(output_error(
+            path,
+            format!("the directory {} does not exist", dir.display()),
+        ));
+    }
+    let prefix = format!(".{}.", name.to_string_lossy());
+    let mut builder = tempfile::Builder::new();
+    builder.prefix(&prefix).suffix(".part");
+    // a recording gets the permissions of any new file (0666 less the umask), not 0600
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        builder.permissions(std::fs::Permissions::from_mode(0o666));
+    }
+    let tmp = builder.tempfile_in(&dir).map_err(|e| {
+        output_error(
+            path,
+            format!("cannot create a file in {}: {e}", dir.display()),
+        )
+    })?;
+    let file = tmp
+        .as_file()
+        .try_clone()
+        .map_err(|e| output_error(path, e.to_string()))?;
+    let mut recorder =
+        Recorder::new(BufWriter::new(file), s, cfg, inner).map_err(|m| output_error(path, m))?;
+    let result = simulate::run(s, &mut recorder, stop);
+    // on any error `tmp` is dropped here, which deletes the temporary file
+    let result = result.map_err(|source| RecordError::Run {
+        path: path.to_path_buf(),
+        source: Box::new(source),
+    })?;
+    let (w, messages) = recorder.finish().map_err(|m| output_error(path, m))?;
+    let file = w
+        .into_inner()
+        .map_err(|e| output_error(path, e.error().to_string()))?;
+    file.sync_all()
+        .map_err(|e| output_error(path, e.to_string()))?;
+    drop(file);
+    tmp.persist(path).map_err(|e| {
+        output_error(
+            path,
+            format!("cannot rename the finished file: {}", e.error),
+        )
+    })?;
+    let bytes = std::fs::metadata(path).map(|m| m.len()).unwrap_or(0);
+    Ok((
+        result,
+        RecordStats {
+            path: path.to_path_buf(),
+            bytes,
+            messages,
+        },
+    ))
+}

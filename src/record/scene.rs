@@ -1,0 +1,403 @@
+//! The foxglove.SceneUpdate of one sample: the gel as a chain of cylinders coloured by strain,
+//! the channel wall as a translucent tube with its ratchet ridges, the anchor points as arrows
+//! and a text label. Frame "channel": x along the channel axis (x = 0 is the gel's initial back
+//! end), z up; metres.
+
+use crate::simulate::StepEvent;
+use serde::Serialize;
+
+/// Frame of every scene entity.
+pub const FRAME_ID: &str = "channel";
+/// Spacing of the ratchet ridges along the channel w [m] (MODEL.md section 10: 3 mm).
+pub const RIDGE_SPACING_M: f64 = 3e-3;
+/// Height of the ratchet ridges [m] (MODEL.md section 10: 0.8 mm); the wall tube is drawn at
+/// R + RIDGE_HEIGHT_M, the ridge tips at the channel radius R.
+pub const RIDGE_HEIGHT_M: f64 = 0.8e-3;
+/// At most this many cylinders draw the gel: consecutive elements are merged beyond it.
+pub const MAX_GEL_CYLINDERS: usize = 50;
+
+/// Quaternion turning +z (the cylinder axis) into +x (the channel axis), and +x (an arrow's
+/// direction) into -z.
+const Z_TO_X: [f64; 4] = [
+    0.0,
+    std::f64::consts::FRAC_1_SQRT_2,
+    0.0,
+    std::f64::consts::FRAC_1_SQRT_2,
+];
+
+/// The strain colour scale: blue at `lo` (the hot, collapsed equilibrium strain), white at zero
+/// strain (the reference state), red at `hi` (the cold, swollen equilibrium strain); linear in
+/// between and clamped outside.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StrainScale {
+    pub lo: f64,
+    pub hi: f64,
+}
+
+impl StrainScale {
+    /// From the equilibrium strains; falls back to +-0.25 on a side that does not straddle zero.
+    pub fn new(eps_collapsed: f64, eps_swollen: f64) -> StrainScale {
+        let lo = if eps_collapsed.is_finite() && eps_collapsed < -1e-6 {
+            eps_collapsed
+        } else {
+            -0.25
+        };
+        let hi = if eps_swollen.is_finite() && eps_swollen > 1e-6 {
+            eps_swollen
+        } else {
+            0.25
+        };
+        StrainScale { lo, hi }
+    }
+
+    /// RGBA of a strain.
+    pub fn colour(&self, eps: f64) -> [f64; 4] {
+        if eps >= 0.0 {
+            let f = (eps / self.hi).clamp(0.0, 1.0);
+            [1.0, 1.0 - 0.85 * f, 1.0 - 0.85 * f, 1.0]
+        } else {
+            let f = (eps / self.lo).clamp(0.0, 1.0);
+            [1.0 - 0.85 * f, 1.0 - 0.6 * f, 1.0, 1.0]
+        }
+    }
+}
+
+/// foxglove.Time / Duration.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct Time {
+    pub sec: u64,
+    pub nsec: u64,
+}
+
+impl Time {
+    pub fn from_ns(ns: u64) -> Time {
+        Time {
+            sec: ns / 1_000_000_000,
+            nsec: ns % 1_000_000_000,
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct Color {
+    pub r: f64,
+    pub g: f64,
+    pub b: f64,
+    pub a: f64,
+}
+
+fn colour(c: [f64; 4]) -> Color {
+    Color {
+        r: c[0],
+        g: c[1],
+        b: c[2],
+        a: c[3],
+    }
+}
+
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct Vector3 {
+    pub x: f64,
+    pub y: f64,
+    pub z: f64,
+}
+
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct Quaternion {
+    pub x: f64,
+    pub y: f64,
+    pub z: f64,
+    pub w: f64,
+}
+
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct Pose {
+    pub position: Vector3,
+    pub orientation: Quaternion,
+}
+
+fn pose(x: f64, y: f64, z: f64, q: [f64; 4]) -> Pose {
+    Pose {
+        position: Vector3 { x, y, z },
+        orientation: Quaternion {
+            x: q[0],
+            y: q[1],
+            z: q[2],
+            w: q[3],
+        },
+    }
+}
+
+const IDENTITY: [f64; 4] = [0.0, 0.0, 0.0, 1.0];
+
+#[derive(Debug, Clone, Serialize)]
+pub struct KeyValuePair {
+    pub key: String,
+    pub value: String,
+}
+
+fn kv(key: &str, value: impl std::fmt::Display) -> KeyValuePair {
+    KeyValuePair {
+        key: key.into(),
+        value: value.to_string(),
+    }
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct ArrowPrimitive {
+    pub pose: Pose,
+    pub shaft_length: f64,
+    pub shaft_diameter: f64,
+    pub head_length: f64,
+    pub head_diameter: f64,
+    pub color: Color,
+}
+
+/// foxglove.CubePrimitive and SpherePrimitive.
+#[derive(Debug, Clone, Serialize)]
+pub struct BoxPrimitive {
+    pub pose: Pose,
+    pub size: Vector3,
+    pub color: Color,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct CylinderPrimitive {
+    pub pose: Pose,
+    pub size: Vector3,
+    pub bottom_scale: f64,
+    pub top_scale: f64,
+    pub color: Color,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct LinePrimitive {
+    /// 0 LINE_STRIP, 1 LINE_LOOP, 2 LINE_LIST.
+    #[serde(rename = "type")]
+    pub kind: u8,
+    pub pose: Pose,
+    pub thickness: f64,
+    pub scale_invariant: bool,
+    pub points: Vec<Vector3>,
+    pub color: Color,
+    pub colors: Vec<Color>,
+    pub indices: Vec<u32>,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct TextPrimitive {
+    pub pose: Pose,
+    pub billboard: bool,
+    pub font_size: f64,
+    pub scale_invariant: bool,
+    pub color: Color,
+    pub text: String,
+}
+
+/// foxglove.SceneEntity; the primitive kinds gelcrawl never draws are always empty.
+#[derive(Debug, Clone, Serialize)]
+pub struct SceneEntity {
+    pub timestamp: Time,
+    pub frame_id: &'static str,
+    pub id: &'static str,
+    pub lifetime: Time,
+    pub frame_locked: bool,
+    pub metadata: Vec<KeyValuePair>,
+    pub arrows: Vec<ArrowPrimitive>,
+    pub cubes: Vec<BoxPrimitive>,
+    pub spheres: Vec<BoxPrimitive>,
+    pub cylinders: Vec<CylinderPrimitive>,
+    pub lines: Vec<LinePrimitive>,
+    pub triangles: [(); 0],
+    pub texts: Vec<TextPrimitive>,
+    pub models: [(); 0],
+}
+
+impl SceneEntity {
+    fn new(ns: u64, id: &'static str) -> SceneEntity {
+        SceneEntity {
+            timestamp: Time::from_ns(ns),
+            frame_id: FRAME_ID,
+            id,
+            lifetime: Time { sec: 0, nsec: 0 },
+            frame_locked: false,
+            metadata: Vec::new(),
+            arrows: Vec::new(),
+            cubes: Vec::new(),
+            spheres: Vec::new(),
+            cylinders: Vec::new(),
+            lines: Vec::new(),
+            triangles: [],
+            texts: Vec::new(),
+            models: [],
+        }
+    }
+}
+
+/// foxglove.SceneUpdate (never with deletions: every sample replaces the same four entities).
+#[derive(Debug, Clone, Serialize)]
+pub struct SceneUpdate {
+    pub deletions: [(); 0],
+    pub entities: Vec<SceneEntity>,
+}
+
+impl SceneUpdate {
+    /// Replace the label's text.
+    pub fn set_label(&mut self, text: String) {
+        if let Some(t) = self
+            .entities
+            .iter_mut()
+            .find(|e| e.id == "label")
+            .and_then(|e| e.texts.first_mut())
+        {
+            t.text = text;
+        }
+    }
+}
+
+fn cylinder(x_mid: f64, radius: f64, length: f64, c: [f64; 4]) -> CylinderPrimitive {
+    CylinderPrimitive {
+        pose: pose(x_mid, 0.0, 0.0, Z_TO_X),
+        size: Vector3 {
+            x: 2.0 * radius,
+            y: 2.0 * radius,
+            z: length,
+        },
+        bottom_scale: 1.0,
+        top_scale: 1.0,
+        color: colour(c),
+    }
+}
+
+/// Builds the scene of one sample.
+pub fn scene_update(e: &StepEvent, ns: u64, scale: &StrainScale, label: &str) -> SceneUpdate {
+    let s = &e.snapshot;
+    let c = e.coefficients;
+    let n = s.n();
+    let r_channel = e.crawler.geom().channel_radius;
+
+    // the gel: groups of `per` elements
+    let per = n.div_ceil(MAX_GEL_CYLINDERS).max(1);
+    let mut gel = SceneEntity::new(ns, "gel");
+    let mut x = s.x0;
+    let mut e0 = 0;
+    while e0 < n {
+        let e1 = (e0 + per).min(n);
+        let len: f64 = s.lambda[e0..e1].iter().sum::<f64>() * s.dx;
+        let radius = (e0..e1)
+            .map(|k| (c.area[k] / std::f64::consts::PI).sqrt())
+            .sum::<f64>()
+            / (e1 - e0) as f64;
+        let strain = s.lambda[e0..e1].iter().map(|l| l - 1.0).sum::<f64>() / (e1 - e0) as f64;
+        gel.cylinders
+            .push(cylinder(x + 0.5 * len, radius, len, scale.colour(strain)));
+        x += len;
+        e0 = e1;
+    }
+    gel.metadata = vec![
+        kv(
+            "colour_scale",
+            "strain: blue at strain_lo, white at 0, red at strain_hi",
+        ),
+        kv("strain_lo", scale.lo),
+        kv("strain_hi", scale.hi),
+        kv("elements_per_cylinder", per),
+    ];
+
+    // the channel around the gel: tube at R + h, ridges at multiples of w
+    let w = RIDGE_SPACING_M;
+    let h = RIDGE_HEIGHT_M;
+    let k0 = ((s.back() - 2.0 * w) / w).floor() as i64;
+    let k1 = ((s.front() + 2.0 * w) / w).ceil() as i64;
+    let (xa, xb) = (k0 as f64 * w, k1 as f64 * w);
+    let mut channel = SceneEntity::new(ns, "channel");
+    channel.cylinders.push(cylinder(
+        0.5 * (xa + xb),
+        r_channel + h,
+        xb - xa,
+        [0.6, 0.65, 0.7, 0.15],
+    ));
+    const RING_POINTS: usize = 24;
+    let ring: Vec<Vector3> = (0..RING_POINTS)
+        .map(|i| {
+            let a = 2.0 * std::f64::consts::PI * i as f64 / RING_POINTS as f64;
+            Vector3 {
+                x: 0.0,
+                y: r_channel * a.cos(),
+                z: r_channel * a.sin(),
+            }
+        })
+        .collect();
+    for k in k0..=k1 {
+        let xr = k as f64 * w;
+        for z in [r_channel + 0.5 * h, -(r_channel + 0.5 * h)] {
+            channel.cubes.push(BoxPrimitive {
+                pose: pose(xr, 0.0, z, IDENTITY),
+                size: Vector3 {
+                    x: 0.15 * w,
+                    y: 0.3 * r_channel,
+                    z: h,
+                },
+                color: colour([0.35, 0.38, 0.42, 0.8]),
+            });
+        }
+        channel.lines.push(LinePrimitive {
+            kind: 1,
+            pose: pose(xr, 0.0, 0.0, IDENTITY),
+            thickness: 2.0,
+            scale_invariant: true,
+            points: ring.clone(),
+            color: colour([0.35, 0.38, 0.42, 0.6]),
+            colors: Vec::new(),
+            indices: Vec::new(),
+        });
+    }
+    channel.metadata = vec![
+        kv("channel_radius_m", r_channel),
+        kv("ridge_spacing_m", w),
+        kv("ridge_height_m", h),
+    ];
+
+    // anchor points: arrows pointing down onto the channel, a sphere at the tip
+    let top = r_channel + h;
+    let mut anchors = SceneEntity::new(ns, "anchor_points");
+    for ap in e.anchor_points {
+        let col = colour(if ap.extending {
+            [0.1, 0.7, 0.2, 1.0]
+        } else {
+            [0.95, 0.55, 0.1, 1.0]
+        });
+        anchors.arrows.push(ArrowPrimitive {
+            pose: pose(ap.position_m, 0.0, top + 3e-3, Z_TO_X),
+            shaft_length: 2e-3,
+            shaft_diameter: 0.3e-3,
+            head_length: 1e-3,
+            head_diameter: 0.8e-3,
+            color: col,
+        });
+        anchors.spheres.push(BoxPrimitive {
+            pose: pose(ap.position_m, 0.0, top, IDENTITY),
+            size: Vector3 {
+                x: 0.6e-3,
+                y: 0.6e-3,
+                z: 0.6e-3,
+            },
+            color: col,
+        });
+    }
+
+    let mut text = SceneEntity::new(ns, "label");
+    text.texts.push(TextPrimitive {
+        pose: pose(s.centre(), 0.0, top + 5e-3, IDENTITY),
+        billboard: true,
+        font_size: 14.0,
+        scale_invariant: true,
+        color: colour([0.95, 0.8, 0.25, 1.0]),
+        text: label.to_string(),
+    });
+
+    SceneUpdate {
+        deletions: [],
+        entities: vec![gel, channel, anchors, text],
+    }
+}

@@ -1,0 +1,155 @@
+//! The recording through the CLI: `run -o` then `inspect` gives back the steps `run` printed,
+//! bad paths are clear errors, and SIGINT/SIGTERM mid-run leave no file under the requested
+//! name and keep an existing one.
+
+use std::path::Path;
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+const BIN: &str = env!("CARGO_BIN_EXE_gelcrawl");
+
+fn gelcrawl(args: &[&str]) -> Output {
+    Command::new(BIN)
+        .args(args)
+        .output()
+        .expect("gelcrawl runs")
+}
+
+fn text(b: &[u8]) -> String {
+    String::from_utf8_lossy(b).into_owned()
+}
+
+/// The step column of the first table whose header starts with "cycle".
+fn steps(report: &str) -> Vec<String> {
+    report
+        .lines()
+        .skip_while(|l| !l.trim_start().starts_with("cycle "))
+        .skip(1)
+        .take_while(|l| !l.trim().is_empty() && !l.starts_with("mean"))
+        .map(|l| l.split_whitespace().nth(1).unwrap().to_string())
+        .collect()
+}
+
+#[test]
+fn run_then_inspect_gives_the_printed_steps() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("run.mcap");
+    let p = path.to_str().unwrap();
+    let run = gelcrawl(&["run", "-o", p, "--time-scale", "120"]);
+    assert!(run.status.success(), "{}", text(&run.stderr));
+    let stderr = text(&run.stderr);
+    assert!(
+        stderr.contains("wrote") && stderr.contains("777 /crawler/state"),
+        "{stderr}"
+    );
+    let inspect = gelcrawl(&["inspect", p]);
+    assert!(inspect.status.success(), "{}", text(&inspect.stderr));
+    let out = text(&inspect.stdout);
+    let printed = steps(&text(&run.stdout));
+    assert_eq!(printed.len(), 8, "{}", text(&run.stdout));
+    assert_eq!(steps(&out), printed, "{out}");
+    for part in [
+        "/crawler/state",
+        "/crawler/profile",
+        "/crawler/scene",
+        "/crawler/log",
+        "32.00 s of playback",
+        "time scale 120",
+        "--time-scale 120",
+        "paper-c0.67-sw0.5.toml",
+        "[output]",
+    ] {
+        assert!(out.contains(part), "inspect output lacks {part:?}:\n{out}");
+    }
+}
+
+#[test]
+fn bad_paths_are_clear_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("no-such-dir").join("run.mcap");
+    let out = gelcrawl(&["run", "-q", "-o", bad.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = text(&out.stderr);
+    assert!(err.contains(&bad.display().to_string()), "{err}");
+    let out = gelcrawl(&["inspect", bad.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(text(&out.stderr).contains("run.mcap"));
+    let out = gelcrawl(&["run", "-q", "-o", "x.mcap", "--time-scale", "0"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(text(&out.stderr).contains("--time-scale"));
+}
+
+fn has_part_file(dir: &Path) -> bool {
+    std::fs::read_dir(dir)
+        .unwrap()
+        .any(|e| e.unwrap().file_name().to_string_lossy().ends_with(".part"))
+}
+
+/// Starts a long recording, waits until it is writing, sends `signal`, and returns its output.
+fn interrupted(signal: &str, dir: &Path, path: &Path) -> Output {
+    let child = Command::new(BIN)
+        .args([
+            "run",
+            "-q",
+            "--set",
+            "schedule.cycles=400",
+            "-o",
+            path.to_str().unwrap(),
+        ])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let start = Instant::now();
+    while !has_part_file(dir) {
+        assert!(
+            start.elapsed() < Duration::from_secs(20),
+            "the run never started writing"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    std::thread::sleep(Duration::from_millis(300));
+    let status = Command::new("kill")
+        .args([signal, &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    child.wait_with_output().unwrap()
+}
+
+#[test]
+fn sigint_and_sigterm_leave_no_file_and_keep_an_existing_one() {
+    for signal in ["-INT", "-TERM"] {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("run.mcap");
+        let out = interrupted(signal, dir.path(), &path);
+        assert!(!out.status.success(), "{signal}");
+        assert_eq!(
+            out.status.code(),
+            Some(130),
+            "{signal}: {}",
+            text(&out.stderr)
+        );
+        let err = text(&out.stderr);
+        assert!(
+            err.contains("interrupted") && err.contains("not written"),
+            "{err}"
+        );
+        assert!(!path.exists(), "{signal}: a file was left under the name");
+        assert!(
+            !has_part_file(dir.path()),
+            "{signal}: the temporary was left"
+        );
+
+        std::fs::write(&path, b"earlier recording").unwrap();
+        let out = interrupted(signal, dir.path(), &path);
+        assert_eq!(out.status.code(), Some(130));
+        assert!(
+            text(&out.stderr).contains("unchanged"),
+            "{}",
+            text(&out.stderr)
+        );
+        assert_eq!(std::fs::read(&path).unwrap(), b"earlier recording");
+        assert!(!has_part_file(dir.path()));
+    }
+}

@@ -1,0 +1,453 @@
+//! MCAP recording: a run's file read back with the `mcap` crate has every topic, monotone log
+//! times, the expected message counts, and states whose centre and steps match the run's own
+//! result exactly; every message validates against its channel's JSON schema and the scene and
+//! log messages against Foxglove's official schemas; failed and interrupted recordings leave no
+//! file and keep an existing one.
+
+use gelcrawl::record::inspect::inspect_file;
+use gelcrawl::record::schemas::*;
+use gelcrawl::record::{self, RecordConfig, RecordError, RecordStats, log_time_ns};
+use gelcrawl::scenario::{DEFAULT_SCENARIO_TOML, Scenario, to_resolved_toml};
+use gelcrawl::simulate::{RunResult, SimError, StepEvent};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+
+fn config() -> RecordConfig {
+    RecordConfig {
+        command_line: "gelcrawl run -o run.mcap".into(),
+        scenario_text: DEFAULT_SCENARIO_TOML.into(),
+        scenario_file_name: "paper-c0.67-sw0.5.toml".into(),
+    }
+}
+
+fn no_progress() -> impl FnMut(&StepEvent) -> Result<(), String> {
+    |_e: &StepEvent| Ok(())
+}
+
+struct Recorded {
+    _dir: tempfile::TempDir,
+    path: PathBuf,
+    data: Vec<u8>,
+    scenario: Scenario,
+    result: RunResult,
+    stats: RecordStats,
+    msgs: Vec<Msg>,
+}
+
+/// One recording of the default scenario, shared by the tests of this file.
+fn recorded() -> &'static Recorded {
+    static R: OnceLock<Recorded> = OnceLock::new();
+    R.get_or_init(|| {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("run.mcap");
+        let scenario = Scenario::embedded_default();
+        let (result, stats) =
+            record::record_run(&scenario, &config(), &path, &mut no_progress(), &|| false)
+                .expect("the default scenario records");
+        let data = std::fs::read(&path).unwrap();
+        let msgs = messages(&data);
+        Recorded {
+            msgs,
+            _dir: dir,
+            path,
+            data,
+            scenario,
+            result,
+            stats,
+        }
+    })
+}
+
+struct Msg {
+    topic: String,
+    log_time: u64,
+    json: serde_json::Value,
+}
+
+fn messages(data: &[u8]) -> Vec<Msg> {
+    mcap::MessageStream::new(data)
+        .unwrap()
+        .map(|m| {
+            let m = m.unwrap();
+            Msg {
+                topic: m.channel.topic.clone(),
+                log_time: m.log_time,
+                json: serde_json::from_slice(&m.data).expect("payload is JSON"),
+            }
+        })
+        .collect()
+}
+
+fn samples(s: &Scenario) -> u64 {
+    record::expected_samples(s.duration(), s.output.sample_interval)
+}
+
+#[test]
+fn every_topic_with_the_expected_counts_and_monotone_log_times() {
+    let r = recorded();
+    let s = &r.scenario;
+    let n = samples(s);
+    let cycles = s.schedule.cycles as u64;
+    assert_eq!(n, 769, "64 min at 5 s");
+    let msgs = &r.msgs;
+    let mut counts: BTreeMap<&str, u64> = BTreeMap::new();
+    for m in msgs {
+        *counts.entry(m.topic.as_str()).or_default() += 1;
+    }
+    let expected: BTreeMap<&str, u64> = [
+        (TOPIC_STATE, n + cycles),
+        (TOPIC_PROFILE, n),
+        (TOPIC_SCENE, n),
+        (TOPIC_LOG, 3 * cycles),
+    ]
+    .into_iter()
+    .collect();
+    assert_eq!(counts, expected);
+    let stats: BTreeMap<&str, u64> = r
+        .stats
+        .messages
+        .iter()
+        .map(|(k, v)| (k.as_str(), *v))
+        .collect();
+    assert_eq!(stats, expected, "reported counts");
+    assert!(
+        msgs.windows(2).all(|w| w[0].log_time <= w[1].log_time),
+        "log times never decrease"
+    );
+    // samples at k * dt, log time = simulated time / time scale
+    let dt = s.output.sample_interval;
+    let states: Vec<&Msg> = msgs
+        .iter()
+        .filter(|m| m.topic == TOPIC_STATE && m.json["record"] == "sample")
+        .collect();
+    for (k, m) in states.iter().enumerate() {
+        let t = m.json["t_s"].as_f64().unwrap();
+        assert!(
+            (t - k as f64 * dt).abs() < 1e-9 * s.duration(),
+            "sample {k} at {t}"
+        );
+        assert_eq!(m.log_time, log_time_ns(t, s.output.time_scale));
+    }
+    let last = msgs.iter().map(|m| m.log_time).max().unwrap();
+    assert_eq!(last, log_time_ns(s.duration(), s.output.time_scale));
+    assert_eq!(last, 64_000_000_000, "the default run replays in 64 s");
+}
+
+#[test]
+fn cycle_end_states_match_the_run_exactly() {
+    let r = recorded();
+    let msgs = &r.msgs;
+    let ends: Vec<&serde_json::Value> = msgs
+        .iter()
+        .filter(|m| m.topic == TOPIC_STATE && m.json["record"] == "cycle_end")
+        .map(|m| &m.json)
+        .collect();
+    assert_eq!(ends.len(), r.result.cycles.len());
+    for (e, c) in ends.iter().zip(&r.result.cycles) {
+        assert_eq!(e["finished_cycle"].as_u64(), Some(c.index as u64));
+        assert_eq!(e["centre_m"].as_f64(), Some(c.centre_m));
+        assert_eq!(e["length_m"].as_f64(), Some(c.length_m));
+        assert_eq!(e["last_step_m"].as_f64(), Some(c.step_m));
+    }
+    // the recomputation in `inspect` is exact
+    let i = inspect_file(&r.path).unwrap();
+    assert_eq!(i.cycles.len(), r.result.cycles.len());
+    for (l, c) in i.cycles.iter().zip(&r.result.cycles) {
+        assert_eq!(l.index, c.index);
+        assert_eq!(l.step_m, c.step_m, "cycle {}", c.index);
+        assert_eq!(l.centre_m, c.centre_m);
+    }
+    assert_eq!(i.mean_step_m, r.result.mean_step_m);
+    // and a sample's state carries the step of the last finished cycle, also the sample at the
+    // very end of the run, exactly at the end of the last cycle
+    let last_sample = msgs
+        .iter()
+        .rev()
+        .find(|m| m.topic == TOPIC_STATE && m.json["record"] == "sample")
+        .unwrap();
+    assert_eq!(
+        last_sample.json["last_step_m"].as_f64(),
+        r.result.cycles.last().map(|c| c.step_m)
+    );
+}
+
+#[test]
+fn summary_indexes_metadata_and_attachment() {
+    let r = recorded();
+    let summary = mcap::Summary::read(&r.data).unwrap().expect("a summary");
+    assert!(!summary.chunk_indexes.is_empty());
+    assert!(
+        summary
+            .chunk_indexes
+            .iter()
+            .all(|c| c.compression == "zstd")
+    );
+    // every message is in a message index
+    let indexed: usize = summary
+        .chunk_indexes
+        .iter()
+        .filter(|c| !c.message_index_offsets.is_empty())
+        .map(|c| {
+            summary
+                .read_message_indexes(&r.data, c)
+                .unwrap()
+                .values()
+                .map(Vec::len)
+                .sum::<usize>()
+        })
+        .sum();
+    assert_eq!(indexed as u64, r.stats.messages.values().sum::<u64>());
+    let stats = summary.stats.as_ref().expect("statistics");
+    assert_eq!(stats.message_count, r.stats.messages.values().sum::<u64>());
+    let topics: Vec<String> = {
+        let mut c: Vec<_> = summary.channels.values().collect();
+        c.sort_by_key(|c| c.id);
+        c.iter().map(|c| c.topic.clone()).collect()
+    };
+    assert_eq!(topics, TOPICS);
+    for c in summary.channels.values() {
+        assert_eq!(c.message_encoding, "json");
+        assert_eq!(c.schema.as_ref().unwrap().encoding, "jsonschema");
+    }
+    let i = inspect_file(&r.path).unwrap();
+    assert_eq!(
+        i.metadata.get("resolved_scenario"),
+        Some(&to_resolved_toml(&r.scenario))
+    );
+    assert_eq!(
+        i.metadata.get("gelcrawl_version").map(String::as_str),
+        Some(env!("CARGO_PKG_VERSION"))
+    );
+    assert_eq!(
+        i.metadata.get("command_line").map(String::as_str),
+        Some("gelcrawl run -o run.mcap")
+    );
+    // the stored scenario reads back to the same scenario
+    let back =
+        gelcrawl::scenario::parse_scenario_str(&i.metadata["resolved_scenario"], "stored").unwrap();
+    assert_eq!(back, r.scenario);
+    assert_eq!(summary.attachment_indexes.len(), 1);
+    let a = mcap::read::attachment(&r.data, &summary.attachment_indexes[0]).unwrap();
+    assert_eq!(a.name, "paper-c0.67-sw0.5.toml");
+    assert_eq!(&a.data[..], DEFAULT_SCENARIO_TOML.as_bytes());
+    // the file has the permissions of any new file there, not those of a private temporary
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        let plain = r.path.with_file_name("plain");
+        std::fs::write(&plain, b"").unwrap();
+        let mode = |p: &Path| std::fs::metadata(p).unwrap().permissions().mode() & 0o777;
+        assert_eq!(mode(&r.path), mode(&plain));
+        std::fs::remove_file(&plain).unwrap();
+    }
+    let text = gelcrawl::record::inspect::report(&r.path, &i);
+    for part in [
+        "/crawler/state",
+        "777 messages",
+        "64.00 min simulated",
+        "mean step",
+    ] {
+        assert!(text.contains(part), "report lacks {part:?}:\n{text}");
+    }
+}
+
+fn validator(schema: &serde_json::Value) -> jsonschema::Validator {
+    jsonschema::validator_for(schema).expect("a valid JSON schema")
+}
+
+fn official(name: &str) -> serde_json::Value {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data/foxglove-schemas")
+        .join(format!("{name}.json"));
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+#[test]
+fn every_message_validates_against_its_schema_and_foxglove_s() {
+    let r = recorded();
+    let summary = mcap::Summary::read(&r.data).unwrap().unwrap();
+    let own: BTreeMap<String, jsonschema::Validator> = summary
+        .channels
+        .values()
+        .map(|c| {
+            let schema: serde_json::Value =
+                serde_json::from_slice(&c.schema.as_ref().unwrap().data).unwrap();
+            (c.topic.clone(), validator(&schema))
+        })
+        .collect();
+    let scene = validator(&official("foxglove.SceneUpdate"));
+    let log = validator(&official("foxglove.Log"));
+    let mut checked = 0;
+    for m in &r.msgs {
+        let v = &own[&m.topic];
+        if let Err(e) = v.validate(&m.json) {
+            panic!("{} message fails its schema: {e}\n{}", m.topic, m.json);
+        }
+        let extra = match m.topic.as_str() {
+            TOPIC_SCENE => Some(&scene),
+            TOPIC_LOG => Some(&log),
+            _ => None,
+        };
+        if let Some(v) = extra
+            && let Err(e) = v.validate(&m.json)
+        {
+            panic!("{} message fails Foxglove's schema: {e}", m.topic);
+        }
+        checked += 1;
+    }
+    assert_eq!(checked, r.stats.messages.values().sum::<u64>());
+    // a broken message is caught (the validators are not vacuous)
+    let bad = serde_json::json!({ "deletions": [], "entities": [{ "id": 3 }] });
+    assert!(scene.validate(&bad).is_err());
+    assert!(
+        own[TOPIC_STATE]
+            .validate(&serde_json::json!({ "t_s": 0 }))
+            .is_err()
+    );
+}
+
+#[test]
+fn scene_has_the_gel_channel_anchor_points_and_label() {
+    let r = recorded();
+    let msgs = &r.msgs;
+    let scenes: Vec<&serde_json::Value> = msgs
+        .iter()
+        .filter(|m| m.topic == TOPIC_SCENE)
+        .map(|m| &m.json)
+        .collect();
+    let mid = scenes[scenes.len() / 3];
+    let ents = mid["entities"].as_array().unwrap();
+    let ids: Vec<&str> = ents.iter().map(|e| e["id"].as_str().unwrap()).collect();
+    assert_eq!(ids, ["gel", "channel", "anchor_points", "label"]);
+    // the gel cylinders add up to the crawler's length; 100 elements in 50 cylinders
+    let cyl = ents[0]["cylinders"].as_array().unwrap();
+    assert_eq!(cyl.len(), 50);
+    let total: f64 = cyl.iter().map(|c| c["size"]["z"].as_f64().unwrap()).sum();
+    let state = msgs
+        .iter()
+        .filter(|m| m.topic == TOPIC_STATE && m.json["record"] == "sample")
+        .nth(scenes.len() / 3)
+        .unwrap();
+    let length = state.json["length_m"].as_f64().unwrap();
+    assert!((total - length).abs() < 1e-12, "{total} vs {length}");
+    // ridges at multiples of 3 mm
+    for c in ents[1]["lines"].as_array().unwrap() {
+        let x = c["pose"]["position"]["x"].as_f64().unwrap();
+        let k = x / gelcrawl::record::scene::RIDGE_SPACING_M;
+        assert!((k - k.round()).abs() < 1e-9, "ridge at {x}");
+    }
+    // some sample during the run shows anchor points
+    assert!(
+        scenes
+            .iter()
+            .any(|s| !s["entities"][2]["arrows"].as_array().unwrap().is_empty())
+    );
+    let text = ents[3]["texts"][0]["text"].as_str().unwrap();
+    assert!(text.contains("cycle"), "{text}");
+}
+
+#[test]
+fn strain_colour_scale() {
+    use gelcrawl::record::scene::StrainScale;
+    let s = StrainScale::new(-0.2, 0.4);
+    assert_eq!(s.colour(0.0), [1.0, 1.0, 1.0, 1.0]);
+    let red = s.colour(0.4);
+    assert!(red[0] == 1.0 && red[1] < 0.2 && red[2] < 0.2);
+    let blue = s.colour(-0.2);
+    assert!(blue[2] == 1.0 && blue[0] < 0.2);
+    assert_eq!(s.colour(9.0), red, "clamped");
+    assert_eq!(
+        StrainScale::new(0.1, f64::NAN),
+        StrainScale {
+            lo: -0.25,
+            hi: 0.25
+        }
+    );
+}
+
+#[test]
+fn a_bad_output_path_is_a_clear_error() {
+    let s = Scenario::embedded_default();
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("missing-dir").join("run.mcap");
+    let err = record::record_run(&s, &config(), &path, &mut no_progress(), &|| false)
+        .expect_err("no such directory");
+    let msg = err.to_string();
+    assert!(matches!(err, RecordError::Output { .. }));
+    assert!(msg.contains(&path.display().to_string()), "{msg}");
+    let err = record::record_run(&s, &config(), dir.path(), &mut no_progress(), &|| false)
+        .expect_err("a directory");
+    assert!(err.to_string().contains("directory"), "{err}");
+}
+
+fn dir_entries(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    v.sort();
+    v
+}
+
+#[test]
+fn an_interrupted_recording_leaves_no_file_and_keeps_an_existing_one() {
+    let s = Scenario::embedded_default();
+    let dir = tempfile::tempdir().unwrap();
+    // stop after a few hundred steps: nothing under the name, no temporary left behind
+    let path = dir.path().join("run.mcap");
+    let polls = std::cell::Cell::new(0);
+    let stop = || {
+        polls.set(polls.get() + 1);
+        polls.get() > 300
+    };
+    let err = record::record_run(&s, &config(), &path, &mut no_progress(), &stop).unwrap_err();
+    assert!(
+        matches!(
+            err,
+            RecordError::Run {
+                ref source,
+                ..
+            } if matches!(**source, SimError::Interrupted { .. })
+        ),
+        "{err}"
+    );
+    assert!(err.to_string().contains("was not written"), "{err}");
+    assert!(
+        dir_entries(dir.path()).is_empty(),
+        "{:?}",
+        dir_entries(dir.path())
+    );
+    // an existing file is left as it was
+    std::fs::write(&path, b"previous results").unwrap();
+    polls.set(0);
+    record::record_run(&s, &config(), &path, &mut no_progress(), &stop).unwrap_err();
+    assert_eq!(std::fs::read(&path).unwrap(), b"previous results");
+    assert_eq!(dir_entries(dir.path()), ["run.mcap"]);
+    // an observer failure is also a failed recording
+    let mut failing = |e: &StepEvent| {
+        if e.snapshot.t > 600.0 {
+            Err("boom".to_string())
+        } else {
+            Ok(())
+        }
+    };
+    record::record_run(&s, &config(), &path, &mut failing, &|| false).unwrap_err();
+    assert_eq!(std::fs::read(&path).unwrap(), b"previous results");
+    assert_eq!(dir_entries(dir.path()), ["run.mcap"]);
+}
+
+#[test]
+fn inspect_rejects_a_file_that_is_not_a_recording() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("junk.mcap");
+    std::fs::write(&path, b"not an mcap file").unwrap();
+    let err = inspect_file(&path).unwrap_err();
+    assert!(err.contains("junk.mcap"), "{err}");
+    let err = inspect_file(&dir.path().join("none.mcap")).unwrap_err();
+    assert!(err.contains("none.mcap"), "{err}");
+    // a truncated recording is refused too
+    let r = recorded();
+    std::fs::write(&path, &r.data[..r.data.len() / 2]).unwrap();
+    assert!(inspect_file(&path).is_err());
+}
