@@ -262,8 +262,18 @@ fn run(args: &RunArgs) -> Result<(), Failure> {
 fn inspect(args: &InspectArgs) -> Result<(), Failure> {
     let i = record::inspect::inspect_file(&args.file)
         .map_err(|message| Failure { code: 2, message })?;
-    print!("{}", record::inspect::report(&args.file, &i));
-    Ok(())
+    // a closed pipe (`gelcrawl inspect run.mcap | head`) is not an error
+    use std::io::Write;
+    match std::io::stdout()
+        .lock()
+        .write_all(record::inspect::report(&args.file, &i).as_bytes())
+    {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(Failure {
+            code: 1,
+            message: format!("could not write to stdout: {e}"),
+        }),
+        _ => Ok(()),
+    }
 }
 
 fn main() -> ExitCode {
