@@ -8,7 +8,6 @@
 //! (an iteratively-reweighted step that always descends) and line-searched on Psi.
 
 use super::{Coefficients, Crawler, Workspace};
-use crate::linsolve::thomas_solve;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct VelocityStats {
@@ -26,6 +25,40 @@ pub enum VelocityError {
 }
 
 const MAX_ITERATIONS: usize = 200;
+
+/// Solve (H + theta extra) d = -grad into ws.step by the Thomas algorithm (H is diagonally
+/// dominant: diag >= |lower| + |upper|), building the blended diagonal on the fly and keeping
+/// the reciprocal pivots in ws.work, so each row costs one division. Returns false on a zero
+/// or non-finite pivot.
+fn newton_direction(ws: &mut Workspace, theta: f64) -> bool {
+    let n1 = ws.grad.len();
+    let (lower, upper) = (&ws.h_lower[..n1], &ws.h_upper[..n1]);
+    let (diag, extra, grad) = (&ws.diag[..n1], &ws.extra[..n1], &ws.grad[..n1]);
+    let (inv, step) = (&mut ws.work[..n1], &mut ws.step[..n1]);
+    let mut d = diag[0] + theta * extra[0];
+    let mut inv_prev = 1.0 / d;
+    let mut x_prev = -grad[0];
+    inv[0] = inv_prev;
+    step[0] = x_prev;
+    for i in 1..n1 {
+        let f = lower[i] * inv_prev;
+        d = diag[i] + theta * extra[i] - f * upper[i - 1];
+        x_prev = -grad[i] - f * x_prev;
+        inv_prev = 1.0 / d;
+        inv[i] = inv_prev;
+        step[i] = x_prev;
+    }
+    if !inv_prev.is_finite() || d == 0.0 {
+        return false;
+    }
+    let mut next = step[n1 - 1] * inv[n1 - 1];
+    step[n1 - 1] = next;
+    for i in (0..n1 - 1).rev() {
+        next = (step[i] - upper[i] * next) * inv[i];
+        step[i] = next;
+    }
+    next.is_finite()
+}
 
 impl Crawler {
     /// Dissipation potential at v (element part + wall part).
@@ -102,11 +135,7 @@ impl Crawler {
         let mut theta: f64 = 0.0;
         for it in 0..MAX_ITERATIONS {
             // Newton direction: (H + theta * extra) d = -grad
-            for i in 0..=n {
-                ws.work[i] = ws.diag[i] + theta * ws.extra[i];
-                ws.step[i] = -ws.grad[i];
-            }
-            if !thomas_solve(&ws.h_lower, &mut ws.work, &ws.h_upper, &mut ws.step) {
+            if !newton_direction(ws, theta) {
                 return Err(VelocityError::Singular);
             }
             let vmax = v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
