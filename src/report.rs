@@ -193,7 +193,7 @@ pub fn run_report(s: &Scenario, r: &RunResult) -> String {
     if n >= 2 {
         let _ = writeln!(
             o,
-            "steady step (cycles 2-{n})     {} cm/cycle",
+            "steady step (cycles 2-{n})      {} cm/cycle",
             opt(r.mean_step_steady_m.map(cm), 4)
         );
     }
