@@ -8,31 +8,11 @@ use diffsol::{Matrix, NalgebraContext, NalgebraVec, NonLinearOpJacobian, OdeEqua
 use diffsol_la::LinearSolver;
 use faer::linalg::solvers::Solve;
 use faer::sparse::{SparseColMat, Triplet};
-use gelcrawl::linsolve::{ReducedJacobian, ReducedLu};
+use gelcrawl::linsolve::{FixedOp, ReducedJacobian, ReducedLu};
 use gelcrawl::model::Crawler;
 use gelcrawl::model::equations::CrawlerEquations;
 use gelcrawl::scenario::Scenario;
 use std::hint::black_box;
-
-struct Op(ReducedJacobian);
-impl diffsol_la::LinearOp for Op {
-    type T = f64;
-    type V = NalgebraVec<f64>;
-    type M = ReducedJacobian;
-    type C = NalgebraContext;
-    fn nrows(&self) -> usize {
-        self.0.nstates()
-    }
-    fn ncols(&self) -> usize {
-        self.0.nstates()
-    }
-    fn context(&self) -> &NalgebraContext {
-        Matrix::context(&self.0)
-    }
-    fn matrix_inplace(&self, y: &mut ReducedJacobian) {
-        y.copy_from(&self.0);
-    }
-}
 
 /// The Newton matrix I - c J at a swelling state of the default scenario with N elements.
 fn newton_matrix(n: usize, c: f64) -> ReducedJacobian {
@@ -88,7 +68,7 @@ fn solvers(c: &mut Criterion) {
     for n in [100, 400, 1600] {
         let m = newton_matrix(n, 10.0);
         let rhs: Vec<f64> = (0..=n).map(|i| (0.37 * i as f64).cos()).collect();
-        let op = Op(m.clone());
+        let op = FixedOp(m.clone());
         g.bench_function(BenchmarkId::new("reduced_schur_O(N)", n), |b| {
             let mut solver = ReducedLu::default();
             solver.set_sparsity(&op);

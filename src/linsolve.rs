@@ -349,6 +349,30 @@ impl Matrix for ReducedJacobian {
     }
 }
 
+/// A linear operator that is one fixed [`ReducedJacobian`]: hands a Newton matrix to
+/// [`ReducedLu`] (or any diffsol linear solver) outside a time stepper, for tests and benchmarks.
+#[derive(Debug, Clone)]
+pub struct FixedOp(pub ReducedJacobian);
+
+impl LinearOp for FixedOp {
+    type T = f64;
+    type V = NalgebraVec<f64>;
+    type M = ReducedJacobian;
+    type C = NalgebraContext;
+    fn nrows(&self) -> usize {
+        self.0.n
+    }
+    fn ncols(&self) -> usize {
+        self.0.n
+    }
+    fn context(&self) -> &NalgebraContext {
+        &self.0.ctx
+    }
+    fn matrix_inplace(&self, y: &mut ReducedJacobian) {
+        y.copy_from(&self.0);
+    }
+}
+
 /// O(N) solver for `a I + b J` (see the module comment). Factorises the tridiagonal Schur
 /// complement once per linearisation and reuses it for every Newton iteration.
 #[derive(Debug, Default)]

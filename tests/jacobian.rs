@@ -6,7 +6,7 @@ use diffsol::{
     NalgebraContext, NalgebraVec, NonLinearOp, NonLinearOpJacobian, OdeEquations, Vector,
     VectorCommon,
 };
-use gelcrawl::linsolve::{ReducedJacobian, ReducedLu};
+use gelcrawl::linsolve::{FixedOp, ReducedJacobian, ReducedLu};
 use gelcrawl::model::Crawler;
 use gelcrawl::model::equations::CrawlerEquations;
 use gelcrawl::scenario::{DEFAULT_SCENARIO_TOML, load_scenario};
@@ -123,26 +123,7 @@ fn reduced_solver_matches_dense_lu() {
         .lu()
         .solve(&nalgebra::DVector::from_vec(rhs.clone()))
         .unwrap();
-    struct Op(ReducedJacobian);
-    impl diffsol_la::LinearOp for Op {
-        type T = f64;
-        type V = NalgebraVec<f64>;
-        type M = ReducedJacobian;
-        type C = NalgebraContext;
-        fn nrows(&self) -> usize {
-            self.0.nstates()
-        }
-        fn ncols(&self) -> usize {
-            self.0.nstates()
-        }
-        fn context(&self) -> &NalgebraContext {
-            diffsol::Matrix::context(&self.0)
-        }
-        fn matrix_inplace(&self, y: &mut ReducedJacobian) {
-            diffsol::Matrix::copy_from(y, &self.0);
-        }
-    }
-    let op = Op(newton);
+    let op = FixedOp(newton);
     let mut solver = ReducedLu::default();
     solver.set_sparsity(&op);
     solver.set_linearisation(&op);
