@@ -19,10 +19,7 @@ fn newton_matrix(n: usize, c: f64) -> ReducedJacobian {
     let mut s = Scenario::embedded_default();
     s.numerics.elements = n;
     let eq = CrawlerEquations::new(Crawler::new(&s));
-    let mut y: Vec<f64> = (0..n)
-        .map(|e| 1.1 + 0.05 * (3.0 * e as f64 / n as f64).sin())
-        .collect();
-    y.push(0.0);
+    let y = eq.crawler.perturbed_state(1.1, 0.05);
     let x = NalgebraVec::from_vec(y, NalgebraContext::default());
     let mut j = ReducedJacobian::identity(n + 1, 0.0, NalgebraContext::default());
     eq.rhs().jacobian_inplace(&x, 60.0, &mut j);

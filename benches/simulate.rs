@@ -53,10 +53,7 @@ fn evaluations(c: &mut Criterion) {
     let mut g = c.benchmark_group("evaluation");
     for n in [100, 1600] {
         let eq = CrawlerEquations::new(Crawler::new(&scenario(n, 1)));
-        let mut y: Vec<f64> = (0..n)
-            .map(|e| 1.1 + 0.05 * (3.0 * e as f64 / n as f64).sin())
-            .collect();
-        y.push(0.0);
+        let y = eq.crawler.perturbed_state(1.1, 0.05);
         let x = NalgebraVec::from_vec(y.clone(), NalgebraContext::default());
         let mut out = NalgebraVec::zeros(n + 1, NalgebraContext::default());
         let mut jac = ReducedJacobian::identity(n + 1, 0.0, NalgebraContext::default());

@@ -59,15 +59,6 @@ impl WallLaw {
         }
     }
 
-    /// The same wall with the ratchet turned round (mu_plus and mu_minus swapped).
-    pub fn mirrored(&self) -> WallLaw {
-        WallLaw {
-            mu_plus: self.mu_minus,
-            mu_minus: self.mu_plus,
-            ..*self
-        }
-    }
-
     #[inline]
     fn mu(&self, v: f64) -> f64 {
         if v > 0.0 { self.mu_plus } else { self.mu_minus }
@@ -101,14 +92,6 @@ impl WallLaw {
             m * e * e / (r * r) + self.drag,
             m + self.drag,
         )
-    }
-
-    /// Curvature of the quadratic majoriser of psi at v (p_n mu / sqrt(v^2 + v_eps^2) + drag):
-    /// never smaller than the true curvature, so a Newton step built on it always descends.
-    #[inline]
-    pub fn majoriser_curvature(&self, p_n: f64, v: f64) -> f64 {
-        let e = self.v_eps;
-        p_n * self.mu(v) / (v * v + e * e).sqrt() + self.drag
     }
 
     /// d psi'/d p_n = mu(v) v / sqrt(v^2 + v_eps^2): how the friction force per area grows with
@@ -156,7 +139,10 @@ mod tests {
             assert!((fd / d - 1.0).abs() < 1e-6);
             let fd2 = (w.potential(1e4, v + h).1 - w.potential(1e4, v - h).1) / (2.0 * h);
             assert!((fd2 / c - 1.0).abs() < 1e-5);
-            assert!(w.majoriser_curvature(1e4, v) >= c);
+            // one square root serves the slope, the curvature and its majoriser
+            let (slope, curv, maj) = w.slope_and_curvatures(1e4, v);
+            assert!((slope / d - 1.0).abs() < 1e-12 && (curv / c - 1.0).abs() < 1e-12);
+            assert!(maj >= curv);
         }
     }
 }

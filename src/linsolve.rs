@@ -45,58 +45,84 @@ pub struct ReducedJacobian {
     pub b_right: Vec<f64>,
 }
 
-/// Solve a tridiagonal system in place with partial pivoting (LAPACK gtsv's algorithm).
-/// `dl` (sub-diagonal, dl[i] = A[i+1][i], length n-1), `d` (n), `du` (n-1) are overwritten;
-/// `du2` (n-2) receives the second super-diagonal fill-in. Returns false if singular.
-pub fn tridiagonal_solve(
-    dl: &mut [f64],
-    d: &mut [f64],
-    du: &mut [f64],
-    du2: &mut [f64],
-    x: &mut [f64],
-) -> bool {
-    let n = d.len();
-    if n == 0 {
-        return true;
+/// LU factorisation of a tridiagonal matrix with partial pivoting (LAPACK gttrf/gtts2).
+/// Fill `d` (diagonal, n), `dl` (dl[i] = A[i+1][i], n-1) and `du` (du[i] = A[i][i+1], n-1),
+/// then [`Self::factor`]; [`Self::solve`] reuses the factors for any number of right-hand sides.
+#[derive(Debug, Clone, Default)]
+pub struct TridiagonalLu {
+    pub dl: Vec<f64>,
+    pub d: Vec<f64>,
+    pub du: Vec<f64>,
+    /// Second super-diagonal fill-in.
+    du2: Vec<f64>,
+    /// Row interchanges (true: rows i and i+1 swapped at step i).
+    swap: Vec<bool>,
+}
+
+impl TridiagonalLu {
+    /// Size the buffers for an n x n matrix (no allocation when the size is unchanged).
+    pub fn resize(&mut self, n: usize) {
+        self.d.resize(n, 0.0);
+        self.dl.resize(n.saturating_sub(1), 0.0);
+        self.du.resize(n.saturating_sub(1), 0.0);
+        self.du2.resize(n.saturating_sub(2), 0.0);
+        self.swap.resize(n.saturating_sub(1), false);
     }
-    for i in 0..n - 1 {
-        if d[i].abs() >= dl[i].abs() {
-            // no interchange
-            if d[i] == 0.0 {
-                return false;
+
+    /// Factorise in place (multipliers stored in dl). Returns false if singular.
+    pub fn factor(&mut self) -> bool {
+        let n = self.d.len();
+        for i in 0..n.saturating_sub(1) {
+            if self.d[i].abs() >= self.dl[i].abs() {
+                self.swap[i] = false;
+                if self.d[i] == 0.0 {
+                    return false;
+                }
+                let f = self.dl[i] / self.d[i];
+                self.dl[i] = f;
+                self.d[i + 1] -= f * self.du[i];
+                if i + 2 < n {
+                    self.du2[i] = 0.0;
+                }
+            } else {
+                self.swap[i] = true;
+                let f = self.d[i] / self.dl[i];
+                self.d[i] = self.dl[i];
+                self.dl[i] = f;
+                let tmp = self.du[i];
+                self.du[i] = self.d[i + 1];
+                self.d[i + 1] = tmp - f * self.d[i + 1];
+                if i + 2 < n {
+                    self.du2[i] = self.du[i + 1];
+                    self.du[i + 1] *= -f;
+                }
             }
-            let f = dl[i] / d[i];
-            d[i + 1] -= f * du[i];
-            x[i + 1] -= f * x[i];
-            if i < n - 2 {
-                du2[i] = 0.0;
+        }
+        self.is_factored()
+    }
+
+    /// Whether the last factorisation succeeded (all pivots finite and non-zero).
+    pub fn is_factored(&self) -> bool {
+        self.d.iter().all(|&v| v != 0.0 && v.is_finite())
+    }
+
+    /// Solve A x = rhs in place with the stored factors.
+    pub fn solve(&self, x: &mut [f64]) {
+        let n = self.d.len();
+        for i in 0..n.saturating_sub(1) {
+            if self.swap[i] {
+                x.swap(i, i + 1);
             }
-        } else {
-            // interchange rows i and i+1
-            let f = d[i] / dl[i];
-            d[i] = dl[i];
-            let tmp = d[i + 1];
-            d[i + 1] = du[i] - f * tmp;
-            if i < n - 2 {
-                du2[i] = du[i + 1];
-                du[i + 1] *= -f;
-            }
-            du[i] = tmp;
-            x.swap(i, i + 1);
-            x[i + 1] -= f * x[i];
+            x[i + 1] -= self.dl[i] * x[i];
+        }
+        x[n - 1] /= self.d[n - 1];
+        if n > 1 {
+            x[n - 2] = (x[n - 2] - self.du[n - 2] * x[n - 1]) / self.d[n - 2];
+        }
+        for i in (0..n.saturating_sub(2)).rev() {
+            x[i] = (x[i] - self.du[i] * x[i + 1] - self.du2[i] * x[i + 2]) / self.d[i];
         }
     }
-    if d[n - 1] == 0.0 {
-        return false;
-    }
-    x[n - 1] /= d[n - 1];
-    if n > 1 {
-        x[n - 2] = (x[n - 2] - du[n - 2] * x[n - 1]) / d[n - 2];
-    }
-    for i in (0..n.saturating_sub(2)).rev() {
-        x[i] = (x[i] - du[i] * x[i + 1] - du2[i] * x[i + 2]) / d[i];
-    }
-    x.iter().all(|v| v.is_finite())
 }
 
 /// Solve a diagonally dominant tridiagonal system in place by the Thomas algorithm (no
@@ -173,11 +199,8 @@ impl ReducedJacobian {
                 -(left + right)
             })
             .collect();
-        let mut dl: Vec<f64> = self.h_lower[1..].to_vec();
         let mut d = self.h_diag.clone();
-        let mut du: Vec<f64> = self.h_upper[..n - 1].to_vec();
-        let mut du2 = vec![0.0; n.saturating_sub(2)];
-        tridiagonal_solve(&mut dl, &mut d, &mut du, &mut du2, &mut u);
+        thomas_solve(&self.h_lower, &mut d, &self.h_upper, &mut u);
         for e in 0..n - 1 {
             y[e] = (u[e + 1] - u[e]) * self.inv_dx;
         }
@@ -378,13 +401,8 @@ impl LinearOp for FixedOp {
 #[derive(Debug, Default)]
 pub struct ReducedLu {
     m: Option<ReducedJacobian>,
-    /// LU factors of the Schur complement S = H - (b/a) B D (gtsv layout).
-    dl: Vec<f64>,
-    d: Vec<f64>,
-    du: Vec<f64>,
-    du2: Vec<f64>,
-    /// Row interchanges of the factorisation (true: rows i and i+1 swapped at step i).
-    swap: Vec<bool>,
+    /// LU factors of the Schur complement S = H - (b/a) B D.
+    schur: TridiagonalLu,
     /// Work vector for u (interior mutability: solve_in_place takes &self).
     work: std::cell::RefCell<Vec<f64>>,
 }
@@ -397,70 +415,24 @@ impl ReducedLu {
             .expect("set_sparsity before set_linearisation");
         let n = m.n;
         if m.a == 0.0 {
+            // no factors: solve_in_place reports the failure
+            self.schur.d.iter_mut().for_each(|v| *v = f64::NAN);
             return false;
         }
         let r = m.b / m.a;
         let s = m.inv_dx;
         // S = H - r (B D): (BD)[i][i-1] = -b_left[i]/dX, (BD)[i][i] = (b_left[i] - b_right[i])/dX,
         // (BD)[i][i+1] = b_right[i]/dX
-        self.d.resize(n, 0.0);
-        self.dl.resize(n.saturating_sub(1), 0.0);
-        self.du.resize(n.saturating_sub(1), 0.0);
-        self.du2.resize(n.saturating_sub(2), 0.0);
-        self.swap.resize(n.saturating_sub(1), false);
+        let lu = &mut self.schur;
+        lu.resize(n);
         for i in 0..n {
-            self.d[i] = m.h_diag[i] - r * (m.b_left[i] - m.b_right[i]) * s;
+            lu.d[i] = m.h_diag[i] - r * (m.b_left[i] - m.b_right[i]) * s;
             if i + 1 < n {
-                self.du[i] = m.h_upper[i] - r * m.b_right[i] * s;
-                self.dl[i] = m.h_lower[i + 1] + r * m.b_left[i + 1] * s;
+                lu.du[i] = m.h_upper[i] - r * m.b_right[i] * s;
+                lu.dl[i] = m.h_lower[i + 1] + r * m.b_left[i + 1] * s;
             }
         }
-        // gttrf: LU with partial pivoting; multipliers stored in dl
-        for i in 0..n.saturating_sub(1) {
-            if self.d[i].abs() >= self.dl[i].abs() {
-                self.swap[i] = false;
-                if self.d[i] == 0.0 {
-                    return false;
-                }
-                let f = self.dl[i] / self.d[i];
-                self.dl[i] = f;
-                self.d[i + 1] -= f * self.du[i];
-                if i + 2 < n {
-                    self.du2[i] = 0.0;
-                }
-            } else {
-                self.swap[i] = true;
-                let f = self.d[i] / self.dl[i];
-                self.d[i] = self.dl[i];
-                self.dl[i] = f;
-                let tmp = self.du[i];
-                self.du[i] = self.d[i + 1];
-                self.d[i + 1] = tmp - f * self.d[i + 1];
-                if i + 2 < n {
-                    self.du2[i] = self.du[i + 1];
-                    self.du[i + 1] *= -f;
-                }
-            }
-        }
-        self.d.iter().all(|&v| v != 0.0 && v.is_finite())
-    }
-
-    /// Solve S u = rhs in place with the stored factors (gtts2).
-    fn schur_solve(&self, x: &mut [f64]) {
-        let n = self.d.len();
-        for i in 0..n.saturating_sub(1) {
-            if self.swap[i] {
-                x.swap(i, i + 1);
-            }
-            x[i + 1] -= self.dl[i] * x[i];
-        }
-        x[n - 1] /= self.d[n - 1];
-        if n > 1 {
-            x[n - 2] = (x[n - 2] - self.du[n - 2] * x[n - 1]) / self.d[n - 2];
-        }
-        for i in (0..n.saturating_sub(2)).rev() {
-            x[i] = (x[i] - self.du[i] * x[i + 1] - self.du2[i] * x[i + 2]) / self.d[i];
-        }
+        lu.factor()
     }
 }
 
@@ -504,7 +476,7 @@ impl LinearSolver<ReducedJacobian> for ReducedLu {
             r.iter_mut().for_each(|v| *v /= m.a);
             return Ok(());
         }
-        if !self.d.iter().all(|&v| v != 0.0 && v.is_finite()) {
+        if !self.schur.is_factored() {
             return Err(diffsol_la::linear_solver_error!(LuSolveFailed));
         }
         let mut u = self.work.borrow_mut();
@@ -514,7 +486,7 @@ impl LinearSolver<ReducedJacobian> for ReducedLu {
             let right = if i + 1 < n { m.b_right[i] * r[i] } else { 0.0 };
             u[i] = -(left + right) / m.a;
         }
-        self.schur_solve(&mut u);
+        self.schur.solve(&mut u);
         // back-substitute z_lambda = (r_lambda - b D u)/a, z_x = (r_x - b u_0)/a
         for e in 0..n - 1 {
             r[e] = (r[e] - m.b * (u[e + 1] - u[e]) * m.inv_dx) / m.a;
@@ -590,9 +562,11 @@ mod tests {
     #[test]
     fn tridiagonal_with_pivoting() {
         // a matrix that needs row interchanges (zero leading diagonal)
-        let mut dl = vec![1.0, 2.0, 1.0];
-        let mut d = vec![0.0, 1.0, 0.5, 3.0];
-        let mut du = vec![2.0, 1.0, 1.0];
+        let mut lu = TridiagonalLu::default();
+        lu.resize(4);
+        lu.dl.copy_from_slice(&[1.0, 2.0, 1.0]);
+        lu.d.copy_from_slice(&[0.0, 1.0, 0.5, 3.0]);
+        lu.du.copy_from_slice(&[2.0, 1.0, 1.0]);
         let a = nalgebra::DMatrix::from_row_slice(
             4,
             4,
@@ -605,11 +579,9 @@ mod tests {
             .lu()
             .solve(&nalgebra::DVector::from_vec(rhs.clone()))
             .unwrap();
+        assert!(lu.factor());
         let mut x = rhs;
-        let mut du2 = vec![0.0; 2];
-        assert!(tridiagonal_solve(
-            &mut dl, &mut d, &mut du, &mut du2, &mut x
-        ));
+        lu.solve(&mut x);
         for i in 0..4 {
             assert!((x[i] - expected[i]).abs() < 1e-12);
         }

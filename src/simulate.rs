@@ -11,7 +11,7 @@ use crate::observe::{
 };
 use crate::scenario::{Scenario, SolverKind};
 use crate::schedule::Phase;
-use diffsol::{OdeBuilder, OdeSolverMethod, OdeSolverStopReason, VectorCommon};
+use diffsol::{OdeBuilder, OdeSolverMethod, OdeSolverStopReason, Vector, VectorCommon};
 use serde::Serialize;
 use std::time::Instant;
 
@@ -233,6 +233,8 @@ fn integrate<'a, S: OdeSolverMethod<'a, CrawlerEquations>>(
     let end = schedule.end();
     let sample_dt = observer.sample_interval().filter(|d| *d > 0.0);
     let mut sample_y = y.clone();
+    let mut sample_buf =
+        diffsol::NalgebraVec::from_vec(y.clone(), diffsol::NalgebraContext::default());
     let mut sample_aps = Vec::new();
     let mut samples_done = 0usize;
     let mut next_sample = f64::INFINITY;
@@ -321,21 +323,17 @@ fn integrate<'a, S: OdeSolverMethod<'a, CrawlerEquations>>(
                 (st.t, matches!(reason, OdeSolverStopReason::TstopReached))
             };
             eqn.take_failure(); // failures inside rejected attempts are not errors
-            eqn.solve_at(&y, t).map_err(|e| {
-                fail(
-                    t,
-                    e.to_string(),
-                    "the velocity solve at an accepted step failed",
-                )
-            })?;
-            // fixed-interval samples in (t_prev, t], from the solver's interpolant
+            // fixed-interval samples in (t_prev, t], from the solver's interpolant (the warm
+            // start is still the previous accepted state's)
             if let Some(dt) = sample_dt {
                 while next_sample <= t * (1.0 + 1e-12) && next_sample <= end * (1.0 + 1e-12) {
                     let ts = next_sample.min(t);
-                    let ys = solver.interpolate(ts).map_err(|e| {
-                        fail(ts, e.to_string(), "interpolation for sampling failed")
-                    })?;
-                    sample_y.copy_from_slice(ys.inner().as_slice());
+                    solver
+                        .interpolate_inplace(ts, &mut sample_buf)
+                        .map_err(|e| {
+                            fail(ts, e.to_string(), "interpolation for sampling failed")
+                        })?;
+                    sample_y.copy_from_slice(sample_buf.inner().as_slice());
                     eqn.solve_at(&sample_y, ts).map_err(|e| {
                         fail(ts, e.to_string(), "the velocity solve at a sample failed")
                     })?;
@@ -343,15 +341,14 @@ fn integrate<'a, S: OdeSolverMethod<'a, CrawlerEquations>>(
                     samples_done += 1;
                     next_sample = samples_done as f64 * dt;
                 }
-                // leave the warm start at the accepted state
-                eqn.solve_at(&y, t).map_err(|e| {
-                    fail(
-                        t,
-                        e.to_string(),
-                        "the velocity solve at an accepted step failed",
-                    )
-                })?;
             }
+            eqn.solve_at(&y, t).map_err(|e| {
+                fail(
+                    t,
+                    e.to_string(),
+                    "the velocity solve at an accepted step failed",
+                )
+            })?;
             let inner = eqn.inner();
             v.copy_from_slice(&inner.v);
             crawler.force_residual(&inner.ws.coef, &v, &mut residual);

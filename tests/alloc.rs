@@ -37,10 +37,7 @@ fn rhs_and_jacobian_do_not_allocate() {
     let mut s = Scenario::embedded_default();
     s.numerics.elements = n;
     let eq = CrawlerEquations::new(Crawler::new(&s));
-    let mut y: Vec<f64> = (0..n)
-        .map(|e| 1.1 + 0.05 * (3.0 * e as f64 / n as f64).sin())
-        .collect();
-    y.push(0.0);
+    let y = eq.crawler.perturbed_state(1.1, 0.05);
     let x = NalgebraVec::from_vec(y, NalgebraContext::default());
     let mut out = NalgebraVec::zeros(n + 1, NalgebraContext::default());
     let mut jac = ReducedJacobian::identity(n + 1, 0.0, NalgebraContext::default());

@@ -216,3 +216,32 @@ fn locking_verdict_on_both_sides_of_the_threshold() {
     let step = crawl.mean_step_steady_m.unwrap();
     assert!((step - 0.0032).abs() < 0.1 * 0.0032, "step {step}");
 }
+
+/// The Afroze et al. chi(T, phi) law gives the volume transition by itself: swollen below the
+/// LCST, collapsed above it, and a crawler driven by a sine schedule with it steps forward.
+#[test]
+fn afroze_law_swells_cold_collapses_hot_and_crawls() {
+    let text = include_str!("../scenarios/example-sine-afroze.toml");
+    let o: Vec<String> = ["schedule.cycles=2", "numerics.elements=40"]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    let s = load_scenario(text, "afroze", &o).unwrap();
+    assert!(matches!(
+        s.material.chi_law,
+        gelcrawl::scenario::ChiLaw::Afroze { .. }
+    ));
+    let d = gelcrawl::derived::Derived::new(&s);
+    assert!(
+        d.eps_swollen > 0.0 && d.eps_collapsed < 0.0,
+        "{} {}",
+        d.eps_swollen,
+        d.eps_collapsed
+    );
+    let r = simulate(&s);
+    assert!(
+        r.cycles.iter().all(|c| c.step_m > 0.0),
+        "steps {:?}",
+        steps(&r)
+    );
+}

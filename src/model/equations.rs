@@ -32,7 +32,6 @@ pub struct InnerState {
 pub struct CrawlerEquations {
     pub crawler: Crawler,
     ctx: NalgebraContext,
-    params: V,
     inner: RefCell<InnerState>,
 }
 
@@ -42,7 +41,6 @@ impl CrawlerEquations {
         Self {
             crawler,
             ctx: NalgebraContext::default(),
-            params: V::zeros(0, NalgebraContext::default()),
             inner: RefCell::new(InnerState {
                 v: vec![0.0; n + 1],
                 ws: Workspace::new(n),
@@ -212,11 +210,4 @@ impl OdeEquations for CrawlerEquations {
     }
     fn set_params(&mut self, _p: &V) {}
     fn get_params(&self, _p: &mut V) {}
-}
-
-impl CrawlerEquations {
-    /// Parameters vector (none: every coefficient is fixed by the scenario).
-    pub fn params(&self) -> &V {
-        &self.params
-    }
 }

@@ -182,6 +182,17 @@ impl Crawler {
         }
     }
 
+    /// A smooth non-uniform state (lambda_e = base + amp sin(3 e/N), x_0 = 0), for tests and
+    /// benchmarks of single evaluations.
+    pub fn perturbed_state(&self, base: f64, amp: f64) -> Vec<f64> {
+        let n = self.n;
+        let mut y: Vec<f64> = (0..n)
+            .map(|e| base + amp * (3.0 * e as f64 / n as f64).sin())
+            .collect();
+        y.push(0.0);
+        y
+    }
+
     /// The reference state: uniform lambda = 1, back end at x = 0.
     pub fn initial_state(&self) -> Vec<f64> {
         let mut y = vec![1.0; self.n + 1];
@@ -259,24 +270,6 @@ impl Crawler {
             };
             g[i] = right - left + c.wall_area[i] * self.wall.shear(c.node_pn[i], v[i]);
         }
-    }
-
-    /// Largest |g_i| of the force residual at v, without storing it.
-    pub fn residual_norm(&self, c: &Coefficients, v: &[f64]) -> f64 {
-        let n = self.n;
-        let mut m: f64 = 0.0;
-        let mut left = 0.0;
-        for i in 0..=n {
-            let right = if i < n {
-                Self::element_force(c, i, v)
-            } else {
-                0.0
-            };
-            let g = right - left + c.wall_area[i] * self.wall.shear(c.node_pn[i], v[i]);
-            m = m.max(g.abs());
-            left = right;
-        }
-        m
     }
 
     /// Force scale for relative force-balance checks: the largest |A s_eq| of any element.
