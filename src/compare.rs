@@ -27,7 +27,8 @@ pub struct CompareArgs {
     /// Scenario TOML file (default: the embedded paper experiment c = 0.67, s/w = 0.5).
     pub file: Option<PathBuf>,
     /// A grid axis KEY=VALUES: any scenario key with a comma list (0,0.2,0.5 or "2 min,40 min")
-    /// or a linear range START:STOP:COUNT, both ends included (0.1:1:10). Repeat for a grid:
+    /// or a range START:STOP:COUNT, both ends included (0.1:1:10; append :log for equal ratios).
+    /// Repeat for a grid:
     /// every combination is run, the last axis varying fastest. geometry.confinement and
     /// geometry.channel_radius replace each other, as do the ratchet keys and mu_plus/mu_minus.
     #[arg(long = "axis", value_name = "KEY=VALUES")]

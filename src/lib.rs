@@ -11,6 +11,7 @@
 // Index loops mirror the discretisation's subscripts (element e, node i) in the formulas.
 #![allow(clippy::needless_range_loop)]
 
+pub mod atomic;
 pub mod derived;
 pub mod friction;
 pub mod geometry;
@@ -29,3 +30,6 @@ pub mod units;
 // the quasi-static reference theory and the dynamic-vs-quasi-static comparison
 pub mod compare;
 pub mod quasistatic;
+
+// design studies over parameter grids
+pub mod sweep;

@@ -47,6 +47,24 @@ enum Command {
     /// Summarise an MCAP recording written by `gelcrawl run -o`: topics, counts, duration, the
     /// stored scenario and the per-cycle steps recomputed from the logged states.
     Inspect(InspectArgs),
+    /// Run a design study: every point of a parameter grid (a .sweep.toml file) in parallel,
+    /// one CSV row per point, resumable, optionally one shard of the grid for a batch cluster.
+    #[command(
+        long_about = "Run a design study: every point of a parameter grid in parallel.\n\n\
+        The sweep file names a base scenario and axes (lists or linear/log ranges of any \
+        scenario key, combined as a cartesian product or zipped); see \
+        scenarios/paper-fig8b.sweep.toml. Each finished point is appended to the CSV at once, so \
+        an interrupted sweep loses nothing: rerun the same command and it resumes, skipping the \
+        points already recorded (checked against their parameters). A point whose solve fails \
+        is recorded with status `failed` and its message; the sweep goes on. When complete, the \
+        CSV is rewritten in grid order and a JSON summary is written beside it.\n\n\
+        Exit status: 0 when every point is recorded (even if some failed), 2 on bad input, \
+        130 when interrupted."
+    )]
+    Sweep(gelcrawl::sweep::SweepArgs),
+    /// Combine the shard CSVs of a sweep (`sweep --shard K/N`) into one, checking that every
+    /// grid point is present exactly once.
+    Merge(gelcrawl::sweep::MergeArgs),
 }
 
 #[derive(Args)]
@@ -282,6 +300,42 @@ fn compare(args: &gelcrawl::compare::CompareArgs) -> Result<(), Failure> {
     })
 }
 
+fn sweep(args: &gelcrawl::sweep::SweepArgs) -> Result<(), Failure> {
+    let flag = interrupt_flag();
+    let stop = || flag.load(Ordering::SeqCst);
+    let summary = gelcrawl::sweep::run_sweep(args, &stop).map_err(|e| Failure {
+        code: if e.is::<gelcrawl::sweep::Interrupted>() {
+            130
+        } else {
+            2
+        },
+        message: format!("{e:#}"),
+    })?;
+    if args.json {
+        let text = serde_json::to_string_pretty(&summary).map_err(|e| Failure {
+            code: 1,
+            message: format!("could not encode the summary as JSON: {e}"),
+        })?;
+        emit(&format!("{text}\n"))
+    } else {
+        emit(&gelcrawl::sweep::report(&summary))
+    }
+}
+
+fn merge(args: &gelcrawl::sweep::MergeArgs) -> Result<(), Failure> {
+    let m = gelcrawl::sweep::merge::merge(&args.output, &args.shards).map_err(|e| Failure {
+        code: 2,
+        message: format!("{e:#}"),
+    })?;
+    emit(&format!(
+        "merged {} shards: {} points ({} failed) into {}\n",
+        m.shards,
+        m.points,
+        m.failed,
+        args.output.display()
+    ))
+}
+
 fn inspect(args: &InspectArgs) -> Result<(), Failure> {
     let i = record::inspect::inspect_file(&args.file)
         .map_err(|message| Failure { code: 2, message })?;
@@ -307,6 +361,8 @@ fn main() -> ExitCode {
         Command::Scenario(a) => print_scenario(a),
         Command::Compare(a) => compare(a),
         Command::Inspect(a) => inspect(a),
+        Command::Sweep(a) => sweep(a),
+        Command::Merge(a) => merge(a),
     };
     match outcome {
         Ok(()) => ExitCode::SUCCESS,

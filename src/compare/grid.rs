@@ -39,7 +39,7 @@ pub fn parse_axis(text: &str) -> Result<Axis> {
 }
 
 /// Splits "1.5 min" into (1.5, "min"); a bare number has an empty unit.
-fn number_and_unit(text: &str) -> Result<(f64, String)> {
+pub fn number_and_unit(text: &str) -> Result<(f64, String)> {
     let text = text.trim();
     let (num, unit) = text.split_once(char::is_whitespace).unwrap_or((text, ""));
     let x: f64 = num
@@ -51,37 +51,84 @@ fn number_and_unit(text: &str) -> Result<(f64, String)> {
     Ok((x, unit.trim().to_string()))
 }
 
-fn parse_range(text: &str) -> Result<Vec<String>> {
-    let parts: Vec<&str> = text.split(':').collect();
-    let [start, stop, count] = parts[..] else {
-        bail!("the range {text:?} must have the form START:STOP:COUNT");
-    };
+/// The shortest text that reads back as exactly `x`: positional between 1e-4 and 1e15
+/// (`0.25`, `120`), scientific outside (`1e-9`, `7.6e-10`).
+pub fn format_number(x: f64) -> String {
+    if x == 0.0 || (1e-4..1e15).contains(&x.abs()) || !x.is_finite() {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
+}
+
+/// How the values of a range are spaced between its two ends.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Spacing {
+    #[default]
+    Linear,
+    /// Equal ratios between neighbours; both ends must be positive.
+    Log,
+}
+
+/// `count` values from `start` to `stop` (texts with an optional unit, both ends included), as
+/// override texts with the unit of the ends.
+pub fn range_values(
+    start: &str,
+    stop: &str,
+    count: usize,
+    spacing: Spacing,
+) -> Result<Vec<String>> {
     let (a, unit_a) = number_and_unit(start)?;
     let (b, unit_b) = number_and_unit(stop)?;
     if unit_a != unit_b {
-        bail!("the range {text:?} mixes units {unit_a:?} and {unit_b:?}");
+        bail!("the range {start:?} to {stop:?} mixes units {unit_a:?} and {unit_b:?}");
     }
+    if count == 0 {
+        bail!("the range {start:?} to {stop:?} has no values: its count must be >= 1");
+    }
+    if spacing == Spacing::Log && !(a > 0.0 && b > 0.0) {
+        bail!("a log range needs positive ends, got {start:?} to {stop:?}");
+    }
+    let value = |i: usize| {
+        let f = if count == 1 {
+            0.0
+        } else {
+            i as f64 / (count - 1) as f64
+        };
+        let x = match spacing {
+            Spacing::Linear => a + (b - a) * f,
+            Spacing::Log => a * (b / a).powf(f),
+        };
+        // round away the binary noise of the division so labels read 0.3, not 0.30000000000000004
+        let x = format!("{:.12e}", x).parse::<f64>().unwrap_or(x);
+        if unit_a.is_empty() {
+            format_number(x)
+        } else {
+            format!("{} {unit_a}", format_number(x))
+        }
+    };
+    Ok((0..count).map(value).collect())
+}
+
+/// `START:STOP:COUNT` or `START:STOP:COUNT:log`.
+fn parse_range(text: &str) -> Result<Vec<String>> {
+    let parts: Vec<&str> = text.split(':').collect();
+    let (start, stop, count, spacing) = match parts[..] {
+        [a, b, n] => (a, b, n, Spacing::Linear),
+        [a, b, n, s] if s.trim() == "log" => (a, b, n, Spacing::Log),
+        [a, b, n, s] if s.trim() == "linear" => (a, b, n, Spacing::Linear),
+        _ => {
+            bail!("the range {text:?} must have the form START:STOP:COUNT or START:STOP:COUNT:log")
+        }
+    };
     let n: usize = count
         .trim()
         .parse()
         .ok()
         .filter(|&n| n >= 1)
         .with_context(|| format!("the count {count:?} is not a whole number >= 1"))?;
-    let value = |i: usize| {
-        let x = if n == 1 {
-            a
-        } else {
-            a + (b - a) * i as f64 / (n - 1) as f64
-        };
-        // round away the binary noise of the division so labels read 0.3, not 0.30000000000000004
-        let x = format!("{:.12e}", x).parse::<f64>().unwrap_or(x);
-        if unit_a.is_empty() {
-            format!("{x}")
-        } else {
-            format!("{x} {unit_a}")
-        }
-    };
-    Ok((0..n).map(value).collect())
+    range_values(start, stop, n, spacing)
 }
 
 /// Keys that cannot be given together: setting the first removes the others first, so that
@@ -149,6 +196,31 @@ impl Point {
     }
 }
 
+/// The (key, value) labels of a grid point.
+pub type Labels = Vec<(String, String)>;
+
+/// One dimension of a grid: its values, each a set of labels (one key, or several zipped keys
+/// advancing together).
+pub type Dimension = Vec<Labels>;
+
+/// Every combination of the values of the dimensions, the last dimension varying fastest.
+pub fn cartesian(dims: &[Dimension]) -> Vec<Labels> {
+    let mut combos: Vec<Labels> = vec![Vec::new()];
+    for dim in dims {
+        combos = combos
+            .into_iter()
+            .flat_map(|c| {
+                dim.iter().map(move |labels| {
+                    let mut c = c.clone();
+                    c.extend(labels.iter().cloned());
+                    c
+                })
+            })
+            .collect();
+    }
+    combos
+}
+
 /// Every point of the cartesian product of `axes` (the last axis varies fastest), each loaded
 /// from `text` with the common `overrides` and its own axis values. All points are loaded (and
 /// validated) before anything runs, so a bad value fails at once.
@@ -158,20 +230,26 @@ pub fn build_points(
     overrides: &[String],
     axes: &[Axis],
 ) -> Result<Vec<Point>> {
+    let dims: Vec<Dimension> = axes
+        .iter()
+        .map(|a| {
+            a.values
+                .iter()
+                .map(|v| vec![(a.key.clone(), v.clone())])
+                .collect()
+        })
+        .collect();
+    load_points(text, source, overrides, cartesian(&dims))
+}
+
+/// Loads the scenario of every label set (common `overrides` first, then the labels).
+pub fn load_points(
+    text: &str,
+    source: &str,
+    overrides: &[String],
+    combos: Vec<Labels>,
+) -> Result<Vec<Point>> {
     let common: Vec<String> = overrides.iter().flat_map(|o| expand_set(o)).collect();
-    let mut combos: Vec<Vec<(String, String)>> = vec![Vec::new()];
-    for axis in axes {
-        combos = combos
-            .into_iter()
-            .flat_map(|c| {
-                axis.values.iter().map(move |v| {
-                    let mut c = c.clone();
-                    c.push((axis.key.clone(), v.clone()));
-                    c
-                })
-            })
-            .collect();
-    }
     combos
         .into_iter()
         .map(|labels| {
@@ -206,6 +284,29 @@ mod tests {
         assert_eq!(a.values[9], "1");
         let a = parse_axis("schedule.t_cold=1 min:5 min:3").unwrap();
         assert_eq!(a.values, ["1 min", "3 min", "5 min"]);
+        let a = parse_axis("friction.v_eps=1e-9 m/s:1e-7 m/s:3:log").unwrap();
+        assert_eq!(a.values, ["1e-9 m/s", "1e-8 m/s", "1e-7 m/s"]);
+    }
+
+    #[test]
+    fn numbers_read_back_exactly() {
+        for x in [
+            0.0,
+            0.25,
+            1.0 / 3.0,
+            120.0,
+            1e-9,
+            -7.6e-10,
+            3.1e-4,
+            9.99e-5,
+            1e20,
+            -2.5,
+        ] {
+            let t = format_number(x);
+            assert_eq!(t.parse::<f64>().unwrap(), x, "{t}");
+        }
+        assert_eq!(format_number(1e-9), "1e-9");
+        assert_eq!(format_number(0.003), "0.003");
     }
 
     #[test]
@@ -218,6 +319,8 @@ mod tests {
             "x.y=0:1:zero",
             "x.y=a:1:3",
             "x.y=0 s:1 min:3",
+            "x.y=0:1:3:log",
+            "x.y=1:2:3:cubic",
         ] {
             let e = format!("{:#}", parse_axis(bad).unwrap_err());
             assert!(e.contains(bad), "{e}");

@@ -1,0 +1,118 @@
+//! `gelcrawl merge OUT.csv SHARD...`: combines the CSVs of the shards of one sweep into the CSV
+//! an unsharded run would have written, after checking that every grid point is present exactly
+//! once and that all shards come from the same grid.
+
+use super::table::{self, Table};
+use anyhow::{Result, bail};
+use std::path::{Path, PathBuf};
+
+/// What a merge combined.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Merged {
+    pub points: usize,
+    pub failed: usize,
+    pub shards: usize,
+}
+
+/// Lists at most ten grid indices, then how many more.
+fn list(points: &[usize]) -> String {
+    let mut s: Vec<String> = points.iter().take(10).map(usize::to_string).collect();
+    if points.len() > 10 {
+        s.push(format!("… ({} more)", points.len() - 10));
+    }
+    s.join(", ")
+}
+
+/// Merges `shards` into `out` (written atomically, rows in grid order).
+pub fn merge(out: &Path, shards: &[PathBuf]) -> Result<Merged> {
+    if shards.is_empty() {
+        bail!("no shard CSVs given: usage `gelcrawl merge OUT.csv SHARD.csv...`");
+    }
+    let mut header: Option<(Vec<String>, &Path)> = None;
+    // (grid id, points total) of the first row, and where it came from
+    let mut grid: Option<(String, String, PathBuf)> = None;
+    let mut owner: Vec<Option<(PathBuf, usize)>> = Vec::new();
+    let mut rows = Vec::new();
+    let mut failed = 0;
+    for path in shards {
+        let Some(t): Option<Table> = table::read(path, false)? else {
+            bail!("the shard {} does not exist", path.display());
+        };
+        match &header {
+            None => header = Some((t.header.clone(), path)),
+            Some((h, first)) if *h != t.header => bail!(
+                "{} and {} have different columns: they are not shards of one sweep",
+                first.display(),
+                path.display()
+            ),
+            Some(_) => {}
+        }
+        for (line, (point, row)) in t.rows.iter().enumerate() {
+            let id = t.cell(row, "grid_id").to_string();
+            let total_text = t.cell(row, "points_total").to_string();
+            match &grid {
+                None => grid = Some((id, total_text.clone(), path.clone())),
+                Some((g, n, first)) if *g != id || *n != total_text => bail!(
+                    "{} line {} belongs to another grid (grid_id {id}, {total_text} points) than \
+                     {} (grid_id {g}, {n} points): the sweep file or its base scenario changed \
+                     between shards",
+                    path.display(),
+                    line + 2,
+                    first.display()
+                ),
+                Some(_) => {}
+            }
+            let total: usize = total_text.parse().map_err(|_| {
+                anyhow::anyhow!(
+                    "{} line {}: points_total {total_text:?} is not a count",
+                    path.display(),
+                    line + 2
+                )
+            })?;
+            if owner.len() != total {
+                owner.resize(total, None);
+            }
+            if *point >= total {
+                bail!(
+                    "{} line {}: point {point} is outside the grid of {total} points",
+                    path.display(),
+                    line + 2
+                );
+            }
+            if let Some((other, other_line)) = &owner[*point] {
+                bail!(
+                    "point {point} is present twice: {} line {} and {} line {}",
+                    other.display(),
+                    other_line,
+                    path.display(),
+                    line + 2
+                );
+            }
+            owner[*point] = Some((path.clone(), line + 2));
+            failed += usize::from(t.cell(row, "status") != "ok");
+            rows.push((*point, row.clone()));
+        }
+    }
+    let Some((header, _)) = header else {
+        bail!("no shard CSVs given");
+    };
+    if grid.is_none() {
+        bail!("the shards hold no rows: did the sweeps run?");
+    }
+    let missing: Vec<usize> = (0..owner.len()).filter(|&p| owner[p].is_none()).collect();
+    if !missing.is_empty() {
+        bail!(
+            "{} of {} grid points are missing from the shards: {}. Did every shard finish? \
+             (rerun the missing shards; a sweep resumes where it stopped)",
+            missing.len(),
+            owner.len(),
+            list(&missing)
+        );
+    }
+    table::write_sorted(out, &header, &mut rows)?;
+    Ok(Merged {
+        points: rows.len(),
+        failed,
+        shards: shards.len(),
+    })
+}

@@ -1,0 +1,408 @@
+//! `gelcrawl sweep`: a design study over a grid of scenarios, run in parallel, recorded point by
+//! point in a CSV that survives interruption, and sliced into shards for batch clusters.
+//!
+//! The CSV is the state of the sweep: a row is appended and flushed as each point finishes, so
+//! rerunning the same command skips the points already there (checked against each point's
+//! resolved scenario, not only counted) and the file, once complete, is rewritten in grid order.
+//! That makes the final CSV independent of how the work was split or interrupted: an
+//! interrupted-and-resumed sweep and the merge of its shards give the same bytes as one run.
+
+pub mod merge;
+pub mod progress;
+pub mod row;
+pub mod shard;
+pub mod spec;
+pub mod table;
+
+use crate::compare::grid::{Point, describe};
+use crate::simulate::{self, SimError, StepEvent};
+use anyhow::{Context, Result, bail};
+use progress::Progress;
+use rayon::prelude::*;
+use row::{grid_id, header, scenario_hash};
+use serde::Serialize;
+use shard::Shard;
+use spec::{Sweep, SweepAxis, default_name};
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+
+/// Arguments of `gelcrawl sweep`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct SweepArgs {
+    /// The sweep file: a base scenario and the axes of the grid (see scenarios/*.sweep.toml).
+    pub file: PathBuf,
+    /// The CSV to write, one row per grid point (default: NAME.csv in the current directory,
+    /// NAME.shard-K-of-N.csv with --shard, NAME being the sweep file's name without
+    /// .sweep.toml). If it exists, the sweep resumes: points already in it are skipped. The
+    /// JSON summary goes beside it (same name, .json).
+    #[arg(short, long, value_name = "FILE")]
+    pub output: Option<PathBuf>,
+    /// Run only the K-th of N deterministic slices of the grid (point i belongs to shard
+    /// i mod N + 1); combine the shard CSVs with `gelcrawl merge`.
+    #[arg(long, value_name = "K/N")]
+    pub shard: Option<Shard>,
+    /// Number of points run at once (default: all cores).
+    #[arg(short, long, value_name = "N")]
+    pub jobs: Option<usize>,
+    /// Rerun the points recorded as failed instead of skipping them.
+    #[arg(long)]
+    pub retry_failed: bool,
+    /// No progress on stderr.
+    #[arg(short, long)]
+    pub quiet: bool,
+    /// Print the JSON summary on stdout instead of the text summary.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Arguments of `gelcrawl merge`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct MergeArgs {
+    /// The merged CSV to write (rows in grid order, as an unsharded sweep writes them).
+    pub output: PathBuf,
+    /// The shard CSVs written by `gelcrawl sweep --shard K/N`.
+    #[arg(required = true)]
+    pub shards: Vec<PathBuf>,
+}
+
+/// The sweep stopped on Ctrl-C / SIGTERM; the points finished so far are in the CSV.
+#[derive(Debug, thiserror::Error)]
+#[error(
+    "interrupted: {recorded} of {points} points are recorded in {csv}; rerun the same command to \
+     resume"
+)]
+pub struct Interrupted {
+    pub recorded: usize,
+    pub points: usize,
+    pub csv: String,
+}
+
+/// A point's headline numbers, for the summary.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PointSummary {
+    pub point: usize,
+    pub axes: Vec<(String, String)>,
+    pub steady_step_m: Option<f64>,
+    pub speed_m_per_s: Option<f64>,
+    pub message: Option<String>,
+}
+
+/// The JSON summary written beside the CSV.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Summary {
+    pub sweep: String,
+    pub file: String,
+    pub base_scenario: String,
+    pub overrides: Vec<String>,
+    pub axes: Vec<SweepAxis>,
+    pub grid_points: usize,
+    pub grid_id: String,
+    pub shard: Option<Shard>,
+    /// Points of this shard (all points without --shard).
+    pub points: usize,
+    pub ok: usize,
+    pub failed: usize,
+    /// Points found in the CSV when this run started, and points run now.
+    pub resumed: usize,
+    pub ran: usize,
+    pub wall_time_s: f64,
+    /// Points run now per second of wall time.
+    pub points_per_second: Option<f64>,
+    pub jobs: usize,
+    pub csv: String,
+    /// The point with the largest steady step.
+    pub fastest: Option<PointSummary>,
+    pub failures: Vec<PointSummary>,
+}
+
+/// The CSV a sweep writes by default.
+pub fn default_output(file: &Path, shard: Option<Shard>) -> PathBuf {
+    let name = default_name(file);
+    PathBuf::from(match shard {
+        None => format!("{name}.csv"),
+        Some(s) => format!("{name}.shard-{}-of-{}.csv", s.index, s.count),
+    })
+}
+
+/// `out.csv` -> `out.json`.
+pub fn summary_path(csv: &Path) -> PathBuf {
+    csv.with_extension("json")
+}
+
+/// Checks that the rows found in an existing CSV are results of this grid, and keeps them.
+fn resumable_rows(
+    path: &Path,
+    table: table::Table,
+    expected_header: &[String],
+    points: &[Point],
+    hashes: &[String],
+    shard: Option<Shard>,
+) -> Result<Vec<(usize, Vec<String>)>> {
+    let other = |why: String| {
+        anyhow::anyhow!(
+            "{} holds results of a different sweep ({why}); delete it or choose another --output",
+            path.display()
+        )
+    };
+    if table.header.is_empty() {
+        return Ok(Vec::new());
+    }
+    if table.header != expected_header {
+        return Err(other(format!(
+            "its columns are `{}`, this sweep's are `{}`",
+            table.header.join(","),
+            expected_header.join(",")
+        )));
+    }
+    let mut seen = vec![false; points.len()];
+    for (line, (point, row)) in table.rows.iter().enumerate() {
+        let line = line + 2;
+        let Some(p) = points.get(*point) else {
+            return Err(other(format!(
+                "line {line}: point {point} is outside this grid of {} points",
+                points.len()
+            )));
+        };
+        if shard.is_some_and(|s| !s.contains(*point)) {
+            return Err(other(format!(
+                "line {line}: point {point} is not in shard {}",
+                shard.map(|s| s.to_string()).unwrap_or_default()
+            )));
+        }
+        let labels: Vec<&str> = p.labels.iter().map(|(_, v)| v.as_str()).collect();
+        if row[1..=labels.len()] != labels[..] {
+            return Err(other(format!(
+                "line {line}: point {point} is {} here but {} in the file",
+                p.describe(),
+                row[1..=labels.len()].join(", ")
+            )));
+        }
+        if table.cell(row, "scenario_hash") != hashes[*point] {
+            return Err(other(format!(
+                "line {line}: point {point} ({}) was run with other parameters: the base \
+                 scenario or the [set] overrides changed",
+                p.describe()
+            )));
+        }
+        if std::mem::replace(&mut seen[*point], true) {
+            return Err(other(format!("point {point} appears twice")));
+        }
+    }
+    Ok(table.rows)
+}
+
+fn summary_of(
+    header: &[String],
+    rows: &[(usize, Vec<String>)],
+    axes: usize,
+) -> (usize, Option<PointSummary>, Vec<PointSummary>) {
+    let col = |name| row::column(name, axes);
+    let num = |r: &[String], name| r[col(name)].parse::<f64>().ok();
+    let point = |(p, r): &(usize, Vec<String>)| PointSummary {
+        point: *p,
+        axes: header[1..=axes]
+            .iter()
+            .cloned()
+            .zip(r[1..=axes].iter().cloned())
+            .collect(),
+        steady_step_m: num(r, "steady_step_m"),
+        speed_m_per_s: num(r, "speed_m_per_s"),
+        message: Some(r[col("message")].clone()).filter(|m| !m.is_empty()),
+    };
+    let ok: Vec<_> = rows
+        .iter()
+        .filter(|(_, r)| r[col("status")] == "ok")
+        .collect();
+    let fastest = ok
+        .iter()
+        .filter(|(_, r)| num(r, "steady_step_m").is_some())
+        .max_by(|a, b| {
+            let x = |r: &Vec<String>| num(r, "steady_step_m").unwrap_or(f64::NEG_INFINITY);
+            x(&a.1).total_cmp(&x(&b.1))
+        })
+        .map(|r| point(r));
+    let failures = rows
+        .iter()
+        .filter(|(_, r)| r[col("status")] != "ok")
+        .map(point)
+        .collect();
+    (ok.len(), fastest, failures)
+}
+
+/// Runs (or resumes) a sweep. `stop` is polled between points and between solver steps.
+pub fn run_sweep(args: &SweepArgs, stop: &(dyn Fn() -> bool + Sync)) -> Result<Summary> {
+    let start = Instant::now();
+    let sweep = Sweep::from_file(&args.file)?;
+    let points = sweep.points()?;
+    if points.is_empty() {
+        bail!("{}: the grid has no points", args.file.display());
+    }
+    let keys: Vec<String> = points[0].labels.iter().map(|(k, _)| k.clone()).collect();
+    let hashes: Vec<String> = points.iter().map(scenario_hash).collect();
+    let grid = grid_id(&keys, &hashes);
+    let header = header(&keys);
+    let csv = args
+        .output
+        .clone()
+        .unwrap_or_else(|| default_output(&args.file, args.shard));
+    let mine: Vec<usize> = (0..points.len())
+        .filter(|&i| args.shard.is_none_or(|s| s.contains(i)))
+        .collect();
+
+    // resume: keep the rows already recorded (rewritten whole, in grid order, which also drops
+    // a row cut off by a kill) and run the rest
+    let mut kept = match table::read(&csv, true)? {
+        Some(t) => resumable_rows(&csv, t, &header, &points, &hashes, args.shard)?,
+        None => Vec::new(),
+    };
+    if args.retry_failed {
+        let status = row::column("status", keys.len());
+        kept.retain(|(_, r)| r[status] == "ok");
+    }
+    let resumed = kept.len();
+    table::write_sorted(&csv, &header, &mut kept)?;
+    let done: Vec<bool> = {
+        let mut d = vec![false; points.len()];
+        kept.iter().for_each(|(p, _)| d[*p] = true);
+        d
+    };
+    let pending: Vec<usize> = mine.iter().copied().filter(|&i| !done[i]).collect();
+
+    let jobs = args
+        .jobs
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+        .max(1);
+    let progress = Progress::new(pending.len(), args.quiet);
+    let appender = Mutex::new((table::Appender::open(&csv)?, kept));
+    let write_failed = AtomicBool::new(false);
+    let first_error: Mutex<Option<anyhow::Error>> = Mutex::new(None);
+    let halt = || stop() || write_failed.load(Ordering::Relaxed);
+    let work = |&i: &usize| {
+        if halt() {
+            return;
+        }
+        let mut quiet = |_: &StepEvent| -> Result<(), String> { Ok(()) };
+        let run = simulate::run(&points[i].scenario, &mut quiet, &halt);
+        if matches!(run, Err(SimError::Interrupted { .. })) {
+            return;
+        }
+        let mut rec = row::record(i, &points[i], &hashes[i], points.len(), &grid, &run);
+        // one record per line, so that a row cut off by a kill is recognisable
+        for cell in &mut rec {
+            if cell.contains(['\n', '\r']) {
+                *cell = cell.replace(['\n', '\r'], " ");
+            }
+        }
+        let mut guard = appender.lock().unwrap_or_else(|e| e.into_inner());
+        match guard.0.append(&rec) {
+            Ok(()) => {
+                guard.1.push((i, rec));
+                progress.point_done(run.is_err());
+            }
+            Err(e) => {
+                write_failed.store(true, Ordering::Relaxed);
+                let mut first = first_error.lock().unwrap_or_else(|e| e.into_inner());
+                first.get_or_insert(anyhow::anyhow!("cannot append to {}: {e}", csv.display()));
+            }
+        }
+    };
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs)
+        .build()
+        .context("cannot start the worker threads")?
+        .install(|| pending.par_iter().for_each(work));
+    progress.finish();
+    if let Some(e) = first_error.into_inner().unwrap_or_else(|e| e.into_inner()) {
+        return Err(e);
+    }
+    let (_, mut rows) = appender.into_inner().unwrap_or_else(|e| e.into_inner());
+    if rows.len() < mine.len() {
+        return Err(Interrupted {
+            recorded: rows.len(),
+            points: mine.len(),
+            csv: csv.display().to_string(),
+        }
+        .into());
+    }
+    table::write_sorted(&csv, &header, &mut rows)?;
+    let (ok, fastest, failures) = summary_of(&header, &rows, keys.len());
+    let wall = start.elapsed().as_secs_f64();
+    let summary = Summary {
+        sweep: sweep.name.clone(),
+        file: args.file.display().to_string(),
+        base_scenario: sweep.base_source(),
+        overrides: sweep.overrides.clone(),
+        axes: sweep.axes.clone(),
+        grid_points: points.len(),
+        grid_id: grid,
+        shard: args.shard,
+        points: mine.len(),
+        ok,
+        failed: rows.len() - ok,
+        resumed,
+        ran: pending.len(),
+        wall_time_s: wall,
+        points_per_second: (!pending.is_empty()).then(|| pending.len() as f64 / wall),
+        jobs,
+        csv: csv.display().to_string(),
+        fastest,
+        failures,
+    };
+    let json = serde_json::to_string_pretty(&summary)? + "\n";
+    crate::atomic::write_file(&summary_path(&csv), json.as_bytes()).map_err(anyhow::Error::msg)?;
+    Ok(summary)
+}
+
+/// The text summary of a sweep (cm, min).
+pub fn report(s: &Summary) -> String {
+    use std::fmt::Write;
+    let mut o = String::new();
+    let shard = s.shard.map(|k| format!(", shard {k}")).unwrap_or_default();
+    let _ = writeln!(
+        o,
+        "sweep {} ({} grid points{shard}): {} points, {} ok, {} failed",
+        s.sweep, s.grid_points, s.points, s.ok, s.failed
+    );
+    let rate = s
+        .points_per_second
+        .map(|r| format!(", {r:.2} points/s on {} threads", s.jobs))
+        .unwrap_or_default();
+    let _ = writeln!(
+        o,
+        "  ran {} now ({} already recorded) in {:.1} s{rate}",
+        s.ran, s.resumed, s.wall_time_s
+    );
+    let _ = writeln!(
+        o,
+        "  results: {} (summary: {})",
+        s.csv,
+        summary_path(Path::new(&s.csv)).display()
+    );
+    if let Some(f) = &s.fastest {
+        let _ = writeln!(
+            o,
+            "  largest steady step: point {} ({}): {} cm per cycle, {} cm/min",
+            f.point,
+            describe(&f.axes),
+            f.steady_step_m
+                .map_or("-".into(), |x| format!("{:.4}", x * 100.0)),
+            f.speed_m_per_s
+                .map_or("-".into(), |x| format!("{:.5}", x * 6000.0)),
+        );
+    }
+    for f in s.failures.iter().take(5) {
+        let _ = writeln!(
+            o,
+            "  failed: point {} ({}): {}",
+            f.point,
+            describe(&f.axes),
+            f.message.as_deref().unwrap_or("")
+        );
+    }
+    if s.failures.len() > 5 {
+        let _ = writeln!(o, "  … {} more failures in the CSV", s.failures.len() - 5);
+    }
+    o
+}

@@ -1,0 +1,152 @@
+//! The sweep CSV on disk: reading it back (to resume or merge), appending rows as points
+//! finish, and rewriting it in grid order once complete.
+
+use super::row::column;
+use anyhow::{Context, Result, bail};
+use std::fs::File;
+use std::path::Path;
+
+/// A sweep CSV: the header and the rows (each a list of cells), with the grid index of each row.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Table {
+    pub header: Vec<String>,
+    pub rows: Vec<(usize, Vec<String>)>,
+    /// An incomplete last line (the process was killed while writing it) was dropped.
+    pub dropped_partial_row: bool,
+}
+
+impl Table {
+    /// The number of axis columns (between `point` and `status`).
+    pub fn axes(&self) -> usize {
+        self.header.len() - 1 - super::row::RESULT_COLUMNS.len()
+    }
+
+    /// The cell `name` of a row.
+    pub fn cell<'a>(&self, row: &'a [String], name: &str) -> &'a str {
+        &row[column(name, self.axes())]
+    }
+}
+
+/// Reads a sweep CSV; `Ok(None)` if it does not exist. A last line without its newline is
+/// dropped (and flagged) when `allow_partial`, and an error otherwise.
+pub fn read(path: &Path, allow_partial: bool) -> Result<Option<Table>> {
+    let bytes = match std::fs::read(path) {
+        Ok(b) => b,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+        Err(e) => return Err(e).with_context(|| format!("cannot read {}", path.display())),
+    };
+    let complete = match bytes.iter().rposition(|&b| b == b'\n') {
+        Some(i) => i + 1,
+        None => 0,
+    };
+    let dropped_partial_row = complete < bytes.len();
+    if dropped_partial_row && !allow_partial {
+        bail!(
+            "{} ends in an incomplete row: the sweep that wrote it did not finish; rerun it",
+            path.display()
+        );
+    }
+    let mut reader = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .from_reader(&bytes[..complete]);
+    let mut records = reader.records();
+    let header: Vec<String> = match records.next() {
+        Some(h) => h
+            .with_context(|| format!("{}: unreadable header", path.display()))?
+            .iter()
+            .map(str::to_string)
+            .collect(),
+        None if dropped_partial_row || bytes.is_empty() => {
+            return Ok(Some(Table {
+                header: Vec::new(),
+                rows: Vec::new(),
+                dropped_partial_row,
+            }));
+        }
+        None => bail!("{} is empty", path.display()),
+    };
+    if header.first().map(String::as_str) != Some("point")
+        || header.len() < 1 + super::row::RESULT_COLUMNS.len()
+        || header[header.len() - super::row::RESULT_COLUMNS.len()..]
+            != super::row::RESULT_COLUMNS[..]
+    {
+        bail!(
+            "{} is not a gelcrawl sweep CSV: its header is not `point, <axes>, {}`",
+            path.display(),
+            super::row::RESULT_COLUMNS.join(", ")
+        );
+    }
+    let mut rows = Vec::new();
+    for (i, rec) in records.enumerate() {
+        let line = i + 2;
+        let rec =
+            rec.with_context(|| format!("{}: line {line} is not valid CSV", path.display()))?;
+        if rec.len() != header.len() {
+            bail!(
+                "{}: line {line} has {} cells, the header has {}",
+                path.display(),
+                rec.len(),
+                header.len()
+            );
+        }
+        let point: usize = rec[0].parse().with_context(|| {
+            format!(
+                "{}: line {line}: point {:?} is not a grid index",
+                path.display(),
+                &rec[0]
+            )
+        })?;
+        rows.push((point, rec.iter().map(str::to_string).collect()));
+    }
+    Ok(Some(Table {
+        header,
+        rows,
+        dropped_partial_row,
+    }))
+}
+
+fn writer<W: std::io::Write>(w: W) -> csv::Writer<W> {
+    csv::WriterBuilder::new().has_headers(false).from_writer(w)
+}
+
+/// The CSV text of a header and rows.
+pub fn to_bytes(header: &[String], rows: &[&[String]]) -> Result<Vec<u8>> {
+    let mut w = writer(Vec::new());
+    w.write_record(header)?;
+    for r in rows {
+        w.write_record(*r)?;
+    }
+    Ok(w.into_inner().map_err(|e| e.into_error())?)
+}
+
+/// Writes the table sorted by grid index, atomically.
+pub fn write_sorted(
+    path: &Path,
+    header: &[String],
+    rows: &mut [(usize, Vec<String>)],
+) -> Result<()> {
+    rows.sort_by_key(|(p, _)| *p);
+    let refs: Vec<&[String]> = rows.iter().map(|(_, r)| r.as_slice()).collect();
+    crate::atomic::write_file(path, &to_bytes(header, &refs)?).map_err(anyhow::Error::msg)
+}
+
+/// Appends rows to a sweep CSV as points finish; each row is flushed to the file at once.
+pub struct Appender {
+    w: csv::Writer<File>,
+}
+
+impl Appender {
+    /// Opens `path` for appending (it must hold the header already).
+    pub fn open(path: &Path) -> Result<Appender> {
+        let f = std::fs::OpenOptions::new()
+            .append(true)
+            .open(path)
+            .with_context(|| format!("cannot open {} for appending", path.display()))?;
+        Ok(Appender { w: writer(f) })
+    }
+
+    pub fn append(&mut self, row: &[String]) -> std::io::Result<()> {
+        self.w.write_record(row)?;
+        self.w.flush()
+    }
+}
