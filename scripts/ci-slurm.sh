@@ -22,6 +22,7 @@
 #   GELCRAWL_SLURM_CI_PORT  slurmctld port; slurmd uses the next one (default: 16817, away from
 #                           the standard 6817/6818 so that a real Slurm on the host is left alone)
 #   CI_SLURM_SKIP_FILE      file that receives the reason of a skip
+#   GELCRAWL_SLURM_CI_KEEP  1: leave the cluster running after a pass, to try things on it
 #
 # Idempotent: it first stops the daemons a previous run may have left (by the pid files in its
 # working directory, checking the process names) and wipes that directory. Everything it starts
@@ -55,6 +56,7 @@ dir="${GELCRAWL_SLURM_CI_DIR:-/tmp/gelcrawl-ci-slurm}"
 ctld_port="${GELCRAWL_SLURM_CI_PORT:-16817}"
 slurmd_port=$((ctld_port + 1))
 skip_file="${CI_SLURM_SKIP_FILE:-}"
+keep="${GELCRAWL_SLURM_CI_KEEP:-0}"
 sweep_file="$root/tests/data/slurm-ci.sweep.toml"
 stem="slurm-ci"
 shards=3
@@ -390,14 +392,31 @@ for ((k = 1; k <= shards; k++)); do
     n="$(($(wc -l <"$dir/cluster/$stem.shard-$k-of-$shards.csv") - 1))"
     say "shard $k/$shards: $n rows"
 done
+# The shard summaries tell what each task of round 2 computed: shard 1 only its dropped point,
+# shard 2 everything, shard 3 nothing.
+summary_field() { # summary_field K FIELD: a number from shard K's JSON summary
+    python3 -c 'import json, sys; print(json.load(open(sys.argv[1]))[sys.argv[2]])' \
+        "$dir/cluster/$stem.shard-$1-of-$shards.json" "$2"
+}
+for expect in "1 ran 1" "1 resumed $((rows1 - 1))" "2 resumed 0" "3 ran 0"; do
+    read -r k field want <<<"$expect"
+    got="$(summary_field "$k" "$field")" || fail "cannot read shard $k's JSON summary"
+    [ "$got" = "$want" ] || fail "round 2: shard $k's summary says $field = $got, expected $want"
+done
+say "round 2 resumed: shard 1 ran only its missing point, shard 3 ran none"
 if ! cmp "$local_csv" "$merged"; then
     diff "$local_csv" "$merged" | head -n 20 || true
     fail "the merged CSV differs from the local unsharded run"
 fi
 say "merged CSV ($points points from $shards shards) is byte-identical to the unsharded run"
 
-stop_all
-trap - EXIT
 t_end=$SECONDS
+if [ "$keep" = 1 ]; then
+    trap - EXIT
+    say "cluster left running (GELCRAWL_SLURM_CI_KEEP=1): export SLURM_CONF=$SLURM_CONF; the next run stops it"
+else
+    stop_all
+    trap - EXIT
+fi
 say "times: setup (packages, lint) $((t_packages - t_start))s, cluster start $((t_cluster - t_packages))s, sweep test $((t_end - t_cluster))s, total $((t_end - t_start))s"
 say "passed"

@@ -20,11 +20,13 @@ Submits a gelcrawl sweep to Slurm as a job array of SHARDS tasks, task K running
       -o OUTDIR/STEM.shard-K-of-SHARDS.csv
 and a merge job, started only when every task succeeded (--dependency=afterok), running
   gelcrawl merge OUTDIR/STEM.csv OUTDIR/STEM.shard-*-of-SHARDS.csv
-STEM is the sweep file's name without .sweep.toml (or .toml). The merged CSV is the one an
-unsharded 'gelcrawl sweep SWEEP.toml -o OUTDIR/STEM.csv' writes.
+STEM is the sweep file's name without .sweep.toml (as gelcrawl names its outputs). The merged
+CSV is byte for byte the one an unsharded 'gelcrawl sweep SWEEP.toml' writes.
 
 Resuming: submit the same command again. Each shard skips the points its CSV already holds,
 so a rerun after a failure, a time limit or a cancellation only computes what is missing.
+Points whose simulation failed are recorded as failed (the sweep still succeeds); they are
+rerun only with --retry-failed.
 
 Arguments:
   SWEEP.toml   the sweep file
@@ -39,6 +41,7 @@ Options (the environment variable in brackets sets the default):
       --merge-time LIMIT  time limit of the merge job [GELCRAWL_SLURM_MERGE_TIME] (default: 0:30:00)
   -c, --cpus-per-task N   CPUs per shard task, used as 'gelcrawl sweep --jobs N'
                           [GELCRAWL_SLURM_CPUS] (default: 1)
+      --retry-failed      rerun the points recorded as failed (gelcrawl sweep --retry-failed)
       --max-running M     run at most M shard tasks at once (sbatch --array=...%M)
       --tasks LIST        submit only these shard tasks, e.g. 2,5-7 (default: 1-SHARDS);
                           the merge still covers all SHARDS shard CSVs
@@ -48,6 +51,7 @@ Options (the environment variable in brackets sets the default):
       --sbatch-opt OPT    extra sbatch option for both jobs, e.g. --sbatch-opt=--account=abc
                           --sbatch-opt=--mem=2G; repeatable
                           [GELCRAWL_SBATCH_OPTS: options separated by spaces]
+      --no-check          do not check the sweep file on this host before submitting
       --force             submit even if jobs of this sweep and OUTDIR are still queued
                           (two jobs writing the same shard CSV corrupt it)
       --parsable          print only 'ARRAY_JOB_ID MERGE_JOB_ID' on stdout
@@ -55,11 +59,15 @@ Options (the environment variable in brackets sets the default):
   -h, --help              this help
 
 Files in OUTDIR:
-  STEM.shard-K-of-SHARDS.csv   shard K's rows, appended as points finish (and its .json summary)
-  STEM.csv, STEM.json          the merged result, written by the merge job
+  STEM.shard-K-of-SHARDS.csv   shard K's rows, appended as points finish
+  STEM.shard-K-of-SHARDS.json  shard K's summary, written when the shard is done
+  STEM.csv                     the merged result, written by the merge job
   slurm/                       the batch scripts and the jobs' logs (one per task and job id)
 
-Exit status: 0 submitted, 1 submission failed, 2 bad usage.
+Before submitting, the sweep file is checked here (parsed and every grid point's scenario
+validated, nothing simulated), so that a typo fails at once rather than in every task.
+
+Exit status: 0 submitted, 1 submission failed, 2 bad usage or invalid sweep file.
 EOF
 }
 
@@ -86,6 +94,9 @@ max_running=""
 tasks=""
 job_name=""
 force=0
+retry_failed=0
+check=1
+grid_points=""
 parsable=0
 dry_run=0
 extra=()
@@ -119,6 +130,8 @@ while [ $# -gt 0 ]; do
         --sbatch-opt) need_value "$1" $#; extra+=("$2"); shift 2 ;;
         --sbatch-opt=*) extra+=("${1#*=}"); shift ;;
         --force) force=1; shift ;;
+        --retry-failed) retry_failed=1; shift ;;
+        --no-check) check=0; shift ;;
         --parsable) parsable=1; shift ;;
         -n | --dry-run) dry_run=1; shift ;;
         --) shift; positional+=("$@"); break ;;
@@ -156,10 +169,9 @@ fi
 [ -r "$sweep" ] || usage_error "sweep file '$sweep' is not readable"
 sweep="$(realpath "$sweep")"
 stem="$(basename "$sweep")"
-case "$stem" in
-    *.sweep.toml) stem="${stem%.sweep.toml}" ;;
-    *.toml) stem="${stem%.toml}" ;;
-esac
+# As gelcrawl names its default outputs: without .toml, then without .sweep.
+stem="${stem%.toml}"
+stem="${stem%.sweep}"
 [ -n "$stem" ] || usage_error "cannot derive a name from the sweep file '$sweep'"
 job_name="${job_name:-gelcrawl-$stem}"
 
@@ -180,6 +192,27 @@ fi
 { [ -x "$bin" ] && [ -f "$bin" ]; } || usage_error "gelcrawl binary '$bin' is not an executable file"
 bin="$(realpath "$bin")"
 
+# Check the sweep file here: gelcrawl validates the whole grid before running a shard, and a
+# shard K/N with N = 2^63-1 (the largest --shard count) holds no point of any real grid, so this
+# runs nothing. Its JSON summary gives the grid size.
+if [ "$check" = 1 ]; then
+    checkdir="$(mktemp -d)"
+    trap 'rm -rf "$checkdir"' EXIT
+    big=9223372036854775807
+    if ! "$bin" sweep "$sweep" --shard "$big/$big" --jobs 1 -q -o "$checkdir/check.csv" \
+        >"$checkdir/out" 2>&1; then
+        cat "$checkdir/out" >&2
+        die 2 "the sweep file $sweep does not check out (above); nothing submitted"
+    fi
+    grid_points="$(sed -n 's/^ *"grid_points": *\([0-9][0-9]*\).*/\1/p' "$checkdir/check.json" 2>/dev/null | head -n 1)"
+    rm -rf "$checkdir"
+    trap - EXIT
+    if [ -n "$grid_points" ] && [ "$shards" -gt "$grid_points" ]; then
+        printf '%s: warning: %s shards for %s grid points: %s tasks will have nothing to do\n' \
+            "$prog" "$shards" "$grid_points" "$((shards - grid_points))" >&2
+    fi
+fi
+
 if [ "$dry_run" = 0 ]; then
     command -v sbatch >/dev/null || die 1 "sbatch not found on PATH: is this a Slurm submit host?"
 fi
@@ -195,7 +228,7 @@ if [ "$dry_run" = 0 ] && [ "$force" = 0 ] && command -v squeue >/dev/null; then
     if listing="$(squeue --noheader --user="$(id -un)" --format='%i|%j|%Z' 2>/dev/null)"; then
         while IFS='|' read -r id name dir; do
             if [ "$dir" = "$outdir" ] && { [ "$name" = "$job_name" ] || [ "$name" = "$job_name-merge" ]; }; then
-                queued="$queued ${id%%_*}"
+                case " $queued " in *" ${id%%_*} "*) ;; *) queued="$queued ${id%%_*}" ;; esac
             fi
         done <<<"$listing"
     fi
@@ -217,6 +250,7 @@ merge_script="$slurmdir/$stem.merge-of-$shards.sbatch"
     printf '# Written by %s: task K of the array runs shard K/%s of the sweep.\n' "$prog" "$shards"
     printf 'set -euo pipefail\n'
     printf 'bin=%q\nsweep=%q\noutdir=%q\nstem=%q\nshards=%q\n' "$bin" "$sweep" "$outdir" "$stem" "$shards"
+    if [ "$retry_failed" = 1 ]; then printf 'extra=(--retry-failed)\n'; else printf 'extra=()\n'; fi
     cat <<'EOF'
 k="${SLURM_ARRAY_TASK_ID:?not running as a Slurm array task}"
 jobs="${SLURM_CPUS_PER_TASK:-1}"
@@ -224,7 +258,7 @@ out="$outdir/$stem.shard-$k-of-$shards.csv"
 echo "gelcrawl sweep: shard $k/$shards on $(hostname) with $jobs CPU(s) -> $out"
 # exec: the task's exit status is the sweep's (0 done, 2 bad input, 130 interrupted, e.g. by
 # the time limit or scancel), which decides whether the merge job may run.
-exec "$bin" sweep "$sweep" --shard "$k/$shards" --jobs "$jobs" -q -o "$out"
+exec "$bin" sweep "$sweep" --shard "$k/$shards" --jobs "$jobs" -q -o "$out" "${extra[@]}"
 EOF
 } >"$shard_script"
 
@@ -290,11 +324,11 @@ if [ "$parsable" = 1 ]; then
     printf '%s %s\n' "$array_id" "$merge_id"
     exit 0
 fi
-note "Submitted sweep '$stem' as $shards shards:"
+note "Submitted sweep '$stem'${grid_points:+ ($grid_points grid points)} as $shards shards:"
 note "  shard array job  $array_id (tasks $array_spec, $cpus CPU(s) each)"
 note "  merge job        $merge_id (runs after every shard task succeeded)"
 note "Shard CSVs:  ${shard_csv_pattern/\%K/K}"
-note "Result:      $outdir/$stem.csv (and $outdir/$stem.json)"
+note "Result:      $outdir/$stem.csv"
 note "Logs:        $slurmdir/"
 note "Watch with:  squeue -j $array_id,$merge_id"
 note "If a shard fails, the merge job is cancelled; run the same command again to resume."
