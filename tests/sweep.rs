@@ -349,3 +349,22 @@ fn bad_sweep_input_is_named() {
         &["--shard \"4/3\" is out of range"],
     );
 }
+
+#[test]
+fn progress_is_plain_lines_off_a_terminal() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = sweep_file(dir.path(), "g.sweep.toml", 2, GRID_2X2);
+    let out = ok(gelcrawl()
+        .arg("sweep")
+        .arg(&file)
+        .current_dir(dir.path())
+        .output()
+        .unwrap());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("sweep: 4/4 points (0 failed)"), "{err}");
+    assert!(!err.contains('\r'), "no terminal control characters in a log: {err:?}");
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("4 points, 4 ok, 0 failed"), "{text}");
+    // default output names: g.sweep.toml -> g.csv and g.json in the working directory
+    assert!(dir.path().join("g.csv").is_file() && dir.path().join("g.json").is_file());
+}

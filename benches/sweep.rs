@@ -1,0 +1,51 @@
+//! Sweep throughput: a 64-point grid (8 confinements x 8 ratchets, the default 8-cycle scenario
+//! at N = 100) run by `gelcrawl::sweep::run_sweep` on all cores, CSV included. Criterion reports
+//! the throughput in points per second.
+
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use gelcrawl::sweep::{SweepArgs, run_sweep};
+
+const GRID: &str = r#"
+[[axis]]
+key = "friction.s_over_w"
+start = 0.15
+stop = 0.5
+count = 8
+[[axis]]
+key = "geometry.confinement"
+start = 0.25
+stop = 1.0
+count = 8
+"#;
+
+fn sweep_throughput(c: &mut Criterion) {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("bench.sweep.toml");
+    std::fs::write(&file, GRID).unwrap();
+    let csv = dir.path().join("bench.csv");
+    let args = SweepArgs {
+        file,
+        output: Some(csv.clone()),
+        shard: None,
+        jobs: None,
+        retry_failed: false,
+        quiet: true,
+        json: false,
+    };
+    let mut g = c.benchmark_group("sweep");
+    g.sample_size(10);
+    g.throughput(Throughput::Elements(64));
+    g.bench_function("64_points_all_cores", |b| {
+        b.iter(|| {
+            // a fresh CSV each time, or the sweep would resume and run nothing
+            let _ = std::fs::remove_file(&csv);
+            let s = run_sweep(&args, &|| false).unwrap();
+            assert_eq!(s.ran, 64);
+            s.ok
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, sweep_throughput);
+criterion_main!(benches);
