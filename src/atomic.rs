@@ -4,14 +4,17 @@
 use std::io::Write;
 use std::path::Path;
 
-/// Writes `contents` to `path` atomically. The error names the path.
-pub fn write_file(path: &Path, contents: &[u8]) -> Result<(), String> {
-    let fail =
-        |what: &str, e: &dyn std::fmt::Display| format!("cannot {what} {}: {e}", path.display());
-    let dir = match path.parent() {
+/// The directory a file is written in ("." for a bare file name).
+pub fn parent_dir(path: &Path) -> &Path {
+    match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
-    };
+    }
+}
+
+/// A temporary file beside `path` (`.NAME.XXXX.part`), to be renamed over it when complete;
+/// dropped unrenamed, it deletes itself.
+pub fn temp_beside(path: &Path) -> std::io::Result<tempfile::NamedTempFile> {
     let name = path
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
@@ -25,9 +28,14 @@ pub fn write_file(path: &Path, contents: &[u8]) -> Result<(), String> {
         use std::os::unix::fs::PermissionsExt;
         builder.permissions(std::fs::Permissions::from_mode(0o666));
     }
-    let mut tmp = builder
-        .tempfile_in(dir)
-        .map_err(|e| fail("create a temporary file beside", &e))?;
+    builder.tempfile_in(parent_dir(path))
+}
+
+/// Writes `contents` to `path` atomically. The error names the path.
+pub fn write_file(path: &Path, contents: &[u8]) -> Result<(), String> {
+    let fail =
+        |what: &str, e: &dyn std::fmt::Display| format!("cannot {what} {}: {e}", path.display());
+    let mut tmp = temp_beside(path).map_err(|e| fail("create a temporary file beside", &e))?;
     tmp.write_all(contents)
         .and_then(|()| tmp.as_file().sync_all())
         .map_err(|e| fail("write", &e))?;

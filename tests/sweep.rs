@@ -362,7 +362,10 @@ fn progress_is_plain_lines_off_a_terminal() {
         .unwrap());
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("sweep: 4/4 points (0 failed)"), "{err}");
-    assert!(!err.contains('\r'), "no terminal control characters in a log: {err:?}");
+    assert!(
+        !err.contains('\r'),
+        "no terminal control characters in a log: {err:?}"
+    );
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(text.contains("4 points, 4 ok, 0 failed"), "{text}");
     // default output names: g.sweep.toml -> g.csv and g.json in the working directory

@@ -386,29 +386,17 @@ pub fn record_run(
     if path.is_dir() {
         return Err(output_error(path, "it is a directory"));
     }
-    let name = path
-        .file_name()
-        .ok_or_else(|| output_error(path, "the path names no file"))?;
-    let dir = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
+    if path.file_name().is_none() {
+        return Err(output_error(path, "the path names no file"));
+    }
+    let dir = crate::atomic::parent_dir(path);
     if !dir.is_dir() {
         return Err(output_error(
             path,
             format!("the directory {} does not exist", dir.display()),
         ));
     }
-    let prefix = format!(".{}.", name.to_string_lossy());
-    let mut builder = tempfile::Builder::new();
-    builder.prefix(&prefix).suffix(".part");
-    // a recording gets the permissions of any new file (0666 less the umask), not 0600
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::PermissionsExt;
-        builder.permissions(std::fs::Permissions::from_mode(0o666));
-    }
-    let tmp = builder.tempfile_in(&dir).map_err(|e| {
+    let tmp = crate::atomic::temp_beside(path).map_err(|e| {
         output_error(
             path,
             format!("cannot create a file in {}: {e}", dir.display()),
