@@ -371,3 +371,23 @@ fn progress_is_plain_lines_off_a_terminal() {
     // default output names: g.sweep.toml -> g.csv and g.json in the working directory
     assert!(dir.path().join("g.csv").is_file() && dir.path().join("g.json").is_file());
 }
+
+#[test]
+fn shipped_sweep_files_load_every_point() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
+    let mut n = 0;
+    for entry in std::fs::read_dir(dir).unwrap() {
+        let path = entry.unwrap().path();
+        if !path.to_string_lossy().ends_with(".sweep.toml") {
+            continue;
+        }
+        let sweep = gelcrawl::sweep::spec::Sweep::from_file(&path)
+            .unwrap_or_else(|e| panic!("{}: {e:#}", path.display()));
+        let points = sweep
+            .points()
+            .unwrap_or_else(|e| panic!("{}: {e:#}", path.display()));
+        assert_eq!(points.len(), sweep.len());
+        n += 1;
+    }
+    assert!(n >= 1, "scenarios/paper-fig8b.sweep.toml is shipped");
+}
