@@ -165,6 +165,8 @@ rm -rf "$dir"
 mkdir -p "$dir"/{run,log,state,spool,munge,local,cluster}
 chmod 0755 "$dir" "$dir/munge"
 trap 'stop_all' EXIT
+trap 'exit 130' INT
+trap 'exit 143' TERM
 
 # Slurm variables of an enclosing job (CI itself running under Slurm) or of the user's
 # environment would steer sbatch and squeue; this test talks only to its own cluster.
@@ -392,6 +394,11 @@ for ((k = 1; k <= shards; k++)); do
     n="$(($(wc -l <"$dir/cluster/$stem.shard-$k-of-$shards.csv") - 1))"
     say "shard $k/$shards: $n rows"
 done
+if ! cmp "$local_csv" "$merged"; then
+    diff "$local_csv" "$merged" | head -n 20 || true
+    fail "the merged CSV differs from the local unsharded run"
+fi
+say "merged CSV ($points points from $shards shards) is byte-identical to the unsharded run"
 # The shard summaries tell what each task of round 2 computed: shard 1 only its dropped point,
 # shard 2 everything, shard 3 nothing.
 summary_field() { # summary_field K FIELD: a number from shard K's JSON summary
@@ -404,11 +411,6 @@ for expect in "1 ran 1" "1 resumed $((rows1 - 1))" "2 resumed 0" "3 ran 0"; do
     [ "$got" = "$want" ] || fail "round 2: shard $k's summary says $field = $got, expected $want"
 done
 say "round 2 resumed: shard 1 ran only its missing point, shard 3 ran none"
-if ! cmp "$local_csv" "$merged"; then
-    diff "$local_csv" "$merged" | head -n 20 || true
-    fail "the merged CSV differs from the local unsharded run"
-fi
-say "merged CSV ($points points from $shards shards) is byte-identical to the unsharded run"
 
 t_end=$SECONDS
 if [ "$keep" = 1 ]; then
