@@ -191,8 +191,11 @@ bin="$(realpath "$bin")"
 apt_install() { # apt_install PACKAGE...: installs, refreshing the package lists if needed
     local log="$dir/log/apt.log"
     export DEBIAN_FRONTEND=noninteractive
-    apt-get install -y -q --no-install-recommends "$@" >>"$log" 2>&1 && return 0
-    apt-get update -q >>"$log" 2>&1 && apt-get install -y -q --no-install-recommends "$@" >>"$log" 2>&1 && return 0
+    # Wait for another apt/dpkg run (e.g. of a concurrent job) instead of failing on its lock.
+    local opts=(-y -q --no-install-recommends -o DPkg::Lock::Timeout=300)
+    apt-get install "${opts[@]}" "$@" >>"$log" 2>&1 && return 0
+    apt-get update -q -o DPkg::Lock::Timeout=300 >>"$log" 2>&1 &&
+        apt-get install "${opts[@]}" "$@" >>"$log" 2>&1 && return 0
     tail -n 5 "$log" >&2
     return 1
 }
