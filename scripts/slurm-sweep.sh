@@ -255,7 +255,7 @@ merge_script="$slurmdir/$stem.merge-of-$shards.sbatch"
 k="${SLURM_ARRAY_TASK_ID:?not running as a Slurm array task}"
 jobs="${SLURM_CPUS_PER_TASK:-1}"
 out="$outdir/$stem.shard-$k-of-$shards.csv"
-echo "gelcrawl sweep: shard $k/$shards on $(hostname) with $jobs CPU(s) -> $out"
+echo "gelcrawl sweep: shard $k/$shards on ${SLURMD_NODENAME:-$(hostname)} with $jobs CPU(s) -> $out"
 # exec: the task's exit status is the sweep's (0 done, 2 bad input, 130 interrupted, e.g. by
 # the time limit or scancel), which decides whether the merge job may run.
 exec "$bin" sweep "$sweep" --shard "$k/$shards" --jobs "$jobs" -q -o "$out" "${extra[@]}"
