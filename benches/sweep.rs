@@ -31,6 +31,7 @@ fn sweep_throughput(c: &mut Criterion) {
         retry_failed: false,
         quiet: true,
         json: false,
+        check: false,
     };
     let mut g = c.benchmark_group("sweep");
     g.sample_size(10);

@@ -192,21 +192,14 @@ fi
 { [ -x "$bin" ] && [ -f "$bin" ]; } || usage_error "gelcrawl binary '$bin' is not an executable file"
 bin="$(realpath "$bin")"
 
-# Check the sweep file here: gelcrawl validates the whole grid before running a shard, and a
-# shard K/N with N = 2^63-1 (the largest --shard count) holds no point of any real grid, so this
-# runs nothing. Its JSON summary gives the grid size.
+# Check the sweep file here (`gelcrawl sweep --check` parses it and validates every grid point,
+# running and writing nothing), so that a bad file fails now rather than in every array task.
 if [ "$check" = 1 ]; then
-    checkdir="$(mktemp -d)"
-    trap 'rm -rf "$checkdir"' EXIT
-    big=9223372036854775807
-    if ! "$bin" sweep "$sweep" --shard "$big/$big" --jobs 1 -q -o "$checkdir/check.csv" \
-        >"$checkdir/out" 2>&1; then
-        cat "$checkdir/out" >&2
+    if ! check_out="$("$bin" sweep "$sweep" --check --json 2>&1)"; then
+        printf '%s\n' "$check_out" >&2
         die 2 "the sweep file $sweep does not check out (above); nothing submitted"
     fi
-    grid_points="$(sed -n 's/^ *"grid_points": *\([0-9][0-9]*\).*/\1/p' "$checkdir/check.json" 2>/dev/null | head -n 1)"
-    rm -rf "$checkdir"
-    trap - EXIT
+    grid_points="$(printf '%s\n' "$check_out" | sed -n 's/^ *"grid_points": *\([0-9][0-9]*\).*/\1/p' | head -n 1)"
     if [ -n "$grid_points" ] && [ "$shards" -gt "$grid_points" ]; then
         printf '%s: warning: %s shards for %s grid points: %s tasks will have nothing to do\n' \
             "$prog" "$shards" "$grid_points" "$((shards - grid_points))" >&2

@@ -301,6 +301,9 @@ fn compare(args: &gelcrawl::compare::CompareArgs) -> Result<(), Failure> {
 }
 
 fn sweep(args: &gelcrawl::sweep::SweepArgs) -> Result<(), Failure> {
+    if args.check {
+        return sweep_check(args);
+    }
     let flag = interrupt_flag();
     let stop = || flag.load(Ordering::SeqCst);
     let summary = gelcrawl::sweep::run_sweep(args, &stop).map_err(|e| Failure {
@@ -319,6 +322,23 @@ fn sweep(args: &gelcrawl::sweep::SweepArgs) -> Result<(), Failure> {
         emit(&format!("{text}\n"))
     } else {
         emit(&gelcrawl::sweep::report(&summary))
+    }
+}
+
+fn sweep_check(args: &gelcrawl::sweep::SweepArgs) -> Result<(), Failure> {
+    let plan = gelcrawl::sweep::plan(args).map_err(|e| Failure {
+        code: 2,
+        message: format!("{e:#}"),
+    })?;
+    let check = plan.check(args.shard);
+    if args.json {
+        let text = serde_json::to_string_pretty(&check).map_err(|e| Failure {
+            code: 1,
+            message: format!("could not encode the check as JSON: {e}"),
+        })?;
+        emit(&format!("{text}\n"))
+    } else {
+        emit(&gelcrawl::sweep::check_report(&check))
     }
 }
 

@@ -186,6 +186,16 @@ fn killed_sweep_resumes_to_the_uninterrupted_csv() {
     assert_eq!(rows.iter().filter(|r| r[status] == "failed").count(), 6);
 
     let part = dir.path().join("part.csv");
+    let check = |path: &Path| -> serde_json::Value {
+        let out = ok(sweep(&file, path, &["--check", "--json"]));
+        serde_json::from_slice(&out.stdout).unwrap()
+    };
+    let c = check(&part);
+    assert_eq!(
+        (c["grid_points"].as_u64(), c["pending"].as_u64()),
+        (Some(12), Some(12))
+    );
+    assert!(!part.exists(), "--check writes nothing");
     let mut child = gelcrawl()
         .arg("sweep")
         .arg(&file)
@@ -202,6 +212,9 @@ fn killed_sweep_resumes_to_the_uninterrupted_csv() {
         (1..12).contains(&recorded),
         "killed after {recorded} rows: the test needs a sweep cut mid-way"
     );
+    let c = check(&part);
+    assert_eq!(c["recorded"].as_u64().unwrap() as usize, recorded);
+    assert_eq!(c["pending"].as_u64().unwrap() as usize, 12 - recorded);
     // simulate a row cut off by the kill as well
     let mut text = std::fs::read(&part).unwrap();
     text.extend_from_slice(b"7,200000,0.5,0.5,ok,0.5");
@@ -343,6 +356,11 @@ fn bad_sweep_input_is_named() {
         &["geometry.confinement=9", "confinement"],
     );
     assert!(!out.exists(), "nothing is written before the grid is valid");
+    fails_with(
+        sweep(&file, &out, &["--check"]),
+        2,
+        &["geometry.confinement=9"],
+    );
     fails_with(
         sweep(&file, &out, &["--shard", "4/3"]),
         2,

@@ -55,6 +55,10 @@ pub struct SweepArgs {
     /// Print the JSON summary on stdout instead of the text summary.
     #[arg(long)]
     pub json: bool,
+    /// Only check: read the sweep file, validate every grid point and any existing CSV, and
+    /// print the grid size and what would run. Runs and writes nothing.
+    #[arg(long)]
+    pub check: bool,
 }
 
 /// Arguments of `gelcrawl merge`.
@@ -231,9 +235,27 @@ fn summary_of(
     (ok.len(), fastest, failures)
 }
 
-/// Runs (or resumes) a sweep. `stop` is polled between points and between solver steps.
-pub fn run_sweep(args: &SweepArgs, stop: &(dyn Fn() -> bool + Sync)) -> Result<Summary> {
-    let start = Instant::now();
+/// What a sweep invocation will do: the grid, this shard's points, and the rows already
+/// recorded (validated against the grid).
+#[derive(Debug)]
+pub struct Plan {
+    pub sweep: Sweep,
+    pub points: Vec<Point>,
+    pub hashes: Vec<String>,
+    pub grid_id: String,
+    pub header: Vec<String>,
+    pub csv: PathBuf,
+    /// The grid indices of this shard (all without --shard).
+    pub mine: Vec<usize>,
+    /// Rows already in the CSV that are kept (all, or the ok ones with --retry-failed).
+    pub kept: Vec<(usize, Vec<String>)>,
+    /// This shard's points still to run, in grid order.
+    pub pending: Vec<usize>,
+}
+
+/// Reads and validates the sweep file, every grid point and any existing CSV; runs nothing
+/// and writes nothing.
+pub fn plan(args: &SweepArgs) -> Result<Plan> {
     let sweep = Sweep::from_file(&args.file)?;
     let points = sweep.points()?;
     if points.is_empty() {
@@ -250,9 +272,6 @@ pub fn run_sweep(args: &SweepArgs, stop: &(dyn Fn() -> bool + Sync)) -> Result<S
     let mine: Vec<usize> = (0..points.len())
         .filter(|&i| args.shard.is_none_or(|s| s.contains(i)))
         .collect();
-
-    // resume: keep the rows already recorded (rewritten whole, in grid order, which also drops
-    // a row cut off by a kill) and run the rest
     let mut kept = match table::read(&csv, true)? {
         Some(t) => resumable_rows(&csv, t, &header, &points, &hashes, args.shard)?,
         None => Vec::new(),
@@ -261,14 +280,102 @@ pub fn run_sweep(args: &SweepArgs, stop: &(dyn Fn() -> bool + Sync)) -> Result<S
         let status = row::column("status", keys.len());
         kept.retain(|(_, r)| r[status] == "ok");
     }
+    let mut done = vec![false; points.len()];
+    kept.iter().for_each(|(p, _)| done[*p] = true);
+    let pending = mine.iter().copied().filter(|&i| !done[i]).collect();
+    Ok(Plan {
+        sweep,
+        points,
+        hashes,
+        grid_id: grid,
+        header,
+        csv,
+        mine,
+        kept,
+        pending,
+    })
+}
+
+/// The result of `gelcrawl sweep --check`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Check {
+    pub sweep: String,
+    pub base_scenario: String,
+    pub axes: Vec<SweepAxis>,
+    pub grid_points: usize,
+    pub grid_id: String,
+    pub shard: Option<Shard>,
+    pub points: usize,
+    pub recorded: usize,
+    pub pending: usize,
+    pub csv: String,
+}
+
+impl Plan {
+    pub fn check(&self, shard: Option<Shard>) -> Check {
+        Check {
+            sweep: self.sweep.name.clone(),
+            base_scenario: self.sweep.base_source(),
+            axes: self.sweep.axes.clone(),
+            grid_points: self.points.len(),
+            grid_id: self.grid_id.clone(),
+            shard,
+            points: self.mine.len(),
+            recorded: self.kept.len(),
+            pending: self.pending.len(),
+            csv: self.csv.display().to_string(),
+        }
+    }
+}
+
+/// The text of `gelcrawl sweep --check`.
+pub fn check_report(c: &Check) -> String {
+    let shard = c.shard.map(|k| format!(" (shard {k})")).unwrap_or_default();
+    let axes: Vec<String> = c
+        .axes
+        .iter()
+        .map(|a| {
+            let zip = a
+                .zip
+                .as_ref()
+                .map(|z| format!(", zip {z}"))
+                .unwrap_or_default();
+            format!("  {}: {} values{zip}", a.key, a.values.len())
+        })
+        .collect();
+    format!(
+        "sweep {}: base {}, {} grid points, grid_id {}\n{}\n{} points{shard}: {} recorded in {}, {} to run\n",
+        c.sweep,
+        c.base_scenario,
+        c.grid_points,
+        c.grid_id,
+        axes.join("\n"),
+        c.points,
+        c.recorded,
+        c.csv,
+        c.pending
+    )
+}
+
+/// Runs (or resumes) a sweep. `stop` is polled between points and between solver steps.
+pub fn run_sweep(args: &SweepArgs, stop: &(dyn Fn() -> bool + Sync)) -> Result<Summary> {
+    let start = Instant::now();
+    let Plan {
+        sweep,
+        points,
+        hashes,
+        grid_id: grid,
+        header,
+        csv,
+        mine,
+        mut kept,
+        pending,
+    } = plan(args)?;
+    let keys = &header[1..header.len() - row::RESULT_COLUMNS.len()];
+    // resume: keep the rows already recorded (rewritten whole, in grid order, which also drops
+    // a row cut off by a kill) and run the rest
     let resumed = kept.len();
     table::write_sorted(&csv, &header, &mut kept)?;
-    let done: Vec<bool> = {
-        let mut d = vec![false; points.len()];
-        kept.iter().for_each(|(p, _)| d[*p] = true);
-        d
-    };
-    let pending: Vec<usize> = mine.iter().copied().filter(|&i| !done[i]).collect();
 
     let jobs = args
         .jobs
