@@ -57,8 +57,8 @@ pub struct CompareArgs {
 
 /// One measured step of the paper [m] (section 2.2, fig. 3): 0.32 cm per cycle at c = 0.67
 /// (R = 0.3 cm), s/w = 0.5; a zero mean step on symmetric ridges (s/w = 0), reported for the
-/// four channels of fig. 3b.
-const MEASURED: [(f64, f64, f64); 5] = [
+/// four channels of fig. 3b. Entries are (c, s/w, step [m]).
+pub const MEASURED: [(f64, f64, f64); 5] = [
     (2.0 / 3.0, 0.5, 0.0032),
     (0.25, 0.0, 0.0),
     (3.0 / 7.0, 0.0, 0.0),
@@ -66,24 +66,41 @@ const MEASURED: [(f64, f64, f64); 5] = [
     (1.0, 0.0, 0.0),
 ];
 
+/// The paper's particle (appendix C): dry radius R_d, dry length L_d, free-swollen radius R_0 [m].
+pub const PAPER_DRY_RADIUS_M: f64 = 0.0028;
+pub const PAPER_DRY_LENGTH_M: f64 = 0.008;
+pub const PAPER_REFERENCE_RADIUS_M: f64 = 0.005;
+
+/// Reference length L0 = L_d R_0 (1+c)^2 / R_d of the paper's particle at confinement c [m].
+pub fn paper_reference_length_m(c: f64) -> f64 {
+    PAPER_DRY_LENGTH_M * PAPER_REFERENCE_RADIUS_M * (1.0 + c).powi(2) / PAPER_DRY_RADIUS_M
+}
+
+/// The paper's measured step [m] at confinement `c` and ratchet `s_over_w`, if it measured one
+/// there: c within 0.01 (the paper rounds c to two digits) and s/w within 0.005.
+pub fn measured_at(c: f64, s_over_w: f64) -> Option<f64> {
+    MEASURED
+        .iter()
+        .find(|(mc, ms, _)| (c - mc).abs() <= 0.01 && (s_over_w - ms).abs() <= 0.005)
+        .map(|m| m.2)
+}
+
 /// The paper's measured step for this scenario, if it reproduces one of the measured
-/// experiments: the paper's particle (R_d = 0.28 cm, L_d = 0.8 cm, R_0 = 0.5 cm) with c within
-/// 0.01 (the paper rounds c to two digits) and s/w within 0.005 of a measured point.
+/// experiments: the paper's particle (R_d = 0.28 cm, L_d = 0.8 cm, R_0 = 0.5 cm) at a measured
+/// (c, s/w) ([`measured_at`]).
 pub fn measured_step(s: &Scenario) -> Option<f64> {
     let g = &s.geometry;
     let near = |a: f64, b: f64| (a / b - 1.0).abs() < 1e-6;
-    if !(near(g.dry_radius, 0.0028) && near(g.dry_length, 0.008) && near(g.reference_radius, 0.005))
+    if !(near(g.dry_radius, PAPER_DRY_RADIUS_M)
+        && near(g.dry_length, PAPER_DRY_LENGTH_M)
+        && near(g.reference_radius, PAPER_REFERENCE_RADIUS_M))
     {
         return None;
     }
     let FrictionLaw::Ratchet { s_over_w, .. } = s.friction.law else {
         return None;
     };
-    let c = Confined::new(g).c;
-    MEASURED
-        .iter()
-        .find(|(mc, ms, _)| (c - mc).abs() <= 0.01 && (s_over_w - ms).abs() <= 0.005)
-        .map(|m| m.2)
+    measured_at(Confined::new(g).c, s_over_w)
 }
 
 /// (a - b)/|b|, when b is at least a micron (otherwise a relative difference means nothing).

@@ -5,7 +5,7 @@
 //! The library is laid out by the physics: [`scenario`] (schema and validation), [`geometry`]
 //! and [`material`] (constitutive laws), [`friction`], [`schedule`] (temperature), [`model`]
 //! (the discretised equations), [`linsolve`] (the O(N) Newton solver), [`simulate`] (time
-//! stepping), [`observe`] (anchor points, steps, locking). The `gelcrawl` binary is a thin CLI
+//! stepping), [`observe`] (anchor points, steps, locking), [`plot`] (figures). The `gelcrawl` binary is a thin CLI
 //! over these.
 
 // Index loops mirror the discretisation's subscripts (element e, node i) in the formulas.
@@ -29,3 +29,6 @@ pub mod units;
 // the quasi-static reference theory and the dynamic-vs-quasi-static comparison
 pub mod compare;
 pub mod quasistatic;
+
+// figures (SVG, PNG and their CSV data)
+pub mod plot;

@@ -47,6 +47,10 @@ enum Command {
     /// Summarise an MCAP recording written by `gelcrawl run -o`: topics, counts, duration, the
     /// stored scenario and the per-cycle steps recomputed from the logged states.
     Inspect(InspectArgs),
+    /// Draw publication-style figures (SVG and PNG, with the plotted data as CSV beside each):
+    /// a run's trajectory and anchor points, strain profiles, or a sweep's steps and heat maps
+    /// (see docs/plots.md).
+    Plot(gelcrawl::plot::PlotArgs),
 }
 
 #[derive(Args)]
@@ -270,16 +274,25 @@ fn run(args: &RunArgs) -> Result<(), Failure> {
 }
 
 fn compare(args: &gelcrawl::compare::CompareArgs) -> Result<(), Failure> {
-    gelcrawl::compare::compare_command(args).map_err(|e| {
-        // a solver failure at a grid point is exit 1; everything else is bad input
-        let solver = e
-            .chain()
-            .any(|c| c.downcast_ref::<simulate::SimError>().is_some());
-        Failure {
-            code: if solver { 1 } else { 2 },
-            message: format!("{e:#}"),
-        }
-    })
+    // a solver failure at a grid point is exit 1; everything else is bad input
+    gelcrawl::compare::compare_command(args).map_err(failure)
+}
+
+/// Exit code of a library error: 1 when a simulation failed, 2 for bad input.
+fn failure(e: anyhow::Error) -> Failure {
+    let solver = e
+        .chain()
+        .any(|c| c.downcast_ref::<simulate::SimError>().is_some());
+    Failure {
+        code: if solver { 1 } else { 2 },
+        message: format!("{e:#}"),
+    }
+}
+
+fn plot(args: &gelcrawl::plot::PlotArgs) -> Result<(), Failure> {
+    gelcrawl::plot::plot_command(args)
+        .map(|_| ())
+        .map_err(failure)
 }
 
 fn inspect(args: &InspectArgs) -> Result<(), Failure> {
@@ -307,6 +320,7 @@ fn main() -> ExitCode {
         Command::Scenario(a) => print_scenario(a),
         Command::Compare(a) => compare(a),
         Command::Inspect(a) => inspect(a),
+        Command::Plot(a) => plot(a),
     };
     match outcome {
         Ok(()) => ExitCode::SUCCESS,

@@ -251,18 +251,7 @@ impl CycleTracker {
         acc.observed = true;
         // the AP of the phase: extension while swelling, contraction while shrinking; the one
         // with the steepest velocity change if several
-        let want_extending = phase == Phase::Swell;
-        let ap = self
-            .aps
-            .iter()
-            .filter(|a| a.extending == want_extending)
-            .max_by(|a, b| {
-                let slope = |ap: &AnchorPoint| {
-                    let i = ((ap.reference_m / self.dx) as usize).min(self.n_nodes - 2);
-                    (s.v[i + 1] - s.v[i]).abs()
-                };
-                slope(a).total_cmp(&slope(b))
-            });
+        let ap = phase_anchor(&self.aps, s.v, self.dx, phase);
         if let Some(ap) = ap {
             acc.alpha_weighted += ap.alpha * rate;
             acc.weight += rate;
@@ -311,6 +300,28 @@ impl CycleTracker {
         self.eps_ap = None;
         self.max_sign_changes = 0;
     }
+}
+
+/// The anchor point of a phase among `aps`: the extension AP while swelling, the contraction
+/// AP while shrinking; the one with the steepest velocity change (|v_{i+1} - v_i| across it,
+/// nodes spaced `dx` in X) if there are several.
+pub fn phase_anchor<'a>(
+    aps: &'a [AnchorPoint],
+    v: &[f64],
+    dx: f64,
+    phase: Phase,
+) -> Option<&'a AnchorPoint> {
+    let want_extending = phase == Phase::Swell;
+    let last = v.len().saturating_sub(2);
+    aps.iter()
+        .filter(|a| a.extending == want_extending)
+        .max_by(|a, b| {
+            let slope = |ap: &AnchorPoint| {
+                let i = ((ap.reference_m / dx) as usize).min(last);
+                (v[i + 1] - v[i]).abs()
+            };
+            slope(a).total_cmp(&slope(b))
+        })
 }
 
 /// Least-squares slope of y_k against k (k = 0, 1, ...), as the paper fits its 8 cycles.

@@ -1,0 +1,293 @@
+//! `gelcrawl plot heatmap`: a colour map of one numeric sweep column over two others (cells
+//! centred on the grid values, edges half-way between neighbours), with a colour bar. Cells
+//! without a value (empty, failed point) are grey, never a colour of the scale.
+
+use super::OutputArgs;
+use super::style::{
+    self, Figure, Look, MISSING, OrMsg, Rendered, Scale, Table, cell, tick, viridis,
+};
+use super::sweep::{Quantity, Sweep, quantity};
+use anyhow::{Result, bail};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use std::path::PathBuf;
+
+/// Arguments of `gelcrawl plot heatmap`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct HeatmapArgs {
+    /// The CSV written by `gelcrawl sweep`.
+    pub file: PathBuf,
+    /// Column along x: a sweep axis (its scenario key, e.g. geometry.confinement) or any
+    /// numeric column (e.g. confinement).
+    #[arg(long, value_name = "COLUMN")]
+    pub x: String,
+    /// Column along y (e.g. friction.s_over_w).
+    #[arg(long, value_name = "COLUMN")]
+    pub y: String,
+    /// Column coloured (SI lengths shown in cm, speeds in cm/min; true/false as 1/0).
+    #[arg(long, value_name = "COLUMN", default_value = "speed_m_per_s")]
+    pub value: String,
+    /// Keep only the rows whose COLUMN has this text (e.g. --where "schedule.t_cold=2 min"),
+    /// to pick one slice of a grid of more than two axes. Repeatable.
+    #[arg(long = "where", value_name = "COLUMN=VALUE")]
+    pub filters: Vec<String>,
+    #[command(flatten)]
+    pub out: OutputArgs,
+}
+
+/// The grid of the colour map.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Heat {
+    pub source: String,
+    pub x: Quantity,
+    pub y: Quantity,
+    pub value: Quantity,
+    /// Distinct x and y values (displayed units), ascending.
+    pub xs: Vec<f64>,
+    pub ys: Vec<f64>,
+    /// cells[iy][ix]: the value (displayed unit), None when missing.
+    pub cells: Vec<Vec<Option<f64>>>,
+    pub filters: Vec<String>,
+}
+
+fn index_of(values: &[f64], v: f64) -> usize {
+    values
+        .iter()
+        .position(|&w| w == v)
+        .expect("the value was collected")
+}
+
+pub fn heat(sweep: &Sweep, a: &HeatmapArgs) -> Result<Heat> {
+    let (xc, yc, vc) = (
+        sweep.column(&a.x)?,
+        sweep.column(&a.y)?,
+        sweep.column(&a.value)?,
+    );
+    if xc == yc {
+        bail!("--x and --y are the same column {:?}", a.x);
+    }
+    let mut filters = Vec::new();
+    for f in &a.filters {
+        let Some((k, v)) = f.split_once('=') else {
+            bail!("--where {f:?}: expected COLUMN=VALUE");
+        };
+        filters.push((sweep.column(k.trim())?, v.trim().to_string()));
+    }
+    let rows: Vec<usize> = (0..sweep.rows.len())
+        .filter(|&i| filters.iter().all(|(c, v)| sweep.text(i, *c) == v))
+        .collect();
+    if rows.is_empty() {
+        bail!(
+            "{}: no row matches --where {}",
+            sweep.path.display(),
+            a.filters.join(" --where ")
+        );
+    }
+    let (qx, qy, qv) = (
+        quantity(sweep, xc)?,
+        quantity(sweep, yc)?,
+        quantity(sweep, vc)?,
+    );
+    let mut points = Vec::new();
+    for &i in &rows {
+        let (Some(x), Some(y)) = (sweep.number(i, xc)?, sweep.number(i, yc)?) else {
+            continue;
+        };
+        let v = sweep.number(i, vc)?.map(|v| v * qv.factor);
+        points.push((i, x * qx.factor, y * qy.factor, v));
+    }
+    let distinct = |f: fn(&(usize, f64, f64, Option<f64>)) -> f64| {
+        let mut v: Vec<f64> = points.iter().map(f).collect();
+        v.sort_by(f64::total_cmp);
+        v.dedup();
+        v
+    };
+    let xs = distinct(|p| p.1);
+    let ys = distinct(|p| p.2);
+    if xs.is_empty() || ys.is_empty() {
+        bail!(
+            "{}: no row has values in both {} and {}",
+            sweep.path.display(),
+            a.x,
+            a.y
+        );
+    }
+    let mut cells = vec![vec![None; xs.len()]; ys.len()];
+    let mut seen: Vec<Vec<Option<usize>>> = vec![vec![None; xs.len()]; ys.len()];
+    for &(i, x, y, v) in &points {
+        let (ix, iy) = (index_of(&xs, x), index_of(&ys, y));
+        if let Some(j) = seen[iy][ix] {
+            bail!(
+                "{}: lines {} and {} both have {} = {} and {} = {}: the sweep has another axis; \
+                 pick one slice with --where COLUMN=VALUE",
+                sweep.path.display(),
+                j + 2,
+                i + 2,
+                a.x,
+                sweep.text(i, xc),
+                a.y,
+                sweep.text(i, yc)
+            );
+        }
+        seen[iy][ix] = Some(i);
+        cells[iy][ix] = v;
+    }
+    Ok(Heat {
+        source: sweep.path.display().to_string(),
+        x: qx,
+        y: qy,
+        value: qv,
+        xs,
+        ys,
+        cells,
+        filters: a.filters.clone(),
+    })
+}
+
+/// heatmap.csv: x, y and the value of every cell that has one.
+pub fn table(h: &Heat) -> Table {
+    let mut t = Table::new([
+        h.x.header.clone(),
+        h.y.header.clone(),
+        h.value.header.clone(),
+    ]);
+    for (iy, row) in h.cells.iter().enumerate() {
+        for (ix, v) in row.iter().enumerate() {
+            if v.is_some() {
+                t.push(vec![cell(Some(h.xs[ix])), cell(Some(h.ys[iy])), cell(*v)]);
+            }
+        }
+    }
+    t
+}
+
+/// Cell edges: half-way between neighbours, the outer cells as wide as their neighbour's half.
+fn edges(v: &[f64]) -> Vec<f64> {
+    if v.len() == 1 {
+        let d = if v[0] == 0.0 { 0.5 } else { 0.05 * v[0].abs() };
+        return vec![v[0] - d, v[0] + d];
+    }
+    let mut e = Vec::with_capacity(v.len() + 1);
+    e.push(v[0] - 0.5 * (v[1] - v[0]));
+    for w in v.windows(2) {
+        e.push(0.5 * (w[0] + w[1]));
+    }
+    let n = v.len();
+    e.push(v[n - 1] + 0.5 * (v[n - 1] - v[n - 2]));
+    e
+}
+
+struct HeatFigure<'a>(&'a Heat);
+
+impl Figure for HeatFigure<'_> {
+    fn draw<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        k: Scale,
+    ) -> Result<(), String> {
+        let h = self.0;
+        let any_missing = h.cells.iter().flatten().any(Option::is_none);
+        let legend = if any_missing {
+            vec![Look::patch("no value (missing or failed point)", MISSING)]
+        } else {
+            Vec::new()
+        };
+        let mut subtitle = h.source.clone();
+        if !h.filters.is_empty() {
+            subtitle.push_str(&format!(" where {}", h.filters.join(", ")));
+        }
+        let area = style::frame(
+            root,
+            k,
+            &format!("{} over {} and {}", h.value.label, h.x.label, h.y.label),
+            &subtitle,
+            &legend,
+        )?;
+        let (w, _) = area.dim_in_pixel();
+        let (main, bar) = area.split_horizontally(w as i32 - k.px(190.0));
+        let (ex, ey) = (edges(&h.xs), edges(&h.ys));
+        let x = ex[0]..ex[ex.len() - 1];
+        let y = ey[0]..ey[ey.len() - 1];
+        let mut chart = style::chart(&main, k, x, y, &h.x.label, &h.y.label)?;
+        let values: Vec<f64> = h.cells.iter().flatten().flatten().copied().collect();
+        let range = style::span(values.iter().copied(), 0.0).unwrap_or(0.0..1.0);
+        let norm = |v: f64| (v - range.start) / (range.end - range.start);
+        let mut rects = Vec::new();
+        for (iy, row) in h.cells.iter().enumerate() {
+            for (ix, v) in row.iter().enumerate() {
+                let color = match v {
+                    Some(v) => viridis(norm(*v)),
+                    None => MISSING,
+                };
+                rects.push(Rectangle::new(
+                    [(ex[ix], ey[iy]), (ex[ix + 1], ey[iy + 1])],
+                    color.filled(),
+                ));
+            }
+        }
+        chart.draw_series(rects).m()?;
+        // the grid values as thin white cell borders
+        chart
+            .draw_series(h.cells.iter().enumerate().flat_map(|(iy, row)| {
+                let (ex, ey) = (&ex, &ey);
+                (0..row.len()).map(move |ix| {
+                    Rectangle::new(
+                        [(ex[ix], ey[iy]), (ex[ix + 1], ey[iy + 1])],
+                        WHITE.stroke_width(k.upx(1.0)),
+                    )
+                })
+            }))
+            .m()?;
+        // the colour bar
+        let mut cb = ChartBuilder::on(&bar)
+            .margin_top(k.px(10.0))
+            .margin_bottom(k.px(10.0) + k.px(64.0))
+            .margin_left(k.px(10.0))
+            .right_y_label_area_size(k.px(120.0))
+            .build_cartesian_2d(0.0..1.0, range.clone())
+            .m()?;
+        cb.configure_mesh()
+            .disable_x_mesh()
+            .disable_x_axis()
+            .disable_y_mesh()
+            .y_desc(&h.value.label)
+            .axis_desc_style(k.font(18.0))
+            .label_style(k.font(16.0))
+            .y_labels(8)
+            .y_label_formatter(&|v| tick(*v))
+            .axis_style(style::INK.stroke_width(k.upx(1.5)))
+            .draw()
+            .m()?;
+        let steps = 128;
+        let dv = (range.end - range.start) / steps as f64;
+        cb.draw_series((0..steps).map(|i| {
+            let v0 = range.start + i as f64 * dv;
+            Rectangle::new(
+                [(0.0, v0), (1.0, v0 + dv)],
+                viridis((i as f64 + 0.5) / steps as f64).filled(),
+            )
+        }))
+        .m()?;
+        root.present().m()
+    }
+}
+
+pub fn render(h: &Heat) -> Result<Rendered> {
+    style::render(&HeatFigure(h), "heatmap", vec![(String::new(), table(h))])
+}
+
+pub fn figures(a: &HeatmapArgs) -> Result<Vec<Rendered>> {
+    let sweep = Sweep::read(&a.file)?;
+    Ok(vec![render(&heat(&sweep, a)?)?])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cell_edges_are_half_way() {
+        assert_eq!(edges(&[0.0, 1.0, 3.0]), vec![-0.5, 0.5, 2.0, 4.0]);
+        assert_eq!(edges(&[2.0]), vec![1.9, 2.1]);
+    }
+}

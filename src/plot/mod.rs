@@ -1,0 +1,104 @@
+//! `gelcrawl plot`: publication-style figures (SVG and PNG) of a run, of strain profiles and of
+//! a sweep, each with the plotted data as CSV beside it (docs/plots.md).
+//!
+//! One file per figure kind ([`run`]: trajectory and anchor point; [`profiles`]; [`steps`];
+//! [`heatmap`]), [`sweep`] reads `gelcrawl sweep` CSV files, [`style`] holds what they share.
+
+pub mod heatmap;
+pub mod profiles;
+pub mod run;
+pub mod steps;
+pub mod style;
+pub mod sweep;
+
+use crate::scenario::{self, DEFAULT_SCENARIO_NAME, DEFAULT_SCENARIO_TOML, Scenario};
+use anyhow::{Context, Result};
+use std::path::PathBuf;
+
+/// Arguments of `gelcrawl plot`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct PlotArgs {
+    #[command(subcommand)]
+    pub kind: PlotKind,
+}
+
+/// The figure kinds.
+#[derive(clap::Subcommand, Debug, Clone)]
+pub enum PlotKind {
+    /// Simulate a scenario (or read a recording with --mcap) and draw its trajectory (centre,
+    /// front and back [cm] against time [min], cf. the paper's fig. 3a) and its anchor points
+    /// (alpha = 1 - 2 X_AP/L0 against time, with the quasi-static predictions):
+    /// trajectory.{svg,png,csv} and anchor-point.{svg,png,csv}.
+    Run(run::RunPlotArgs),
+    /// Strain profiles eps(X) along the particle at the end of the last swelling phase, one
+    /// curve per grid point (cf. the paper's fig. 5a): profiles.{svg,png,csv}.
+    Profiles(profiles::ProfilesArgs),
+    /// Step per cycle [cm] against confinement c from a `gelcrawl sweep` CSV, one colour per
+    /// ratchet s/w: dynamic, quasi-static, closed form, the paper's measurements and the
+    /// optimal confinement per s/w (cf. the paper's fig. 8b): steps.{svg,png,csv}.
+    Steps(steps::StepsArgs),
+    /// A colour map of any numeric sweep column (default: speed [cm/min]) over two columns
+    /// of a `gelcrawl sweep` CSV: heatmap.{svg,png,csv}.
+    Heatmap(heatmap::HeatmapArgs),
+}
+
+/// Where and how the figures are written (every kind takes these).
+#[derive(clap::Args, Debug, Clone)]
+pub struct OutputArgs {
+    /// Directory for the figures and their CSV data (created if needed).
+    #[arg(long, short = 'o', value_name = "DIR", default_value = ".")]
+    pub output: PathBuf,
+    /// Put PREFIX before every file name (e.g. --prefix sw0.3- writes sw0.3-trajectory.svg).
+    #[arg(long, value_name = "PREFIX")]
+    pub prefix: Option<String>,
+    /// Do not list the files written on stderr.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+/// The scenario file (or the embedded default) with `--set` overrides.
+pub(crate) fn load_scenario(
+    file: &Option<PathBuf>,
+    overrides: &[String],
+) -> Result<(Scenario, String)> {
+    Ok(match file {
+        Some(path) => scenario::load_scenario_file(path, overrides)?,
+        None => (
+            scenario::load_scenario(DEFAULT_SCENARIO_TOML, DEFAULT_SCENARIO_NAME, overrides)?,
+            DEFAULT_SCENARIO_TOML.to_string(),
+        ),
+    })
+}
+
+/// The scenario text and its name for a grid ([`crate::compare::grid::build_points`]).
+pub(crate) fn scenario_text(file: &Option<PathBuf>) -> Result<(String, String)> {
+    Ok(match file {
+        Some(path) => (
+            std::fs::read_to_string(path)
+                .with_context(|| format!("cannot read scenario file {}", path.display()))?,
+            path.display().to_string(),
+        ),
+        None => (
+            DEFAULT_SCENARIO_TOML.to_string(),
+            DEFAULT_SCENARIO_NAME.to_string(),
+        ),
+    })
+}
+
+/// Runs `gelcrawl plot KIND`: renders every figure of the kind, then writes them all into the
+/// output directory; returns the paths written (listed on stderr unless --quiet).
+pub fn plot_command(args: &PlotArgs) -> Result<Vec<PathBuf>> {
+    let (out, figures) = match &args.kind {
+        PlotKind::Run(a) => (&a.out, run::figures(a)?),
+        PlotKind::Profiles(a) => (&a.out, profiles::figures(a)?),
+        PlotKind::Steps(a) => (&a.out, steps::figures(a)?),
+        PlotKind::Heatmap(a) => (&a.out, heatmap::figures(a)?),
+    };
+    let written = style::write_all(out, &figures)?;
+    if !out.quiet {
+        for p in &written {
+            eprintln!("wrote {}", p.display());
+        }
+    }
+    Ok(written)
+}
