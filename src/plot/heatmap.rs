@@ -4,7 +4,7 @@
 
 use super::OutputArgs;
 use super::style::{
-    self, Figure, Look, MISSING, OrMsg, Rendered, Scale, Table, cell, tick, viridis,
+    self, Figure, Look, MISSING, OrMsg, Rendered, Scale, Table, cell, tick_in, viridis,
 };
 use super::sweep::{Quantity, Sweep, quantity};
 use anyhow::{Result, bail};
@@ -208,7 +208,16 @@ impl Figure for HeatFigure<'_> {
         let (ex, ey) = (edges(&h.xs), edges(&h.ys));
         let x = ex[0]..ex[ex.len() - 1];
         let y = ey[0]..ey[ey.len() - 1];
-        let mut chart = style::chart(&main, k, x, y, &h.x.label, &h.y.label)?;
+        // ticks at the grid values when they are few enough to read
+        let ticks = |v: &'_ [f64]| -> Option<Vec<f64>> { (v.len() <= 16).then(|| v.to_vec()) };
+        let (xt, yt) = (ticks(&h.xs), ticks(&h.ys));
+        let mut chart = style::chart_with_ticks(
+            &main,
+            k,
+            (x, xt.as_deref()),
+            (y, yt.as_deref()),
+            (&h.x.label, &h.y.label),
+        )?;
         let values: Vec<f64> = h.cells.iter().flatten().flatten().copied().collect();
         let range = style::span(values.iter().copied(), 0.0).unwrap_or(0.0..1.0);
         let norm = |v: f64| (v - range.start) / (range.end - range.start);
@@ -239,11 +248,13 @@ impl Figure for HeatFigure<'_> {
             }))
             .m()?;
         // the colour bar
+        let span = range.end - range.start;
         let mut cb = ChartBuilder::on(&bar)
             .margin_top(k.px(10.0))
             .margin_bottom(k.px(10.0) + k.px(64.0))
             .margin_left(k.px(10.0))
-            .right_y_label_area_size(k.px(120.0))
+            .margin_right(k.px(30.0))
+            .right_y_label_area_size(k.px(100.0))
             .build_cartesian_2d(0.0..1.0, range.clone())
             .m()?;
         cb.configure_mesh()
@@ -254,7 +265,8 @@ impl Figure for HeatFigure<'_> {
             .axis_desc_style(k.font(18.0))
             .label_style(k.font(16.0))
             .y_labels(8)
-            .y_label_formatter(&|v| tick(*v))
+            .set_all_tick_mark_size(k.px(6.0))
+            .y_label_formatter(&|v| tick_in(*v, span))
             .axis_style(style::INK.stroke_width(k.upx(1.5)))
             .draw()
             .m()?;

@@ -57,13 +57,26 @@ pub struct Profile {
     pub eps_ap: Option<f64>,
 }
 
+/// The paper's symbol of a scenario key, else the key without its section.
+pub fn symbol(key: &str) -> &str {
+    match key {
+        "friction.s_over_w" => "s/w",
+        "geometry.confinement" => "c",
+        "geometry.channel_radius" => "R",
+        "geometry.dry_length" => "L_d",
+        "friction.mu_plus" => "μ+",
+        "friction.mu_minus" => "μ−",
+        _ => key.rsplit('.').next().unwrap_or(key),
+    }
+}
+
 fn legend_label(p: &Point) -> String {
     if p.labels.is_empty() {
         return p.scenario.name.clone();
     }
     p.labels
         .iter()
-        .map(|(k, v)| format!("{} = {v}", k.rsplit('.').next().unwrap_or(k)))
+        .map(|(k, v)| format!("{} = {v}", symbol(k)))
         .collect::<Vec<_>>()
         .join(", ")
 }

@@ -412,15 +412,14 @@ impl Figure for StepsFigure<'_> {
                 if m == 0 {
                     look = look.with_marker(Marker::Circle).marker_size(4.5);
                 }
-                let pts: Vec<(f64, f64)> = g
-                    .points
-                    .iter()
-                    .map(|p| (p.confinement, p.steps_m[m].map(|s| s * 100.0)))
-                    .filter_map(|(c, s)| Some((c, s?)))
-                    .collect();
-                // a missing value between two present ones is bridged (the points are the
-                // grid's), but never drawn as zero
-                style::series(&mut chart, k, &look, &pts)?;
+                // a missing value breaks the line: never drawn as zero, nor bridged
+                for run in style::runs(
+                    g.points
+                        .iter()
+                        .map(|p| (p.confinement, p.steps_m[m].map(|s| s * 100.0))),
+                ) {
+                    style::series(&mut chart, k, &look, &run)?;
+                }
             }
         }
         for (m, pts) in &optimum_curves {

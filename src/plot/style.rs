@@ -7,6 +7,7 @@ use plotters::coord::Shift;
 use plotters::coord::types::RangedCoordf64;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 use std::io::Write;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
@@ -352,17 +353,35 @@ impl Look {
 
 pub type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
 
-/// A number for a tick label: at most 4 decimals, no trailing zeros, no "-0".
-pub fn tick(v: f64) -> String {
-    let a = v.abs();
-    let text = if a != 0.0 && !(1e-3..1e5).contains(&a) {
-        format!("{v:.1e}")
+/// A number for a tick label on an axis spanning `span`: as many decimals as the tick spacing
+/// needs, no trailing zeros, round-off next to zero shown as 0, no "-0".
+pub fn tick_in(v: f64, span: f64) -> String {
+    let span = if span.is_finite() && span > 0.0 {
+        span
     } else {
-        let t = format!("{v:.4}");
-        let t = t.trim_end_matches('0').trim_end_matches('.').to_string();
-        if t == "-0" { "0".into() } else { t }
+        v.abs().max(1.0)
     };
-    text
+    if v.abs() < 1e-9 * span {
+        return "0".into();
+    }
+    let a = v.abs();
+    if !(1e-3..1e5).contains(&a) && span < 1e-2 || a >= 1e5 {
+        return format!("{v:.1e}");
+    }
+    // ticks are about span/10 apart: one more digit than that spacing's
+    let decimals = (-(span / 10.0).log10()).ceil().max(0.0) as usize + 1;
+    let t = format!("{v:.decimals$}");
+    let t = if t.contains('.') {
+        t.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        t
+    };
+    if t == "-0" { "0".into() } else { t }
+}
+
+/// [`tick_in`] for a value on its own (the span taken from the value).
+pub fn tick(v: f64) -> String {
+    tick_in(v, v.abs())
 }
 
 /// [lo, hi] of the finite values, widened by `pad` of the span on each side (a single value
@@ -538,6 +557,20 @@ pub fn chart<'a, DB: DrawingBackend>(
     x_label: &str,
     y_label: &str,
 ) -> std::result::Result<Chart<'a, DB>, String> {
+    chart_with_ticks(area, k, (x, None), (y, None), (x_label, y_label))
+}
+
+/// [`chart`] with the ticks of an axis at given values (e.g. the grid values of a heat map)
+/// instead of automatic ones; such an axis has no grid lines.
+pub fn chart_with_ticks<'a, DB: DrawingBackend>(
+    area: &'a DrawingArea<DB, Shift>,
+    k: Scale,
+    (x, x_ticks): (Range<f64>, Option<&[f64]>),
+    (y, y_ticks): (Range<f64>, Option<&[f64]>),
+    (x_label, y_label): (&str, &str),
+) -> std::result::Result<Chart<'a, DB>, String> {
+    let (xs, ys) = (x.end - x.start, y.end - y.start);
+    let (x0, y0) = (x.start, y.start);
     let mut c = ChartBuilder::on(area)
         .margin_left(k.px(16.0))
         .margin_right(k.px(30.0))
@@ -552,16 +585,49 @@ pub fn chart<'a, DB: DrawingBackend>(
         .y_desc(y_label)
         .axis_desc_style(k.font(20.0))
         .label_style(k.font(16.0))
-        .x_labels(9)
-        .y_labels(8)
-        .x_label_formatter(&|v| tick(*v))
-        .y_label_formatter(&|v| tick(*v))
+        .x_labels(if x_ticks.is_some() { 0 } else { 9 })
+        .y_labels(if y_ticks.is_some() { 0 } else { 8 })
+        .x_label_formatter(&|v| tick_in(*v, xs))
+        .y_label_formatter(&|v| tick_in(*v, ys))
         .bold_line_style(GRID.stroke_width(k.upx(1.0)))
         .light_line_style(TRANSPARENT)
         .axis_style(INK.stroke_width(k.upx(1.5)))
         .set_all_tick_mark_size(k.px(6.0))
         .draw()
         .m()?;
+    // explicit ticks: a mark and a label at each value, drawn in the parent area's pixels
+    let (ox, oy) = area.get_base_pixel();
+    let font = k.font(16.0);
+    for &v in x_ticks.unwrap_or(&[]) {
+        let (px, py) = c.backend_coord(&(v, y0));
+        let (px, py) = (px - ox, py - oy);
+        area.draw(&PathElement::new(
+            vec![(px, py), (px, py + k.px(6.0))],
+            INK.stroke_width(k.upx(1.5)),
+        ))
+        .m()?;
+        area.draw(&Text::new(
+            tick_in(v, xs),
+            (px, py + k.px(12.0)),
+            font.clone().pos(Pos::new(HPos::Center, VPos::Top)),
+        ))
+        .m()?;
+    }
+    for &v in y_ticks.unwrap_or(&[]) {
+        let (px, py) = c.backend_coord(&(x0, v));
+        let (px, py) = (px - ox, py - oy);
+        area.draw(&PathElement::new(
+            vec![(px - k.px(6.0), py), (px, py)],
+            INK.stroke_width(k.upx(1.5)),
+        ))
+        .m()?;
+        area.draw(&Text::new(
+            tick_in(v, ys),
+            (px - k.px(12.0), py),
+            font.clone().pos(Pos::new(HPos::Right, VPos::Center)),
+        ))
+        .m()?;
+    }
     Ok(c)
 }
 
@@ -692,9 +758,12 @@ mod tests {
 
     #[test]
     fn ticks_read_cleanly() {
-        assert_eq!(tick(0.30000000000000004), "0.3");
-        assert_eq!(tick(-0.0), "0");
-        assert_eq!(tick(-0.00001), "-1.0e-5");
+        assert_eq!(tick_in(0.30000000000000004, 1.0), "0.3");
+        assert_eq!(tick_in(-1.4e-17, 0.35), "0");
+        assert_eq!(tick_in(-0.0, 1.0), "0");
+        assert_eq!(tick_in(0.15, 0.35), "0.15");
+        assert_eq!(tick_in(60.0, 64.0), "60");
+        assert_eq!(tick_in(-0.00001, 0.00005), "-1.0e-5");
         assert_eq!(tick(12.0), "12");
         assert_eq!(tick(0.125), "0.125");
     }
