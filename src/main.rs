@@ -47,9 +47,8 @@ enum Command {
     /// Summarise an MCAP recording written by `gelcrawl run -o`: topics, counts, duration, the
     /// stored scenario and the per-cycle steps recomputed from the logged states.
     Inspect(InspectArgs),
-    /// Draw publication-style figures (SVG and PNG, with the plotted data as CSV beside each):
-    /// a run's trajectory and anchor points, strain profiles, or a sweep's steps and heat maps
-    /// (see docs/plots.md).
+    /// Draw figures (SVG and PNG, the plotted data as CSV beside each) of a run, of strain
+    /// profiles or of a sweep (see docs/plots.md).
     Plot(gelcrawl::plot::PlotArgs),
 }
 

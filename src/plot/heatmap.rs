@@ -96,14 +96,13 @@ pub fn heat(sweep: &Sweep, a: &HeatmapArgs) -> Result<Heat> {
         let v = sweep.number(i, vc)?.map(|v| v * qv.factor);
         points.push((i, x * qx.factor, y * qy.factor, v));
     }
-    let distinct = |f: fn(&(usize, f64, f64, Option<f64>)) -> f64| {
-        let mut v: Vec<f64> = points.iter().map(f).collect();
+    let distinct = |mut v: Vec<f64>| {
         v.sort_by(f64::total_cmp);
         v.dedup();
         v
     };
-    let xs = distinct(|p| p.1);
-    let ys = distinct(|p| p.2);
+    let xs = distinct(points.iter().map(|p| p.1).collect());
+    let ys = distinct(points.iter().map(|p| p.2).collect());
     if xs.is_empty() || ys.is_empty() {
         bail!(
             "{}: no row has values in both {} and {}",

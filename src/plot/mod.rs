@@ -25,20 +25,28 @@ pub struct PlotArgs {
 /// The figure kinds.
 #[derive(clap::Subcommand, Debug, Clone)]
 pub enum PlotKind {
-    /// Simulate a scenario (or read a recording with --mcap) and draw its trajectory (centre,
-    /// front and back [cm] against time [min], cf. the paper's fig. 3a) and its anchor points
-    /// (alpha = 1 - 2 X_AP/L0 against time, with the quasi-static predictions):
+    /// Trajectory and anchor points of one run (simulated, or read from a recording).
+    ///
+    /// Simulates the scenario (or reads a recording with --mcap) and draws its trajectory
+    /// (centre, front and back [cm] against time [min], cf. the paper's fig. 3a) and its anchor
+    /// points (alpha = 1 - 2 X_AP/L0 against time, with the quasi-static predictions). Writes
     /// trajectory.{svg,png,csv} and anchor-point.{svg,png,csv}.
     Run(run::RunPlotArgs),
-    /// Strain profiles eps(X) along the particle at the end of the last swelling phase, one
-    /// curve per grid point (cf. the paper's fig. 5a): profiles.{svg,png,csv}.
+    /// Strain along the particle at the end of the last swelling phase, one curve per grid point.
+    ///
+    /// eps(X) against X/L0 for every point of the --axis grid (cf. the paper's fig. 5a), the
+    /// points simulated in parallel. Writes profiles.{svg,png,csv} and profiles-anchor.csv.
     Profiles(profiles::ProfilesArgs),
-    /// Step per cycle [cm] against confinement c from a `gelcrawl sweep` CSV, one colour per
-    /// ratchet s/w: dynamic, quasi-static, closed form, the paper's measurements and the
-    /// optimal confinement per s/w (cf. the paper's fig. 8b): steps.{svg,png,csv}.
+    /// Step per cycle against confinement from a sweep CSV, with the optimal confinement.
+    ///
+    /// One colour per ratchet s/w: dynamic (line and markers), quasi-static (dashed), closed
+    /// form (dotted), the paper's measurements (black symbols) and, in green, the optimal
+    /// confinement of each s/w per model (cf. the paper's fig. 8b). Writes
+    /// steps.{svg,png,csv}, steps-optimum.csv and steps-measured.csv.
     Steps(steps::StepsArgs),
-    /// A colour map of any numeric sweep column (default: speed [cm/min]) over two columns
-    /// of a `gelcrawl sweep` CSV: heatmap.{svg,png,csv}.
+    /// A colour map of a sweep column (default: speed [cm/min]) over two others.
+    ///
+    /// Cells without a value (empty, failed point) are grey. Writes heatmap.{svg,png,csv}.
     Heatmap(heatmap::HeatmapArgs),
 }
 

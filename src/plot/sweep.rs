@@ -4,8 +4,8 @@
 use anyhow::{Context, Result, bail};
 use std::path::{Path, PathBuf};
 
-/// Columns that stay meaningful in a `failed` row: the point's inputs and the quasi-static
-/// theory, which does not depend on the simulation that failed.
+/// Columns that stay meaningful in a `failed` row (besides the axis columns): the point's
+/// inputs and the quasi-static theory, which does not depend on the simulation that failed.
 const TRUSTED_WHEN_FAILED: [&str; 8] = [
     "point",
     "confinement",
@@ -110,7 +110,9 @@ impl Sweep {
         if text.is_empty() {
             return Ok(None);
         }
-        if self.failed(i) && !TRUSTED_WHEN_FAILED.contains(&self.headers[col].as_str()) {
+        // the sweep axes stand between `point` and `status`: inputs, always meaningful
+        let axis = self.status.is_some_and(|st| col < st);
+        if self.failed(i) && !axis && !TRUSTED_WHEN_FAILED.contains(&self.headers[col].as_str()) {
             return Ok(None);
         }
         match text {
