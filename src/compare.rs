@@ -12,10 +12,10 @@ use crate::quasistatic::{
     critical_confinement, critical_friction_scale, critical_length, critical_s_over_w,
     optimal_confinement,
 };
-use crate::scenario::{DEFAULT_SCENARIO_NAME, DEFAULT_SCENARIO_TOML, FrictionLaw, Scenario};
+use crate::scenario::{FrictionLaw, Scenario};
 use crate::simulate::{self, RunResult, StepEvent};
 use anyhow::{Context, Result};
-use grid::{Axis, Point, build_points, parse_axis};
+use grid::{Axis, Point, build_points, parse_axis, scenario_text, with_jobs};
 use rayon::prelude::*;
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -293,17 +293,7 @@ pub fn run_comparison(args: &CompareArgs) -> Result<Comparison> {
         .iter()
         .map(|a| parse_axis(a))
         .collect::<Result<_>>()?;
-    let (text, source) = match &args.file {
-        Some(path) => (
-            std::fs::read_to_string(path)
-                .with_context(|| format!("cannot read scenario file {}", path.display()))?,
-            path.display().to_string(),
-        ),
-        None => (
-            DEFAULT_SCENARIO_TOML.to_string(),
-            DEFAULT_SCENARIO_NAME.to_string(),
-        ),
-    };
+    let (text, source) = scenario_text(&args.file)?;
     let points = build_points(&text, &source, &args.overrides, &axes)?;
     let dynamic = !args.no_dynamic;
     let work = || {
@@ -319,14 +309,7 @@ pub fn run_comparison(args: &CompareArgs) -> Result<Comparison> {
         });
         (rows, optimum)
     };
-    let (points_out, optimum) = match args.jobs {
-        Some(n) => rayon::ThreadPoolBuilder::new()
-            .num_threads(n.max(1))
-            .build()
-            .context("cannot start the worker threads")?
-            .install(work),
-        None => work(),
-    };
+    let (points_out, optimum) = with_jobs(args.jobs, work)?;
     Ok(Comparison {
         scenario: points
             .first()

@@ -14,6 +14,16 @@ fn gelcrawl(args: &[&str]) -> Output {
         .expect("the binary runs")
 }
 
+/// `gelcrawl plot ARGS -q -o OUT`, which must succeed.
+fn plot_into(out: &Path, args: &[&str]) {
+    let mut a = vec!["plot"];
+    a.extend(args);
+    a.extend(["-q", "-o", out.to_str().unwrap()]);
+    let o = gelcrawl(&a);
+    assert!(o.status.success(), "{args:?}: {}", stderr(&o));
+    assert!(o.stderr.is_empty(), "-q writes nothing: {}", stderr(&o));
+}
+
 fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
@@ -226,20 +236,10 @@ fn a_recording_plots_the_same_trajectory_as_its_simulation() {
     let o = gelcrawl(&args);
     assert!(o.status.success(), "{}", stderr(&o));
     let (from_mcap, from_sim) = (dir.path().join("m"), dir.path().join("s"));
-    let o = gelcrawl(&[
-        "plot",
-        "run",
-        "-q",
-        "--mcap",
-        mcap.to_str().unwrap(),
-        "-o",
-        from_mcap.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    assert!(o.stderr.is_empty(), "-q writes nothing: {}", stderr(&o));
-    let mut args = vec!["plot", "run", "-q", "-o", from_sim.to_str().unwrap()];
+    plot_into(&from_mcap, &["run", "--mcap", mcap.to_str().unwrap()]);
+    let mut args = vec!["run"];
     args.extend(FAST);
-    assert!(gelcrawl(&args).status.success());
+    plot_into(&from_sim, &args);
     for stem in ["trajectory", "anchor-point"] {
         let (m, s) = (
             Csv::read(&from_mcap.join(format!("{stem}.csv"))),
@@ -262,20 +262,18 @@ fn a_recording_plots_the_same_trajectory_as_its_simulation() {
 #[test]
 fn profiles_draw_one_curve_per_grid_point() {
     let dir = tempfile::tempdir().unwrap();
-    let o = gelcrawl(&[
-        "plot",
-        "profiles",
-        "--axis",
-        "friction.s_over_w=0,0.5",
-        "--set",
-        "numerics.elements=20",
-        "--set",
-        "schedule.cycles=2",
-        "-q",
-        "-o",
-        dir.path().to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    plot_into(
+        dir.path(),
+        &[
+            "profiles",
+            "--axis",
+            "friction.s_over_w=0,0.5",
+            "--set",
+            "numerics.elements=20",
+            "--set",
+            "schedule.cycles=2",
+        ],
+    );
     assert_figure(
         dir.path(),
         "profiles",
@@ -420,15 +418,7 @@ fn steps_plot_the_sweep_values_and_the_optimum() {
     let dir = tempfile::tempdir().unwrap();
     let (sweep, rows) = sweep_csv(dir.path());
     let out = dir.path().join("out");
-    let o = gelcrawl(&[
-        "plot",
-        "steps",
-        sweep.to_str().unwrap(),
-        "-q",
-        "-o",
-        out.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    plot_into(&out, &["steps", sweep.to_str().unwrap()]);
     assert_figure(
         &out,
         "steps",
@@ -518,19 +508,18 @@ fn heatmap_colours_the_chosen_column() {
     let dir = tempfile::tempdir().unwrap();
     let (sweep, rows) = sweep_csv(dir.path());
     let out = dir.path().join("out");
-    let o = gelcrawl(&[
-        "plot",
-        "heatmap",
-        sweep.to_str().unwrap(),
-        "--x",
-        "geometry.confinement",
-        "--y",
-        "friction.s_over_w",
-        "-q",
-        "-o",
-        out.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    let s = sweep.to_str().unwrap();
+    plot_into(
+        &out,
+        &[
+            "heatmap",
+            s,
+            "--x",
+            "geometry.confinement",
+            "--y",
+            "friction.s_over_w",
+        ],
+    );
     assert_figure(
         &out,
         "heatmap",
@@ -562,25 +551,23 @@ fn heatmap_colours_the_chosen_column() {
         assert!(close(v.unwrap(), want, 1e-12));
     }
     // another column, with --where picking a slice
-    let o = gelcrawl(&[
-        "plot",
-        "heatmap",
-        sweep.to_str().unwrap(),
-        "--x",
-        "confinement",
-        "--y",
-        "s_over_w",
-        "--value",
-        "quasistatic_step_m",
-        "--where",
-        "friction.s_over_w=0.5",
-        "--prefix",
-        "qs-",
-        "-q",
-        "-o",
-        out.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    plot_into(
+        &out,
+        &[
+            "heatmap",
+            s,
+            "--x",
+            "confinement",
+            "--y",
+            "s_over_w",
+            "--value",
+            "quasistatic_step_m",
+            "--where",
+            "friction.s_over_w=0.5",
+            "--prefix",
+            "qs-",
+        ],
+    );
     let t = Csv::read(&out.join("qs-heatmap.csv"));
     assert_eq!(t.header[2], "quasistatic_step_cm");
     assert_eq!(t.rows.len(), 5, "s/w = 0.5 only, point 6 has no value");

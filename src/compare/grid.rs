@@ -1,7 +1,8 @@
 //! Grid axes (`--axis KEY=VALUES`) and the scenario of every grid point.
 
-use crate::scenario::{Scenario, load_scenario};
+use crate::scenario::{DEFAULT_SCENARIO_NAME, DEFAULT_SCENARIO_TOML, Scenario, load_scenario};
 use anyhow::{Context, Result, bail};
+use std::path::PathBuf;
 
 /// One axis of the grid: a scenario key and the values it takes (as override texts).
 #[derive(Debug, Clone, PartialEq)]
@@ -147,6 +148,33 @@ impl Point {
     pub fn describe(&self) -> String {
         describe(&self.labels)
     }
+}
+
+/// The text of the scenario file (or of the embedded default) and the name errors give it.
+pub fn scenario_text(file: &Option<PathBuf>) -> Result<(String, String)> {
+    Ok(match file {
+        Some(path) => (
+            std::fs::read_to_string(path)
+                .with_context(|| format!("cannot read scenario file {}", path.display()))?,
+            path.display().to_string(),
+        ),
+        None => (
+            DEFAULT_SCENARIO_TOML.to_string(),
+            DEFAULT_SCENARIO_NAME.to_string(),
+        ),
+    })
+}
+
+/// Runs `work` on `jobs` worker threads (None: rayon's global pool, all cores).
+pub fn with_jobs<T: Send>(jobs: Option<usize>, work: impl FnOnce() -> T + Send) -> Result<T> {
+    Ok(match jobs {
+        Some(n) => rayon::ThreadPoolBuilder::new()
+            .num_threads(n.max(1))
+            .build()
+            .context("cannot start the worker threads")?
+            .install(work),
+        None => work(),
+    })
 }
 
 /// Every point of the cartesian product of `axes` (the last axis varies fastest), each loaded

@@ -12,7 +12,7 @@ pub mod style;
 pub mod sweep;
 
 use crate::scenario::{self, DEFAULT_SCENARIO_NAME, DEFAULT_SCENARIO_TOML, Scenario};
-use anyhow::{Context, Result};
+use anyhow::Result;
 use std::path::PathBuf;
 
 /// Arguments of `gelcrawl plot`.
@@ -74,21 +74,6 @@ pub(crate) fn load_scenario(
         None => (
             scenario::load_scenario(DEFAULT_SCENARIO_TOML, DEFAULT_SCENARIO_NAME, overrides)?,
             DEFAULT_SCENARIO_TOML.to_string(),
-        ),
-    })
-}
-
-/// The scenario text and its name for a grid ([`crate::compare::grid::build_points`]).
-pub(crate) fn scenario_text(file: &Option<PathBuf>) -> Result<(String, String)> {
-    Ok(match file {
-        Some(path) => (
-            std::fs::read_to_string(path)
-                .with_context(|| format!("cannot read scenario file {}", path.display()))?,
-            path.display().to_string(),
-        ),
-        None => (
-            DEFAULT_SCENARIO_TOML.to_string(),
-            DEFAULT_SCENARIO_NAME.to_string(),
         ),
     })
 }

@@ -6,7 +6,7 @@ use super::OutputArgs;
 use super::style::{
     self, Dash, Figure, Look, Marker, OrMsg, Rendered, Scale, Table, cell, palette,
 };
-use crate::compare::grid::{Axis, Point, build_points, parse_axis};
+use crate::compare::grid::{Axis, Point, build_points, parse_axis, scenario_text, with_jobs};
 use crate::schedule::Phase;
 use crate::simulate::{self, StepEvent};
 use anyhow::{Context, Result, bail};
@@ -124,14 +124,7 @@ pub fn profile(p: &Point) -> Result<Profile> {
 /// stderr and left out (an error only if every point fails).
 pub fn profiles(points: &[Point], jobs: Option<usize>) -> Result<Vec<Profile>> {
     let work = || -> Vec<Result<Profile>> { points.par_iter().map(profile).collect() };
-    let results = match jobs {
-        Some(n) => rayon::ThreadPoolBuilder::new()
-            .num_threads(n.max(1))
-            .build()
-            .context("cannot start the worker threads")?
-            .install(work),
-        None => work(),
-    };
+    let results = with_jobs(jobs, work)?;
     let mut out = Vec::new();
     let mut first_error = None;
     for r in results {
@@ -307,7 +300,7 @@ pub fn figures(a: &ProfilesArgs) -> Result<Vec<Rendered>> {
         .iter()
         .map(|s| parse_axis(s))
         .collect::<Result<_>>()?;
-    let (text, source) = super::scenario_text(&a.file)?;
+    let (text, source) = scenario_text(&a.file)?;
     let points = build_points(&text, &source, &a.overrides, &axes)?;
     let ps = profiles(&points, a.jobs)?;
     let mut subtitle = points
