@@ -524,6 +524,7 @@ fn heatmap_colours_the_chosen_column() {
         &out,
         "heatmap",
         &[
+            "Speed [cm/min] over geometry.confinement and friction.s_over_w",
             "speed [cm/min]",
             "geometry.confinement",
             "friction.s_over_w",

@@ -132,7 +132,11 @@ pub fn heat(sweep: &Sweep, a: &HeatmapArgs) -> Result<Heat> {
         cells[iy][ix] = v;
     }
     Ok(Heat {
-        source: sweep.path.display().to_string(),
+        source: sweep
+            .path
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_else(|| sweep.path.display().to_string()),
         x: qx,
         y: qy,
         value: qv,
@@ -176,6 +180,14 @@ fn edges(v: &[f64]) -> Vec<f64> {
     e
 }
 
+fn capitalised(s: &str) -> String {
+    let mut c = s.chars();
+    match c.next() {
+        Some(f) => f.to_uppercase().chain(c).collect(),
+        None => String::new(),
+    }
+}
+
 struct HeatFigure<'a>(&'a Heat);
 
 impl Figure for HeatFigure<'_> {
@@ -198,7 +210,10 @@ impl Figure for HeatFigure<'_> {
         let area = style::frame(
             root,
             k,
-            &format!("{} over {} and {}", h.value.label, h.x.label, h.y.label),
+            &capitalised(&format!(
+                "{} over {} and {}",
+                h.value.label, h.x.label, h.y.label
+            )),
             &subtitle,
             &legend,
         )?;

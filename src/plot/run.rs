@@ -401,8 +401,9 @@ fn cold_bands(samples: &[Sample]) -> Vec<(f64, f64)> {
 }
 
 fn time_range(r: &RunSeries) -> std::ops::Range<f64> {
+    // a little room after the end, so that the last cycle-end marker is whole
     let end = r.samples.last().map(|s| s.t_s / 60.0).unwrap_or(1.0);
-    0.0..end.max(1e-6)
+    0.0..end.max(1e-6) * 1.015
 }
 
 struct Trajectory<'a>(&'a RunSeries);

@@ -225,7 +225,11 @@ pub fn data(sweep: &Sweep) -> Result<StepsData> {
         .collect();
     let measured = groups.iter().map(measured).collect();
     Ok(StepsData {
-        source: sweep.path.display().to_string(),
+        source: sweep
+            .path
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_else(|| sweep.path.display().to_string()),
         groups,
         optima,
         measured,
@@ -363,7 +367,7 @@ impl Figure for StepsFigure<'_> {
             }
         }
         let subtitle = format!(
-            "{}: {} points{}; dynamic = steady step (cycles 2..n); optimum per s/w: best grid point, parabolic refinement",
+            "{}: {} points{}; dynamic: steady step (cycles 2..n); optimum: best grid point, parabolic refinement",
             d.source,
             d.rows,
             if d.failed > 0 {

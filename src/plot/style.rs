@@ -12,11 +12,12 @@ use std::io::Write;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 
-/// Figure size in SVG pixels (3:2); the PNG is rendered at [`PNG_SCALE`] times this.
-pub const WIDTH: u32 = 1200;
-pub const HEIGHT: u32 = 800;
+/// Figure size in SVG pixels (3:2; text sized like a 10 x 6.7 in figure with 9-12 pt
+/// labels); the PNG is rendered at [`PNG_SCALE`] times this.
+pub const WIDTH: u32 = 960;
+pub const HEIGHT: u32 = 640;
 /// 1800 x 1200 PNG: sharp at a column width in print and on screen.
-pub const PNG_SCALE: f64 = 1.5;
+pub const PNG_SCALE: f64 = 1.875;
 
 /// The font family every text uses (DejaVu Sans, registered under this name).
 const FAMILY: &str = "sans-serif";
@@ -412,7 +413,24 @@ pub fn frame<DB: DrawingBackend>(
     legend: &[Look],
 ) -> std::result::Result<DrawingArea<DB, Shift>, String> {
     let (w, _) = root.dim_in_pixel();
-    let title_h = k.px(if subtitle.is_empty() { 44.0 } else { 70.0 });
+    // the subtitle wraps at word boundaries to the width
+    let sub_font = k.font(17.0).color(&RGBColor(70, 70, 70));
+    let max_w = w as i32 - k.px(48.0);
+    let mut lines: Vec<String> = Vec::new();
+    for word in subtitle.split_whitespace() {
+        let candidate = match lines.last() {
+            Some(l) => format!("{l} {word}"),
+            None => word.to_string(),
+        };
+        let (cw, _) = root.estimate_text_size(&candidate, &sub_font).m()?;
+        match lines.last_mut() {
+            Some(l) if cw as i32 <= max_w => *l = candidate,
+            None => lines.push(candidate),
+            Some(_) => lines.push(word.to_string()),
+        }
+    }
+    let line_h = k.px(24.0);
+    let title_h = k.px(46.0) + line_h * lines.len() as i32;
     let (top, rest) = root.split_vertically(title_h);
     top.draw(&Text::new(
         title.to_string(),
@@ -420,11 +438,11 @@ pub fn frame<DB: DrawingBackend>(
         k.bold(24.0),
     ))
     .m()?;
-    if !subtitle.is_empty() {
+    for (i, line) in lines.iter().enumerate() {
         top.draw(&Text::new(
-            subtitle.to_string(),
-            (k.px(24.0), k.px(44.0)),
-            k.font(17.0).color(&RGBColor(70, 70, 70)),
+            line.clone(),
+            (k.px(24.0), k.px(44.0) + line_h * i as i32),
+            sub_font.clone(),
         ))
         .m()?;
     }
