@@ -629,6 +629,20 @@ fn bad_input_is_named_with_exit_code_2() {
         ],
         &["no column \"nope\""],
     );
+    assert_bad(
+        &[
+            "plot",
+            "heatmap",
+            s,
+            "--x",
+            "confinement",
+            "--y",
+            "s_over_w",
+            "--value",
+            "message",
+        ],
+        &["no row has a value in column message"],
+    );
     let missing = dir.path().join("missing.csv");
     assert_bad(
         &["plot", "steps", missing.to_str().unwrap()],

@@ -111,6 +111,13 @@ pub fn heat(sweep: &Sweep, a: &HeatmapArgs) -> Result<Heat> {
             a.y
         );
     }
+    if points.iter().all(|p| p.3.is_none()) {
+        bail!(
+            "{}: no row has a value in column {} (empty cells and failed points have none)",
+            sweep.path.display(),
+            a.value
+        );
+    }
     let mut cells = vec![vec![None; xs.len()]; ys.len()];
     let mut seen: Vec<Vec<Option<usize>>> = vec![vec![None; xs.len()]; ys.len()];
     for &(i, x, y, v) in &points {
