@@ -248,20 +248,20 @@ pub fn write_all(out: &OutputArgs, figures: &[Rendered]) -> Result<Vec<PathBuf>>
     let dir = &out.output;
     std::fs::create_dir_all(dir)
         .with_context(|| format!("cannot create the output directory {}", dir.display()))?;
-    let mut written = Vec::new();
+    // encode every CSV first: nothing is written unless everything is ready
+    let mut files: Vec<(PathBuf, std::borrow::Cow<[u8]>)> = Vec::new();
     for f in figures {
         let stem = format!("{}{}", out.prefix.as_deref().unwrap_or(""), f.stem);
-        let mut files: Vec<(PathBuf, Vec<u8>)> = vec![
-            (dir.join(format!("{stem}.svg")), f.svg.clone().into_bytes()),
-            (dir.join(format!("{stem}.png")), f.png.clone()),
-        ];
+        files.push((dir.join(format!("{stem}.svg")), f.svg.as_bytes().into()));
+        files.push((dir.join(format!("{stem}.png")), f.png.as_slice().into()));
         for (suffix, t) in &f.tables {
-            files.push((dir.join(format!("{stem}{suffix}.csv")), t.to_csv()?));
+            files.push((dir.join(format!("{stem}{suffix}.csv")), t.to_csv()?.into()));
         }
-        for (path, bytes) in files {
-            write_atomic(&path, &bytes)?;
-            written.push(path);
-        }
+    }
+    let mut written = Vec::new();
+    for (path, bytes) in files {
+        write_atomic(&path, &bytes)?;
+        written.push(path);
     }
     Ok(written)
 }
