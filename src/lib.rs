@@ -5,8 +5,8 @@
 //! The library is laid out by the physics: [`scenario`] (schema and validation), [`geometry`]
 //! and [`material`] (constitutive laws), [`friction`], [`schedule`] (temperature), [`model`]
 //! (the discretised equations), [`linsolve`] (the O(N) Newton solver), [`simulate`] (time
-//! stepping), [`observe`] (anchor points, steps, locking), [`plot`] (figures). The `gelcrawl` binary is a thin CLI
-//! over these.
+//! stepping), [`observe`] (anchor points, steps, locking), [`plot`] (figures). The `gelcrawl`
+//! binary is a thin CLI over these.
 
 // Index loops mirror the discretisation's subscripts (element e, node i) in the formulas.
 #![allow(clippy::needless_range_loop)]
