@@ -65,6 +65,9 @@ enum Command {
     /// Combine the shard CSVs of a sweep (`sweep --shard K/N`) into one, checking that every
     /// grid point is present exactly once.
     Merge(gelcrawl::sweep::MergeArgs),
+    /// Draw figures (SVG and PNG, the plotted data as CSV beside each) of a run, of strain
+    /// profiles or of a sweep (see docs/plots.md).
+    Plot(gelcrawl::plot::PlotArgs),
 }
 
 #[derive(Args)]
@@ -288,16 +291,25 @@ fn run(args: &RunArgs) -> Result<(), Failure> {
 }
 
 fn compare(args: &gelcrawl::compare::CompareArgs) -> Result<(), Failure> {
-    gelcrawl::compare::compare_command(args).map_err(|e| {
-        // a solver failure at a grid point is exit 1; everything else is bad input
-        let solver = e
-            .chain()
-            .any(|c| c.downcast_ref::<simulate::SimError>().is_some());
-        Failure {
-            code: if solver { 1 } else { 2 },
-            message: format!("{e:#}"),
-        }
-    })
+    // a solver failure at a grid point is exit 1; everything else is bad input
+    gelcrawl::compare::compare_command(args).map_err(failure)
+}
+
+/// Exit code of a library error: 1 when a simulation failed, 2 for bad input.
+fn failure(e: anyhow::Error) -> Failure {
+    let solver = e
+        .chain()
+        .any(|c| c.downcast_ref::<simulate::SimError>().is_some());
+    Failure {
+        code: if solver { 1 } else { 2 },
+        message: format!("{e:#}"),
+    }
+}
+
+fn plot(args: &gelcrawl::plot::PlotArgs) -> Result<(), Failure> {
+    gelcrawl::plot::plot_command(args)
+        .map(|_| ())
+        .map_err(failure)
 }
 
 fn sweep(args: &gelcrawl::sweep::SweepArgs) -> Result<(), Failure> {
@@ -383,6 +395,7 @@ fn main() -> ExitCode {
         Command::Inspect(a) => inspect(a),
         Command::Sweep(a) => sweep(a),
         Command::Merge(a) => merge(a),
+        Command::Plot(a) => plot(a),
     };
     match outcome {
         Ok(()) => ExitCode::SUCCESS,

@@ -16,7 +16,7 @@ pub mod table;
 
 use crate::compare::grid::{Point, describe};
 use crate::simulate::{self, SimError, StepEvent};
-use anyhow::{Context, Result, bail};
+use anyhow::{Result, bail};
 use progress::Progress;
 use rayon::prelude::*;
 use row::{grid_id, header, scenario_hash};
@@ -415,11 +415,7 @@ pub fn run_sweep(args: &SweepArgs, stop: &(dyn Fn() -> bool + Sync)) -> Result<S
             }
         }
     };
-    rayon::ThreadPoolBuilder::new()
-        .num_threads(jobs)
-        .build()
-        .context("cannot start the worker threads")?
-        .install(|| pending.par_iter().for_each(work));
+    crate::compare::grid::with_jobs(Some(jobs), || pending.par_iter().for_each(work))?;
     progress.finish();
     if let Some(e) = first_error.into_inner().unwrap_or_else(|e| e.into_inner()) {
         return Err(e);
