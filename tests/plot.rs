@@ -324,43 +324,14 @@ fn profiles_draw_one_curve_per_grid_point() {
     );
 }
 
-/// The columns of `gelcrawl sweep`, in order.
-const SWEEP_COLUMNS: [&str; 34] = [
-    "point",
-    "geometry.confinement",
-    "friction.s_over_w",
-    "status",
-    "confinement",
-    "s_over_w",
-    "mu_plus",
-    "mu_minus",
-    "reference_length_m",
-    "mean_step_m",
-    "steady_step_m",
-    "speed_m_per_s",
-    "alpha_swell",
-    "alpha_deswell",
-    "eps_max",
-    "eps_ap",
-    "locked",
-    "stuck_fraction",
-    "closed_form_step_m",
-    "quasistatic_step_m",
-    "quasistatic_locked",
-    "steps",
-    "rhs_evals",
-    "jacobian_evals",
-    "linear_solver_setups",
-    "newton_iterations",
-    "error_test_failures",
-    "newton_failures",
-    "velocity_iterations",
-    "max_force_residual",
-    "scenario_hash",
-    "points_total",
-    "grid_id",
-    "message",
-];
+/// The columns `gelcrawl sweep` writes for the axes (confinement, s/w), in order.
+static SWEEP_HEADER: std::sync::LazyLock<Vec<String>> = std::sync::LazyLock::new(|| {
+    gelcrawl::sweep::row::header(&["geometry.confinement".into(), "friction.s_over_w".into()])
+});
+
+fn sweep_columns() -> Vec<&'static str> {
+    SWEEP_HEADER.iter().map(String::as_str).collect()
+}
 
 /// A sweep CSV over c = 0.2..0.8 and s/w = 0.3, 0.5 of the paper's particle, with known
 /// steps: dynamic 0.003 - (c - 0.55)^2 / 100 + s/w / 1000 [m], the theories scaled from it;
@@ -372,8 +343,10 @@ fn sweep_csv(dir: &Path) -> (PathBuf, Vec<HashMap<&'static str, String>>) {
     let mut point = 0;
     for sw in [0.3, 0.5] {
         for c in cs {
-            let mut r: HashMap<&'static str, String> =
-                SWEEP_COLUMNS.iter().map(|&k| (k, String::new())).collect();
+            let mut r: HashMap<&'static str, String> = sweep_columns()
+                .iter()
+                .map(|&k| (k, String::new()))
+                .collect();
             let step: f64 = 0.003 - (c - 0.55f64).powi(2) / 100.0 + sw / 1000.0;
             let failed = point == 2;
             r.insert("point", point.to_string());
@@ -404,9 +377,9 @@ fn sweep_csv(dir: &Path) -> (PathBuf, Vec<HashMap<&'static str, String>>) {
     }
     let path = dir.join("sweep.csv");
     let mut w = csv::Writer::from_path(&path).unwrap();
-    w.write_record(SWEEP_COLUMNS).unwrap();
+    w.write_record(sweep_columns()).unwrap();
     for r in &rows {
-        w.write_record(SWEEP_COLUMNS.iter().map(|k| r[k].as_str()))
+        w.write_record(sweep_columns().iter().map(|k| r[k].as_str()))
             .unwrap();
     }
     w.flush().unwrap();
@@ -655,7 +628,7 @@ fn bad_input_is_named_with_exit_code_2() {
         &["empty.csv is empty"],
     );
     let header_only = dir.path().join("header.csv");
-    std::fs::write(&header_only, SWEEP_COLUMNS.join(",") + "\n").unwrap();
+    std::fs::write(&header_only, sweep_columns().join(",") + "\n").unwrap();
     assert_bad(
         &["plot", "steps", header_only.to_str().unwrap()],
         &["header.csv has a header but no data rows"],
@@ -690,4 +663,45 @@ fn bad_input_is_named_with_exit_code_2() {
         &["plot", "run", "--mcap", missing.to_str().unwrap()],
         &["missing.csv"],
     );
+}
+
+/// A real sweep (2 ratchets x 3 confinements, coarse and short) plotted: the figure's data are
+/// the sweep's cells.
+#[test]
+fn steps_plot_a_real_sweep() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("g.sweep.toml");
+    std::fs::write(
+        &file,
+        "[set]\nnumerics.elements = 16\nschedule.cycles = 3\n\
+         [[axis]]\nkey = \"friction.s_over_w\"\nvalues = [0.3, 0.5]\n\
+         [[axis]]\nkey = \"geometry.confinement\"\nvalues = [0.3, 0.45, 0.6]\n",
+    )
+    .unwrap();
+    let csv_path = dir.path().join("g.csv");
+    let out = gelcrawl(&[
+        "sweep",
+        file.to_str().unwrap(),
+        "-o",
+        csv_path.to_str().unwrap(),
+        "-q",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let fig = dir.path().join("fig");
+    plot_into(&fig, &["steps", csv_path.to_str().unwrap()]);
+    assert_figure(&fig, "steps", &["s/w = 0.3", "s/w = 0.5"]);
+    let sweep = Csv::read(&csv_path);
+    let plotted = Csv::read(&fig.join("steps.csv"));
+    assert_eq!(plotted.rows.len(), 6);
+    let (sp, pp) = (sweep.col("point"), plotted.col("point"));
+    let want = sweep.numbers("steady_step_m");
+    let got = plotted.numbers("dynamic_step_cm");
+    for (i, row) in plotted.rows.iter().enumerate() {
+        let j = sweep.rows.iter().position(|r| r[sp] == row[pp]).unwrap();
+        assert!(
+            close(got[i].unwrap(), want[j].unwrap() * 100.0, 1e-12),
+            "point {}",
+            row[pp]
+        );
+    }
 }
