@@ -80,18 +80,20 @@ impl WallLaw {
         )
     }
 
-    /// Slope psi', curvature psi'' and majoriser curvature of the wall potential at v, sharing
-    /// one square root (the inner loop of the velocity solve).
+    /// The friction part of a node's terms in the velocity solve, from its friction capacities
+    /// `cap_plus` = a p_n mu_plus and `cap_minus` = a p_n mu_minus (a the node's wall area; the
+    /// drag is added by the caller): the potential a p_n mu (sqrt(v^2 + v_eps^2) - v_eps), its
+    /// slope, its curvature and the majoriser excess a p_n mu / sqrt(v^2 + v_eps^2) - curvature,
+    /// sharing one square root and one division (the inner loop of the velocity solve).
     #[inline]
-    pub fn slope_and_curvatures(&self, p_n: f64, v: f64) -> (f64, f64, f64) {
+    pub fn node_terms(&self, cap_plus: f64, cap_minus: f64, v: f64) -> (f64, f64, f64, f64) {
         let e = self.v_eps;
         let r = (v * v + e * e).sqrt();
-        let m = p_n * self.mu(v) / r;
-        (
-            m * v + self.drag * v,
-            m * e * e / (r * r) + self.drag,
-            m + self.drag,
-        )
+        let cap = if v > 0.0 { cap_plus } else { cap_minus };
+        let inv_r = 1.0 / r;
+        let w = cap * inv_r;
+        let curv = w * (e * inv_r) * (e * inv_r);
+        (cap * (r - e), w * v, curv, w - curv)
     }
 
     /// d psi'/d p_n = mu(v) v / sqrt(v^2 + v_eps^2): how the friction force per area grows with
@@ -139,10 +141,14 @@ mod tests {
             assert!((fd / d - 1.0).abs() < 1e-6);
             let fd2 = (w.potential(1e4, v + h).1 - w.potential(1e4, v - h).1) / (2.0 * h);
             assert!((fd2 / c - 1.0).abs() < 1e-5);
-            // one square root serves the slope, the curvature and its majoriser
-            let (slope, curv, maj) = w.slope_and_curvatures(1e4, v);
+            // the velocity solve's fused terms (drag added separately)
+            let (psi, slope, curv, excess) = w.node_terms(1e4 * w.mu_plus, 1e4 * w.mu_minus, v);
+            let (psi0, ..) = w.potential(1e4, v);
+            let psi = psi + 0.5 * w.drag * v * v;
+            let (slope, curv) = (slope + w.drag * v, curv + w.drag);
+            assert!((psi / psi0 - 1.0).abs() < 1e-12);
             assert!((slope / d - 1.0).abs() < 1e-12 && (curv / c - 1.0).abs() < 1e-12);
-            assert!(maj >= curv);
+            assert!(excess >= 0.0);
         }
     }
 }

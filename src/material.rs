@@ -15,7 +15,7 @@ pub const BOLTZMANN: f64 = 1.380649e-23;
 ///   derivative (B3) is that of chi phi^2, the standard Flory–Huggins form used here.
 /// * Afroze et al. (2000) law chi = chi0 + chi1 phi entering the free energy of mixing:
 ///   a = chi0 - chi1, b = 2 chi1 (the d chi/d phi term of the osmotic pressure).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Mixing {
     /// kT/nu [Pa].
     pub kt_nu: f64,

@@ -167,14 +167,15 @@ impl NonLinearOpJacobian for Rhs<'_> {
         let eq = self.0;
         let xs = x.inner().as_slice();
         let ok = eq.solve_at(xs, t).is_ok();
-        let mut inner = eq.inner.borrow_mut();
+        let mut guard = eq.inner.borrow_mut();
+        let inner = &mut *guard;
         inner.jacobian_evals += 1;
         y.a = 0.0;
         y.b = 1.0;
         if ok {
             let n = eq.crawler.n;
             eq.crawler
-                .jacobian_factors(&xs[..n], &inner.v, &inner.ws.coef, y);
+                .jacobian_factors(&xs[..n], &inner.v, &mut inner.ws.coef, y);
         } else {
             y.h_diag.iter_mut().for_each(|v| *v = f64::NAN);
         }

@@ -37,6 +37,11 @@ pub struct Forcing {
 
 /// Element and node coefficients of the velocity problem at fixed lambda (no allocation: the
 /// buffers live in [`Workspace`]).
+///
+/// [`Crawler::coefficients`] fills the values every velocity solve needs; the derivatives with
+/// respect to lambda (`dphi`, `darea`, `ds`, `dpn`) are filled only by
+/// [`Crawler::coefficient_derivatives`] for the Jacobian, which is formed a few dozen times per
+/// run against thousands of velocity solves.
 #[derive(Debug, Clone, Default)]
 pub struct Coefficients {
     /// Per element: phi, dphi/dlambda, A, dA/dphi, s_eq, ds_eq/dphi, p_n, dp_n/dphi, k, visc.
@@ -50,9 +55,20 @@ pub struct Coefficients {
     pub dpn: Vec<f64>,
     pub k: Vec<f64>,
     pub visc: Vec<f64>,
+    /// Per element: the equilibrium part A_e s_e of the axial force.
+    pub force0: Vec<f64>,
     /// Per node: lateral wall area a_i and averaged normal pressure p_i.
     pub wall_area: Vec<f64>,
     pub node_pn: Vec<f64>,
+    /// Per node, the velocity problem's constants: the friction capacities a_i p_i mu_plus and
+    /// a_i p_i mu_minus [N], the lubrication drag a_i eta_w / h_lub, and the v-independent part
+    /// of the Hessian diagonal visc_(i-1) + visc_i + a_i eta_w / h_lub.
+    pub capacity_plus: Vec<f64>,
+    pub capacity_minus: Vec<f64>,
+    pub node_drag: Vec<f64>,
+    pub diag0: Vec<f64>,
+    /// The mixing law the coefficients were computed with (for the derivatives).
+    pub mixing: Mixing,
 }
 
 impl Coefficients {
@@ -69,31 +85,37 @@ impl Coefficients {
             pn: e.clone(),
             dpn: e.clone(),
             k: e.clone(),
-            visc: e,
+            visc: e.clone(),
+            force0: e,
             wall_area: nd.clone(),
-            node_pn: nd,
+            node_pn: nd.clone(),
+            capacity_plus: nd.clone(),
+            capacity_minus: nd.clone(),
+            node_drag: nd.clone(),
+            diag0: nd,
+            mixing: Mixing::default(),
         }
     }
 }
 
-/// Scratch memory of the velocity solve and the Jacobian assembly. The gradient and the
-/// v-dependent Hessian diagonal are kept for the current iterate and for the trial point, and
-/// swapped when a trial is accepted.
+/// Scratch memory of the velocity solve and the Jacobian assembly. The iterate, its gradient
+/// and its v-dependent Hessian diagonal are kept for the current point and for the trial point,
+/// and swapped when a trial is accepted.
 #[derive(Debug, Clone, Default)]
 pub struct Workspace {
     pub coef: Coefficients,
+    pub v: Vec<f64>,
     pub grad: Vec<f64>,
     pub diag: Vec<f64>,
     /// a_i (majoriser curvature - curvature): what blending adds to the diagonal.
     pub extra: Vec<f64>,
+    pub trial: Vec<f64>,
     pub trial_grad: Vec<f64>,
     pub trial_diag: Vec<f64>,
     pub trial_extra: Vec<f64>,
     pub step: Vec<f64>,
-    pub trial: Vec<f64>,
+    /// Reciprocal pivots of the Thomas sweep.
     pub work: Vec<f64>,
-    pub h_lower: Vec<f64>,
-    pub h_upper: Vec<f64>,
 }
 
 impl Workspace {
@@ -101,17 +123,16 @@ impl Workspace {
         let nd = vec![0.0; n_elements + 1];
         Self {
             coef: Coefficients::new(n_elements),
+            v: nd.clone(),
             grad: nd.clone(),
             diag: nd.clone(),
             extra: nd.clone(),
+            trial: nd.clone(),
             trial_grad: nd.clone(),
             trial_diag: nd.clone(),
             trial_extra: nd.clone(),
             step: nd.clone(),
-            trial: nd.clone(),
-            work: nd.clone(),
-            h_lower: nd.clone(),
-            h_upper: nd,
+            work: nd,
         }
     }
 }
@@ -200,57 +221,85 @@ impl Crawler {
         y
     }
 
-    /// Fill the element and node coefficients at stretches `lambda`. Returns false if some
-    /// lambda is not admissible (non-finite, or so compressed that phi >= 1).
+    /// Fill the element and node coefficients at stretches `lambda` (all but the derivatives,
+    /// see [`Coefficients`]). Returns false if some lambda is not admissible (non-finite, or so
+    /// compressed that phi >= 1).
     pub fn coefficients(&self, lambda: &[f64], f: &Forcing, c: &mut Coefficients) -> bool {
         let g = self.geom();
-        let two_pi_r = 2.0 * PI * g.channel_radius;
-        for e in 0..self.n {
-            let l = lambda[e];
-            if !(l.is_finite() && l > 0.0) {
-                return false;
-            }
-            let (phi, dphi) = g.phi(l);
-            if phi.is_nan() || phi >= 1.0 {
-                return false;
-            }
-            let (a, da) = g.area(phi);
-            let (s, ds) = self.gel.stress(&f.mixing, phi);
-            let (p, dp) = self.gel.normal_pressure(phi);
-            let k = g.k(phi);
-            c.phi[e] = phi;
-            c.dphi[e] = dphi;
-            c.area[e] = a;
-            c.darea[e] = da;
-            c.s[e] = s;
-            c.ds[e] = ds;
-            c.pn[e] = p;
-            c.dpn[e] = dp;
-            c.k[e] = k;
-            c.visc[e] = a * f.zeta * k / (l * self.dx);
-        }
         let n = self.n;
+        let lambda = &lambda[..n];
+        c.mixing = f.mixing;
+        {
+            let (phi_o, area_o, s_o) = (&mut c.phi[..n], &mut c.area[..n], &mut c.s[..n]);
+            let (pn_o, k_o, visc_o) = (&mut c.pn[..n], &mut c.k[..n], &mut c.visc[..n]);
+            let force0_o = &mut c.force0[..n];
+            for e in 0..n {
+                let l = lambda[e];
+                if !(l.is_finite() && l > 0.0) {
+                    return false;
+                }
+                let phi = g.phi(l).0;
+                if phi.is_nan() || phi >= 1.0 {
+                    return false;
+                }
+                let a = g.area(phi).0;
+                let s = self.gel.stress(&f.mixing, phi).0;
+                let k = g.k(phi);
+                phi_o[e] = phi;
+                area_o[e] = a;
+                s_o[e] = s;
+                pn_o[e] = self.gel.normal_pressure(phi).0;
+                k_o[e] = k;
+                visc_o[e] = a * f.zeta * k / (l * self.dx);
+                force0_o[e] = a * s;
+            }
+        }
+        let two_pi_r = 2.0 * PI * g.channel_radius;
+        let (mu_plus, mu_minus, drag) = (self.wall.mu_plus, self.wall.mu_minus, self.wall.drag);
+        let (pn, visc) = (&c.pn[..n], &c.visc[..n]);
+        let (wall_area, node_pn) = (&mut c.wall_area[..=n], &mut c.node_pn[..=n]);
+        let (cap_plus, cap_minus) = (&mut c.capacity_plus[..=n], &mut c.capacity_minus[..=n]);
+        let (node_drag, diag0) = (&mut c.node_drag[..=n], &mut c.diag0[..=n]);
         for i in 0..=n {
-            let (len, p) = if i == 0 {
-                (0.5 * lambda[0] * self.dx, c.pn[0])
+            let (len, p, visc_sum) = if i == 0 {
+                (0.5 * lambda[0] * self.dx, pn[0], visc[0])
             } else if i == n {
-                (0.5 * lambda[n - 1] * self.dx, c.pn[n - 1])
+                (0.5 * lambda[n - 1] * self.dx, pn[n - 1], visc[n - 1])
             } else {
                 (
                     0.5 * (lambda[i - 1] + lambda[i]) * self.dx,
-                    0.5 * (c.pn[i - 1] + c.pn[i]),
+                    0.5 * (pn[i - 1] + pn[i]),
+                    visc[i - 1] + visc[i],
                 )
             };
-            c.wall_area[i] = two_pi_r * len;
-            c.node_pn[i] = p;
+            let a = two_pi_r * len;
+            wall_area[i] = a;
+            node_pn[i] = p;
+            cap_plus[i] = a * p * mu_plus;
+            cap_minus[i] = a * p * mu_minus;
+            node_drag[i] = a * drag;
+            diag0[i] = visc_sum + a * drag;
         }
         true
+    }
+
+    /// Fill the lambda-derivatives of the element coefficients (dphi, dA, ds_eq, dp_n) at the
+    /// stretches the last [`Self::coefficients`] call used.
+    pub fn coefficient_derivatives(&self, lambda: &[f64], c: &mut Coefficients) {
+        let g = self.geom();
+        for e in 0..self.n {
+            let (phi, dphi) = g.phi(lambda[e]);
+            c.dphi[e] = dphi;
+            c.darea[e] = g.area(phi).1;
+            c.ds[e] = self.gel.stress(&c.mixing, phi).1;
+            c.dpn[e] = self.gel.normal_pressure(phi).1;
+        }
     }
 
     /// Axial force of element e at node velocities v.
     #[inline]
     pub fn element_force(c: &Coefficients, e: usize, v: &[f64]) -> f64 {
-        c.area[e] * c.s[e] + c.visc[e] * (v[e + 1] - v[e])
+        c.force0[e] + c.visc[e] * (v[e + 1] - v[e])
     }
 
     /// Residual of the nodal force balance g_i = F_i - F_{i-1} + a_i tau_w(v_i) [N]
@@ -292,15 +341,18 @@ impl Crawler {
 
     /// Banded factors of the exact Jacobian of the reduced ODE at (lambda, v converged):
     /// the Hessian H of the dissipation potential (tridiagonal) and B = d grad / d lambda,
-    /// written into `jac` (see [`crate::linsolve::ReducedJacobian`]).
+    /// written into `jac` (see [`crate::linsolve::ReducedJacobian`]). `c` holds the
+    /// coefficients of the velocity solve at lambda; their derivatives are filled here.
     pub fn jacobian_factors(
         &self,
         lambda: &[f64],
         v: &[f64],
-        c: &Coefficients,
+        c: &mut Coefficients,
         jac: &mut crate::linsolve::ReducedJacobian,
     ) {
         let n = self.n;
+        self.coefficient_derivatives(lambda, c);
+        let c = &*c;
         self.hessian(c, v, &mut jac.h_lower, &mut jac.h_diag, &mut jac.h_upper);
         let half_perimeter_dx = PI * self.geom().channel_radius * self.dx;
         // dF_e/dlambda_e at fixed v

@@ -6,8 +6,14 @@
 //! and forth across its stick point. When the full step fails to make progress, the step is
 //! recomputed with the friction curvature replaced by its majoriser p mu / sqrt(v^2 + v_eps^2)
 //! (an iteratively-reweighted step that always descends) and line-searched on Psi.
+//!
+//! Cost: each trial point is one sweep over the chain that yields the gradient, the Hessian
+//! diagonal, the blend excess and Psi together (one square root and one division per node,
+//! with the per-node constants precomputed in [`Coefficients`]); each direction is one Thomas
+//! solve that also returns the step's size and its slope along the gradient.
 
 use super::{Coefficients, Crawler, Workspace};
+use crate::friction::WallLaw;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct VelocityStats {
@@ -26,86 +32,125 @@ pub enum VelocityError {
 
 const MAX_ITERATIONS: usize = 200;
 
+/// max(m, |x|) for m >= 0 in one instruction (f64::max also orders NaNs, which costs several;
+/// a NaN x is ignored either way).
+#[inline(always)]
+fn max_abs(m: f64, x: f64) -> f64 {
+    let a = x.abs();
+    if a > m { a } else { m }
+}
+
+/// What one sweep over the chain returns besides the gradient and the Hessian diagonal.
+#[derive(Debug, Clone, Copy)]
+struct Sweep {
+    /// max_i |gradient_i| [N].
+    gmax: f64,
+    /// The dissipation potential Psi at the point.
+    psi: f64,
+    /// max_i |v_i|.
+    vmax: f64,
+}
+
+/// One pass over the chain at x = base + alpha step (TRIAL, x written to `out`) or x = base:
+/// the gradient of Psi (minus the force residual), the Hessian diagonal, the majoriser excess
+/// of the diagonal and Psi itself, sharing each node's square root.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn sweep<const TRIAL: bool>(
+    wall: &WallLaw,
+    c: &Coefficients,
+    base: &[f64],
+    step: &[f64],
+    alpha: f64,
+    out: &mut [f64],
+    grad: &mut [f64],
+    diag: &mut [f64],
+    extra: &mut [f64],
+) -> Sweep {
+    let n = c.force0.len();
+    let (force0, visc) = (&c.force0[..n], &c.visc[..n]);
+    let (cap_plus, cap_minus) = (&c.capacity_plus[..=n], &c.capacity_minus[..=n]);
+    let (drag, diag0) = (&c.node_drag[..=n], &c.diag0[..=n]);
+    let (base, step) = (&base[..=n], &step[..=n]);
+    let (out, grad) = (&mut out[..=n], &mut grad[..=n]);
+    let (diag, extra) = (&mut diag[..=n], &mut extra[..=n]);
+    let at = |i: usize| {
+        if TRIAL {
+            base[i] + alpha * step[i]
+        } else {
+            base[i]
+        }
+    };
+    let (mut gmax, mut psi, mut vmax) = (0.0f64, 0.0, 0.0f64);
+    let mut left_force = 0.0;
+    let mut x = at(0);
+    for i in 0..=n {
+        let (right_force, x_next) = if i < n {
+            let x_next = at(i + 1);
+            let dv = x_next - x;
+            psi += force0[i] * dv + 0.5 * visc[i] * dv * dv;
+            (force0[i] + visc[i] * dv, x_next)
+        } else {
+            (0.0, 0.0)
+        };
+        if TRIAL {
+            out[i] = x;
+        }
+        let (psi_w, slope, curv, excess) = wall.node_terms(cap_plus[i], cap_minus[i], x);
+        psi += psi_w + 0.5 * drag[i] * x * x;
+        let g = left_force - right_force + slope + drag[i] * x;
+        grad[i] = g;
+        diag[i] = diag0[i] + curv;
+        extra[i] = excess;
+        gmax = max_abs(gmax, g);
+        vmax = max_abs(vmax, x);
+        left_force = right_force;
+        x = x_next;
+    }
+    Sweep { gmax, psi, vmax }
+}
+
 /// Solve (H + theta extra) d = -grad into ws.step by the Thomas algorithm (H is diagonally
-/// dominant: diag >= |lower| + |upper|), building the blended diagonal on the fly and keeping
-/// the reciprocal pivots in ws.work, so each row costs one division. Returns false on a zero
-/// or non-finite pivot.
-fn newton_direction(ws: &mut Workspace, theta: f64) -> bool {
-    let n1 = ws.grad.len();
-    let (lower, upper) = (&ws.h_lower[..n1], &ws.h_upper[..n1]);
-    let (diag, extra, grad) = (&ws.diag[..n1], &ws.extra[..n1], &ws.grad[..n1]);
-    let (inv, step) = (&mut ws.work[..n1], &mut ws.step[..n1]);
+/// dominant: diag >= |lower| + |upper|; its off-diagonals are -visc), building the blended
+/// diagonal on the fly and keeping the reciprocal pivots in ws.work, so each row costs one
+/// division. Returns (max |d_i|, grad . d), or None on a zero or non-finite pivot.
+fn newton_direction(ws: &mut Workspace, theta: f64) -> Option<(f64, f64)> {
+    let n = ws.coef.visc.len();
+    let visc = &ws.coef.visc[..n];
+    let (diag, extra, grad) = (&ws.diag[..=n], &ws.extra[..=n], &ws.grad[..=n]);
+    let (inv, step) = (&mut ws.work[..=n], &mut ws.step[..=n]);
     let mut d = diag[0] + theta * extra[0];
     let mut inv_prev = 1.0 / d;
     let mut x_prev = -grad[0];
     inv[0] = inv_prev;
     step[0] = x_prev;
-    for i in 1..n1 {
-        let f = lower[i] * inv_prev;
-        d = diag[i] + theta * extra[i] - f * upper[i - 1];
+    for i in 1..=n {
+        // multiplier of row i: H[i][i-1] / pivot, H[i][i-1] = H[i-1][i] = -visc_(i-1)
+        let f = -visc[i - 1] * inv_prev;
+        d = diag[i] + theta * extra[i] + f * visc[i - 1];
         x_prev = -grad[i] - f * x_prev;
         inv_prev = 1.0 / d;
         inv[i] = inv_prev;
         step[i] = x_prev;
     }
     if !inv_prev.is_finite() || d == 0.0 {
-        return false;
+        return None;
     }
-    let mut next = step[n1 - 1] * inv[n1 - 1];
-    step[n1 - 1] = next;
-    for i in (0..n1 - 1).rev() {
-        next = (step[i] - upper[i] * next) * inv[i];
+    let mut next = step[n] * inv[n];
+    step[n] = next;
+    let mut smax = next.abs();
+    let mut slope = grad[n] * next;
+    for i in (0..n).rev() {
+        next = (step[i] + visc[i] * next) * inv[i];
         step[i] = next;
+        smax = max_abs(smax, next);
+        slope += grad[i] * next;
     }
-    next.is_finite()
+    // a non-finite step anywhere shows in the sum
+    (smax.is_finite() && slope.is_finite()).then_some((smax, slope))
 }
 
 impl Crawler {
-    /// Dissipation potential at v (element part + wall part).
-    fn potential(&self, c: &Coefficients, v: &[f64]) -> f64 {
-        let mut psi = 0.0;
-        for e in 0..self.n {
-            let dv = v[e + 1] - v[e];
-            psi += c.area[e] * c.s[e] * dv + 0.5 * c.visc[e] * dv * dv;
-        }
-        for i in 0..=self.n {
-            psi += c.wall_area[i] * self.wall.potential(c.node_pn[i], v[i]).0;
-        }
-        psi
-    }
-
-    /// One pass over the chain at v: the gradient of the potential (minus the force residual),
-    /// the Hessian diagonal and the majoriser excess; returns max |gradient|.
-    fn evaluate(
-        &self,
-        c: &Coefficients,
-        v: &[f64],
-        grad: &mut [f64],
-        diag: &mut [f64],
-        extra: &mut [f64],
-    ) -> f64 {
-        let n = self.n;
-        let mut m: f64 = 0.0;
-        let (mut left_force, mut left_visc) = (0.0, 0.0);
-        for i in 0..=n {
-            let (right_force, right_visc) = if i < n {
-                (Self::element_force(c, i, v), c.visc[i])
-            } else {
-                (0.0, 0.0)
-            };
-            let (slope, curv, maj) = self.wall.slope_and_curvatures(c.node_pn[i], v[i]);
-            let a = c.wall_area[i];
-            let g = left_force - right_force + a * slope;
-            grad[i] = g;
-            m = m.max(g.abs());
-            diag[i] = left_visc + right_visc + a * curv;
-            extra[i] = a * (maj - curv);
-            left_force = right_force;
-            left_visc = right_visc;
-        }
-        m
-    }
-
     /// Solve the force balance for the node velocities at stretches `lambda` and time `t`,
     /// starting from (and overwriting) `v`. Leaves the coefficients at lambda in `ws.coef`.
     pub fn solve_velocity(
@@ -118,71 +163,71 @@ impl Crawler {
         if !self.coefficients(lambda, forcing, &mut ws.coef) {
             return Err(VelocityError::Inadmissible);
         }
-        if v.iter().any(|x| !x.is_finite()) {
-            v.iter_mut().for_each(|x| *x = 0.0);
+        if v.iter().all(|x| x.is_finite()) {
+            ws.v.copy_from_slice(v);
+        } else {
+            ws.v.iter_mut().for_each(|x| *x = 0.0);
         }
-        let n = self.n;
-        // the off-diagonal of the Hessian (-visc) does not depend on v
-        for i in 0..=n {
-            ws.h_lower[i] = if i > 0 { -ws.coef.visc[i - 1] } else { 0.0 };
-            ws.h_upper[i] = if i < n { -ws.coef.visc[i] } else { 0.0 };
-        }
-        let eps = self.wall.v_eps;
-        let mut gnorm = self.evaluate(&ws.coef, v, &mut ws.grad, &mut ws.diag, &mut ws.extra);
-        let mut psi: Option<f64> = None;
+        let stats = self.newton(ws)?;
+        v.copy_from_slice(&ws.v);
+        Ok(stats)
+    }
+
+    /// The line-searched Newton iteration on Psi from ws.v (see the module comment).
+    fn newton(&self, ws: &mut Workspace) -> Result<VelocityStats, VelocityError> {
+        let wall = &self.wall;
+        let eps = wall.v_eps;
+        let mut cur = sweep::<false>(
+            wall,
+            &ws.coef,
+            &ws.v,
+            &ws.step,
+            0.0,
+            &mut ws.trial,
+            &mut ws.grad,
+            &mut ws.diag,
+            &mut ws.extra,
+        );
         // curvature blend toward the majoriser: raised after a step that needed backtracking
         // (Newton overshooting a stick point), relaxed after full steps
         let mut theta: f64 = 0.0;
         for it in 0..MAX_ITERATIONS {
             // Newton direction: (H + theta * extra) d = -grad
-            if !newton_direction(ws, theta) {
+            let Some((smax, slope)) = newton_direction(ws, theta) else {
                 return Err(VelocityError::Singular);
-            }
-            let vmax = v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-            let smax = ws.step.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            };
+            let vmax = cur.vmax;
             if smax <= self.velocity_tol * (vmax + eps) {
                 // converged: the last tiny step refines to round-off
-                for i in 0..=n {
-                    v[i] += ws.step[i];
+                for (x, d) in ws.v.iter_mut().zip(&ws.step) {
+                    *x += d;
                 }
                 return Ok(VelocityStats { iterations: it + 1 });
             }
-            let slope: f64 = ws.grad.iter().zip(&ws.step).map(|(g, d)| g * d).sum();
             let mut alpha = 1.0;
             let mut accepted = false;
             for _ in 0..60 {
-                for i in 0..=n {
-                    ws.trial[i] = v[i] + alpha * ws.step[i];
-                }
-                let tnorm = self.evaluate(
+                let trial = sweep::<true>(
+                    wall,
                     &ws.coef,
-                    &ws.trial,
+                    &ws.v,
+                    &ws.step,
+                    alpha,
+                    &mut ws.trial,
                     &mut ws.trial_grad,
                     &mut ws.trial_diag,
                     &mut ws.trial_extra,
                 );
                 // near the minimum Psi differences drown in round-off: a full step that halves
                 // the force residual is accepted first (the common case of a warm start);
-                // otherwise the Armijo test on Psi decides (Psi is evaluated only then)
-                let halves = alpha == 1.0 && tnorm <= 0.5 * gnorm;
-                let ok = halves || {
-                    let base = *psi.get_or_insert_with(|| self.potential(&ws.coef, v));
-                    let trial_psi = self.potential(&ws.coef, &ws.trial);
-                    let armijo = trial_psi <= base + 1e-4 * alpha * slope;
-                    if armijo {
-                        psi = Some(trial_psi);
-                    }
-                    armijo
-                };
-                if ok {
-                    v.copy_from_slice(&ws.trial);
+                // otherwise the Armijo test on Psi decides
+                let halves = alpha == 1.0 && trial.gmax <= 0.5 * cur.gmax;
+                if halves || trial.psi <= cur.psi + 1e-4 * alpha * slope {
+                    std::mem::swap(&mut ws.v, &mut ws.trial);
                     std::mem::swap(&mut ws.grad, &mut ws.trial_grad);
                     std::mem::swap(&mut ws.diag, &mut ws.trial_diag);
                     std::mem::swap(&mut ws.extra, &mut ws.trial_extra);
-                    gnorm = tnorm;
-                    if halves {
-                        psi = None;
-                    }
+                    cur = trial;
                     accepted = true;
                     break;
                 }
