@@ -57,12 +57,18 @@ pub struct TridiagonalLu {
     du2: Vec<f64>,
     /// Row interchanges (true: rows i and i+1 swapped at step i).
     swap: Vec<bool>,
+    /// Reciprocal pivots 1/U[i][i]: the back substitution multiplies, keeping divisions off its
+    /// serial dependency chain.
+    inv_d: Vec<f64>,
+    /// Whether the last factorisation succeeded.
+    factored: bool,
 }
 
 impl TridiagonalLu {
     /// Size the buffers for an n x n matrix (no allocation when the size is unchanged).
     pub fn resize(&mut self, n: usize) {
         self.d.resize(n, 0.0);
+        self.inv_d.resize(n, 0.0);
         self.dl.resize(n.saturating_sub(1), 0.0);
         self.du.resize(n.saturating_sub(1), 0.0);
         self.du2.resize(n.saturating_sub(2), 0.0);
@@ -76,6 +82,7 @@ impl TridiagonalLu {
             if self.d[i].abs() >= self.dl[i].abs() {
                 self.swap[i] = false;
                 if self.d[i] == 0.0 {
+                    self.factored = false;
                     return false;
                 }
                 let f = self.dl[i] / self.d[i];
@@ -98,29 +105,39 @@ impl TridiagonalLu {
                 }
             }
         }
-        self.is_factored()
+        for (inv, &d) in self.inv_d.iter_mut().zip(&self.d) {
+            *inv = 1.0 / d;
+        }
+        self.factored = self.d.iter().all(|&v| v != 0.0 && v.is_finite());
+        self.factored
     }
 
     /// Whether the last factorisation succeeded (all pivots finite and non-zero).
     pub fn is_factored(&self) -> bool {
-        self.d.iter().all(|&v| v != 0.0 && v.is_finite())
+        self.factored
     }
 
     /// Solve A x = rhs in place with the stored factors.
     pub fn solve(&self, x: &mut [f64]) {
         let n = self.d.len();
+        let x = &mut x[..n];
+        let (dl, swap) = (
+            &self.dl[..n.saturating_sub(1)],
+            &self.swap[..n.saturating_sub(1)],
+        );
         for i in 0..n.saturating_sub(1) {
-            if self.swap[i] {
+            if swap[i] {
                 x.swap(i, i + 1);
             }
-            x[i + 1] -= self.dl[i] * x[i];
+            x[i + 1] -= dl[i] * x[i];
         }
-        x[n - 1] /= self.d[n - 1];
+        let (du, du2, inv_d) = (&self.du, &self.du2, &self.inv_d[..n]);
+        x[n - 1] *= inv_d[n - 1];
         if n > 1 {
-            x[n - 2] = (x[n - 2] - self.du[n - 2] * x[n - 1]) / self.d[n - 2];
+            x[n - 2] = (x[n - 2] - du[n - 2] * x[n - 1]) * inv_d[n - 2];
         }
         for i in (0..n.saturating_sub(2)).rev() {
-            x[i] = (x[i] - self.du[i] * x[i + 1] - self.du2[i] * x[i + 2]) / self.d[i];
+            x[i] = (x[i] - du[i] * x[i + 1] - du2[i] * x[i + 2]) * inv_d[i];
         }
     }
 }
@@ -416,7 +433,7 @@ impl ReducedLu {
         let n = m.n;
         if m.a == 0.0 {
             // no factors: solve_in_place reports the failure
-            self.schur.d.iter_mut().for_each(|v| *v = f64::NAN);
+            self.schur.factored = false;
             return false;
         }
         let r = m.b / m.a;
@@ -480,18 +497,26 @@ impl LinearSolver<ReducedJacobian> for ReducedLu {
             return Err(diffsol_la::linear_solver_error!(LuSolveFailed));
         }
         let mut u = self.work.borrow_mut();
-        // u-equation right-hand side: -B r_lambda / a
-        for i in 0..n {
-            let left = if i > 0 { m.b_left[i] * r[i - 1] } else { 0.0 };
-            let right = if i + 1 < n { m.b_right[i] * r[i] } else { 0.0 };
-            u[i] = -(left + right) / m.a;
+        let u = &mut u[..n];
+        let r = &mut r[..n];
+        let (b_left, b_right) = (&m.b_left[..n], &m.b_right[..n]);
+        let inv_a = 1.0 / m.a;
+        // u-equation right-hand side: -B r_lambda / a (b_left[0] = 0, and r[n-1] = r_x does not
+        // enter: b_right[n-1] = 0)
+        u[0] = -b_right[0] * r[0] * inv_a;
+        for i in 1..n - 1 {
+            u[i] = -(b_left[i] * r[i - 1] + b_right[i] * r[i]) * inv_a;
         }
-        self.schur.solve(&mut u);
+        if n > 1 {
+            u[n - 1] = -b_left[n - 1] * r[n - 2] * inv_a;
+        }
+        self.schur.solve(u);
         // back-substitute z_lambda = (r_lambda - b D u)/a, z_x = (r_x - b u_0)/a
+        let bd = m.b * m.inv_dx;
         for e in 0..n - 1 {
-            r[e] = (r[e] - m.b * (u[e + 1] - u[e]) * m.inv_dx) / m.a;
+            r[e] = (r[e] - bd * (u[e + 1] - u[e])) * inv_a;
         }
-        r[n - 1] = (r[n - 1] - m.b * u[0]) / m.a;
+        r[n - 1] = (r[n - 1] - m.b * u[0]) * inv_a;
         if r.iter().all(|v| v.is_finite()) {
             Ok(())
         } else {
