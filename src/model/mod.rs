@@ -303,21 +303,23 @@ impl Crawler {
     }
 
     /// Residual of the nodal force balance g_i = F_i - F_{i-1} + a_i tau_w(v_i) [N]
-    /// (minus the gradient of the dissipation potential).
+    /// (minus the gradient of the dissipation potential), in one pass with the wall terms of
+    /// the velocity solve.
     pub fn force_residual(&self, c: &Coefficients, v: &[f64], g: &mut [f64]) {
         let n = self.n;
+        let (v, g) = (&v[..=n], &mut g[..=n]);
+        let (cap_plus, cap_minus) = (&c.capacity_plus[..=n], &c.capacity_minus[..=n]);
+        let drag = &c.node_drag[..=n];
+        let mut left = 0.0;
         for i in 0..=n {
             let right = if i < n {
                 Self::element_force(c, i, v)
             } else {
                 0.0
             };
-            let left = if i > 0 {
-                Self::element_force(c, i - 1, v)
-            } else {
-                0.0
-            };
-            g[i] = right - left + c.wall_area[i] * self.wall.shear(c.node_pn[i], v[i]);
+            let (_, slope, _, _) = self.wall.node_terms(cap_plus[i], cap_minus[i], v[i]);
+            g[i] = right - left - (slope + drag[i] * v[i]);
+            left = right;
         }
     }
 
