@@ -216,6 +216,7 @@ fn integrate<'a, S: OdeSolverMethod<'a, CrawlerEquations>>(
     };
     eqn.solve_at(&y, 0.0)
         .map_err(|e| fail(0.0, e.to_string(), "the initial velocity solve failed"))?;
+    eqn.record_accepted(0.0);
     let mut v = eqn.inner().v.clone();
     let mut tracker = CycleTracker::new(&Snapshot {
         t: 0.0,
@@ -349,6 +350,7 @@ fn integrate<'a, S: OdeSolverMethod<'a, CrawlerEquations>>(
                     "the velocity solve at an accepted step failed",
                 )
             })?;
+            eqn.record_accepted(t);
             let inner = eqn.inner();
             v.copy_from_slice(&inner.v);
             crawler.force_residual(&inner.ws.coef, &v, &mut residual);

@@ -26,6 +26,11 @@ pub struct InnerState {
     pub velocity_solves: usize,
     /// First velocity-solve failure since the last reset, with its time.
     pub failure: Option<(f64, VelocityError)>,
+    /// Time of the last solve.
+    last_t: f64,
+    /// The last two accepted (t, v), newest first, for the warm start at a new time.
+    history: [(f64, Vec<f64>); 2],
+    history_len: usize,
 }
 
 /// The crawler as diffsol equations.
@@ -49,6 +54,9 @@ impl CrawlerEquations {
                 velocity_iterations: 0,
                 velocity_solves: 0,
                 failure: None,
+                last_t: f64::NAN,
+                history: [(0.0, vec![0.0; n + 1]), (0.0, vec![0.0; n + 1])],
+                history_len: 0,
             }),
         }
     }
@@ -67,6 +75,10 @@ impl CrawlerEquations {
         let mut guard = self.inner.borrow_mut();
         let inner = &mut *guard;
         let n = self.crawler.n;
+        if t != inner.last_t && inner.history_len == 2 {
+            inner.extrapolate(t);
+        }
+        inner.last_t = t;
         let forcing = self.crawler.forcing(t);
         let res = self
             .crawler
@@ -86,6 +98,35 @@ impl CrawlerEquations {
                 Err(e)
             }
         }
+    }
+}
+
+impl InnerState {
+    /// Warm start at a new time: the velocities extrapolated linearly from the last two
+    /// accepted steps, except that a node the extrapolation would carry across zero starts at
+    /// rest (it is coming to a stick point, not reversing).
+    fn extrapolate(&mut self, t: f64) {
+        let [(t1, v1), (t0, v0)] = &self.history;
+        if *t1 <= *t0 {
+            return;
+        }
+        let s = (t - t1) / (t1 - t0);
+        for ((x, a), b) in self.v.iter_mut().zip(v1).zip(v0) {
+            let g = a + s * (a - b);
+            *x = if g * a >= 0.0 { g } else { 0.0 };
+        }
+    }
+}
+
+impl CrawlerEquations {
+    /// Record the velocities of the last solve as the accepted ones at time t.
+    pub fn record_accepted(&self, t: f64) {
+        let mut guard = self.inner.borrow_mut();
+        let inner = &mut *guard;
+        inner.history.swap(0, 1);
+        inner.history[0].0 = t;
+        inner.history[0].1.copy_from_slice(&inner.v);
+        inner.history_len = (inner.history_len + 1).min(2);
     }
 }
 
