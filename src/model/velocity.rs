@@ -32,6 +32,13 @@ pub enum VelocityError {
 
 const MAX_ITERATIONS: usize = 200;
 
+/// Largest Newton step, relative to max|v| + v_eps, for which a full step that halves the
+/// force residual is accepted without the Armijo test on Psi. The shortcut is for the end of
+/// the iteration, where Psi differences drown in round-off; a larger step may halve the
+/// residual while Psi rises, and at N = 1600 such steps made the iteration cycle (4-cycles
+/// through the stick front, 200 iterations, the time step rejected: 24-31 failed solves per run).
+const HALVING_STEP: f64 = 1e-3;
+
 /// max(m, |x|) for m >= 0 in one instruction (f64::max also orders NaNs, which costs several;
 /// a NaN x is ignored either way).
 #[inline(always)]
@@ -218,10 +225,12 @@ impl Crawler {
                     &mut ws.trial_diag,
                     &mut ws.trial_extra,
                 );
-                // near the minimum Psi differences drown in round-off: a full step that halves
-                // the force residual is accepted first (the common case of a warm start);
-                // otherwise the Armijo test on Psi decides
-                let halves = alpha == 1.0 && trial.gmax <= 0.5 * cur.gmax;
+                // near the minimum Psi differences drown in round-off: there a full step that
+                // halves the force residual is accepted first (the common case of a warm start);
+                // otherwise the Armijo test on Psi decides (see HALVING_STEP)
+                let halves = alpha == 1.0
+                    && trial.gmax <= 0.5 * cur.gmax
+                    && smax <= HALVING_STEP * (vmax + eps);
                 if halves || trial.psi <= cur.psi + 1e-4 * alpha * slope {
                     std::mem::swap(&mut ws.v, &mut ws.trial);
                     std::mem::swap(&mut ws.grad, &mut ws.trial_grad);
