@@ -1,5 +1,6 @@
 //! Criterion benchmarks: one cycle of the default scenario at several N, the full 8-cycle
-//! default run, and one right-hand-side / Jacobian / velocity evaluation.
+//! default run, and one right-hand-side / Jacobian evaluation and the velocity (algebraic) solve
+//! alone, from rest and warm-started.
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use diffsol::{
@@ -73,6 +74,23 @@ fn evaluations(c: &mut Criterion) {
                 v.iter_mut().for_each(|x| *x = 0.0);
                 crawler
                     .solve_velocity(black_box(&y[..n]), &f, &mut v, &mut ws)
+                    .unwrap()
+            })
+        });
+        // the algebraic solve alone as the time stepper sees it: warm-started from the solution
+        // at a neighbouring state and time (a step of ~0.1 % in lambda, 0.5 s later)
+        v.iter_mut().for_each(|x| *x = 0.0);
+        crawler
+            .solve_velocity(&y[..n], &f, &mut v, &mut ws)
+            .unwrap();
+        let v_prev = v.clone();
+        let y_next = crawler.perturbed_state(1.101, 0.0505);
+        let f_next = crawler.forcing(60.5);
+        g.bench_function(BenchmarkId::new("velocity_warm_start", n), |b| {
+            b.iter(|| {
+                v.copy_from_slice(&v_prev);
+                crawler
+                    .solve_velocity(black_box(&y_next[..n]), &f_next, &mut v, &mut ws)
                     .unwrap()
             })
         });
