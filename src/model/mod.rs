@@ -235,11 +235,11 @@ impl Crawler {
             let force0_o = &mut c.force0[..n];
             for e in 0..n {
                 let l = lambda[e];
-                if !(l.is_finite() && l > 0.0) {
-                    return false;
-                }
                 let phi = g.phi(l).0;
-                if phi.is_nan() || phi >= 1.0 {
+                // one test for every inadmissible lambda: phi = phi0/lambda or
+                // phi_c (lambda_c/lambda)^3 is NaN for a NaN lambda, 0 for +inf, infinite or
+                // negative for lambda <= 0, and >= 1 when compressed too far
+                if !(phi > 0.0 && phi < 1.0) {
                     return false;
                 }
                 let a = g.area(phi).0;
@@ -408,6 +408,35 @@ impl Crawler {
             diag[i] = left + right + c.wall_area[i] * curv;
             lower[i] = -left;
             upper[i] = -right;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn inadmissible_stretches_are_rejected() {
+        let crawler = Crawler::new(&Scenario::embedded_default());
+        let f = crawler.forcing(0.0);
+        let mut c = Coefficients::new(crawler.n);
+        let mut lambda = crawler.initial_state();
+        lambda.truncate(crawler.n);
+        assert!(crawler.coefficients(&lambda, &f, &mut c));
+        // phi = phi0 / lambda >= 1 (compressed past the dry state)
+        let dry = 0.999 * crawler.geom().phi0;
+        for bad in [
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            0.0,
+            -0.0,
+            -0.5,
+            dry,
+        ] {
+            lambda[7] = bad;
+            assert!(!crawler.coefficients(&lambda, &f, &mut c), "lambda = {bad}");
         }
     }
 }
