@@ -117,43 +117,103 @@ fn sweep<const TRIAL: bool>(
     Sweep { gmax, psi, vmax }
 }
 
-/// Solve (H + theta extra) d = -grad into ws.step by the Thomas algorithm (H is diagonally
-/// dominant: diag >= |lower| + |upper|; its off-diagonals are -visc), building the blended
-/// diagonal on the fly and keeping the reciprocal pivots in ws.work, so each row costs one
-/// division. Returns (max |d_i|, grad . d), or None on a zero or non-finite pivot.
+/// Solve (H + theta extra) d = -grad into ws.step (H is diagonally dominant: diag >= |lower| +
+/// |upper|; its off-diagonals are -visc), building the blended diagonal on the fly. Returns
+/// (max |d_i|, grad . d), or None on a zero or non-finite pivot.
+///
+/// A twisted ("burn at both ends") Thomas algorithm: rows 0..m are eliminated downward and rows
+/// n..m upward in one interleaved loop, the two meet at the middle row m, and the back
+/// substitution runs outward from m, again as two interleaved chains. Each elimination step
+/// waits for the previous pivot's reciprocal (a division's latency), so two independent chains
+/// take about half the time of one; the reciprocal pivots are kept in ws.work, one division
+/// per row.
 fn newton_direction(ws: &mut Workspace, theta: f64) -> Option<(f64, f64)> {
     let n = ws.coef.visc.len();
     let visc = &ws.coef.visc[..n];
     let (diag, extra, grad) = (&ws.diag[..=n], &ws.extra[..=n], &ws.grad[..=n]);
     let (inv, step) = (&mut ws.work[..=n], &mut ws.step[..=n]);
-    let mut d = diag[0] + theta * extra[0];
-    let mut inv_prev = 1.0 / d;
-    let mut x_prev = -grad[0];
-    inv[0] = inv_prev;
-    step[0] = x_prev;
-    for i in 1..=n {
-        // multiplier of row i: H[i][i-1] / pivot, H[i][i-1] = H[i-1][i] = -visc_(i-1)
-        let f = -visc[i - 1] * inv_prev;
-        d = diag[i] + theta * extra[i] + f * visc[i - 1];
-        x_prev = -grad[i] - f * x_prev;
-        inv_prev = 1.0 / d;
-        inv[i] = inv_prev;
-        step[i] = x_prev;
+    let pivot_diag = |i: usize| diag[i] + theta * extra[i];
+    // rows 0..m downward (top) and n..m+1 upward (bottom); n - m is m or m + 1
+    let m = n / 2;
+    let (mut inv_top, mut y_top) = (0.0, 0.0);
+    if m > 0 {
+        inv_top = 1.0 / pivot_diag(0);
+        y_top = -grad[0];
+        inv[0] = inv_top;
+        step[0] = y_top;
     }
-    if !inv_prev.is_finite() || d == 0.0 {
+    let mut inv_bot = 1.0 / pivot_diag(n);
+    let mut y_bot = -grad[n];
+    inv[n] = inv_bot;
+    step[n] = y_bot;
+    for k in 1..m {
+        // top row i: multiplier H[i][i-1] / pivot = -visc_(i-1) / d_(i-1)
+        let i = k;
+        let f = visc[i - 1] * inv_top;
+        y_top = -grad[i] + f * y_top;
+        inv_top = 1.0 / (pivot_diag(i) - f * visc[i - 1]);
+        inv[i] = inv_top;
+        step[i] = y_top;
+        // bottom row j: multiplier H[j][j+1] / pivot = -visc_j / d_(j+1)
+        let j = n - k;
+        let f = visc[j] * inv_bot;
+        y_bot = -grad[j] + f * y_bot;
+        inv_bot = 1.0 / (pivot_diag(j) - f * visc[j]);
+        inv[j] = inv_bot;
+        step[j] = y_bot;
+    }
+    if n - m > m && m + 1 < n {
+        // the bottom chain's extra row m + 1
+        let j = m + 1;
+        let f = visc[j] * inv_bot;
+        y_bot = -grad[j] + f * y_bot;
+        inv_bot = 1.0 / (pivot_diag(j) - f * visc[j]);
+        inv[j] = inv_bot;
+        step[j] = y_bot;
+    }
+    // the middle row takes both neighbours' eliminations
+    let (mut d_mid, mut y_mid) = (pivot_diag(m), -grad[m]);
+    if m > 0 {
+        let f = visc[m - 1] * inv_top;
+        d_mid -= f * visc[m - 1];
+        y_mid += f * y_top;
+    }
+    if m < n {
+        let f = visc[m] * inv_bot;
+        d_mid -= f * visc[m];
+        y_mid += f * y_bot;
+    }
+    if d_mid == 0.0 {
         return None;
     }
-    let mut next = step[n] * inv[n];
-    step[n] = next;
-    let mut smax = next.abs();
-    let mut slope = grad[n] * next;
-    for i in (0..n).rev() {
-        next = (step[i] + visc[i] * next) * inv[i];
-        step[i] = next;
-        smax = max_abs(smax, next);
-        slope += grad[i] * next;
+    let mid = y_mid / d_mid;
+    inv[m] = 1.0 / d_mid;
+    step[m] = mid;
+    let mut smax = mid.abs();
+    let mut slope = grad[m] * mid;
+    // back substitution outward: s_i = (y_i + visc_i s_(i+1)) / d_i above the middle,
+    // s_j = (y_j + visc_(j-1) s_(j-1)) / d_j below it
+    let (mut up, mut down) = (mid, mid);
+    for k in 1..=m {
+        let i = m - k;
+        up = (step[i] + visc[i] * up) * inv[i];
+        step[i] = up;
+        smax = max_abs(smax, up);
+        slope += grad[i] * up;
+        let j = m + k;
+        down = (step[j] + visc[j - 1] * down) * inv[j];
+        step[j] = down;
+        smax = max_abs(smax, down);
+        slope += grad[j] * down;
     }
-    // a non-finite step anywhere shows in the sum
+    if n - m > m {
+        let j = n;
+        down = (step[j] + visc[j - 1] * down) * inv[j];
+        step[j] = down;
+        smax = max_abs(smax, down);
+        slope += grad[j] * down;
+    }
+    // a zero or non-finite pivot anywhere shows in the sum
     (smax.is_finite() && slope.is_finite()).then_some((smax, slope))
 }
 
