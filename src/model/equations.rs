@@ -69,7 +69,8 @@ impl CrawlerEquations {
         self.inner.borrow_mut().failure.take()
     }
 
-    /// Solve the velocities at state `y`, time `t` (warm-started from the last solve); on
+    /// Solve the velocities at state `y`, time `t` (warm-started from the last solve, or at a
+    /// new time from the accepted history, see `InnerState::extrapolate`); on
     /// success the velocities are in `inner().v` and the coefficients in `inner().ws.coef`.
     pub fn solve_at(&self, y: &[f64], t: f64) -> Result<(), VelocityError> {
         let mut guard = self.inner.borrow_mut();

@@ -9,8 +9,8 @@
 //!
 //! Cost: each trial point is one sweep over the chain that yields the gradient, the Hessian
 //! diagonal, the blend excess and Psi together (one square root and one division per node,
-//! with the per-node constants precomputed in [`Coefficients`]); each direction is one Thomas
-//! solve that also returns the step's size and its slope along the gradient.
+//! with the per-node constants precomputed in [`Coefficients`]); each direction is one
+//! (twisted) Thomas solve that also returns the step's size and its slope along the gradient.
 
 use super::{Coefficients, Crawler, Workspace};
 use crate::friction::WallLaw;
