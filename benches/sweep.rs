@@ -48,5 +48,12 @@ fn sweep_throughput(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, sweep_throughput);
+// No HTML plots: gelcrawl's own plotters build registers its fonts with ab_glyph (embedded
+// DejaVu), and cargo's feature unification hands criterion that same build, in which criterion's
+// plots find no font and panic. The measurements and their console report are unaffected.
+criterion_group! {
+    name = benches;
+    config = Criterion::default().without_plots();
+    targets = sweep_throughput
+}
 criterion_main!(benches);
