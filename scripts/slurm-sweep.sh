@@ -194,11 +194,16 @@ bin="$(realpath "$bin")"
 
 # Check the sweep file here (`gelcrawl sweep --check` parses it and validates every grid point,
 # running and writing nothing), so that a bad file fails now rather than in every array task.
+# The check is pointed at a CSV that does not exist, so that a stale STEM.csv in the current
+# directory cannot fail it.
 if [ "$check" = 1 ]; then
-    if ! check_out="$("$bin" sweep "$sweep" --check --json 2>&1)"; then
+    checkdir="$(mktemp -d)"
+    if ! check_out="$("$bin" sweep "$sweep" --check --json -o "$checkdir/none.csv" 2>&1)"; then
+        rm -rf "$checkdir"
         printf '%s\n' "$check_out" >&2
         die 2 "the sweep file $sweep does not check out (above); nothing submitted"
     fi
+    rm -rf "$checkdir"
     grid_points="$(printf '%s\n' "$check_out" | sed -n 's/^ *"grid_points": *\([0-9][0-9]*\).*/\1/p' | head -n 1)"
     if [ -n "$grid_points" ] && [ "$shards" -gt "$grid_points" ]; then
         printf '%s: warning: %s shards for %s grid points: %s tasks will have nothing to do\n' \
