@@ -8,7 +8,6 @@ use plotters::coord::types::RangedCoordf64;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
-use std::io::Write;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 
@@ -218,28 +217,10 @@ pub fn render(fig: &impl Figure, stem: &str, tables: Vec<(String, Table)>) -> Re
     })
 }
 
-/// Writes `bytes` to a temporary file in the same directory, then renames it to `path`: a
-/// failure never leaves a partial file under the final name.
+/// Writes `bytes` atomically (temporary file beside `path`, then rename): a failure never
+/// leaves a partial file under the final name.
 fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let dir = path.parent().unwrap_or(Path::new("."));
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned());
-    let prefix = format!(".{}.", name.unwrap_or_default());
-    let mut b = tempfile::Builder::new();
-    b.prefix(&prefix).suffix(".part");
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::PermissionsExt;
-        b.permissions(std::fs::Permissions::from_mode(0o666));
-    }
-    let mut tmp = b
-        .tempfile_in(dir)
-        .with_context(|| format!("cannot create a file in {}", dir.display()))?;
-    tmp.write_all(bytes)
-        .and_then(|_| tmp.as_file().sync_all())
-        .with_context(|| format!("cannot write {}", path.display()))?;
-    tmp.persist(path)
-        .map_err(|e| anyhow::anyhow!("cannot write {}: {}", path.display(), e.error))?;
-    Ok(())
+    crate::atomic::write_file(path, bytes).map_err(anyhow::Error::msg)
 }
 
 /// Writes every rendered figure (all of them are rendered before anything is written) into
