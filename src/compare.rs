@@ -12,7 +12,7 @@ use crate::quasistatic::{
     critical_confinement, critical_friction_scale, critical_length, critical_s_over_w,
     optimal_confinement,
 };
-use crate::scenario::{FrictionLaw, Scenario};
+use crate::scenario::Scenario;
 use crate::simulate::{self, RunResult, StepEvent};
 use anyhow::{Context, Result};
 use grid::{Axis, Point, build_points, parse_axis, scenario_text, with_jobs};
@@ -98,9 +98,7 @@ pub fn measured_step(s: &Scenario) -> Option<f64> {
     {
         return None;
     }
-    let FrictionLaw::Ratchet { s_over_w, .. } = s.friction.law else {
-        return None;
-    };
+    let s_over_w = s.friction.law.s_over_w()?;
     measured_at(Confined::new(g).c, s_over_w)
 }
 
@@ -178,10 +176,7 @@ pub fn compare_point(point: &Point, dynamic: bool) -> Row {
     let dynamic_step = dyn_ok.and_then(|r| r.mean_step_steady_m);
     let qs_step = qs_ok.and_then(|q| q.step_m);
     let closed_step = cf.step_m.is_finite().then_some(cf.step_m);
-    let s_over_w = match s.friction.law {
-        FrictionLaw::Ratchet { s_over_w, .. } => Some(s_over_w),
-        FrictionLaw::Explicit { .. } => None,
-    };
+    let s_over_w = s.friction.law.s_over_w();
     let wall = WallLaw::new(&s.friction, cf.confinement);
     Row {
         axes: point.labels.iter().cloned().collect(),
@@ -265,10 +260,7 @@ fn group_optimum(p: &Point, dynamic: bool) -> GroupOptimum {
             .filter(|(k, _)| !is_confinement_key(k))
             .cloned()
             .collect(),
-        s_over_w: match s.friction.law {
-            FrictionLaw::Ratchet { s_over_w, .. } => Some(s_over_w),
-            FrictionLaw::Explicit { .. } => None,
-        },
+        s_over_w: s.friction.law.s_over_w(),
         closed_form: optimal_confinement(s, StepModel::ClosedForm),
         quasistatic: optimal_confinement(s, StepModel::QuasiStatic),
         dynamic: dynamic.then(|| optimal_confinement(s, StepModel::Dynamic)),

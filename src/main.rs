@@ -279,15 +279,7 @@ fn run(args: &RunArgs) -> Result<(), Failure> {
         bar.finish_and_clear();
     }
     let r = result?;
-    if args.json {
-        let text = serde_json::to_string_pretty(&r).map_err(|e| Failure {
-            code: 1,
-            message: format!("could not encode the result as JSON: {e}"),
-        })?;
-        emit(&format!("{text}\n"))
-    } else {
-        emit(&gelcrawl::report::run_report(&s, &r))
-    }
+    emit_json_or(args.json, &r, || gelcrawl::report::run_report(&s, &r))
 }
 
 fn compare(args: &gelcrawl::compare::CompareArgs) -> Result<(), Failure> {
@@ -312,53 +304,44 @@ fn plot(args: &gelcrawl::plot::PlotArgs) -> Result<(), Failure> {
         .map_err(failure)
 }
 
+/// Prints `value` as pretty JSON with `--json`, else the text report.
+fn emit_json_or(
+    json: bool,
+    value: &impl serde::Serialize,
+    text: impl FnOnce() -> String,
+) -> Result<(), Failure> {
+    if !json {
+        return emit(&text());
+    }
+    let doc = serde_json::to_string_pretty(value).map_err(|e| Failure {
+        code: 1,
+        message: format!("could not encode the output as JSON: {e}"),
+    })?;
+    emit(&format!("{doc}\n"))
+}
+
 fn sweep(args: &gelcrawl::sweep::SweepArgs) -> Result<(), Failure> {
     if args.check {
-        return sweep_check(args);
+        let check = gelcrawl::sweep::plan(args).map_err(failure)?.check();
+        return emit_json_or(args.json, &check, || gelcrawl::sweep::check_report(&check));
     }
     let flag = interrupt_flag();
     let stop = || flag.load(Ordering::SeqCst);
-    let summary = gelcrawl::sweep::run_sweep(args, &stop).map_err(|e| Failure {
-        code: if e.is::<gelcrawl::sweep::Interrupted>() {
-            130
+    let summary = gelcrawl::sweep::run_sweep(args, &stop).map_err(|e| {
+        if e.is::<gelcrawl::sweep::Interrupted>() {
+            Failure {
+                code: 130,
+                message: format!("{e:#}"),
+            }
         } else {
-            2
-        },
-        message: format!("{e:#}"),
+            failure(e)
+        }
     })?;
-    if args.json {
-        let text = serde_json::to_string_pretty(&summary).map_err(|e| Failure {
-            code: 1,
-            message: format!("could not encode the summary as JSON: {e}"),
-        })?;
-        emit(&format!("{text}\n"))
-    } else {
-        emit(&gelcrawl::sweep::report(&summary))
-    }
-}
-
-fn sweep_check(args: &gelcrawl::sweep::SweepArgs) -> Result<(), Failure> {
-    let plan = gelcrawl::sweep::plan(args).map_err(|e| Failure {
-        code: 2,
-        message: format!("{e:#}"),
-    })?;
-    let check = plan.check(args.shard);
-    if args.json {
-        let text = serde_json::to_string_pretty(&check).map_err(|e| Failure {
-            code: 1,
-            message: format!("could not encode the check as JSON: {e}"),
-        })?;
-        emit(&format!("{text}\n"))
-    } else {
-        emit(&gelcrawl::sweep::check_report(&check))
-    }
+    emit_json_or(args.json, &summary, || gelcrawl::sweep::report(&summary))
 }
 
 fn merge(args: &gelcrawl::sweep::MergeArgs) -> Result<(), Failure> {
-    let m = gelcrawl::sweep::merge::merge(&args.output, &args.shards).map_err(|e| Failure {
-        code: 2,
-        message: format!("{e:#}"),
-    })?;
+    let m = gelcrawl::sweep::merge::merge(&args.output, &args.shards).map_err(failure)?;
     emit(&format!(
         "merged {} shards: {} points ({} failed) into {}\n",
         m.shards,

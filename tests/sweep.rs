@@ -404,7 +404,15 @@ fn shipped_sweep_files_load_every_point() {
         let points = sweep
             .points()
             .unwrap_or_else(|e| panic!("{}: {e:#}", path.display()));
-        assert_eq!(points.len(), sweep.len());
+        // the grid is the product of its dimensions, a zip group counting once
+        let mut zips = std::collections::HashSet::new();
+        let product: usize = sweep
+            .axes
+            .iter()
+            .filter(|a| a.zip.as_ref().is_none_or(|z| zips.insert(z.clone())))
+            .map(|a| a.values.len())
+            .product();
+        assert_eq!(points.len(), product, "{}", path.display());
         n += 1;
     }
     assert!(n >= 1, "scenarios/paper-fig8b.sweep.toml is shipped");

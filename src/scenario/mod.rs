@@ -112,6 +112,16 @@ pub enum FrictionLaw {
     Explicit { mu_plus: f64, mu_minus: f64 },
 }
 
+impl FrictionLaw {
+    /// The ratchet design s/w, when the coefficients come from one.
+    pub fn s_over_w(&self) -> Option<f64> {
+        match *self {
+            FrictionLaw::Ratchet { s_over_w, .. } => Some(s_over_w),
+            FrictionLaw::Explicit { .. } => None,
+        }
+    }
+}
+
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Schedule {
     pub waveform: Waveform,

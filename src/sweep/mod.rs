@@ -93,19 +93,28 @@ pub struct PointSummary {
     pub message: Option<String>,
 }
 
-/// The JSON summary written beside the CSV.
+/// What a sweep is: its grid and this invocation's share of it (common to `--check` and the
+/// summary).
 #[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Summary {
+pub struct Grid {
     pub sweep: String,
-    pub file: String,
     pub base_scenario: String,
-    pub overrides: Vec<String>,
     pub axes: Vec<SweepAxis>,
     pub grid_points: usize,
     pub grid_id: String,
     pub shard: Option<Shard>,
     /// Points of this shard (all points without --shard).
     pub points: usize,
+    pub csv: String,
+}
+
+/// The JSON summary written beside the CSV.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Summary {
+    #[serde(flatten)]
+    pub grid: Grid,
+    pub file: String,
+    pub overrides: Vec<String>,
     pub ok: usize,
     pub failed: usize,
     /// Points found in the CSV when this run started, and points run now.
@@ -115,7 +124,6 @@ pub struct Summary {
     /// Points run now per second of wall time.
     pub points_per_second: Option<f64>,
     pub jobs: usize,
-    pub csv: String,
     /// The point with the largest steady step.
     pub fastest: Option<PointSummary>,
     pub failures: Vec<PointSummary>,
@@ -245,6 +253,7 @@ pub struct Plan {
     pub grid_id: String,
     pub header: Vec<String>,
     pub csv: PathBuf,
+    pub shard: Option<Shard>,
     /// The grid indices of this shard (all without --shard).
     pub mine: Vec<usize>,
     /// Rows already in the CSV that are kept (all, or the ok ones with --retry-failed).
@@ -290,6 +299,7 @@ pub fn plan(args: &SweepArgs) -> Result<Plan> {
         grid_id: grid,
         header,
         csv,
+        shard: args.shard,
         mine,
         kept,
         pending,
@@ -299,39 +309,41 @@ pub fn plan(args: &SweepArgs) -> Result<Plan> {
 /// The result of `gelcrawl sweep --check`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Check {
-    pub sweep: String,
-    pub base_scenario: String,
-    pub axes: Vec<SweepAxis>,
-    pub grid_points: usize,
-    pub grid_id: String,
-    pub shard: Option<Shard>,
-    pub points: usize,
+    #[serde(flatten)]
+    pub grid: Grid,
+    /// Rows already in the CSV (kept on resuming), and points still to run.
     pub recorded: usize,
     pub pending: usize,
-    pub csv: String,
 }
 
 impl Plan {
-    pub fn check(&self, shard: Option<Shard>) -> Check {
-        Check {
+    pub fn grid(&self) -> Grid {
+        Grid {
             sweep: self.sweep.name.clone(),
             base_scenario: self.sweep.base_source(),
             axes: self.sweep.axes.clone(),
             grid_points: self.points.len(),
             grid_id: self.grid_id.clone(),
-            shard,
+            shard: self.shard,
             points: self.mine.len(),
+            csv: self.csv.display().to_string(),
+        }
+    }
+
+    pub fn check(&self) -> Check {
+        Check {
+            grid: self.grid(),
             recorded: self.kept.len(),
             pending: self.pending.len(),
-            csv: self.csv.display().to_string(),
         }
     }
 }
 
 /// The text of `gelcrawl sweep --check`.
 pub fn check_report(c: &Check) -> String {
-    let shard = c.shard.map(|k| format!(" (shard {k})")).unwrap_or_default();
-    let axes: Vec<String> = c
+    let g = &c.grid;
+    let shard = g.shard.map(|k| format!(" (shard {k})")).unwrap_or_default();
+    let axes: Vec<String> = g
         .axes
         .iter()
         .map(|a| {
@@ -345,14 +357,14 @@ pub fn check_report(c: &Check) -> String {
         .collect();
     format!(
         "sweep {}: base {}, {} grid points, grid_id {}\n{}\n{} points{shard}: {} recorded in {}, {} to run\n",
-        c.sweep,
-        c.base_scenario,
-        c.grid_points,
-        c.grid_id,
+        g.sweep,
+        g.base_scenario,
+        g.grid_points,
+        g.grid_id,
         axes.join("\n"),
-        c.points,
+        g.points,
         c.recorded,
-        c.csv,
+        g.csv,
         c.pending
     )
 }
@@ -360,6 +372,8 @@ pub fn check_report(c: &Check) -> String {
 /// Runs (or resumes) a sweep. `stop` is polled between points and between solver steps.
 pub fn run_sweep(args: &SweepArgs, stop: &(dyn Fn() -> bool + Sync)) -> Result<Summary> {
     let start = Instant::now();
+    let plan = plan(args)?;
+    let grid_info = plan.grid();
     let Plan {
         sweep,
         points,
@@ -370,7 +384,8 @@ pub fn run_sweep(args: &SweepArgs, stop: &(dyn Fn() -> bool + Sync)) -> Result<S
         mine,
         mut kept,
         pending,
-    } = plan(args)?;
+        ..
+    } = plan;
     let keys = &header[1..header.len() - row::RESULT_COLUMNS.len()];
     // resume: keep the rows already recorded (rewritten whole, in grid order, which also drops
     // a row cut off by a kill) and run the rest
@@ -433,15 +448,9 @@ pub fn run_sweep(args: &SweepArgs, stop: &(dyn Fn() -> bool + Sync)) -> Result<S
     let (ok, fastest, failures) = summary_of(&header, &rows, keys.len());
     let wall = start.elapsed().as_secs_f64();
     let summary = Summary {
-        sweep: sweep.name.clone(),
+        grid: grid_info,
         file: args.file.display().to_string(),
-        base_scenario: sweep.base_source(),
-        overrides: sweep.overrides.clone(),
-        axes: sweep.axes.clone(),
-        grid_points: points.len(),
-        grid_id: grid,
-        shard: args.shard,
-        points: mine.len(),
+        overrides: sweep.overrides,
         ok,
         failed: rows.len() - ok,
         resumed,
@@ -449,7 +458,6 @@ pub fn run_sweep(args: &SweepArgs, stop: &(dyn Fn() -> bool + Sync)) -> Result<S
         wall_time_s: wall,
         points_per_second: (!pending.is_empty()).then(|| pending.len() as f64 / wall),
         jobs,
-        csv: csv.display().to_string(),
         fastest,
         failures,
     };
@@ -460,13 +468,14 @@ pub fn run_sweep(args: &SweepArgs, stop: &(dyn Fn() -> bool + Sync)) -> Result<S
 
 /// The text summary of a sweep (cm, min).
 pub fn report(s: &Summary) -> String {
+    let g = &s.grid;
     use std::fmt::Write;
     let mut o = String::new();
-    let shard = s.shard.map(|k| format!(", shard {k}")).unwrap_or_default();
+    let shard = g.shard.map(|k| format!(", shard {k}")).unwrap_or_default();
     let _ = writeln!(
         o,
         "sweep {} ({} grid points{shard}): {} points, {} ok, {} failed",
-        s.sweep, s.grid_points, s.points, s.ok, s.failed
+        g.sweep, g.grid_points, g.points, s.ok, s.failed
     );
     let rate = s
         .points_per_second
@@ -480,8 +489,8 @@ pub fn report(s: &Summary) -> String {
     let _ = writeln!(
         o,
         "  results: {} (summary: {})",
-        s.csv,
-        summary_path(Path::new(&s.csv)).display()
+        g.csv,
+        summary_path(Path::new(&g.csv)).display()
     );
     if let Some(f) = &s.fastest {
         let _ = writeln!(

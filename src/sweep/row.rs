@@ -5,7 +5,7 @@
 use crate::compare::grid::{Point, format_number};
 use crate::friction::WallLaw;
 use crate::quasistatic::{QuasiStatic, Swelling, closed_form};
-use crate::scenario::{FrictionLaw, to_resolved_toml};
+use crate::scenario::to_resolved_toml;
 use crate::simulate::{RunResult, SimError};
 
 /// The result columns after `point` and the axis columns.
@@ -101,10 +101,7 @@ pub fn record(
     let cf = closed_form(&sw);
     let qs = QuasiStatic::solve(&sw).ok();
     let wall = WallLaw::new(&s.friction, cf.confinement);
-    let s_over_w = match s.friction.law {
-        FrictionLaw::Ratchet { s_over_w, .. } => Some(s_over_w),
-        FrictionLaw::Explicit { .. } => None,
-    };
+    let s_over_w = s.friction.law.s_over_w();
     let ok = run.as_ref().ok();
     let last = ok.and_then(|r| r.cycles.last());
     let eps_max = ok.and_then(|r| r.cycles.iter().map(|c| c.eps_max).reduce(f64::max));

@@ -252,17 +252,6 @@ impl Sweep {
             .collect()
     }
 
-    /// The number of grid points.
-    pub fn len(&self) -> usize {
-        self.dimensions()
-            .map(|d| d.iter().map(Vec::len).product())
-            .unwrap_or(0)
-    }
-
-    pub fn is_empty(&self) -> bool {
-        self.len() == 0
-    }
-
     /// Every grid point with its scenario, in grid order. All are validated before any runs.
     pub fn points(&self) -> Result<Vec<Point>> {
         let combos = crate::compare::grid::cartesian(&self.dimensions()?);
@@ -320,9 +309,8 @@ mod tests {
         )
         .unwrap();
         assert_eq!(s.overrides, ["numerics.elements=20", "schedule.cycles=2"]);
-        assert_eq!(s.len(), 2 * 3 * 4);
         let pts = s.points().unwrap();
-        assert_eq!(pts.len(), 24);
+        assert_eq!(pts.len(), 2 * 3 * 4);
         // last dimension (confinement) fastest; t_cold and t_hot advance together
         let labels: Vec<_> = pts[5]
             .labels
