@@ -77,6 +77,8 @@ pub mod material;
 pub mod model;
 pub mod observe;
 pub mod parallel;
+// the periodic steady state by Newton-Krylov shooting (docs/periodic.md)
+pub mod periodic;
 pub mod physics;
 #[cfg(feature = "record")]
 pub mod record;

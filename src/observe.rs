@@ -325,6 +325,91 @@ pub fn phase_anchor<'a>(
         })
 }
 
+/// The step's cycle-to-cycle change is taken relative to max(|step|, SETTLE_STEP_FLOOR L0), so
+/// that a crawler creeping at less than a thousandth of its length per cycle settles in absolute
+/// terms instead of chasing relative noise in a vanishing step (docs/periodic.md).
+pub const SETTLE_STEP_FLOOR: f64 = 1e-3;
+
+/// The settle tolerance of the verdict when a run does not ask to stop (`schedule.settle_rtol`
+/// unset): at the default integrator tolerance (numerics.rtol = 1e-6) the cycle-to-cycle noise
+/// of the step is about 1e-4 relative, so a tighter verdict would flicker.
+pub const DEFAULT_SETTLE_RTOL: f64 = 1e-3;
+
+/// The settle criterion (docs/periodic.md §"Settled"): a run has settled at cycle k when the
+/// relative change of the step and of the length from cycle k-2 to k-1 and from k-1 to k are
+/// both below `rtol`. The step of the settled orbit is then the step of the last cycle.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SettleEvidence {
+    /// The tolerance tested.
+    pub rtol: f64,
+    /// Whether the run was asked to stop once settled (`schedule.settle_rtol`).
+    pub stop_when_settled: bool,
+    /// 1-based cycle at which the criterion was first met (None: never within the run).
+    pub settled_cycle: Option<usize>,
+    /// Per cycle from the second: relative change of the step from the cycle before, and of
+    /// the length at the cycle's end.
+    pub step_changes: Vec<f64>,
+    pub length_changes: Vec<f64>,
+    pub criterion: String,
+}
+
+impl SettleEvidence {
+    pub fn new(rtol: f64, stop_when_settled: bool) -> SettleEvidence {
+        SettleEvidence {
+            rtol,
+            stop_when_settled,
+            settled_cycle: None,
+            step_changes: Vec::new(),
+            length_changes: Vec::new(),
+            criterion: format!(
+                "settled when the cycle-to-cycle change of the step (relative to max(|step|, \
+                 {SETTLE_STEP_FLOOR} L0)) and of the length are both below {rtol:e} for two \
+                 consecutive cycles"
+            ),
+        }
+    }
+
+    /// Take in the cycles finished so far (call after every cycle end) with the reference
+    /// length `l0`; true when the criterion is met for the first time at the last cycle.
+    pub fn end_cycle(&mut self, cycles: &[CycleRecord], l0: f64) -> bool {
+        let k = cycles.len();
+        if k < 2 {
+            return false;
+        }
+        let (a, b) = (&cycles[k - 2], &cycles[k - 1]);
+        let ds = (b.step_m - a.step_m).abs() / b.step_m.abs().max(SETTLE_STEP_FLOOR * l0);
+        let dl = (b.length_m - a.length_m).abs() / b.length_m.abs();
+        self.step_changes.push(ds);
+        self.length_changes.push(dl);
+        if self.settled_cycle.is_some() {
+            return false;
+        }
+        let m = self.step_changes.len();
+        // NaN compares false: a non-finite change never settles
+        let small =
+            |i: usize| self.step_changes[i] < self.rtol && self.length_changes[i] < self.rtol;
+        if m >= 2 && small(m - 1) && small(m - 2) {
+            self.settled_cycle = Some(b.index);
+            return true;
+        }
+        false
+    }
+
+    /// Whether the criterion was met.
+    pub fn settled(&self) -> bool {
+        self.settled_cycle.is_some()
+    }
+
+    /// The larger of the last cycle's step and length changes (None before the second cycle).
+    pub fn last_change(&self) -> Option<f64> {
+        match (self.step_changes.last(), self.length_changes.last()) {
+            (Some(a), Some(b)) if a.is_nan() || b.is_nan() => Some(f64::NAN),
+            (Some(a), Some(b)) => Some(a.max(*b)),
+            _ => None,
+        }
+    }
+}
+
 /// Least-squares slope of y_k against k (k = 0, 1, ...), as the paper fits its 8 cycles.
 pub fn least_squares_slope(y: &[f64]) -> Option<f64> {
     let n = y.len();

@@ -1,6 +1,7 @@
 //! Human-readable reports in the units researchers use (cm, min, kPa, degC).
 
 use crate::derived::Derived;
+use crate::periodic::{PeriodicResult, Reading};
 use crate::scenario::{ChiLaw, FrictionLaw, Scenario, Waveform};
 use crate::simulate::RunResult;
 use std::fmt::Write;
@@ -152,6 +153,41 @@ pub fn derived_report(s: &Scenario, d: &Derived) -> String {
     o
 }
 
+/// The settled step and the settle criterion's evidence (docs/periodic.md), on one line.
+pub fn settle_line(r: &RunResult) -> String {
+    let e = &r.settle;
+    let change = match e.last_change() {
+        Some(x) if x.is_finite() => format!("{x:.1e}"),
+        Some(_) => "not finite".to_string(),
+        None => "none, fewer than 2 cycles".to_string(),
+    };
+    match (e.settled_cycle, r.settled_step_m) {
+        (Some(k), Some(step)) => format!(
+            "settled step                  {:.5} cm/cycle, {} cm/min (settled at cycle {k} to \
+             rtol {:.0e}{}; last change {change})",
+            cm(step),
+            opt(r.settled_speed_m_per_s.map(|v| cm(v) * 60.0), 5),
+            e.rtol,
+            if e.stop_when_settled {
+                ", run stopped there"
+            } else {
+                ""
+            }
+        ),
+        _ => format!(
+            "settled step                  - (NOT settled to rtol {:.0e} within {} cycles: last \
+             cycle-to-cycle change {change}{})",
+            e.rtol,
+            r.cycles.len(),
+            if e.stop_when_settled {
+                "; raise schedule.cycles"
+            } else {
+                ""
+            }
+        ),
+    }
+}
+
 /// The per-cycle table and summary of a run (`gelcrawl run`).
 pub fn run_report(s: &Scenario, r: &RunResult) -> String {
     let mut o = String::new();
@@ -220,6 +256,7 @@ pub fn run_report(s: &Scenario, r: &RunResult) -> String {
         opt(r.speed_m_per_s.map(|v| cm(v) * 60.0), 4),
         r.period_s / 60.0
     );
+    let _ = writeln!(o, "{}", settle_line(r));
     let l = &r.locking;
     if r.locked {
         let _ = writeln!(
@@ -255,6 +292,117 @@ pub fn run_report(s: &Scenario, r: &RunResult) -> String {
         st.newton_iterations,
         st.velocity_iterations as f64 / st.velocity_solves.max(1) as f64,
         st.max_force_residual,
+        st.wall_time_s
+    );
+    o
+}
+
+/// The periodic orbit (`gelcrawl run --periodic`, docs/periodic.md).
+pub fn periodic_report(s: &Scenario, r: &PeriodicResult) -> String {
+    let mut o = String::new();
+    let _ = writeln!(o, "{}: periodic orbit by Newton-Krylov shooting", s.name);
+    let _ = writeln!(o, "schedule: {}", schedule_line(s));
+    let _ = writeln!(o);
+    let _ = writeln!(
+        o,
+        "{:>4} {:>14} {:>12} {:>7} {:>9}",
+        "iter", "cycle residual", "step [cm]", "Krylov", "min-norm"
+    );
+    for h in &r.history {
+        let _ = writeln!(
+            o,
+            "{:>4} {:>14.3e} {:>12.6} {:>7} {:>9}",
+            h.iteration,
+            h.residual,
+            cm(h.step_m),
+            h.krylov_dimension,
+            if h.min_norm { "yes" } else { "" }
+        );
+    }
+    let _ = writeln!(o);
+    match &r.fallback_reason {
+        None => {
+            let _ = writeln!(
+                o,
+                "converged                     yes: cycle residual {:.2e} <= {:.0e} (max |Phi(u) - u| of the stretches)",
+                r.cycle_residual, r.tol
+            );
+        }
+        Some(why) => {
+            let settled = r
+                .fallback_settle
+                .as_ref()
+                .and_then(|e| e.settled_cycle)
+                .map_or("did NOT settle".to_string(), |k| {
+                    format!("settled after {k} cycles")
+                });
+            let _ = writeln!(
+                o,
+                "converged                     NO: {why}; fell back to integration, which {settled} \
+                 (cycle residual {:.2e})",
+                r.cycle_residual
+            );
+        }
+    }
+    let _ = writeln!(
+        o,
+        "orbit step                    {:.6} cm/cycle, length {:.4} cm",
+        cm(r.step_m),
+        cm(r.length_m)
+    );
+    let _ = writeln!(
+        o,
+        "speed                         {:.5} cm/min (period {:.2} min)",
+        cm(r.speed_m_per_s) * 60.0,
+        r.period_s / 60.0
+    );
+    let mults: Vec<String> = r
+        .multipliers
+        .iter()
+        .take(4)
+        .map(|m| {
+            if m.im.abs() > 1e-9 {
+                format!("{:.4}{:+.4}i (|mu| {:.4})", m.re, m.im, m.modulus)
+            } else {
+                format!("{:.4}", m.re)
+            }
+        })
+        .collect();
+    let _ = writeln!(
+        o,
+        "Floquet multipliers           {} (largest first, from the Krylov space)",
+        if mults.is_empty() {
+            "-".to_string()
+        } else {
+            mults.join(", ")
+        }
+    );
+    let label = match r.reading {
+        Reading::Isolated => "isolated",
+        Reading::Creeping => "CREEPING",
+        Reading::NeutralFamily => "NEUTRAL FAMILY",
+        Reading::Unresolved => "UNRESOLVED",
+    };
+    let _ = writeln!(
+        o,
+        "reading                       {label}: {}",
+        r.reading_detail
+    );
+    let st = &r.solver;
+    let _ = writeln!(
+        o,
+        "cost                          {} period integrations ({} initial cycles, {} Newton \
+         iterations, {} Jacobian-vector products); {}: {} steps, {} RHS, rtol {:.0e}, \
+         difference step {:.1e}, {:.3} s",
+        r.period_integrations,
+        r.initial_cycles,
+        r.newton_iterations,
+        r.jacobian_vector_products,
+        st.method,
+        st.steps,
+        st.rhs_evals,
+        r.rtol,
+        r.fd_delta,
         st.wall_time_s
     );
     o

@@ -261,6 +261,7 @@ mod tests {
                     t_ramp: 5.0,
                 },
                 cycles: 3,
+                settle_rtol: None,
             },
             lag,
         )

@@ -8,7 +8,8 @@ use crate::linsolve::{ReducedJacobian, ReducedLu};
 use crate::model::equations::CrawlerEquations;
 use crate::model::{Crawler, VelocityError};
 use crate::observe::{
-    AnchorPoint, CycleRecord, CycleTracker, LOCKED_CORE_FRACTION, Snapshot, least_squares_slope,
+    AnchorPoint, CycleRecord, CycleTracker, DEFAULT_SETTLE_RTOL, LOCKED_CORE_FRACTION,
+    SettleEvidence, Snapshot, least_squares_slope,
 };
 use crate::physics::Physics;
 use crate::scenario::{Scenario, SolverKind};
@@ -75,6 +76,14 @@ pub struct RunResult {
     pub mean_step_m: Option<f64>,
     pub mean_step_steady_m: Option<f64>,
     pub speed_m_per_s: Option<f64>,
+    /// The step of the settled orbit: the last cycle's step when the settle criterion was met
+    /// (docs/periodic.md), else None. Unlike `mean_step_steady_m` (a least-squares slope over
+    /// cycles 2..n) it contains no transient.
+    pub settled_step_m: Option<f64>,
+    /// `settled_step_m` over the period.
+    pub settled_speed_m_per_s: Option<f64>,
+    /// The settle criterion's evidence: tolerance, cycle-to-cycle changes, the cycle it was met.
+    pub settle: SettleEvidence,
     pub period_s: f64,
     pub cycles: Vec<CycleRecord>,
     pub derived: Derived,
@@ -249,6 +258,12 @@ fn integrate<'a, S: OdeSolverMethod<'a, CrawlerEquations>>(
     let mut t_prev = 0.0;
     let period = schedule.period();
     let mut cycles_done = 0usize;
+    let l0 = crawler.geom().reference_length;
+    let mut settle = SettleEvidence::new(
+        s.schedule.settle_rtol.unwrap_or(DEFAULT_SETTLE_RTOL),
+        s.schedule.settle_rtol.is_some(),
+    );
+    let mut settled_stop = false;
     let end = schedule.end();
     let sample_dt = observer.sample_interval().filter(|d| *d > 0.0);
     let mut sample_y = y.clone();
@@ -300,7 +315,7 @@ fn integrate<'a, S: OdeSolverMethod<'a, CrawlerEquations>>(
         next_sample = dt;
     }
 
-    for &t_break in schedule.breakpoints() {
+    'breakpoints: for &t_break in schedule.breakpoints() {
         solver
             .set_stop_time(t_break)
             .map_err(|e| fail(t_prev, e.to_string(), "could not set the stop time"))?;
@@ -396,6 +411,8 @@ fn integrate<'a, S: OdeSolverMethod<'a, CrawlerEquations>>(
             if ends_cycle {
                 tracker.end_cycle(&snap);
                 cycles_done += 1;
+                // the settle criterion as a stop condition (schedule.settle_rtol)
+                settled_stop = settle.end_cycle(&tracker.cycles, l0) && settle.stop_when_settled;
             }
             let event = StepEvent {
                 snapshot: snap.clone(),
@@ -421,6 +438,9 @@ fn integrate<'a, S: OdeSolverMethod<'a, CrawlerEquations>>(
                 })?;
             drop(inner);
             t_prev = t;
+            if settled_stop {
+                break 'breakpoints;
+            }
             if ended {
                 break;
             }
@@ -443,13 +463,14 @@ fn integrate<'a, S: OdeSolverMethod<'a, CrawlerEquations>>(
         ..inner.counters.clone()
     };
     drop(inner);
-    Ok(summarise(s, physics, tracker, solver_stats))
+    Ok(summarise(s, physics, tracker, settle, solver_stats))
 }
 
 fn summarise(
     s: &Scenario,
     physics: &Physics,
     tracker: CycleTracker,
+    settle: SettleEvidence,
     solver: Counters,
 ) -> RunResult {
     let derived = Derived::from_physics(physics);
@@ -489,11 +510,19 @@ fn summarise(
             ),
         },
     };
+    let settled_step = if settle.settled() {
+        last.map(|c| c.step_m)
+    } else {
+        None
+    };
     RunResult {
         scenario: s.name.clone(),
         mean_step_m: mean_step,
         mean_step_steady_m: steady,
         speed_m_per_s: steady.map(|x| x / period),
+        settled_step_m: settled_step,
+        settled_speed_m_per_s: settled_step.map(|x| x / period),
+        settle,
         period_s: period,
         locked: locking.stuck_fraction >= LOCKED_CORE_FRACTION,
         locking,

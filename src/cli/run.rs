@@ -31,6 +31,11 @@ pub(super) struct RunArgs {
     /// checked before the run starts.
     #[arg(long, value_name = "SIZE", value_parser = gelcrawl::limits::parse_size)]
     max_output: Option<u64>,
+    /// Solve the periodic steady state directly (Newton-Krylov shooting on the period map,
+    /// docs/periodic.md) instead of running schedule.cycles cycles: the orbit's step, speed,
+    /// cycle residual, Floquet multipliers and the period integrations it cost.
+    #[arg(long, conflicts_with_all = ["output", "time_scale", "max_output"])]
+    periodic: bool,
 }
 
 /// The command line, quoted where needed, as stored in a recording.
@@ -72,6 +77,20 @@ pub(super) fn run(args: &RunArgs) -> Result<(), Failure> {
             )));
         }
         s.output.time_scale = x;
+    }
+    if args.periodic {
+        let flag = interrupt_flag();
+        let stop = || flag.load(Ordering::SeqCst);
+        let opts = gelcrawl::periodic::PeriodicOptions::default();
+        let r = gelcrawl::periodic::solve(&s, &opts, &stop).map_err(|e| Failure {
+            code: if matches!(e, SimError::Interrupted { .. }) {
+                130
+            } else {
+                1
+            },
+            message: e.to_string(),
+        })?;
+        return emit_json_or(args.json, &r, || gelcrawl::report::periodic_report(&s, &r));
     }
     let progress = progress_bar(args.quiet);
     let end = s.duration();

@@ -353,6 +353,7 @@ impl WaveformName {
 pub struct ScheduleFile {
     pub waveform: Option<WaveformName>,
     pub cycles: Option<Quantity>,
+    pub settle_rtol: Option<Quantity>,
     pub temp_cold: Option<Quantity>,
     pub temp_hot: Option<Quantity>,
     pub t_cold: Option<Quantity>,
@@ -821,10 +822,15 @@ fn resolve_schedule(s: &ScheduleFile) -> Result<Schedule, ScenarioError> {
         d::CYCLES,
         validate::CYCLES_RANGE,
     )?;
+    let settle_rtol = match &s.settle_rtol {
+        Some(q) => Some(q.to_si("schedule.settle_rtol", Dim::Dimensionless)?),
+        None => None,
+    };
     Ok(Schedule {
         waveform,
         // Within CYCLES_RANGE, hence within u32.
         cycles: u32::try_from(cycles).unwrap_or(u32::MAX),
+        settle_rtol,
     })
 }
 
@@ -1205,6 +1211,14 @@ pub fn load_scenario_file(
 // ------------------------------------------------------------------------------------------------
 
 /// A float as a TOML literal that reads back to exactly the same value.
+/// The `settle_rtol` line of a resolved `[schedule]`, only when it is set (a scenario without it
+/// resolves to the same text, and so the same scenario hash, as before the key existed).
+fn settle_line(o: &mut String, settle_rtol: Option<f64>) {
+    if let Some(x) = settle_rtol {
+        let _ = writeln!(o, "settle_rtol = {}", toml_float(x));
+    }
+}
+
 fn toml_float(x: f64) -> String {
     if x.is_nan() {
         "nan".to_string()
@@ -1316,6 +1330,7 @@ pub fn to_resolved_toml(s: &Scenario) -> String {
         } => {
             let _ = writeln!(o, "waveform = \"square\"");
             let _ = writeln!(o, "cycles = {}", sc.cycles);
+            settle_line(o, sc.settle_rtol);
             num(o, "temp_cold", *temp_cold, "K");
             num(o, "temp_hot", *temp_hot, "K");
             num(o, "t_cold", *t_cold, "s");
@@ -1329,6 +1344,7 @@ pub fn to_resolved_toml(s: &Scenario) -> String {
         } => {
             let _ = writeln!(o, "waveform = \"sine\"");
             let _ = writeln!(o, "cycles = {}", sc.cycles);
+            settle_line(o, sc.settle_rtol);
             num(o, "temp_cold", *temp_cold, "K");
             num(o, "temp_hot", *temp_hot, "K");
             num(o, "period", *period, "s");
@@ -1336,6 +1352,7 @@ pub fn to_resolved_toml(s: &Scenario) -> String {
         Waveform::Table { points } => {
             let _ = writeln!(o, "waveform = \"table\"");
             let _ = writeln!(o, "cycles = {}", sc.cycles);
+            settle_line(o, sc.settle_rtol);
             let _ = writeln!(o, "# [time (s), temperature (K)]");
             let _ = writeln!(o, "table = [");
             for (t, temp) in points {

@@ -149,8 +149,11 @@ impl FrictionLaw {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Schedule {
     pub waveform: Waveform,
-    /// Number of full temperature cycles.
+    /// Number of full temperature cycles (with `settle_rtol`, the most cycles run).
     pub cycles: u32,
+    /// Stop the run once the cycle-to-cycle relative change of the step and of the length is
+    /// below this for two consecutive cycles (docs/periodic.md); None: run every cycle.
+    pub settle_rtol: Option<f64>,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize)]

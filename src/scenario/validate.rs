@@ -475,6 +475,9 @@ fn schedule(s: &Scenario) -> Result<(), ScenarioError> {
             }
         }
     }
+    if let Some(x) = sc.settle_rtol {
+        positive_up_to("schedule.settle_rtol", x, "", 0.1)?;
+    }
     let (min, max) = CYCLES_RANGE;
     check_count("schedule.cycles", f64::from(sc.cycles), min, max)
 }

@@ -10,7 +10,7 @@ use crate::simulate::{self, RunResult, SimError, StepEvent};
 use serde::{Deserialize, Serialize};
 
 /// The result columns after `point` and the axis columns.
-pub const RESULT_COLUMNS: [&str; 31] = [
+pub const RESULT_COLUMNS: [&str; 35] = [
     "status",
     "confinement",
     "s_over_w",
@@ -20,6 +20,10 @@ pub const RESULT_COLUMNS: [&str; 31] = [
     "mean_step_m",
     "steady_step_m",
     "speed_m_per_s",
+    "settled_step_m",
+    "settled_speed_m_per_s",
+    "settled_cycle",
+    "cycles_run",
     "alpha_swell",
     "alpha_deswell",
     "eps_max",
@@ -144,6 +148,15 @@ pub struct PointResult {
     pub steady_step_m: Option<f64>,
     #[serde(with = "number::opt")]
     pub speed_m_per_s: Option<f64>,
+    /// The step of the settled orbit (docs/periodic.md): empty when the run did not settle.
+    #[serde(with = "number::opt")]
+    pub settled_step_m: Option<f64>,
+    #[serde(with = "number::opt")]
+    pub settled_speed_m_per_s: Option<f64>,
+    /// The cycle at which the settle criterion was met (empty: never).
+    pub settled_cycle: Option<usize>,
+    /// Cycles the run integrated (fewer than schedule.cycles when it stopped once settled).
+    pub cycles_run: Option<usize>,
     #[serde(with = "number::opt")]
     pub alpha_swell: Option<f64>,
     #[serde(with = "number::opt")]
@@ -199,6 +212,8 @@ impl PointResult {
             ("mean_step_m", self.mean_step_m),
             ("steady_step_m", self.steady_step_m),
             ("speed_m_per_s", self.speed_m_per_s),
+            ("settled_step_m", self.settled_step_m),
+            ("settled_speed_m_per_s", self.settled_speed_m_per_s),
             ("alpha_swell", self.alpha_swell),
             ("alpha_deswell", self.alpha_deswell),
             ("eps_max", self.eps_max),
@@ -293,6 +308,10 @@ pub fn record(
             mean_step_m: finite(ok.and_then(|r| r.mean_step_m)),
             steady_step_m: finite(ok.and_then(|r| r.mean_step_steady_m)),
             speed_m_per_s: finite(ok.and_then(|r| r.speed_m_per_s)),
+            settled_step_m: finite(ok.and_then(|r| r.settled_step_m)),
+            settled_speed_m_per_s: finite(ok.and_then(|r| r.settled_speed_m_per_s)),
+            settled_cycle: ok.and_then(|r| r.settle.settled_cycle),
+            cycles_run: ok.map(|r| r.cycles.len()),
             alpha_swell: finite(last.and_then(|c| c.alpha_swell)),
             alpha_deswell: finite(last.and_then(|c| c.alpha_deswell)),
             eps_max: finite(eps_max),
@@ -315,6 +334,14 @@ pub fn record(
             points_total,
             grid_id: grid.to_string(),
             message: match run {
+                // a point asked to settle that never did says so (its status stays ok)
+                Ok(r) if r.settle.stop_when_settled && !r.settle.settled() => one_line(&format!(
+                    "not settled to schedule.settle_rtol = {:e} within {} cycles (last \
+                     cycle-to-cycle change {:.1e})",
+                    r.settle.rtol,
+                    r.cycles.len(),
+                    r.settle.last_change().unwrap_or(f64::NAN)
+                )),
                 Ok(_) => String::new(),
                 Err(e) => one_line(&e.to_string()),
             },
@@ -347,6 +374,10 @@ mod tests {
             mean_step_m: None,
             steady_step_m: None,
             speed_m_per_s: None,
+            settled_step_m: None,
+            settled_speed_m_per_s: None,
+            settled_cycle: None,
+            cycles_run: None,
             alpha_swell: None,
             alpha_deswell: None,
             eps_max: None,
@@ -378,7 +409,7 @@ mod tests {
         // numbers as format_number writes them; absent values empty; the message quoted
         assert_eq!(
             lines.next().unwrap(),
-            "failed,0.5,,0.2,1.6,0.04,,,,,,,,,,6.472817503279851e-5,0,true,,,,,,,,,,h,2,g,\
+            "failed,0.5,,0.2,1.6,0.04,,,,,,,,,,,,,,6.472817503279851e-5,0,true,,,,,,,,,,h,2,g,\
              \"it failed, \"\"badly\"\"\""
         );
         // and it reads back to the same values

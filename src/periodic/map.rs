@@ -1,0 +1,276 @@
+//! The period map of the stretch state (docs/periodic.md §"The period map"): integrate the
+//! reduced ODE of docs/model.md §7 over one period from stretches `lambda` (back end at x_0 = 0)
+//! and return the stretches at the period's end and the back end's advance. The crawler's
+//! equations do not depend on x_0 (the channel is uniform along its axis), so a periodic
+//! motion is a fixed point of the stretch part of the map, and x_0 advances by the step.
+//!
+//! Every application starts a fresh solver and fresh equations (warm-start history included),
+//! so the map is a deterministic function of its input: the Jacobian-vector products of
+//! [`super`] are differences of two applications.
+
+use crate::counters::Counters;
+use crate::linsolve::ReducedLu;
+use crate::model::VelocityError;
+use crate::model::equations::CrawlerEquations;
+use crate::physics::Physics;
+use crate::scenario::{Scenario, SolverKind};
+use crate::schedule::Phase;
+use crate::simulate::{SimError, problem_of};
+use diffsol::{OdeSolverMethod, OdeSolverStopReason, Vector, VectorCommon};
+
+/// The period map of one scenario, counting its applications.
+pub struct PeriodMap {
+    scenario: Scenario,
+    physics: Physics,
+    period: f64,
+    /// Period integrations so far.
+    pub integrations: usize,
+    /// The integrator's work summed over them (steps, RHS, Jacobians, ...).
+    pub counters: Counters,
+}
+
+/// What one period did.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PeriodOutcome {
+    /// Stretches at the end of the period.
+    pub lambda: Vec<f64>,
+    /// Advance of the back end x_0 over the period \[m\].
+    pub back_advance_m: f64,
+}
+
+impl PeriodMap {
+    /// The map of scenario `s` over cycles up to `cycles` (the schedule is resolved for that
+    /// many cycles, so that a thermal lag's start-up transient can be left behind).
+    pub fn new(s: &Scenario, cycles: u32) -> PeriodMap {
+        let mut scenario = s.clone();
+        scenario.schedule.cycles = cycles.max(1);
+        scenario.schedule.settle_rtol = None;
+        let physics = Physics::new(&scenario);
+        PeriodMap {
+            period: scenario.schedule.period(),
+            scenario,
+            physics,
+            integrations: 0,
+            counters: Counters {
+                method: s.numerics.solver.name().to_string(),
+                ..Counters::default()
+            },
+        }
+    }
+
+    pub fn period(&self) -> f64 {
+        self.period
+    }
+
+    pub fn elements(&self) -> usize {
+        self.scenario.numerics.elements
+    }
+
+    /// Reference element length dX \[m\].
+    pub fn dx(&self) -> f64 {
+        self.physics.geom().reference_length / self.elements() as f64
+    }
+
+    /// Integrate cycle `cycle` (0-based, within the map's cycles) from stretches `lambda` with
+    /// the back end at 0. `stop` is polled between steps.
+    pub fn apply(
+        &mut self,
+        lambda: &[f64],
+        cycle: u32,
+        stop: &dyn Fn() -> bool,
+    ) -> Result<PeriodOutcome, SimError> {
+        let s = &self.scenario;
+        let method = s.numerics.solver.name().to_string();
+        let setup = |e: diffsol::DiffsolError| SimError::Solver {
+            method: method.clone(),
+            t_min: self.period * cycle as f64 / 60.0,
+            cycle: cycle as usize + 1,
+            phase: Phase::Swell.name().into(),
+            reason: e.to_string(),
+            hint: "could not set up the period integration".into(),
+        };
+        let problem = problem_of(s, &self.physics).map_err(setup)?;
+        let t0 = self.period * cycle as f64;
+        let t1 = self.period * (cycle + 1) as f64;
+        let out = match s.numerics.solver {
+            SolverKind::Bdf => advance(
+                &problem,
+                problem.bdf::<ReducedLu>().map_err(setup)?,
+                lambda,
+                t0,
+                t1,
+                &method,
+                s.numerics.max_steps,
+                stop,
+            ),
+            SolverKind::Esdirk34 => advance(
+                &problem,
+                problem.esdirk34::<ReducedLu>().map_err(setup)?,
+                lambda,
+                t0,
+                t1,
+                &method,
+                s.numerics.max_steps,
+                stop,
+            ),
+            SolverKind::TrBdf2 => advance(
+                &problem,
+                problem.tr_bdf2::<ReducedLu>().map_err(setup)?,
+                lambda,
+                t0,
+                t1,
+                &method,
+                s.numerics.max_steps,
+                stop,
+            ),
+        }?;
+        self.integrations += 1;
+        let (outcome, stats) = out;
+        let inner = problem.eqn.inner();
+        let c = &mut self.counters;
+        let [steps, setups, newton, etf, nf] = stats;
+        c.steps += steps;
+        c.linear_solver_setups += setups;
+        c.newton_iterations += newton;
+        c.error_test_failures += etf;
+        c.newton_failures += nf;
+        c.rhs_evals += inner.counters.rhs_evals;
+        c.jacobian_evals += inner.counters.jacobian_evals;
+        c.velocity_solves += inner.counters.velocity_solves;
+        c.velocity_iterations += inner.counters.velocity_iterations;
+        Ok(outcome)
+    }
+}
+
+/// One period from (lambda, x_0 = 0) at t0 to t1, stopping at every breakpoint in between.
+#[allow(clippy::too_many_arguments)]
+fn advance<'a, S: OdeSolverMethod<'a, CrawlerEquations>>(
+    problem: &'a diffsol::OdeSolverProblem<CrawlerEquations>,
+    mut solver: S,
+    lambda: &[f64],
+    t0: f64,
+    t1: f64,
+    method: &str,
+    max_steps: usize,
+    stop: &dyn Fn() -> bool,
+) -> Result<(PeriodOutcome, [usize; 5]), SimError> {
+    let eqn = &problem.eqn;
+    let crawler = &eqn.crawler;
+    let schedule = &crawler.schedule;
+    let n = crawler.n;
+    let fail = |t: f64, reason: String, hint: &str| SimError::Solver {
+        method: method.to_string(),
+        t_min: t / 60.0,
+        cycle: schedule.cycle_of(t) + 1,
+        phase: schedule.phase(t).name().into(),
+        reason,
+        hint: hint.into(),
+    };
+    let mut y = lambda.to_vec();
+    y.push(0.0);
+    // consistent start: the velocities at (lambda, t0) give dy/dt
+    eqn.solve_at(&y, t0).map_err(|e| {
+        fail(
+            t0,
+            e.to_string(),
+            "the velocity solve at the period start failed",
+        )
+    })?;
+    eqn.record_accepted(t0);
+    let mut dy = vec![0.0; n + 1];
+    crawler.rates(&eqn.inner().v, &mut dy);
+    {
+        let st = solver.state_mut();
+        st.y.inner_mut().as_mut_slice().copy_from_slice(&y);
+        st.dy.inner_mut().as_mut_slice().copy_from_slice(&dy);
+        *st.t = t0;
+        *st.h = crawler.params.initial_step;
+    }
+    // breakpoints strictly inside (t0, t1], then t1 itself
+    let tol = 1e-9 * t1.abs().max(1.0);
+    let mut stops: Vec<f64> = schedule
+        .breakpoints()
+        .iter()
+        .copied()
+        .filter(|&t| t > t0 + tol && t < t1 - tol)
+        .collect();
+    stops.push(t1);
+    let mut t_prev = t0;
+    for &t_stop in &stops {
+        solver
+            .set_stop_time(t_stop)
+            .map_err(|e| fail(t_prev, e.to_string(), "could not set the stop time"))?;
+        loop {
+            if stop() {
+                return Err(SimError::Interrupted {
+                    t_min: t_prev / 60.0,
+                    cycle: schedule.cycle_of(t_prev) + 1,
+                });
+            }
+            let reason = solver.step().map_err(|e| {
+                let inner_failure = eqn.take_failure();
+                if solver.get_statistics().number_of_steps >= max_steps {
+                    fail(
+                        t_prev,
+                        format!("reached numerics.max_steps = {max_steps} time steps in one period"),
+                        "raise numerics.max_steps or loosen numerics.rtol",
+                    )
+                } else {
+                    let why = match inner_failure {
+                        Some((t, VelocityError::Inadmissible)) => format!(
+                            "{e}; the gel was driven to an inadmissible state (phi >= 1) at t = {:.3} min",
+                            t / 60.0
+                        ),
+                        Some((t, ve)) => {
+                            format!("{e}; velocity solve at t = {:.3} min: {ve}", t / 60.0)
+                        }
+                        None => e.to_string(),
+                    };
+                    fail(
+                        t_prev,
+                        why,
+                        "try a tighter numerics.rtol, the bdf solver, or a larger friction.v_eps",
+                    )
+                }
+            })?;
+            let t = {
+                let st = solver.state();
+                y.copy_from_slice(st.y.inner().as_slice());
+                st.t
+            };
+            eqn.take_failure(); // failures inside rejected attempts are not errors
+            // the accepted velocities, as the ordinary run keeps them for its warm start
+            eqn.solve_at(&y, t).map_err(|e| {
+                fail(
+                    t,
+                    e.to_string(),
+                    "the velocity solve at an accepted step failed",
+                )
+            })?;
+            eqn.record_accepted(t);
+            t_prev = t;
+            if matches!(reason, OdeSolverStopReason::TstopReached) {
+                break;
+            }
+        }
+        // the forcing has a kink here: restart the method at order one
+        let _ = solver.state_mut();
+    }
+    let st = solver.get_statistics();
+    let stats = [
+        st.number_of_steps,
+        st.number_of_linear_solver_setups,
+        st.number_of_nonlinear_solver_iterations,
+        st.number_of_error_test_failures,
+        st.number_of_nonlinear_solver_fails,
+    ];
+    let back = y[n];
+    y.truncate(n);
+    Ok((
+        PeriodOutcome {
+            lambda: y,
+            back_advance_m: back,
+        },
+        stats,
+    ))
+}

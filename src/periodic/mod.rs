@@ -1,0 +1,589 @@
+//! The periodic steady state solved directly (docs/periodic.md): shooting on the period map of
+//! the stretches, F(u) = Phi(u) - u = 0, by Newton-Krylov. Each Newton step solves
+//! (M - I) d = -F(u) by GMRES, M = dPhi/du the monodromy matrix, with M v from differences of
+//! two period integrations; the Arnoldi space of the last GMRES gives the dominant Floquet
+//! multipliers (Ritz values of M). The translation x_0 -> x_0 + step is factored out: the
+//! equations do not depend on x_0 (docs/model.md §7), so its multiplier 1 never enters.
+//!
+//! A multiplier at 1 makes M - I singular. The Newton step is then the minimum-norm one (the
+//! singular directions of the Krylov space dropped), and the result says which reading
+//! applies: under the exact Coulomb stick law an exactly stuck core makes the orbit one of a
+//! family (neutral directions); under the regularised law it is a slowly creeping mode whose
+//! transient lasts ~1/(1 - mu) cycles. When Newton does not converge the solver falls back to
+//! integrating periods until the settle criterion holds, and says why.
+
+pub mod krylov;
+pub mod map;
+
+use crate::observe::SettleEvidence;
+use crate::scenario::{Scenario, StickLaw};
+use crate::simulate::SimError;
+use krylov::{Krylov, gmres};
+use map::{PeriodMap, PeriodOutcome};
+use serde::Serialize;
+use std::time::Instant;
+
+/// Knobs of the periodic solver.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PeriodicOptions {
+    /// Ordinary cycles integrated from the reference state before shooting (the last of them
+    /// is the first evaluation of the period map).
+    pub initial_cycles: u32,
+    /// Converged when ||Phi(u) - u||_inf (stretches, dimensionless) is below this; None:
+    /// 100 numerics.rtol, the period map's noise floor (docs/periodic.md), at least 1e-12.
+    pub tol: Option<f64>,
+    /// Relative perturbation size of the difference quotients, ||delta u||_2; None:
+    /// sqrt(100 numerics.rtol), the square root of the period map's noise (docs/periodic.md).
+    pub fd_delta: Option<f64>,
+    /// GMRES forcing term: each Newton step solves to this relative residual.
+    pub forcing: f64,
+    pub max_newton: usize,
+    /// Largest Krylov dimension per Newton step.
+    pub max_krylov: usize,
+    /// Budget of period integrations for Newton (the fallback has its own).
+    pub max_integrations: usize,
+    /// A multiplier within this of 1 is "at 1": neutral (exact stick) or creeping (a transient
+    /// along it lasts more than ~1/neutral_tol = 50 cycles).
+    pub neutral_tol: f64,
+    /// Singular values of the Hessenberg matrix below this fraction of the largest are
+    /// dropped for the minimum-norm Newton step.
+    pub singular_cut: f64,
+    /// The fallback integration's settle tolerance (at least 300 numerics.rtol, above the
+    /// cycle-to-cycle noise) and cycle budget.
+    pub fallback_rtol: f64,
+    pub fallback_cycles: usize,
+}
+
+impl Default for PeriodicOptions {
+    fn default() -> Self {
+        PeriodicOptions {
+            initial_cycles: 2,
+            tol: None,
+            fd_delta: None,
+            forcing: 1e-3,
+            max_newton: 12,
+            max_krylov: 25,
+            max_integrations: 150,
+            neutral_tol: 2e-2,
+            singular_cut: 1e-3,
+            fallback_rtol: 1e-6,
+            fallback_cycles: 400,
+        }
+    }
+}
+
+/// A Floquet multiplier of the orbit (an eigenvalue of M, from the Arnoldi space).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Multiplier {
+    pub re: f64,
+    pub im: f64,
+    pub modulus: f64,
+    /// Residual estimate of the Ritz pair (small: resolved by the Krylov space).
+    pub ritz_residual: f64,
+    /// Cycles for a transient along this mode to decay tenfold, -1/log10 |mu| (None at |mu| >= 1).
+    pub cycles_per_decade: Option<f64>,
+}
+
+/// Which reading of the orbit applies.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Reading {
+    /// Every multiplier resolved is away from 1: an isolated orbit; Newton converged.
+    Isolated,
+    /// Regularised stick law with a multiplier within `neutral_tol` of 1: a creeping mode.
+    Creeping,
+    /// Exact stick law with a multiplier within `neutral_tol` of 1: an exactly stuck core
+    /// makes the orbit one of a family (minimum-norm Newton steps pick one).
+    NeutralFamily,
+    /// Newton did not converge; the result is the fallback integration's.
+    Unresolved,
+}
+
+/// One Newton iteration.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct NewtonRecord {
+    pub iteration: usize,
+    /// ||Phi(u) - u||_inf at the iterate.
+    pub residual: f64,
+    /// Step of the period started at the iterate \[m\].
+    pub step_m: f64,
+    /// Krylov dimension of the step taken from it (0 for the last).
+    pub krylov_dimension: usize,
+    /// Whether the step was the minimum-norm one, and how often it was halved.
+    pub min_norm: bool,
+    pub halvings: usize,
+}
+
+/// The periodic orbit of a scenario.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PeriodicResult {
+    pub scenario: String,
+    /// "newton-krylov", or "integration" after a fallback.
+    pub method: String,
+    pub converged: bool,
+    /// Why Newton was abandoned (None when it converged).
+    pub fallback_reason: Option<String>,
+    pub reading: Reading,
+    pub reading_detail: String,
+    /// Step of the orbit: displacement of the centre over one period \[m\].
+    pub step_m: f64,
+    pub speed_m_per_s: f64,
+    pub period_s: f64,
+    /// Length of the crawler at the period's start on the orbit \[m\].
+    pub length_m: f64,
+    /// ||Phi(u) - u||_inf reached (stretches, dimensionless), and the tolerance.
+    pub cycle_residual: f64,
+    pub tol: f64,
+    /// Period integrations spent, all included (initial cycles, residuals, Jacobian-vector
+    /// products, line-search trials, fallback cycles).
+    pub period_integrations: usize,
+    pub initial_cycles: u32,
+    pub newton_iterations: usize,
+    pub jacobian_vector_products: usize,
+    /// The 0-based cycle whose forcing the orbit is computed under (past a thermal lag's
+    /// start-up transient).
+    pub shooting_cycle: u32,
+    /// Floquet multipliers, largest modulus first (the translation's exact 1 excluded).
+    pub multipliers: Vec<Multiplier>,
+    pub fd_delta: f64,
+    pub history: Vec<NewtonRecord>,
+    /// The fallback's settle evidence (None when Newton converged).
+    pub fallback_settle: Option<SettleEvidence>,
+    /// Stretches at the period's start on the orbit.
+    pub orbit_lambda: Vec<f64>,
+    pub elements: usize,
+    pub rtol: f64,
+    pub stick: String,
+    /// Integrator work over all period integrations.
+    pub solver: crate::counters::Counters,
+}
+
+/// The 0-based cycle to shoot on: late enough that the thermal lag's start-up transient (it
+/// decays as exp(-t / thermal_lag) from a gel that starts at the bath temperature) is below
+/// 1e-14 of the swing, and at least `initial_cycles`.
+pub fn shooting_cycle(s: &Scenario, initial_cycles: u32) -> u32 {
+    let lag = s.kinetics.thermal_lag;
+    let period = s.schedule.period();
+    let transient = if lag > 0.0 {
+        (lag * 14.0 * std::f64::consts::LN_10 / period).ceil() as u32
+    } else {
+        0
+    };
+    transient.max(initial_cycles)
+}
+
+struct Shooter<'a> {
+    map: PeriodMap,
+    cycle: u32,
+    stop: &'a dyn Fn() -> bool,
+    dx: f64,
+}
+
+impl Shooter<'_> {
+    fn apply(&mut self, u: &[f64]) -> Result<PeriodOutcome, SimError> {
+        self.map.apply(u, self.cycle, self.stop)
+    }
+    /// Step (centre displacement) of a period from u to its outcome.
+    fn step(&self, u: &[f64], out: &PeriodOutcome) -> f64 {
+        let l0: f64 = u.iter().sum::<f64>() * self.dx;
+        let l1: f64 = out.lambda.iter().sum::<f64>() * self.dx;
+        out.back_advance_m + 0.5 * (l1 - l0)
+    }
+}
+
+fn inf_norm(r: &[f64]) -> f64 {
+    // NaN-propagating (f64::max would drop it)
+    r.iter().fold(0.0f64, |m, x| {
+        if x.is_nan() || m.is_nan() {
+            f64::NAN
+        } else {
+            m.max(x.abs())
+        }
+    })
+}
+
+fn l2(r: &[f64]) -> f64 {
+    r.iter().map(|x| x * x).sum::<f64>().sqrt()
+}
+
+fn residual(u: &[f64], out: &PeriodOutcome) -> Vec<f64> {
+    out.lambda.iter().zip(u).map(|(a, b)| a - b).collect()
+}
+
+/// Solve the periodic orbit of scenario `s` (its schedule's `cycles` and `settle_rtol` are
+/// ignored). Errors only for an integration failure or an interrupt; a Newton failure falls
+/// back to integration and says so in the result.
+pub fn solve(
+    s: &Scenario,
+    opts: &PeriodicOptions,
+    stop: &dyn Fn() -> bool,
+) -> Result<PeriodicResult, SimError> {
+    let start = Instant::now();
+    let m0 = opts.initial_cycles.max(1);
+    let cycle = shooting_cycle(s, m0);
+    // room for the fallback's cycles after the shooting cycle is not needed: every period is
+    // integrated under the shooting cycle's forcing
+    let map = PeriodMap::new(s, cycle + 1);
+    let dx = map.dx();
+    let n = map.elements();
+    let mut sh = Shooter {
+        map,
+        cycle,
+        stop,
+        dx,
+    };
+    let tol = opts.tol.unwrap_or((100.0 * s.numerics.rtol).max(1e-12));
+    let delta = opts
+        .fd_delta
+        .unwrap_or_else(|| (100.0 * s.numerics.rtol).sqrt().clamp(1e-7, 1e-2));
+
+    // initial cycles from the reference state, the last one under the shooting cycle's
+    // forcing: base = state at its start, f_base = Phi(base)
+    let mut u = vec![1.0; n];
+    for k in 0..m0 - 1 {
+        let c = cycle + 1 - m0 + k;
+        u = sh.map.apply(&u, c, stop)?.lambda;
+    }
+    let mut base = u;
+    let mut f_base = sh.apply(&base)?;
+    let mut r = residual(&base, &f_base);
+    let mut res = inf_norm(&r);
+
+    let mut history = Vec::new();
+    let mut last_krylov: Option<Krylov> = None;
+    let mut jv = 0usize;
+    let mut converged = false;
+    let mut fallback_reason = None;
+    let mut used_min_norm = false;
+    let mut at_floor = false;
+    for it in 0..=opts.max_newton {
+        let step_here = sh.step(&base, &f_base);
+        if res.is_finite() && res <= tol {
+            history.push(NewtonRecord {
+                iteration: it,
+                residual: res,
+                step_m: step_here,
+                krylov_dimension: 0,
+                min_norm: false,
+                halvings: 0,
+            });
+            converged = true;
+            break;
+        }
+        if !res.is_finite() {
+            fallback_reason = Some(format!(
+                "the cycle residual became {res} at Newton iteration {it}"
+            ));
+            break;
+        }
+        if it == opts.max_newton {
+            fallback_reason = Some(format!(
+                "no convergence in {} Newton iterations (residual {res:.2e} > tol {:.0e})",
+                opts.max_newton, tol
+            ));
+            break;
+        }
+        if sh.map.integrations >= opts.max_integrations {
+            fallback_reason = Some(format!(
+                "the budget of {} period integrations was spent (residual {res:.2e} > tol {:.0e})",
+                opts.max_integrations, tol
+            ));
+            break;
+        }
+        // GMRES on (M - I) d = -r, M v = (Phi(base + eps v) - Phi(base)) / eps
+        let b: Vec<f64> = r.iter().map(|x| -x).collect();
+        let budget = opts
+            .max_integrations
+            .saturating_sub(sh.map.integrations + 1)
+            .max(1);
+        let mut apply = |v: &[f64], out: &mut Vec<f64>| -> Result<(), SimError> {
+            let eps = delta / l2(v).max(f64::MIN_POSITIVE);
+            let trial: Vec<f64> = base.iter().zip(v).map(|(a, x)| a + eps * x).collect();
+            let f = sh.apply(&trial)?;
+            jv += 1;
+            out.clear();
+            out.extend(
+                f.lambda
+                    .iter()
+                    .zip(&f_base.lambda)
+                    .zip(v)
+                    .map(|((a, b), x)| (a - b) / eps - x),
+            );
+            Ok(())
+        };
+        let k = gmres(
+            &b,
+            opts.forcing,
+            opts.max_krylov.min(budget),
+            opts.singular_cut,
+            &mut apply,
+        )?;
+        let near_one = k
+            .ritz()
+            .iter()
+            .any(|t| (t.re.powi(2) + t.im.powi(2)).sqrt() < opts.neutral_tol);
+        // the full step first; the minimum-norm step when a multiplier sits at 1 or the full
+        // step does not reduce the residual; halved up to 3 times
+        let mut candidates: Vec<(bool, &Vec<f64>)> = Vec::new();
+        if !(near_one && k.dropped > 0) {
+            candidates.push((false, &k.solution));
+        }
+        if k.dropped > 0 {
+            candidates.push((true, &k.min_norm_solution));
+        }
+        let mut accepted = None;
+        'search: for (min_norm, d) in candidates {
+            let mut scale = 1.0;
+            for halvings in 0..4 {
+                let trial: Vec<f64> = base.iter().zip(d).map(|(a, x)| a + scale * x).collect();
+                let f = match sh.apply(&trial) {
+                    Ok(f) => f,
+                    // an inadmissible trial is a too-long step: halve it
+                    Err(SimError::Solver { .. }) => {
+                        scale *= 0.5;
+                        continue;
+                    }
+                    Err(e) => return Err(e),
+                };
+                let rt = residual(&trial, &f);
+                let nt = inf_norm(&rt);
+                if nt.is_finite() && nt < res {
+                    accepted = Some((trial, f, rt, nt, min_norm, halvings));
+                    break 'search;
+                }
+                scale *= 0.5;
+            }
+        }
+        history.push(NewtonRecord {
+            iteration: it,
+            residual: res,
+            step_m: step_here,
+            krylov_dimension: k.dimension,
+            min_norm: accepted.as_ref().is_some_and(|a| a.4),
+            halvings: accepted.as_ref().map_or(0, |a| a.5),
+        });
+        last_krylov = Some(k);
+        match accepted {
+            Some((trial, f, rt, nt, min_norm, _)) => {
+                used_min_norm |= min_norm;
+                base = trial;
+                f_base = f;
+                r = rt;
+                res = nt;
+            }
+            None if res <= 10.0 * tol => {
+                // the residual is at the period map's noise floor: no step can reduce it
+                converged = true;
+                at_floor = true;
+                break;
+            }
+            None => {
+                fallback_reason = Some(format!(
+                    "the Newton step from residual {res:.2e} did not reduce it (full, minimum-norm \
+                     and halved steps tried) at iteration {it}: the period map is not smooth \
+                     enough here, or the residual is at the integration's noise floor"
+                ));
+                break;
+            }
+        }
+    }
+
+    // multipliers from the last Krylov space; at a first-guess convergence, from a short
+    // Arnoldi run at the orbit
+    if last_krylov.is_none() && converged {
+        let b: Vec<f64> = (0..n).map(|e| (1.0 + e as f64).sin()).collect();
+        let mut apply = |v: &[f64], out: &mut Vec<f64>| -> Result<(), SimError> {
+            let eps = delta / l2(v).max(f64::MIN_POSITIVE);
+            let trial: Vec<f64> = base.iter().zip(v).map(|(a, x)| a + eps * x).collect();
+            let f = sh.apply(&trial)?;
+            jv += 1;
+            out.clear();
+            out.extend(
+                f.lambda
+                    .iter()
+                    .zip(&f_base.lambda)
+                    .zip(v)
+                    .map(|((a, b), x)| (a - b) / eps - x),
+            );
+            Ok(())
+        };
+        last_krylov = Some(gmres(&b, 1e-3, 6, opts.singular_cut, &mut apply)?);
+    }
+    let multipliers: Vec<Multiplier> = {
+        let mut m: Vec<Multiplier> = last_krylov
+            .as_ref()
+            .map(|k| k.ritz())
+            .unwrap_or_default()
+            .into_iter()
+            .map(|t| {
+                let (re, im) = (t.re + 1.0, t.im);
+                let modulus = (re * re + im * im).sqrt();
+                Multiplier {
+                    re,
+                    im,
+                    modulus,
+                    ritz_residual: t.residual,
+                    cycles_per_decade: (modulus < 1.0 && modulus > 0.0)
+                        .then(|| -1.0 / modulus.log10()),
+                }
+            })
+            .collect();
+        m.sort_by(|a, b| b.modulus.total_cmp(&a.modulus));
+        m
+    };
+    let near_one = multipliers
+        .iter()
+        .find(|m| ((m.re - 1.0).powi(2) + m.im.powi(2)).sqrt() < opts.neutral_tol);
+    let exact = s.friction.stick == StickLaw::Exact;
+    let newton_iterations = history.len().saturating_sub(1);
+
+    let (reading, mut detail) = match (converged, near_one) {
+        (false, _) => (
+            Reading::Unresolved,
+            "Newton did not converge; the step is the fallback integration's".to_string(),
+        ),
+        (true, Some(m)) if exact => (
+            Reading::NeutralFamily,
+            format!(
+                "a multiplier at 1 (mu = {:.6}{:+.1e}i, within {:.0e}) under the exact stick \
+                 law: an exactly stuck core makes the orbit one of a family; {} Newton steps \
+                 picked this member",
+                m.re,
+                m.im,
+                opts.neutral_tol,
+                if used_min_norm {
+                    "minimum-norm"
+                } else {
+                    "full"
+                }
+            ),
+        ),
+        (true, Some(m)) => (
+            Reading::Creeping,
+            format!(
+                "a multiplier at 1 (mu = {:.6}{:+.1e}i, within {:.0e}) under the regularised \
+                 stick law: a creeping mode, a transient along it lasts ~{:.0} cycles",
+                m.re,
+                m.im,
+                opts.neutral_tol,
+                1.0 / (1.0 - m.modulus).abs().max(f64::MIN_POSITIVE)
+            ),
+        ),
+        (true, None) => (
+            Reading::Isolated,
+            match multipliers.first() {
+                Some(m) => format!(
+                    "isolated orbit: dominant multiplier |mu| = {:.4} (a transient decays tenfold \
+                     in {} cycles)",
+                    m.modulus,
+                    m.cycles_per_decade
+                        .map_or("-".to_string(), |c| format!("{c:.1}"))
+                ),
+                None => "isolated orbit".to_string(),
+            },
+        ),
+    };
+
+    if at_floor {
+        detail.push_str(&format!(
+            "; Newton stopped at the integration's noise floor (residual {res:.1e}, within 10x \
+             the tolerance {tol:.0e}; tighten numerics.rtol to go lower)"
+        ));
+    }
+    let mut fallback_settle = None;
+    let (step, method) = if converged {
+        (sh.step(&base, &f_base), "newton-krylov")
+    } else {
+        // fall back to integrating periods from the best iterate until settled
+        let l0 = sh.map.dx() * n as f64;
+        let mut ev = SettleEvidence::new(opts.fallback_rtol.max(300.0 * s.numerics.rtol), true);
+        let mut cycles = Vec::new();
+        let mut u = base.clone();
+        let mut f = f_base.clone();
+        let mut step = sh.step(&u, &f);
+        for index in 1..=opts.fallback_cycles {
+            step = sh.step(&u, &f);
+            cycles.push(crate::observe::CycleRecord {
+                index,
+                step_m: step,
+                centre_m: 0.0,
+                length_m: f.lambda.iter().sum::<f64>() * dx,
+                alpha_swell: None,
+                alpha_deswell: None,
+                eps_max: 0.0,
+                eps_ap: None,
+                eps_back_swell: 0.0,
+                eps_front_swell: 0.0,
+                stuck_length_m: 0.0,
+                max_sign_changes: 0,
+            });
+            if ev.end_cycle(&cycles, l0) {
+                break;
+            }
+            u = f.lambda.clone();
+            f = sh.apply(&u)?;
+        }
+        base = u;
+        r = residual(&base, &f);
+        res = inf_norm(&r);
+        fallback_settle = Some(ev);
+        (step, "integration")
+    };
+    let period = sh.map.period();
+    let length = base.iter().sum::<f64>() * dx;
+    Ok(PeriodicResult {
+        scenario: s.name.clone(),
+        method: method.to_string(),
+        converged,
+        fallback_reason,
+        reading,
+        reading_detail: detail,
+        step_m: step,
+        speed_m_per_s: step / period,
+        period_s: period,
+        length_m: length,
+        cycle_residual: res,
+        tol,
+        period_integrations: sh.map.integrations,
+        initial_cycles: m0,
+        newton_iterations,
+        jacobian_vector_products: jv,
+        shooting_cycle: cycle,
+        multipliers,
+        fd_delta: delta,
+        history,
+        fallback_settle,
+        orbit_lambda: base,
+        elements: n,
+        rtol: s.numerics.rtol,
+        stick: s.friction.stick.name().to_string(),
+        solver: crate::counters::Counters {
+            wall_time_s: start.elapsed().as_secs_f64(),
+            ..sh.map.counters.clone()
+        },
+    })
+}
+
+/// The dense monodromy matrix M = dPhi/du at the orbit of `r` by forward differences of
+/// period integrations, column by column with the solver's difference step (N + 1
+/// integrations: for checking the Krylov multipliers at small N).
+pub fn dense_monodromy(
+    s: &Scenario,
+    r: &PeriodicResult,
+    stop: &dyn Fn() -> bool,
+) -> Result<nalgebra::DMatrix<f64>, SimError> {
+    let n = r.orbit_lambda.len();
+    let mut map = PeriodMap::new(s, r.shooting_cycle + 1);
+    let base = map.apply(&r.orbit_lambda, r.shooting_cycle, stop)?;
+    let mut m = nalgebra::DMatrix::zeros(n, n);
+    let mut u = r.orbit_lambda.clone();
+    for j in 0..n {
+        u[j] += r.fd_delta;
+        let f = map.apply(&u, r.shooting_cycle, stop)?;
+        u[j] = r.orbit_lambda[j];
+        for i in 0..n {
+            m[(i, j)] = (f.lambda[i] - base.lambda[i]) / r.fd_delta;
+        }
+    }
+    Ok(m)
+}

@@ -1,0 +1,259 @@
+//! The periodic-orbit solver and the settle criterion (docs/periodic.md). The default suite
+//! holds the cheap checks (N = 25 or short runs); the long brute-force comparisons are
+//! ignored tests (`cargo test --release --test periodic -- --ignored --nocapture`).
+
+use gelcrawl::periodic::{self, PeriodicOptions, Reading};
+use gelcrawl::scenario::{self, Scenario};
+use gelcrawl::simulate::{self, RunResult, StepEvent};
+
+fn scenario(overrides: &[&str]) -> Scenario {
+    let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+    scenario::load(None, &o).expect("valid overrides").scenario
+}
+
+fn run(s: &Scenario) -> RunResult {
+    let mut quiet = |_: &StepEvent| -> Result<(), String> { Ok(()) };
+    simulate::run(s, &mut quiet, &|| false).expect("the run succeeds")
+}
+
+const FAST_40: [&str; 3] = [
+    "schedule.t_cold=40 s",
+    "schedule.t_hot=120 s",
+    "schedule.t_ramp=2 s",
+];
+const FAST_20: [&str; 3] = [
+    "schedule.t_cold=20 s",
+    "schedule.t_hot=60 s",
+    "schedule.t_ramp=2 s",
+];
+
+fn with(base: &[&str], extra: &[&str]) -> Scenario {
+    let all: Vec<&str> = base.iter().chain(extra).copied().collect();
+    scenario(&all)
+}
+
+#[test]
+fn krylov_multipliers_match_the_dense_monodromy_at_n25() {
+    // the 40 s / 120 s schedule at N = 25, rtol 1e-9: the Ritz values of the last Newton
+    // step's Krylov space against the eigenvalues of the dense monodromy matrix (25 + 1
+    // period integrations, nalgebra's Schur decomposition)
+    let s = with(&FAST_40, &["numerics.elements=25", "numerics.rtol=1e-9"]);
+    let r = periodic::solve(&s, &PeriodicOptions::default(), &|| false).unwrap();
+    assert!(r.converged, "{:?}", r.fallback_reason);
+    assert!(r.step_m.is_finite() && r.step_m > 0.0);
+    let m = periodic::dense_monodromy(&s, &r, &|| false).unwrap();
+    let mut dense: Vec<(f64, f64)> = m
+        .complex_eigenvalues()
+        .iter()
+        .map(|z| (z.re, z.im))
+        .collect();
+    dense.sort_by(|a, b| b.0.hypot(b.1).total_cmp(&a.0.hypot(a.1)));
+    eprintln!(
+        "dense monodromy eigenvalues (largest first): {:?}",
+        &dense[..6]
+    );
+    eprintln!("Krylov multipliers: {:?}", r.multipliers);
+    // the dominant multiplier is resolved by the Krylov space: same modulus within the
+    // difference quotients' error (delta ~ 3e-4 gives O(1e-3) in M) plus its Ritz residual
+    let k = r.multipliers[0];
+    let d = dense[0];
+    let tol = 5e-3 + k.ritz_residual;
+    assert!(
+        (k.modulus - d.0.hypot(d.1)).abs() < tol,
+        "dominant multiplier: Krylov {} vs dense {:?} (tol {tol})",
+        k.modulus,
+        d
+    );
+    // every well-resolved Ritz value (residual < 1e-2) is within its residual (+ the
+    // difference error) of some dense eigenvalue
+    for mu in r.multipliers.iter().filter(|m| m.ritz_residual < 1e-2) {
+        let nearest = dense
+            .iter()
+            .map(|z| (z.0 - mu.re).hypot(z.1 - mu.im))
+            .fold(f64::INFINITY, f64::min);
+        assert!(
+            nearest < 5e-3 + mu.ritz_residual,
+            "{mu:?}: nearest {nearest}"
+        );
+    }
+    // a stable orbit: every multiplier inside the unit circle (finite, so no NaN slips by)
+    for z in &dense {
+        let modulus = z.0.hypot(z.1);
+        assert!(modulus.is_finite() && modulus < 1.0, "{z:?}");
+    }
+}
+
+#[test]
+fn the_orbit_is_a_fixed_point_of_one_more_period() {
+    // the orbit's stretches come back after a period (cycle residual within the tolerance)
+    // and its step is the step of that period
+    let s = with(&FAST_20, &["numerics.elements=25", "numerics.rtol=1e-9"]);
+    let r = periodic::solve(&s, &PeriodicOptions::default(), &|| false).unwrap();
+    assert!(r.converged);
+    assert!(
+        r.cycle_residual <= r.tol,
+        "{} > {}",
+        r.cycle_residual,
+        r.tol
+    );
+    assert_eq!(r.reading, Reading::Isolated);
+    assert!(r.period_integrations >= 3, "{}", r.period_integrations);
+    let mut map = periodic::map::PeriodMap::new(&s, r.shooting_cycle + 1);
+    let out = map
+        .apply(&r.orbit_lambda, r.shooting_cycle, &|| false)
+        .unwrap();
+    let worst = out
+        .lambda
+        .iter()
+        .zip(&r.orbit_lambda)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    assert!(worst.is_finite() && worst <= r.tol, "{worst}");
+    // the step over it: the back end's advance (the length returns)
+    assert!(
+        (out.back_advance_m - r.step_m).abs() <= 1e-6 * r.step_m,
+        "{} vs {}",
+        out.back_advance_m,
+        r.step_m
+    );
+}
+
+#[test]
+fn friction_locked_orbit_is_never_a_silent_answer() {
+    // s/w = 0.3 (friction-locked in the paper's regime): the solver converges and reports
+    // its multipliers, or says the orbit creeps (a multiplier at 1), or says it fell back
+    let s = scenario(&[
+        "friction.s_over_w=0.3",
+        "numerics.elements=25",
+        "numerics.rtol=1e-9",
+    ]);
+    let r = periodic::solve(&s, &PeriodicOptions::default(), &|| false).unwrap();
+    eprintln!(
+        "s/w = 0.3: {:?}, {}, step {:e} m, {} integrations, multipliers {:?}",
+        r.reading, r.reading_detail, r.step_m, r.period_integrations, r.multipliers
+    );
+    assert!(r.step_m.is_finite());
+    match r.reading {
+        Reading::Isolated => {
+            assert!(r.converged && r.cycle_residual <= 10.0 * r.tol);
+            assert!(!r.multipliers.is_empty());
+            assert!(
+                r.multipliers
+                    .iter()
+                    .all(|m| (m.modulus - 1.0).abs() >= 2e-2)
+            );
+        }
+        Reading::Creeping | Reading::NeutralFamily => {
+            assert!(r.converged);
+            assert!(r.multipliers.iter().any(|m| (m.modulus - 1.0).abs() < 2e-2));
+        }
+        Reading::Unresolved => {
+            assert!(!r.converged);
+            assert!(r.fallback_reason.is_some());
+            assert!(r.fallback_settle.is_some());
+        }
+    }
+}
+
+#[test]
+fn settle_criterion_stops_the_run_and_reports_the_settled_step() {
+    // the default schedule at N = 25, rtol 1e-8: settles within 12 cycles to 1e-4; the run
+    // stops at the settle cycle, whose step is the settled step
+    let s = scenario(&[
+        "numerics.elements=25",
+        "numerics.rtol=1e-8",
+        "schedule.cycles=12",
+        "schedule.settle_rtol=1e-4",
+    ]);
+    let r = run(&s);
+    let k = r.settle.settled_cycle.expect("settles");
+    assert_eq!(r.cycles.len(), k, "stops at the settle cycle");
+    assert!(k >= 3 && k < 12, "{k}");
+    let last = r.cycles.last().unwrap().step_m;
+    assert_eq!(r.settled_step_m, Some(last));
+    // the evidence: the last two changes below the tolerance, an earlier one not
+    let n = r.settle.step_changes.len();
+    assert!(r.settle.step_changes[n - 1] < 1e-4 && r.settle.step_changes[n - 2] < 1e-4);
+    assert!(
+        r.settle.step_changes[0] >= 1e-4,
+        "{:?}",
+        r.settle.step_changes
+    );
+    // beside the least-squares steady step, which still holds the transient of cycle 2
+    let lsq = r.mean_step_steady_m.unwrap();
+    assert!(lsq.is_finite() && lsq < last, "{lsq} vs {last}");
+}
+
+#[test]
+fn a_run_that_cannot_settle_says_so() {
+    // two cycles cannot show two consecutive small changes
+    let s = scenario(&[
+        "numerics.elements=25",
+        "schedule.cycles=2",
+        "schedule.settle_rtol=1e-4",
+    ]);
+    let r = run(&s);
+    assert_eq!(r.cycles.len(), 2);
+    assert_eq!(r.settle.settled_cycle, None);
+    assert_eq!(r.settled_step_m, None);
+    let text = gelcrawl::report::settle_line(&r);
+    assert!(text.contains("NOT settled"), "{text}");
+}
+
+/// The brute-force reference: run until the cycle-to-cycle change is below `rtol` for two
+/// consecutive cycles (at most `cycles`).
+fn brute_force(base: &[&str], numerics: &[&str], rtol: f64, cycles: u32) -> RunResult {
+    let settle = format!("schedule.settle_rtol={rtol}");
+    let cyc = format!("schedule.cycles={cycles}");
+    let extra: Vec<&str> = numerics
+        .iter()
+        .copied()
+        .chain([
+            settle.as_str(),
+            cyc.as_str(),
+            "numerics.max_steps=100000000",
+        ])
+        .collect();
+    run(&with(base, &extra))
+}
+
+fn compare(name: &str, base: &[&str]) -> (f64, usize, usize) {
+    let numerics = ["numerics.rtol=1e-11", "numerics.atol=1e-13"];
+    let s = with(base, &numerics);
+    let p = periodic::solve(&s, &PeriodicOptions::default(), &|| false).unwrap();
+    let b = brute_force(base, &numerics, 1e-6, 2000);
+    let k = b.settle.settled_cycle.expect("the brute-force run settles");
+    let step = b.settled_step_m.unwrap();
+    let rel = (p.step_m - step).abs() / step;
+    eprintln!(
+        "{name}: periodic {:.10e} m ({} period integrations, {:?}, multipliers {:?}); brute force \
+         {step:.10e} m settled at cycle {k}; relative difference {rel:.2e}",
+        p.step_m,
+        p.period_integrations,
+        p.reading,
+        p.multipliers
+            .iter()
+            .take(3)
+            .map(|m| m.modulus)
+            .collect::<Vec<_>>()
+    );
+    (rel, p.period_integrations, k)
+}
+
+#[test]
+#[ignore = "long brute-force reference runs (minutes)"]
+fn periodic_step_agrees_with_long_runs_on_fast_schedules() {
+    // rtol 1e-11 on both sides: at 1e-9 the brute force's step wanders by ~1e-5 relative from
+    // cycle to cycle (its x_0 error grows with the distance travelled), docs/periodic.md
+    for (name, base) in [("40 s / 120 s", &FAST_40), ("20 s / 60 s", &FAST_20)] {
+        let (rel, integrations, cycles) = compare(name, base);
+        assert!(rel < 1e-5, "{name}: {rel}");
+        eprintln!(
+            "{name}: {integrations} period integrations vs {cycles} cycles ({:.2} of them)",
+            integrations as f64 / cycles as f64
+        );
+    }
+    let (rel, integrations, cycles) = compare("default", &[]);
+    assert!(rel < 1e-5, "default: {rel}");
+    assert!(integrations <= cycles, "{integrations} > {cycles}");
+}
