@@ -127,6 +127,9 @@ pub(super) struct HeatmapArgs {
     /// to pick one slice of a grid of more than two axes. Repeatable.
     #[arg(long = "where", value_name = "COLUMN=VALUE")]
     pub filters: Vec<String>,
+    /// Mark the cell of the largest value (with its value and place in the legend).
+    #[arg(long)]
+    pub mark_max: bool,
     #[command(flatten)]
     pub out: OutputArgs,
 }
@@ -173,6 +176,7 @@ pub(super) fn plot(args: &PlotArgs) -> Result<(), Failure> {
                 y: a.y.clone(),
                 value: a.value.clone(),
                 filters: a.filters.clone(),
+                mark_max: a.mark_max,
             };
             (&a.out, plot::heatmap::figures(&options).map_err(failure)?)
         }

@@ -64,6 +64,9 @@ fn small_lsq(hbar: &DMatrix<f64>, beta: f64, cut: f64) -> (DVector<f64>, DVector
     (full, trunc, dropped, res)
 }
 
+/// The operator of [`gmres`]: writes A v into its second argument, or fails.
+pub type Operator<'a, E> = dyn FnMut(&[f64], &mut Vec<f64>) -> Result<(), E> + 'a;
+
 /// GMRES on A d = b from d = 0, with A applied by `apply` (which may fail), stopping when the
 /// relative residual is below `rtol` or after `max_dim` applications. Modified Gram-Schmidt
 /// with one reorthogonalisation (the space is small and A's applications are period
@@ -73,7 +76,7 @@ pub fn gmres<E>(
     rtol: f64,
     max_dim: usize,
     cut: f64,
-    apply: &mut dyn FnMut(&[f64], &mut Vec<f64>) -> Result<(), E>,
+    apply: &mut Operator<'_, E>,
 ) -> Result<Krylov, E> {
     let n = b.len();
     let beta = norm(b);

@@ -20,6 +20,8 @@ pub struct HeatmapOptions {
     pub y: String,
     pub value: String,
     pub filters: Vec<String>,
+    /// Mark the cell of the largest value (e.g. the optimum of a timing study).
+    pub mark_max: bool,
 }
 
 /// The grid of the colour map.
@@ -35,6 +37,8 @@ pub struct Heat {
     /// cells\[iy\]\[ix\]: the value (displayed unit), None when missing.
     pub cells: Vec<Vec<Option<f64>>>,
     pub filters: Vec<String>,
+    /// The marked cell (x, y, value; displayed units): the largest value, with --mark-max.
+    pub marked: Option<(f64, f64, f64)>,
 }
 
 fn index_of(values: &[f64], v: f64) -> usize {
@@ -134,6 +138,20 @@ pub fn heat(sweep: &Sweep, a: &HeatmapOptions) -> Result<Heat> {
         x: qx,
         y: qy,
         value: qv,
+        marked: if a.mark_max {
+            cells
+                .iter()
+                .enumerate()
+                .flat_map(|(iy, row)| {
+                    row.iter()
+                        .enumerate()
+                        .filter_map(move |(ix, v)| v.map(|v| (ix, iy, v)))
+                })
+                .max_by(|a, b| a.2.total_cmp(&b.2))
+                .map(|(ix, iy, v)| (xs[ix], ys[iy], v))
+        } else {
+            None
+        },
         xs,
         ys,
         cells,
@@ -182,6 +200,9 @@ fn capitalised(s: &str) -> String {
     }
 }
 
+/// The marker of the largest cell: red, off the viridis scale.
+const MARK: RGBColor = RGBColor(220, 30, 30);
+
 struct HeatFigure<'a>(&'a Heat);
 
 impl Figure for HeatFigure<'_> {
@@ -192,11 +213,20 @@ impl Figure for HeatFigure<'_> {
     ) -> Result<(), String> {
         let h = self.0;
         let any_missing = h.cells.iter().flatten().any(Option::is_none);
-        let legend = if any_missing {
+        let mut legend = if any_missing {
             vec![Look::patch("no value (missing or failed point)", MISSING)]
         } else {
             Vec::new()
         };
+        if let Some((mx, my, mv)) = h.marked {
+            legend.push(Look::patch(
+                format!(
+                    "largest: {:.4} ({}) at {} = {:.4}, {} = {:.4}",
+                    mv, h.value.header, h.x.label, mx, h.y.label, my
+                ),
+                MARK,
+            ));
+        }
         let mut subtitle = h.source.clone();
         if !h.filters.is_empty() {
             subtitle.push_str(&format!(" where {}", h.filters.join(", ")));
@@ -255,6 +285,15 @@ impl Figure for HeatFigure<'_> {
                 })
             }))
             .m()?;
+        if let Some((mx, my, _)) = h.marked {
+            chart
+                .draw_series(std::iter::once(Circle::new(
+                    (mx, my),
+                    k.px(9.0),
+                    MARK.stroke_width(k.upx(3.0)),
+                )))
+                .m()?;
+        }
         // the colour bar
         let span = range.end - range.start;
         let mut cb = ChartBuilder::on(&bar)
