@@ -301,3 +301,51 @@ fn settled_bench_grid_agrees_with_long_runs() {
     );
     assert!(worst_abs < 1e-5, "{worst_abs}");
 }
+
+#[test]
+fn run_periodic_prints_the_orbit_and_its_json() {
+    // the CLI entry: `gelcrawl run --periodic`, text and JSON (SI)
+    let bin = env!("CARGO_BIN_EXE_gelcrawl");
+    let args = [
+        "run",
+        "--periodic",
+        "-q",
+        "--set",
+        "numerics.elements=20",
+        "--set",
+        "numerics.rtol=1e-8",
+    ];
+    let out = std::process::Command::new(bin).args(args).output().unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8_lossy(&out.stdout);
+    for part in [
+        "orbit step",
+        "Floquet multipliers",
+        "period integrations",
+        "reading",
+    ] {
+        assert!(text.contains(part), "{part}: {text}");
+    }
+    let out = std::process::Command::new(bin)
+        .args(args)
+        .arg("--json")
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["converged"], true, "{v}");
+    let step = v["step_m"].as_f64().unwrap();
+    // the default crawler's orbit step, ~3.2 mm (N = 20 shifts it by a few percent)
+    assert!(step > 2.5e-3 && step < 4e-3, "{step}");
+    assert!(v["period_integrations"].as_u64().unwrap() >= 3);
+    // a recording makes no sense for an orbit: refused with exit 2
+    let out = std::process::Command::new(bin)
+        .args(["run", "--periodic", "-o", "x.mcap"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+}

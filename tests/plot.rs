@@ -472,6 +472,47 @@ fn steps_plot_the_sweep_values_and_the_optimum() {
 }
 
 #[test]
+fn heatmap_marks_the_largest_cell() {
+    // --mark-max: the legend names the largest value and its cell, which is the largest of
+    // the CSV it writes
+    let dir = tempfile::tempdir().unwrap();
+    let (sweep, _) = sweep_csv(dir.path());
+    let out = dir.path().join("out");
+    let s = sweep.to_str().unwrap();
+    plot_into(
+        &out,
+        &[
+            "heatmap",
+            s,
+            "--x",
+            "geometry.confinement",
+            "--y",
+            "friction.s_over_w",
+            "--mark-max",
+        ],
+    );
+    let t = Csv::read(&out.join("heatmap.csv"));
+    let v: Vec<f64> = t
+        .numbers("speed_cm_per_min")
+        .into_iter()
+        .flatten()
+        .collect();
+    let best = v.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+    assert!(best.is_finite());
+    let k = v.iter().position(|x| *x == best).unwrap();
+    let x: f64 = t.rows[k][0].parse().unwrap();
+    let y: f64 = t.rows[k][1].parse().unwrap();
+    assert_figure(
+        &out,
+        "heatmap",
+        &[&format!(
+            "largest: {best:.4} (speed_cm_per_min) at geometry.confinement = {x:.4}, \
+             friction.s_over_w = {y:.4}"
+        )],
+    );
+}
+
+#[test]
 fn heatmap_colours_the_chosen_column() {
     let dir = tempfile::tempdir().unwrap();
     let (sweep, rows) = sweep_csv(dir.path());
