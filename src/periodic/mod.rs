@@ -438,7 +438,22 @@ pub fn solve(
     let newton_iterations = history.len().saturating_sub(1);
 
     let (reading, mut detail) = match (converged, near_one) {
-        (false, _) => (
+        (false, Some(m)) => (
+            Reading::Unresolved,
+            format!(
+                "Newton did not converge; its Krylov space has a multiplier at 1 (mu = \
+                 {:.6}{:+.1e}i): {}; the step is the fallback integration's",
+                m.re,
+                m.im,
+                if exact {
+                    "the neutral directions of an exactly stuck core (exact stick law: the \
+                     orbit is one of a family, and the period map is not smooth there)"
+                } else {
+                    "a creeping mode (regularised stick law)"
+                }
+            ),
+        ),
+        (false, None) => (
             Reading::Unresolved,
             "Newton did not converge; the step is the fallback integration's".to_string(),
         ),
