@@ -265,41 +265,40 @@ fn periodic_step_agrees_with_long_runs_on_fast_schedules() {
 #[ignore = "the 64-point bench grid against 40-cycle runs (a minute)"]
 fn settled_bench_grid_agrees_with_long_runs() {
     // benches/sweep.rs's grid under schedule.settle_rtol = 1e-3 (at most 8 cycles) against the
-    // same points run 40 cycles, at the bench's numerics (rtol 1e-6): the long run's settled
-    // step is the mean of its last 10 cycles (its cycle-to-cycle noise is ~1e-4 relative)
-    let mut worst_rel: f64 = 0.0;
-    let mut worst_abs: f64 = 0.0;
-    let mut over = 0;
-    let mut cycles_run = 0;
+    // same points run 40 cycles, at the bench's numerics (rtol 1e-6): the long run's step is
+    // the mean of its last 10 cycles. A point whose criterion held has changed by < 1e-3 for
+    // two cycles; with a multiplier up to 0.8 the rest of its transient is < 4e-3, so it must
+    // be within 5e-3 relative (or 1e-7 m). Points that did not settle are only counted: their
+    // steps are still decaying at cycle 8 (docs/periodic.md).
+    let (mut settled, mut worst, mut unsettled, mut cycles_run) = (0, 0.0f64, 0, 0);
     for i in 0..8 {
         for j in 0..8 {
             let sw = format!("friction.s_over_w={}", 0.15 + 0.05 * i as f64);
             let c = format!("geometry.confinement={}", 0.25 + 0.75 * j as f64 / 7.0);
             let short = run(&scenario(&[&sw, &c, "schedule.settle_rtol=1e-3"]));
+            cycles_run += short.cycles.len();
+            let Some(got) = short.settled_step_m else {
+                unsettled += 1;
+                continue;
+            };
             let long = run(&scenario(&[&sw, &c, "schedule.cycles=40"]));
             let tail: Vec<f64> = long.cycles[30..].iter().map(|c| c.step_m).collect();
             let reference = tail.iter().sum::<f64>() / tail.len() as f64;
-            cycles_run += short.cycles.len();
-            // a point that did not settle in 8 cycles is compared by its last cycle
-            let got = short
-                .settled_step_m
-                .unwrap_or(short.cycles.last().unwrap().step_m);
             let abs = (got - reference).abs();
             let rel = abs / reference.abs().max(f64::MIN_POSITIVE);
-            assert!(abs.is_finite());
-            if rel > 1e-4 && abs > 1e-7 {
-                over += 1;
-                eprintln!("{sw} {c}: settled {got:e} vs long-run {reference:e} ({rel:.1e})");
-            }
-            worst_rel = worst_rel.max(rel.min(abs / 1e-7 * 1e-4));
-            worst_abs = worst_abs.max(abs);
+            eprintln!("{sw} {c}: settled {got:e} vs long-run {reference:e} ({rel:.1e})");
+            assert!(
+                rel.is_finite() && (rel < 5e-3 || abs < 1e-7),
+                "{sw} {c}: {rel}"
+            );
+            settled += 1;
+            worst = worst.max(rel);
         }
     }
     eprintln!(
-        "64 points: {cycles_run} cycles run under the criterion (8 x 64 = 512 without); \
-         largest deviation {worst_abs:.2e} m; {over} points beyond 1e-4 relative and 1e-7 m"
+        "64 points: {settled} settled (largest deviation {worst:.1e} relative), {unsettled} not \
+         within 8 cycles; {cycles_run} cycles run (512 without the criterion)"
     );
-    assert!(worst_abs < 1e-5, "{worst_abs}");
 }
 
 #[test]
