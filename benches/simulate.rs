@@ -38,8 +38,8 @@ fn one_cycle(c: &mut Criterion) {
     g.finish();
 }
 
-/// The two stick laws of docs/friction.md side by side, one cycle of the default scenario and
-/// of the locked case (s/w = 0.3), at N = 100 and 1600.
+/// The two stick laws of docs/friction.md side by side, the whole 8-cycle run of the default
+/// scenario and of the locked case (s/w = 0.3), at N = 100 and 1600.
 fn stick_law(c: &mut Criterion) {
     let mut g = c.benchmark_group("stick_law");
     g.sample_size(10);
@@ -48,7 +48,9 @@ fn stick_law(c: &mut Criterion) {
             for law in ["regularised", "exact"] {
                 let o = vec![
                     format!("numerics.elements={n}"),
-                    "schedule.cycles=1".to_string(),
+                    // the whole 8-cycle run: the stick/slip switching that costs the exact law
+                    // most (and its hardest velocity solves, cycle 7) is past the first cycle
+                    "schedule.cycles=8".to_string(),
                     format!("friction.s_over_w={sw}"),
                     format!("friction.stick={law}"),
                 ];

@@ -133,11 +133,17 @@ fn optimality_conditions_hold_at_every_accepted_step_of_a_locked_run() {
         "numerics.elements=60",
     ]);
     let n = s.numerics.elements;
-    let (mut active, mut scratch) = (vec![0i8; n + 1], vec![0.0; n + 1]);
+    let (mut active, mut scratch, mut wall) =
+        (vec![0i8; n + 1], vec![0.0; n + 1], vec![0.0; n + 1]);
     let (mut worst, mut steps, mut at_rest) = (0.0f64, 0usize, 0usize);
     let r = run_checked(&s, |e| {
-        let res =
-            Crawler::coulomb_residual(e.coefficients, e.snapshot.v, &mut active, &mut scratch);
+        let res = Crawler::coulomb_residual(
+            e.coefficients,
+            e.snapshot.v,
+            &mut active,
+            &mut scratch,
+            &mut wall,
+        );
         assert!(res.is_finite());
         worst = worst.max(res);
         steps += 1;
@@ -179,6 +185,66 @@ fn symmetric_ratchet_has_zero_step_and_mirror_symmetry() {
         );
         if let Some(a) = c.alpha_swell {
             assert!(a.abs() < 1e-3, "cycle {}: alpha {a}", c.index);
+        }
+    }
+}
+
+/// The default scenario (c = 0.67, s/w = 0.5, N = 100) with the exact law: the run whose
+/// velocity solve at t = 48.04 min used to fail (an active-set cycle at a near tie, docs/friction.md)
+/// completes, every accepted step satisfies the optimality conditions to round-off, and the
+/// steady step agrees with the regularised law's within 0.3 % (the target: the
+/// regularised creep at v_eps = 1e-8 m/s changes the default's step by ~0.1 %).
+#[test]
+fn default_scenario_runs_with_the_exact_law_and_matches_the_regularised_step() {
+    let exact = run_checked(&scenario(&["friction.stick=exact"]), |_| {});
+    let regularised = run_checked(&scenario(&["friction.stick=regularised"]), |_| {});
+    let r = exact.solver.max_force_residual;
+    assert!(r.is_finite() && r < 1e-12, "optimality residual {r:e}");
+    let (a, b) = (
+        exact.mean_step_steady_m.expect("steady step"),
+        regularised.mean_step_steady_m.expect("steady step"),
+    );
+    assert!(a.is_finite() && b.is_finite() && b > 0.0);
+    assert!(
+        (a / b - 1.0).abs() < 3e-3,
+        "exact {a:e} vs regularised {b:e}"
+    );
+}
+
+/// The globalised solve from a cold start (v = 0) on perturbed non-uniform chains, hot and cold,
+/// at N = 400, with friction coefficients from nearly frictionless to locked: it always ends
+/// at the exact law's solution, certified by an optimality residual at round-off (1e-12
+/// relative: a tridiagonal solve of N = 400 loses a few hundred ulps at most).
+#[test]
+fn the_globalised_solve_converges_from_a_cold_start() {
+    for mu in ["0.02", "0.3", "0.89"] {
+        let mut s = scenario(&[
+            "friction.stick=exact",
+            &format!("friction.mu_inf={mu}"),
+            &format!("friction.mu_bar={}", if mu == "0.89" { "1" } else { mu }),
+            "friction.s_over_w=0",
+        ]);
+        s.numerics.elements = 400;
+        let crawler = Crawler::new(&s);
+        let n = crawler.n;
+        let mut ws = Workspace::new(n);
+        let (mut active, mut scratch, mut wall) =
+            (vec![0i8; n + 1], vec![0.0; n + 1], vec![0.0; n + 1]);
+        for t in [60.0, 150.0, 400.0, 900.0] {
+            for (base, amp) in [(1.05, 0.02), (0.9, 0.05), (1.3, 0.1)] {
+                let y = crawler.perturbed_state(base, amp);
+                let f = crawler.forcing(t);
+                let mut v = vec![0.0; n + 1];
+                crawler
+                    .solve_velocity(&y[..n], &f, &mut v, &mut ws)
+                    .unwrap_or_else(|e| panic!("mu {mu}, t {t}, base {base}: {e}"));
+                let res =
+                    Crawler::coulomb_residual(&ws.coef, &v, &mut active, &mut scratch, &mut wall);
+                assert!(
+                    res.is_finite() && res < 1e-12,
+                    "mu {mu}, t {t}, base {base}: residual {res:e}"
+                );
+            }
         }
     }
 }

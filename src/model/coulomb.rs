@@ -17,13 +17,26 @@
 //! nodes and the sliding friction force on the others. That system is H with the stuck rows
 //! replaced by identity rows: tridiagonal, its non-trivial blocks principal submatrices of H, so
 //! one Thomas sweep without pivoting solves it in O(N). The iteration stops when the
-//! classification reproduces itself — then the conditions above hold exactly, and the stuck
-//! nodes are at rest exactly (v_i = 0.0) — or when the optimality residual, which involves no
-//! v_eps, is at round-off level (a node exactly at its capacity may flip between the sets).
+//! classification reproduces itself after a full step — then the conditions above hold exactly,
+//! and the stuck nodes are at rest exactly (v_i = 0.0) — or when the optimality residual, which
+//! involves no v_eps, is at round-off level (a node exactly at its capacity may flip between the
+//! sets).
+//!
+//! Globalisation (docs/friction.md): the plain iteration can cycle (two-sided bounds; a stretch
+//! classified sliding on both sides of its true stick point slides on the drag alone and
+//! overshoots), so every step is made a descent step of Psi. A full step is taken when it does
+//! not raise Psi; otherwise Psi is minimised exactly along the step direction (Psi is convex and
+//! piecewise quadratic along any line: one sorted pass over the nodes' sign changes). If the
+//! active-set direction is not a descent direction at all, the direction is that of the smooth
+//! quadratic Psi equals on the current face (nodes at rest held at rest, the others keeping their
+//! sign), releasing from rest the nodes whose wall force exceeds capacity, and as the last
+//! resort only the most violated one: the primal active-set step of convex quadratic
+//! programming (Nocedal & Wright, Numerical Optimization, 2nd ed., §16.5), which descends
+//! whenever v is not optimal. Psi decreases strictly at every step, and Psi is strictly convex
+//! (the drag), so the iteration cannot cycle.
 //! Every parameter of the method is in [`CoulombParameters`].
 
 use super::{Coefficients, Crawler, VelocityError, Workspace};
-use crate::friction::WallLaw;
 
 /// The numerical knobs of the exact-stick velocity solve, in one place. None of them changes
 /// the converged solution (the iteration ends on an exact classification or a round-off level
@@ -39,17 +52,26 @@ pub struct CoulombParameters {
     /// Relative size of the last step (against max |v|) below which a round-off residual ends
     /// the iteration although a node at a tie still flips its classification.
     pub step_tol: f64,
-    /// Active-set iterations after which, still unsettled, the iteration restarts from the
+    /// Round-off slack of the descent test of a full step: Psi may rise by this fraction of the
+    /// magnitude of the terms of its change (a full step at the solution changes Psi by
+    /// round-off only).
+    pub descent_slack: f64,
+    /// Iterations after which, still unsettled, the iteration restarts once from the
     /// minimiser of the regularised potential with `predictor_v_eps` (the line-searched Newton
-    /// of `velocity`, globally convergent): the plain active-set iteration can cycle, e.g. a
-    /// stretch sliding on the lubrication drag alone overshooting back and forth. The predictor
-    /// only supplies the starting classification; the answer is the exact law's.
+    /// of `velocity`): from a cold start the active-set iteration moves a stick/slip front by
+    /// about one node per iteration, the smooth Newton places it at once. A starting guess only
+    /// (its creeping nodes set at rest); the globalised iteration then ends at the exact law's
+    /// solution.
     pub predictor_after: usize,
     /// Regularisation velocity of that predictor [m/s] (not the scenario's v_eps).
     pub predictor_v_eps: f64,
+    /// Levels of the predictor's continuation: v_eps = predictor_v_eps, / 10, / 100, ...
+    pub predictor_levels: usize,
+    /// Iterations from one level's predictor before the next level is tried.
+    pub predictor_budget: usize,
     /// Predictor nodes slower than predictor_creep x predictor_v_eps start the iteration at rest.
     pub predictor_creep: f64,
-    /// Largest number of active-set iterations of one solve.
+    /// Largest number of iterations (linear solves) of one velocity solve.
     pub max_iterations: usize,
 }
 
@@ -59,28 +81,43 @@ pub const COULOMB: CoulombParameters = CoulombParameters {
     c_scale: 1.0,
     residual_tol: 1e-11,
     step_tol: 1e-12,
+    descent_slack: 1e-12,
     predictor_after: 8,
     predictor_v_eps: 1e-9,
+    predictor_levels: 5,
+    predictor_budget: 30,
     predictor_creep: 10.0,
-    max_iterations: 40,
+    max_iterations: 200,
 };
+
+/// Which nodes at rest loaded beyond capacity a primal active-set direction releases.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Release {
+    Pdas,
+    All,
+    None,
+    Worst,
+}
 
 /// Node classification codes stored in `Workspace::active`.
 pub const STUCK: i8 = 0;
 pub const FORWARD: i8 = 1;
 pub const BACKWARD: i8 = -1;
 
-/// One pass over the chain at v: the force the wall must supply lambda_i = -g_i(v), each node's
-/// next classification written to `active`, the right-hand side of the next Newton step
-/// (minus the residual of the active-set equations at v: g_i + cap+_i = 0 forward,
-/// g_i - cap-_i = 0 backward, v_i = 0 stuck) written to `rhs`, whether any classification
-/// changed, and the optimality residual of v relative to the force scale.
+/// One pass over the chain at v: the force the wall must supply lambda_i = -g_i(v) (written to
+/// `lambda_out`), each node's next classification written to `active`, the right-hand side of
+/// the next Newton step (minus the residual of the active-set equations at v: g_i + cap+_i = 0
+/// forward, g_i - cap-_i = 0 backward, v_i = 0 stuck) written to `rhs`, whether any
+/// classification changed, and the optimality residual of v relative to the force scale.
+/// FACE classifies by the face of v instead (a moving node keeps its direction, a node at rest
+/// is released only when its wall force exceeds the capacity): the primal active-set step.
 #[inline(always)]
-fn classify(
+fn classify<const FACE: bool>(
     c: &Coefficients,
     v: &[f64],
     active: &mut [i8],
     rhs: &mut [f64],
+    lambda_out: &mut [f64],
     c_scale: f64,
 ) -> (bool, f64) {
     let n = c.force0.len();
@@ -88,6 +125,7 @@ fn classify(
     let (cap_plus, cap_minus) = (&c.capacity_plus[..=n], &c.capacity_minus[..=n]);
     let (drag, diag0) = (&c.node_drag[..=n], &c.diag0[..=n]);
     let (v, active, rhs) = (&v[..=n], &mut active[..=n], &mut rhs[..=n]);
+    let lambda_out = &mut lambda_out[..=n];
     let mut changed = false;
     let (mut resid, mut scale) = (0.0f64, 0.0f64);
     let mut left_force = 0.0;
@@ -103,6 +141,7 @@ fn classify(
         scale = scale.max(cp).max(cm);
         // the force the wall must supply for balance: F_i - F_(i-1) - drag v
         let lambda = right_force - left_force - drag[i] * x;
+        lambda_out[i] = lambda;
         let r = if x > 0.0 {
             (lambda - cp).abs()
         } else if x < 0.0 {
@@ -111,7 +150,17 @@ fn classify(
             (lambda - cp).max(-cm - lambda).max(0.0)
         };
         resid = resid.max(r);
-        let t = lambda + c_scale * diag0[i] * x;
+        let t = if FACE {
+            if x > 0.0 {
+                f64::INFINITY
+            } else if x < 0.0 {
+                f64::NEG_INFINITY
+            } else {
+                lambda
+            }
+        } else {
+            lambda + c_scale * diag0[i] * x
+        };
         let code = if t > cp {
             FORWARD
         } else if t < -cm {
@@ -130,6 +179,136 @@ fn classify(
         left_force = right_force;
     }
     (changed, resid / scale.max(f64::MIN_POSITIVE))
+}
+
+/// phi_i(x) = cap+ max(x, 0) + cap- max(-x, 0), the friction part of a node's potential.
+#[inline(always)]
+fn phi(cp: f64, cm: f64, x: f64) -> f64 {
+    if x > 0.0 { cp * x } else { -cm * x }
+}
+
+/// phi_i' along +t at x moving with rate d (the right derivative of t -> phi_i(x + t d)).
+#[inline(always)]
+fn phi_slope(cp: f64, cm: f64, x: f64, d: f64) -> f64 {
+    let forward = if x != 0.0 { x > 0.0 } else { d > 0.0 };
+    if forward { cp * d } else { -cm * d }
+}
+
+/// phi_i(x + d) - phi_i(x) without cancellation when x and x + d have the same sign.
+#[inline(always)]
+fn phi_change(cp: f64, cm: f64, x: f64, d: f64) -> f64 {
+    let y = x + d;
+    if x > 0.0 && y > 0.0 {
+        cp * d
+    } else if x < 0.0 && y < 0.0 {
+        -cm * d
+    } else {
+        phi(cp, cm, y) - phi(cp, cm, x)
+    }
+}
+
+/// Psi along the line v + t d, t >= 0: Psi(v + t d) - Psi(v) = A t^2 / 2 + sum_i
+/// [phi_i(v_i + t d_i) - phi_i(v_i) - t lambda_i d_i], with A = d.H d > 0 (for d != 0) and
+/// lambda = -g(v) from the classification pass at v. Returns A.
+fn line_curvature(c: &Coefficients, d: &[f64]) -> f64 {
+    let n = c.force0.len();
+    let (visc, drag) = (&c.visc[..n], &c.node_drag[..=n]);
+    let d = &d[..=n];
+    let mut a = 0.0;
+    for i in 0..=n {
+        if i < n {
+            let dd = d[i + 1] - d[i];
+            a += visc[i] * dd * dd;
+        }
+        a += drag[i] * d[i] * d[i];
+    }
+    a
+}
+
+/// The change of Psi of a full step d from v, and the magnitude of its terms (for the round-off
+/// slack of the descent test).
+fn full_step_change(c: &Coefficients, v: &[f64], d: &[f64], lambda: &[f64], a: f64) -> (f64, f64) {
+    let n = c.force0.len();
+    let (cap_plus, cap_minus) = (&c.capacity_plus[..=n], &c.capacity_minus[..=n]);
+    let (v, d, lambda) = (&v[..=n], &d[..=n], &lambda[..=n]);
+    let (mut change, mut size) = (0.5 * a, 0.5 * a);
+    for i in 0..=n {
+        let dphi = phi_change(cap_plus[i], cap_minus[i], v[i], d[i]);
+        let work = lambda[i] * d[i];
+        change += dphi - work;
+        size += dphi.abs() + work.abs();
+    }
+    (change, size)
+}
+
+/// Exact minimisation of the convex, piecewise quadratic t -> Psi(v + t d) over t >= 0, applied
+/// to v: its derivative A t + B + sum_i d_i phi_i'(v_i + t d_i) is non-decreasing, with jumps
+/// |d_i| (cap+_i + cap-_i) where node i crosses zero; the nodes' crossings are sorted and the
+/// derivative's zero found in one pass. A node whose crossing is the minimiser is set at rest
+/// exactly. Returns the step length, or None when d is not a descent direction (derivative
+/// >= 0 at t = 0+: no decrease along d).
+fn exact_line_search(
+    c: &Coefficients,
+    v: &mut [f64],
+    d: &[f64],
+    lambda: &[f64],
+    breaks: &mut [(f64, u32)],
+) -> Option<f64> {
+    let n = c.force0.len();
+    let (cap_plus, cap_minus) = (&c.capacity_plus[..=n], &c.capacity_minus[..=n]);
+    let (v, d, lambda) = (&mut v[..=n], &d[..=n], &lambda[..=n]);
+    let a = line_curvature(c, d);
+    let mut slope = 0.0;
+    let mut count = 0;
+    for i in 0..=n {
+        let (x, di) = (v[i], d[i]);
+        slope += phi_slope(cap_plus[i], cap_minus[i], x, di) - lambda[i] * di;
+        if x != 0.0 && di != 0.0 && (x > 0.0) != (di > 0.0) {
+            breaks[count] = (-x / di, i as u32);
+            count += 1;
+        }
+    }
+    if !(slope < 0.0 && a > 0.0) {
+        return None;
+    }
+    let breaks = &mut breaks[..count];
+    breaks.sort_unstable_by(|p, q| p.0.total_cmp(&q.0));
+    // walk the segments: on (t_k-1, t_k) the derivative is a t + slope
+    let mut t_star = f64::NAN;
+    let mut at_break = None;
+    for (k, &(tk, i)) in breaks.iter().enumerate() {
+        let root = -slope / a;
+        if root <= tk {
+            t_star = root;
+            break;
+        }
+        let i = i as usize;
+        slope += d[i].abs() * (cap_plus[i] + cap_minus[i]);
+        if a * tk + slope >= 0.0 {
+            t_star = tk;
+            at_break = Some(k);
+            break;
+        }
+    }
+    if t_star.is_nan() {
+        t_star = -slope / a;
+    }
+    if !(t_star.is_finite() && t_star > 0.0) {
+        return None;
+    }
+    for i in 0..=n {
+        v[i] += t_star * d[i];
+    }
+    if let Some(k) = at_break {
+        // the node(s) crossing zero at the minimiser stop there exactly
+        for &(tk, i) in &breaks[k..] {
+            if tk > t_star {
+                break;
+            }
+            v[i as usize] = 0.0;
+        }
+    }
+    Some(t_star)
 }
 
 /// Solve the active-set Newton system in place: `x` holds the right-hand side from
@@ -182,52 +361,151 @@ fn solve_active(c: &Coefficients, active: &[i8], x: &mut [f64], inv: &mut [f64])
 }
 
 impl Crawler {
-    /// The active-set iteration from ws.v (see the module comment); the coefficients are in
-    /// ws.coef. Iterations counted: linear solves.
+    /// The globalised active-set iteration from ws.v (see the module comment); the coefficients
+    /// are in ws.coef. Iterations counted: linear solves.
     pub(super) fn coulomb(&self, ws: &mut Workspace) -> Result<usize, VelocityError> {
-        let p = &self.params.coulomb;
-        // the classification of the warm start, which is kept for the predictor
-        ws.trial.copy_from_slice(&ws.v);
-        classify(&ws.coef, &ws.v, &mut ws.active, &mut ws.step, p.c_scale);
-        for it in 0..p.max_iterations {
-            if it == p.predictor_after {
-                // not settled: a globally convergent predictor (see CoulombParameters), then the
-                // active-set iteration from its classification
-                ws.v.copy_from_slice(&ws.trial);
-                let wall = WallLaw {
-                    exact: false,
-                    v_eps: p.predictor_v_eps,
-                    ..self.wall
-                };
-                self.newton_with(&wall, ws)?;
-                // its creeping nodes start at rest (a starting guess only: the classification
-                // is then iterated to the exact conditions)
-                let creep = p.predictor_creep * p.predictor_v_eps;
-                for x in ws.v.iter_mut() {
-                    if x.abs() <= creep {
-                        *x = 0.0;
+        let p = self.params.coulomb;
+        match self.coulomb_from_warm_start(ws, p.predictor_after) {
+            Err(VelocityError::NoConvergence(k)) if k == p.predictor_after => {
+                // unsettled: restart from the regularised minimiser, lowering its v_eps tenfold
+                // while the iteration from there still does not settle (see CoulombParameters)
+                let mut total = k;
+                let mut out = Err(VelocityError::NoConvergence(k));
+                for level in 0..p.predictor_levels {
+                    let v_eps = p.predictor_v_eps * 0.1f64.powi(level as i32);
+                    let wall = crate::friction::WallLaw {
+                        exact: false,
+                        v_eps,
+                        ..self.wall
+                    };
+                    total += self.newton_with(&wall, ws)?;
+                    let creep = p.predictor_creep * v_eps;
+                    let saved = &mut ws.trial;
+                    saved.copy_from_slice(&ws.v);
+                    for x in ws.v.iter_mut() {
+                        if x.abs() <= creep {
+                            *x = 0.0;
+                        }
+                    }
+                    let budget = if level + 1 == p.predictor_levels {
+                        p.max_iterations
+                    } else {
+                        p.predictor_budget
+                    };
+                    out = self.coulomb_from_warm_start(ws, budget);
+                    match out {
+                        Ok(k) => {
+                            out = Ok(total + k);
+                            break;
+                        }
+                        Err(VelocityError::NoConvergence(k)) => {
+                            total += k;
+                            // the next level continues from this level's regularised minimiser
+                            ws.v.copy_from_slice(&ws.trial);
+                        }
+                        Err(e) => return Err(e),
                     }
                 }
-                classify(&ws.coef, &ws.v, &mut ws.active, &mut ws.step, p.c_scale);
+                out
             }
-            let Some(dmax) = solve_active(&ws.coef, &ws.active, &mut ws.step, &mut ws.work) else {
+            r => r,
+        }
+    }
+
+    /// The globalised active-set iteration from ws.v, at most `max_iterations` linear solves.
+    fn coulomb_from_warm_start(
+        &self,
+        ws: &mut Workspace,
+        max_iterations: usize,
+    ) -> Result<usize, VelocityError> {
+        let p = &self.params.coulomb;
+        let c = &ws.coef;
+        let (v, d, lambda) = (&mut ws.v, &mut ws.step, &mut ws.grad);
+        let (active, inv, breaks) = (&mut ws.active, &mut ws.work, &mut ws.breaks);
+        // (v, lambda, active, rhs in d) are kept consistent at the top of every iteration
+        classify::<false>(c, v, active, d, lambda, p.c_scale);
+        for it in 0..max_iterations {
+            let Some(dmax) = solve_active(c, active, d, inv) else {
                 return Err(VelocityError::Singular);
             };
-            let mut vmax = 0.0f64;
-            for (x, d) in ws.v.iter_mut().zip(&ws.step) {
-                *x += d;
-                vmax = vmax.max(x.abs());
+            let a = line_curvature(c, d);
+            let (change, size) = full_step_change(c, v, d, lambda, a);
+            if change <= p.descent_slack * size {
+                // the full active-set step descends: take it
+                let mut vmax = 0.0f64;
+                for (x, dx) in v.iter_mut().zip(d.iter()) {
+                    *x += dx;
+                    vmax = vmax.max(x.abs());
+                }
+                let (changed, resid) = classify::<false>(c, v, active, d, lambda, p.c_scale);
+                // done when the classification reproduces itself (the conditions hold
+                // exactly), or, for a node exactly at its capacity flipping between two sets,
+                // when the residual is at round-off and the step was already a refinement
+                if !changed || (resid <= p.residual_tol && dmax <= p.step_tol * vmax) {
+                    return Ok(it + 1);
+                }
+                continue;
             }
-            let (changed, resid) =
-                classify(&ws.coef, &ws.v, &mut ws.active, &mut ws.step, p.c_scale);
-            // done when the classification reproduces itself (the conditions hold exactly), or,
-            // for a node exactly at its capacity flipping between two sets, when the residual
-            // is at round-off and the step was already a refinement
-            if !changed || (resid <= p.residual_tol && dmax <= p.step_tol * vmax) {
-                return Ok(it + 1);
+            // the full step raises Psi: a projected search along the active-set direction, then
+            // along the primal active-set directions of the face of v, releasing every node at
+            // rest loaded beyond capacity, none, or only the most violated one; each with the
+            // exact minimisation of Psi along the line as the last resort (module comment)
+            let mut moved = None;
+            for release in [Release::Pdas, Release::All, Release::None, Release::Worst] {
+                if release != Release::Pdas {
+                    classify::<true>(c, v, active, d, lambda, p.c_scale);
+                }
+                if release == Release::None || release == Release::Worst {
+                    let mut worst = (0.0f64, usize::MAX);
+                    if release == Release::Worst {
+                        for (i, &x) in v.iter().enumerate() {
+                            if x == 0.0 && active[i] != STUCK {
+                                let (cp, cm) = (c.capacity_plus[i], c.capacity_minus[i]);
+                                let excess = (lambda[i] - cp).max(-cm - lambda[i]) / (cp + cm);
+                                if excess > worst.0 {
+                                    worst = (excess, i);
+                                }
+                            }
+                        }
+                    }
+                    for (i, &x) in v.iter().enumerate() {
+                        if x == 0.0 && i != worst.1 {
+                            active[i] = STUCK;
+                            d[i] = 0.0;
+                        }
+                    }
+                }
+                let dmax = if release == Release::Pdas {
+                    dmax
+                } else {
+                    match solve_active(c, active, d, inv) {
+                        Some(m) => m,
+                        None => return Err(VelocityError::Singular),
+                    }
+                };
+                moved = exact_line_search(c, v, d, lambda, breaks).map(|t| t * dmax);
+                if moved.is_some() {
+                    break;
+                }
+            }
+            let (_, resid) = classify::<false>(c, v, active, d, lambda, p.c_scale);
+            let vmax = v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            match moved {
+                Some(step) if resid <= p.residual_tol && step <= p.step_tol * vmax => {
+                    return Ok(it + 1);
+                }
+                Some(_) => {}
+                None => {
+                    // no direction descends: v is optimal up to round-off, or the solve is stuck
+                    return if resid <= p.residual_tol.sqrt() {
+                        Ok(it + 1)
+                    } else {
+                        Err(VelocityError::NoConvergence(it + 1))
+                    };
+                }
             }
         }
-        Err(VelocityError::NoConvergence(p.max_iterations))
+        Err(VelocityError::NoConvergence(max_iterations))
     }
 
     /// The optimality residual of velocities v for the exact law, relative to the largest
@@ -235,13 +513,15 @@ impl Crawler {
     /// comment (sliding nodes: force balance with the sliding friction; nodes at rest: the
     /// force the wall must supply within [-cap-, cap+]). No v_eps enters, and at a solution the
     /// classification, hence the residual, does not depend on the complementarity constant, so
-    /// the default's is used.
+    /// the default's is used. `scratch` and `lambda` receive the step's right-hand side and the
+    /// wall forces.
     pub fn coulomb_residual(
         c: &Coefficients,
         v: &[f64],
         active: &mut [i8],
         scratch: &mut [f64],
+        lambda: &mut [f64],
     ) -> f64 {
-        classify(c, v, active, scratch, COULOMB.c_scale).1
+        classify::<false>(c, v, active, scratch, lambda, COULOMB.c_scale).1
     }
 }

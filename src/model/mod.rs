@@ -123,6 +123,9 @@ pub struct Workspace {
     /// Exact stick law: each node's classification (stuck, sliding forward or backward, see
     /// [`coulomb`]).
     pub active: Vec<i8>,
+    /// Exact stick law: the breakpoints (step length, node) of the exact line search on Psi
+    /// ([`coulomb`]), sorted in place.
+    pub breaks: Vec<(f64, u32)>,
 }
 
 impl Workspace {
@@ -141,6 +144,7 @@ impl Workspace {
             step: nd.clone(),
             work: nd,
             active: vec![coulomb::STUCK; n_elements + 1],
+            breaks: vec![(0.0, 0); n_elements + 1],
         }
     }
 }

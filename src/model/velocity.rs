@@ -237,7 +237,7 @@ impl Crawler {
         self.newton_with(&self.wall, ws)
     }
 
-    /// [`Self::newton`] for the regularised law `wall` (also the exact law's predictor).
+    /// [`Self::newton`] for the regularised law `wall`.
     pub(super) fn newton_with(
         &self,
         wall: &WallLaw,
