@@ -11,6 +11,14 @@ use serde::Serialize;
 /// by 12 %; 1e-8 m/s, 4e-5 of it, by 0.1 % against the exact law).
 pub const V_EPS_WARN_FRACTION: f64 = 1e-3;
 
+/// The characteristic sliding speed L0 eps_S / tau_swell of resolved physics [m/s]: how fast
+/// the gel's ends move while it swells (docs/friction.md), the scale against which v_eps and the
+/// stuck threshold of the regularised law are judged.
+pub fn characteristic_sliding_speed(p: &Physics) -> f64 {
+    let geom = p.geom();
+    geom.reference_length * (geom.lambda(p.phi_s) - 1.0).abs() / p.relaxation.tau_swell
+}
+
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Derived {
     pub phi0: f64,
@@ -85,8 +93,7 @@ impl Derived {
         }
         // the regularised law creeps at ~ v_eps under loads below capacity: against the
         // characteristic sliding speed L0 eps_S / tau_swell (docs/friction.md)
-        let v_char =
-            geom.reference_length * (geom.lambda(phi_s) - 1.0).abs() / p.relaxation.tau_swell;
+        let v_char = characteristic_sliding_speed(p);
         let v_eps = p.wall.v_eps;
         if !p.wall.exact && v_eps > V_EPS_WARN_FRACTION * v_char {
             warnings.push(format!(

@@ -5,9 +5,12 @@
 use crate::schedule::Phase;
 use serde::Serialize;
 
-/// A node counts as stuck when |v| <= STICK_FACTOR v_eps: regularisation creep of a stuck core
-/// runs at a few v_eps, real sliding at 1e-7..1e-5 m/s. With the exact stick law the snapshot's
-/// v_eps is 0: stuck means exactly at rest (docs/friction.md).
+/// A node counts as stuck when |v| <= STICK_FACTOR x the snapshot's `v_eps`: regularisation
+/// creep of a stuck core runs at a few v_eps, real sliding at 1e-7..1e-5 m/s. The simulation
+/// passes min(v_eps, V_EPS_WARN_FRACTION L0 eps_S / tau_swell) (`derived`): a regularisation
+/// so large that its creep is comparable with real sliding does not make sliding nodes count as
+/// stuck. With the exact stick law the snapshot's v_eps is 0: stuck means exactly at rest, from
+/// the active set (docs/friction.md).
 pub const STICK_FACTOR: f64 = 10.0;
 
 /// A run is reported friction-locked when a core at least this fraction of L0 stays stuck

@@ -213,13 +213,10 @@ fn integrate<'a, S: OdeSolverMethod<'a, CrawlerEquations>>(
     let n = crawler.n;
     let method = s.numerics.solver.name().to_string();
     let mut y = crawler.initial_state();
-    // the observers' stick threshold STICK_FACTOR v_eps; the exact law's stuck nodes are
-    // exactly at rest (v = 0, from the active set of model::coulomb)
-    let v_eps = if crawler.wall.exact {
-        0.0
-    } else {
-        crawler.wall.v_eps
-    };
+    // the observers' stick threshold STICK_FACTOR v_eps, v_eps capped by the characteristic
+    // sliding speed (crate::observe::STICK_FACTOR); the exact law's stuck nodes are exactly at
+    // rest (v = 0, from the active set of model::coulomb)
+    let v_eps = stick_scale(physics);
     let dx = crawler.dx;
     let params = crawler.params;
 
@@ -446,6 +443,19 @@ fn integrate<'a, S: OdeSolverMethod<'a, CrawlerEquations>>(
     Ok(summarise(s, physics, tracker, solver_stats))
 }
 
+/// The velocity scale of the stuck test (crate::observe::STICK_FACTOR): 0 for the exact law,
+/// else v_eps capped at V_EPS_WARN_FRACTION L0 eps_S / tau_swell.
+fn stick_scale(physics: &Physics) -> f64 {
+    if physics.wall.exact {
+        0.0
+    } else {
+        physics.wall.v_eps.min(
+            crate::derived::V_EPS_WARN_FRACTION
+                * crate::derived::characteristic_sliding_speed(physics),
+        )
+    }
+}
+
 fn summarise(
     s: &Scenario,
     physics: &Physics,
@@ -476,6 +486,17 @@ fn summarise(
             _ => None,
         },
         criterion: match s.friction.stick {
+            crate::scenario::StickLaw::Regularised if stick_scale(physics) < physics.wall.v_eps => {
+                format!(
+                    "locked when a core of at least {:.0} % of L0 keeps |v| < {} x {:.1e} m/s \
+                     ({} of L0 eps_S / tau_swell: v_eps is larger) through the whole swelling \
+                     phase of the last cycle",
+                    LOCKED_CORE_FRACTION * 100.0,
+                    crate::observe::STICK_FACTOR,
+                    stick_scale(physics),
+                    crate::derived::V_EPS_WARN_FRACTION
+                )
+            }
             crate::scenario::StickLaw::Regularised => format!(
                 "locked when a core of at least {:.0} % of L0 keeps |v| < {} v_eps through the \
                  whole swelling phase of the last cycle",

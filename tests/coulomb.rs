@@ -248,3 +248,21 @@ fn the_globalised_solve_converges_from_a_cold_start() {
         }
     }
 }
+
+/// The regularised law's stuck test follows the motion, not v_eps alone: with v_eps = 1e-5 m/s
+/// (4e-2 of L0 eps_S / tau_swell, warned about) the default crawler steps ~0.5 cm per cycle,
+/// and its creeping core, faster than 1e-3 of that characteristic speed, must not be reported
+/// as a stuck core (the absolute 10 v_eps said FRICTION-LOCKED here).
+#[test]
+fn a_large_regularisation_does_not_make_a_crawling_run_locked() {
+    let r = run_checked(&scenario(&["friction.v_eps=1e-5 m/s"]), |_| {});
+    let step = r.mean_step_steady_m.expect("steady step");
+    assert!(step > 1e-3, "the crawler moves: {step:e} m per cycle");
+    assert!(!r.locked, "stuck fraction {}", r.locking.stuck_fraction);
+    assert!(
+        r.derived
+            .warnings
+            .iter()
+            .any(|w| w.contains("friction.v_eps"))
+    );
+}
