@@ -33,7 +33,10 @@
 //! resort only the most violated one: the primal active-set step of convex quadratic
 //! programming (Nocedal & Wright, Numerical Optimization, 2nd ed., §16.5), which descends
 //! whenever v is not optimal. Psi decreases strictly at every step, and Psi is strictly convex
-//! (the drag), so the iteration cannot cycle.
+//! (the drag), so the iteration cannot cycle. Such steps can be slow (a stick/slip front moving
+//! about one node per step), so an unsettled solve restarts from the minimiser of the
+//! regularised potential, with a v_eps lowered tenfold at each restart (a continuation whose
+//! classification tends to the exact one); that minimiser is only a starting point.
 //! Every parameter of the method is in [`CoulombParameters`].
 
 use super::{Coefficients, Crawler, VelocityError, Workspace};
