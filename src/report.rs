@@ -214,12 +214,19 @@ pub fn run_report(s: &Scenario, r: &RunResult) -> String {
             opt(r.mean_step_steady_m.map(cm), 4)
         );
     }
-    let _ = writeln!(
-        o,
-        "speed                         {} cm/min (period {:.2} min)",
-        opt(r.speed_m_per_s.map(|v| cm(v) * 60.0), 4),
-        r.period_s / 60.0
-    );
+    match &r.steady_note {
+        None => {
+            let _ = writeln!(
+                o,
+                "speed                         {} cm/min (period {:.2} min)",
+                opt(r.speed_m_per_s.map(|v| cm(v) * 60.0), 4),
+                r.period_s / 60.0
+            );
+        }
+        Some(note) => {
+            let _ = writeln!(o, "steady step and speed         - ({note})");
+        }
+    }
     let l = &r.locking;
     if r.locked {
         let _ = writeln!(

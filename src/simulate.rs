@@ -73,8 +73,13 @@ pub struct LockingEvidence {
 pub struct RunResult {
     pub scenario: String,
     pub mean_step_m: Option<f64>,
+    /// The mean step over cycles 2..n (docs/model.md §8); None for a one-cycle run, whose only
+    /// cycle starts from the non-periodic reference state (the reason in `steady_note`).
     pub mean_step_steady_m: Option<f64>,
+    /// `mean_step_steady_m` over the period; None with it.
     pub speed_m_per_s: Option<f64>,
+    /// Why `mean_step_steady_m` and `speed_m_per_s` are null, if they are.
+    pub steady_note: Option<String>,
     pub period_s: f64,
     pub cycles: Vec<CycleRecord>,
     pub derived: Derived,
@@ -255,21 +260,22 @@ fn integrate<'a, S: OdeSolverMethod<'a, CrawlerEquations>>(
     let mut sample_buf =
         diffsol::NalgebraVec::from_vec(y.clone(), diffsol::NalgebraContext::default());
     let mut sample_aps = Vec::new();
+    let mut sample_solve = crate::model::equations::SampleSolve::new(n);
     let mut samples_done = 0usize;
     let mut next_sample = f64::INFINITY;
     let emit_sample = |observer: &mut dyn StepObserver,
                        tracker: &CycleTracker,
                        ys: &[f64],
                        ts: f64,
+                       sol: &crate::model::equations::SampleSolve,
                        aps: &mut Vec<AnchorPoint>|
      -> Result<(), SimError> {
-        let inner = eqn.inner();
         let mid = ts.max(1e-9);
         let snap = Snapshot {
             t: ts,
             lambda: &ys[..n],
             x0: ys[n],
-            v: &inner.v,
+            v: &sol.v,
             dx,
             v_eps,
         };
@@ -281,7 +287,7 @@ fn integrate<'a, S: OdeSolverMethod<'a, CrawlerEquations>>(
             bath_temperature: schedule.bath(ts),
             gel_temperature: schedule.gel(ts),
             anchor_points: aps,
-            coefficients: &inner.ws.coef,
+            coefficients: &sol.ws.coef,
             crawler,
             finished_cycle: None,
             last_cycle: tracker.cycles.last(),
@@ -294,8 +300,9 @@ fn integrate<'a, S: OdeSolverMethod<'a, CrawlerEquations>>(
             })
     };
     if let Some(dt) = sample_dt {
-        let y0 = y.clone();
-        emit_sample(observer, &tracker, &y0, 0.0, &mut sample_aps)?;
+        eqn.solve_sample(&y, 0.0, &mut sample_solve)
+            .map_err(|e| fail(0.0, e.to_string(), "the velocity solve at a sample failed"))?;
+        emit_sample(observer, &tracker, &y, 0.0, &sample_solve, &mut sample_aps)?;
         samples_done = 1;
         next_sample = dt;
     }
@@ -342,8 +349,9 @@ fn integrate<'a, S: OdeSolverMethod<'a, CrawlerEquations>>(
                 (st.t, matches!(reason, OdeSolverStopReason::TstopReached))
             };
             eqn.take_failure(); // failures inside rejected attempts are not errors
-            // fixed-interval samples in (t_prev, t], from the solver's interpolant (the warm
-            // start is still the previous accepted state's)
+            // fixed-interval samples in (t_prev, t], from the solver's interpolant; their
+            // velocity solves are detached from the integrator's (SampleSolve), so recording
+            // cannot change the steps taken (docs/model.md §11, Sampling)
             if let Some(dt) = sample_dt {
                 while next_sample <= t * (1.0 + params.sample_time_tol)
                     && next_sample <= end * (1.0 + params.sample_time_tol)
@@ -355,10 +363,18 @@ fn integrate<'a, S: OdeSolverMethod<'a, CrawlerEquations>>(
                             fail(ts, e.to_string(), "interpolation for sampling failed")
                         })?;
                     sample_y.copy_from_slice(sample_buf.inner().as_slice());
-                    eqn.solve_at(&sample_y, ts).map_err(|e| {
-                        fail(ts, e.to_string(), "the velocity solve at a sample failed")
-                    })?;
-                    emit_sample(observer, &tracker, &sample_y, ts, &mut sample_aps)?;
+                    eqn.solve_sample(&sample_y, ts, &mut sample_solve)
+                        .map_err(|e| {
+                            fail(ts, e.to_string(), "the velocity solve at a sample failed")
+                        })?;
+                    emit_sample(
+                        observer,
+                        &tracker,
+                        &sample_y,
+                        ts,
+                        &sample_solve,
+                        &mut sample_aps,
+                    )?;
                     samples_done += 1;
                     next_sample = samples_done as f64 * dt;
                 }
@@ -455,11 +471,19 @@ fn summarise(
     let derived = Derived::from_physics(physics);
     let centres = tracker.centre_history();
     let mean_step = least_squares_slope(centres);
+    // cycles 2..n only: the first cycle is transient (docs/model.md §8)
     let steady = if centres.len() >= 3 {
         least_squares_slope(&centres[1..])
     } else {
-        mean_step
+        None
     };
+    let steady_note = (centres.len() < 3).then(|| {
+        format!(
+            "a {}-cycle run has no steady cycles (the steady step and speed use cycles 2..n; \
+             the first starts from the non-periodic reference state): run at least 2 cycles",
+            centres.len().saturating_sub(1)
+        )
+    });
     let period = s.schedule.period();
     let cycles = tracker.cycles.clone();
     let l0 = derived.reference_length_m;
@@ -494,6 +518,7 @@ fn summarise(
         mean_step_m: mean_step,
         mean_step_steady_m: steady,
         speed_m_per_s: steady.map(|x| x / period),
+        steady_note,
         period_s: period,
         locked: locking.stuck_fraction >= LOCKED_CORE_FRACTION,
         locking,

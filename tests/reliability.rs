@@ -884,3 +884,152 @@ fn a_leftover_temporary_of_a_killed_run_is_mentioned() {
         stderr(&o)
     );
 }
+
+// ---- follow-up: what the first pass left open -----------------------------------------------
+
+fn json(o: &Output) -> serde_json::Value {
+    ok(o);
+    serde_json::from_slice(&o.stdout).expect("strict JSON on stdout")
+}
+
+/// Recording must not perturb the integration: the samples are interpolated from the solver's
+/// dense output and their velocity solves are detached from the integrator's warm start, so
+/// `run -o` takes exactly the steps of `run` (before the fix: 5314 against 5319 steps over 30
+/// cycles, per-cycle steps up to 2.7e-6 m apart after cycle 12). Bit-identical is the right
+/// tolerance: the two paths must execute the same floating-point operations.
+#[test]
+fn recording_does_not_change_the_answer() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let plain = json(&gelcrawl_in(
+        d,
+        &["run", "--set", "schedule.cycles=30", "--json"],
+    ));
+    let recorded = json(&gelcrawl_in(
+        d,
+        &[
+            "run",
+            "--set",
+            "schedule.cycles=30",
+            "-o",
+            "x.mcap",
+            "--json",
+        ],
+    ));
+    let steps = |v: &serde_json::Value| -> Vec<u64> {
+        v["cycles"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|c| c["step_m"].as_f64().unwrap().to_bits())
+            .collect()
+    };
+    assert_eq!(steps(&plain).len(), 30);
+    assert_eq!(steps(&plain), steps(&recorded), "per-cycle steps differ");
+    assert_eq!(plain["solver"]["steps"], recorded["solver"]["steps"]);
+}
+
+/// A one-cycle run has no steady cycles (cycles 2..n): the steady step and the speed are null
+/// with the reason, in JSON and in the text report (before: the transient first cycle's step).
+#[test]
+fn a_one_cycle_run_has_no_steady_step_and_says_why() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let v = json(&gelcrawl_in(
+        d,
+        &["run", "-q", "--json", "--set", "schedule.cycles=1"],
+    ));
+    assert!(v["mean_step_m"].as_f64().unwrap().is_finite());
+    assert!(v["mean_step_steady_m"].is_null(), "{}", v["mean_step_steady_m"]);
+    assert!(v["speed_m_per_s"].is_null());
+    assert!(
+        v["steady_note"].as_str().unwrap().contains("cycles 2..n"),
+        "{}",
+        v["steady_note"]
+    );
+    let o = gelcrawl_in(d, &["run", "-q", "--set", "schedule.cycles=1"]);
+    ok(&o);
+    assert!(
+        stdout(&o).contains("steady step and speed         - (a 1-cycle run has no steady"),
+        "{}",
+        stdout(&o)
+    );
+    // two cycles: both present, no note
+    let v = json(&gelcrawl_in(
+        d,
+        &["run", "-q", "--json", "--set", "schedule.cycles=2"],
+    ));
+    assert!(v["mean_step_steady_m"].as_f64().unwrap().is_finite());
+    assert!(v["speed_m_per_s"].as_f64().unwrap().is_finite());
+    assert!(v["steady_note"].is_null());
+}
+
+/// Peak resident memory of a child in kB, by GNU time; None where it is not installed.
+fn peak_rss_kb(dir: &Path, args: &[&str]) -> Option<u64> {
+    let time = Path::new("/usr/bin/time");
+    if !time.exists() {
+        return None;
+    }
+    let o = Command::new(time)
+        .arg("-f")
+        .arg("RSS %M")
+        .arg(bin())
+        .args(args)
+        .current_dir(dir)
+        .stdin(Stdio::null())
+        .output()
+        .unwrap();
+    ok(&o);
+    let err = stderr(&o);
+    let line = err.lines().rev().find(|l| l.starts_with("RSS "))?;
+    line[4..].trim().parse().ok()
+}
+
+/// `inspect` and `plot run --mcap` stream the recording: their peak memory grows far less than
+/// the file (before: the whole file was read, 373 MB RSS for a 361 MB recording by inspect,
+/// 740 MB by plot; after: 19 MB and 83 MB). Here a ~55 MB recording (N = 400, 0.25 s samples)
+/// against a 20-times smaller one of the same run: the extra peak memory must stay below a
+/// quarter of the extra file size (plot keeps one velocity per node and sample, ~1/8 of it).
+#[test]
+fn inspect_and_plot_stream_a_large_recording() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let record = |name: &str, interval: &str| {
+        ok(&gelcrawl_in(
+            d,
+            &[
+                "run",
+                "-q",
+                "-o",
+                name,
+                "--set",
+                "numerics.elements=400",
+                "--set",
+                "schedule.cycles=1",
+                "--set",
+                &format!("output.sample_interval={interval}"),
+            ],
+        ));
+        std::fs::metadata(d.join(name)).unwrap().len() / 1024
+    };
+    let big = record("big.mcap", "0.25 s");
+    let small = record("small.mcap", "5 s");
+    assert!(big > 30_000 && small * 10 < big, "{big} kB, {small} kB");
+    let Some(inspect_small) = peak_rss_kb(d, &["inspect", "small.mcap"]) else {
+        eprintln!("skipped: /usr/bin/time not installed");
+        return;
+    };
+    let rss = |args: &[&str]| peak_rss_kb(d, args).unwrap();
+    let inspect_big = rss(&["inspect", "big.mcap"]);
+    let plot_small = rss(&["plot", "run", "--mcap", "small.mcap", "-q", "-o", "s"]);
+    let plot_big = rss(&["plot", "run", "--mcap", "big.mcap", "-q", "-o", "b"]);
+    for (what, a, b) in [
+        ("inspect", inspect_small, inspect_big),
+        ("plot run --mcap", plot_small, plot_big),
+    ] {
+        assert!(
+            b.saturating_sub(a) < (big - small) / 4,
+            "{what}: peak RSS {a} kB for {small} kB, {b} kB for {big} kB"
+        );
+    }
+}

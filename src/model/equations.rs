@@ -99,6 +99,49 @@ impl CrawlerEquations {
     }
 }
 
+/// The velocity solve of a recorder's sample, kept apart from [`InnerState`]: a sample solved
+/// there would move the integrator's warm start, history and exact-stick classification, and
+/// the next accepted solve would converge (within its tolerance) to a different velocity, so a
+/// recorded run would take different steps than an unrecorded one (docs/model.md §11,
+/// "Sampling").
+#[derive(Debug, Clone)]
+pub struct SampleSolve {
+    pub v: Vec<f64>,
+    pub ws: Workspace,
+}
+
+impl SampleSolve {
+    pub fn new(n_elements: usize) -> Self {
+        Self {
+            v: vec![0.0; n_elements + 1],
+            ws: Workspace::new(n_elements),
+        }
+    }
+}
+
+impl CrawlerEquations {
+    /// Solve the velocities at a sample `(y, t)` in `out`, warm-started from a copy of the
+    /// integrator's last velocities and stick classification, leaving the integrator's state
+    /// (warm start, history, counters) untouched. No allocation.
+    pub fn solve_sample(
+        &self,
+        y: &[f64],
+        t: f64,
+        out: &mut SampleSolve,
+    ) -> Result<(), VelocityError> {
+        let n = self.crawler.n;
+        {
+            let inner = self.inner.borrow();
+            out.v.copy_from_slice(&inner.v);
+            out.ws.active.copy_from_slice(&inner.ws.active);
+        }
+        let forcing = self.crawler.forcing(t);
+        self.crawler
+            .solve_velocity(&y[..n], &forcing, &mut out.v, &mut out.ws)
+            .map(|_| ())
+    }
+}
+
 impl InnerState {
     /// Warm start at a new time: the velocities extrapolated linearly from the last two
     /// accepted steps, except that a node the extrapolation would carry across zero starts at

@@ -10,7 +10,7 @@ use crate::physics::Physics;
 use crate::quasistatic::{QuasiStatic, Swelling, closed_form};
 use crate::record::inspect::inspect_recording;
 use crate::record::messages::{RecordKind, phase_name};
-use crate::record::read::{ReadOptions, read_file};
+use crate::record::read::read_file_visiting;
 use crate::record::schemas::TOPIC_STATE;
 use crate::scenario::{self, FrictionLaw, Scenario};
 use crate::schedule::Phase;
@@ -223,20 +223,18 @@ pub fn simulate(s: &Scenario) -> Result<(RunSeries, RunResult)> {
 
 /// Reads the trajectory of a recording written by `gelcrawl run -o`.
 pub fn from_mcap(path: &Path) -> Result<RunSeries> {
-    let rec = read_file(path, ReadOptions { profiles: true }).map_err(anyhow::Error::msg)?;
+    // the velocities of the sample at each instant locate the phase's anchor point: only they
+    // are kept of each profile, as the file streams by (not the profiles themselves)
+    let mut profiles: HashMap<u64, (f64, Vec<f64>)> = HashMap::new();
+    let rec = read_file_visiting(path, &mut |p| {
+        let m = p.message;
+        if let [a, b, ..] = m.X_m.as_slice() {
+            profiles.insert(m.t_s.to_bits(), (b - a, m.velocity_m_s));
+        }
+        Ok(())
+    })
+    .map_err(anyhow::Error::msg)?;
     let info = inspect_recording(&rec).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
-    // the velocities of the sample at each instant locate the phase's anchor point
-    let profiles: HashMap<u64, (f64, &[f64])> = rec
-        .profiles
-        .iter()
-        .filter_map(|p| match p.message.X_m.as_slice() {
-            [a, b, ..] => Some((
-                p.message.t_s.to_bits(),
-                (b - a, p.message.velocity_m_s.as_slice()),
-            )),
-            _ => None,
-        })
-        .collect();
     let (mut samples, mut ends) = (Vec::new(), Vec::new());
     for st in rec.states.iter().map(|s| &s.message) {
         let phase: Phase = st.phase.into();

@@ -144,8 +144,9 @@ pub fn inspect_bytes(data: &[u8]) -> Result<Inspection, String> {
 
 /// Reads a recording from a file.
 pub fn inspect_file(path: &Path) -> Result<Inspection, String> {
-    let data = std::fs::read(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-    let i = inspect_bytes(&data).map_err(|e| format!("{}: {e}", path.display()))?;
+    // streamed: the file is never held in memory (read::read_file)
+    let i = inspect_recording(&super::read::read_file(path, ReadOptions::default())?)
+        .map_err(|e| format!("{}: {e}", path.display()))?;
     if !i.metadata.contains_key("gelcrawl_version") {
         return Err(format!(
             "{} is an MCAP file but not a gelcrawl recording (it has no `{METADATA_NAME}` \

@@ -4,6 +4,7 @@
 use super::messages::{LogMessage, ProfileMessage, StateMessage};
 use super::schemas::{METADATA_NAME, TOPIC_LOG, TOPIC_PROFILE, TOPIC_SCENE, TOPIC_STATE};
 use std::collections::BTreeMap;
+use std::io::{Read, Seek, SeekFrom};
 
 /// A message with its MCAP log time.
 #[derive(Debug, Clone, PartialEq)]
@@ -79,18 +80,121 @@ fn decode<T: serde::de::DeserializeOwned>(topic: &str, data: &[u8]) -> Result<T,
     serde_json::from_slice(data).map_err(|e| bad(format!("a {topic} message: {e}")))
 }
 
+/// Receives every /crawler/profile message while the file is read (so that a caller keeps what
+/// it needs of each instead of every profile).
+pub type ProfileVisitor<'a> = &'a mut dyn FnMut(Stamped<ProfileMessage>) -> Result<(), String>;
+
 /// Reads a recording from its bytes. Every message on a gelcrawl topic must decode to its type.
 pub fn read_bytes(data: &[u8], opts: ReadOptions) -> Result<Recording, String> {
-    if !data.starts_with(mcap::MAGIC) {
+    read_from(std::io::Cursor::new(data), opts, None)
+}
+
+/// Reads a recording from a file, streaming it: the messages are decoded chunk by chunk through
+/// a small buffer and the index, metadata and attachment records read where the summary puts
+/// them, so memory holds the decoded states and logs (and the profiles, if asked for), never
+/// the file (README, "Recording").
+pub fn read_file(path: &std::path::Path, opts: ReadOptions) -> Result<Recording, String> {
+    read_path(path, opts, None)
+}
+
+/// [`read_file`] handing every profile to `on_profile` instead of keeping them.
+pub fn read_file_visiting(
+    path: &std::path::Path,
+    on_profile: ProfileVisitor,
+) -> Result<Recording, String> {
+    read_path(path, ReadOptions { profiles: true }, Some(on_profile))
+}
+
+fn read_path(
+    path: &std::path::Path,
+    opts: ReadOptions,
+    on_profile: Option<ProfileVisitor>,
+) -> Result<Recording, String> {
+    let file =
+        std::fs::File::open(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    read_from(file, opts, on_profile).map_err(|e| format!("{}: {e}", path.display()))
+}
+
+/// The bytes `[offset, offset + len)` of the source.
+fn read_range<R: Read + Seek>(
+    src: &mut R,
+    size: u64,
+    offset: u64,
+    len: u64,
+) -> Result<Vec<u8>, String> {
+    if offset.checked_add(len).is_none_or(|end| end > size) {
+        return Err(bad("an index points past the end of the file"));
+    }
+    src.seek(SeekFrom::Start(offset)).map_err(bad)?;
+    let mut buf = vec![0; usize::try_from(len).map_err(bad)?];
+    src.read_exact(&mut buf).map_err(bad)?;
+    Ok(buf)
+}
+
+/// The number of entries of the message index record at `offset` (for channel `channel`).
+fn message_index_entries<R: Read + Seek>(
+    src: &mut R,
+    size: u64,
+    offset: u64,
+    channel: u16,
+) -> Result<usize, String> {
+    let head = read_range(src, size, offset, 9)?;
+    let len = u64::from_le_bytes(head[1..9].try_into().expect("8 bytes"));
+    if head[0] != mcap::records::op::MESSAGE_INDEX {
+        return Err(bad(
+            "a chunk index points at a record that is not a message index",
+        ));
+    }
+    let body = read_range(src, size, offset + 9, len)?;
+    match mcap::parse_record(mcap::records::op::MESSAGE_INDEX, &body).map_err(bad)? {
+        mcap::records::Record::MessageIndex(i) if i.channel_id == channel => Ok(i.records.len()),
+        _ => Err(bad("a message index does not match its chunk index")),
+    }
+}
+
+/// The summary section, read by seeking to it (mcap's sans-io summary reader).
+fn read_summary<R: Read + Seek>(src: &mut R, size: u64) -> Result<Option<mcap::Summary>, String> {
+    use mcap::sans_io::{SummaryReadEvent, SummaryReader, SummaryReaderOptions};
+    let mut reader =
+        SummaryReader::new_with_options(SummaryReaderOptions::default().with_file_size(size));
+    while let Some(event) = reader.next_event() {
+        match event.map_err(bad)? {
+            SummaryReadEvent::ReadRequest(n) => {
+                let read = src.read(reader.insert(n)).map_err(bad)?;
+                reader.notify_read(read);
+            }
+            SummaryReadEvent::SeekRequest(to) => {
+                let pos = src.seek(to).map_err(bad)?;
+                reader.notify_seeked(pos);
+            }
+        }
+    }
+    Ok(reader.finish())
+}
+
+fn read_from<R: Read + Seek>(
+    mut src: R,
+    opts: ReadOptions,
+    mut on_profile: Option<ProfileVisitor>,
+) -> Result<Recording, String> {
+    let size = src.seek(SeekFrom::End(0)).map_err(bad)?;
+    src.seek(SeekFrom::Start(0)).map_err(bad)?;
+    let mut magic = [0u8; 8];
+    let magic_len = mcap::MAGIC.len();
+    if size < magic_len as u64
+        || src.read_exact(&mut magic[..magic_len]).is_err()
+        || &magic[..magic_len] != mcap::MAGIC
+    {
         return Err(bad("not an MCAP file"));
     }
-    let summary = mcap::Summary::read(data)
-        .map_err(bad)?
-        .ok_or_else(|| bad("the file has no summary section"))?;
+    let summary =
+        read_summary(&mut src, size)?.ok_or_else(|| bad("the file has no summary section"))?;
     let mut counts: BTreeMap<u16, u64> = BTreeMap::new();
     let (mut start, mut end) = (u64::MAX, 0u64);
     let (mut states, mut profiles, mut logs) = (Vec::new(), Vec::new(), Vec::new());
-    for m in mcap::MessageStream::new(data).map_err(bad)? {
+    src.seek(SeekFrom::Start(0)).map_err(bad)?;
+    let stream = mcap::io::MessageReader::new(std::io::BufReader::with_capacity(1 << 16, &mut src));
+    for m in stream {
         let m = m.map_err(bad)?;
         *counts.entry(m.channel.id).or_default() += 1;
         start = start.min(m.log_time);
@@ -101,10 +205,16 @@ pub fn read_bytes(data: &[u8], opts: ReadOptions) -> Result<Recording, String> {
                 log_time,
                 message: decode(TOPIC_STATE, &m.data)?,
             }),
-            TOPIC_PROFILE if opts.profiles => profiles.push(Stamped {
-                log_time,
-                message: decode(TOPIC_PROFILE, &m.data)?,
-            }),
+            TOPIC_PROFILE if opts.profiles => {
+                let p = Stamped {
+                    log_time,
+                    message: decode(TOPIC_PROFILE, &m.data)?,
+                };
+                match on_profile.as_mut() {
+                    Some(visit) => visit(p)?,
+                    None => profiles.push(p),
+                }
+            }
             TOPIC_LOG => logs.push(Stamped {
                 log_time,
                 message: decode(TOPIC_LOG, &m.data)?,
@@ -141,16 +251,15 @@ pub fn read_bytes(data: &[u8], opts: ReadOptions) -> Result<Recording, String> {
     channels.sort_by_key(|c| c.id);
     let mut chunks = Vec::with_capacity(summary.chunk_indexes.len());
     for c in &summary.chunk_indexes {
-        let indexed_messages = if c.message_index_offsets.is_empty() {
-            0
-        } else {
-            summary
-                .read_message_indexes(data, c)
-                .map_err(bad)?
-                .values()
-                .map(Vec::len)
-                .sum()
-        };
+        let mut indexed_messages = 0;
+        for (&channel, &offset) in &c.message_index_offsets {
+            if !summary.channels.contains_key(&channel) {
+                return Err(bad(format!(
+                    "a message index names unknown channel {channel}"
+                )));
+            }
+            indexed_messages += message_index_entries(&mut src, size, offset, channel)?;
+        }
         chunks.push(ChunkInfo {
             compression: c.compression.clone(),
             message_start_time: c.message_start_time,
@@ -164,11 +273,21 @@ pub fn read_bytes(data: &[u8], opts: ReadOptions) -> Result<Recording, String> {
         .iter()
         .filter(|m| m.name == METADATA_NAME)
     {
-        metadata = mcap::read::metadata(data, idx).map_err(bad)?.metadata;
+        let record = read_range(&mut src, size, idx.offset, idx.length)?;
+        let local = mcap::records::MetadataIndex {
+            offset: 0,
+            ..idx.clone()
+        };
+        metadata = mcap::read::metadata(&record, &local).map_err(bad)?.metadata;
     }
     let mut attachments = Vec::new();
     for idx in &summary.attachment_indexes {
-        let a = mcap::read::attachment(data, idx).map_err(bad)?;
+        let record = read_range(&mut src, size, idx.offset, idx.length)?;
+        let local = mcap::records::AttachmentIndex {
+            offset: 0,
+            ..idx.clone()
+        };
+        let a = mcap::read::attachment(&record, &local).map_err(bad)?;
         attachments.push(AttachmentInfo {
             name: a.name,
             media_type: a.media_type,
@@ -179,7 +298,7 @@ pub fn read_bytes(data: &[u8], opts: ReadOptions) -> Result<Recording, String> {
         start = 0;
     }
     Ok(Recording {
-        bytes: data.len() as u64,
+        bytes: size,
         chunks,
         channels,
         metadata,
@@ -190,10 +309,4 @@ pub fn read_bytes(data: &[u8], opts: ReadOptions) -> Result<Recording, String> {
         log_start_ns: start,
         log_end_ns: end,
     })
-}
-
-/// Reads a recording from a file.
-pub fn read_file(path: &std::path::Path, opts: ReadOptions) -> Result<Recording, String> {
-    let data = std::fs::read(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-    read_bytes(&data, opts).map_err(|e| format!("{}: {e}", path.display()))
 }
