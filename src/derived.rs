@@ -11,6 +11,10 @@ use serde::Serialize;
 /// by 12 %; 1e-8 m/s, 4e-5 of it, by 0.1 % against the exact law).
 pub const V_EPS_WARN_FRACTION: f64 = 1e-3;
 
+/// The free swollen strain eps_S above which a scenario is warned about: the gel would swell
+/// freely to more than 11 times its reference length (the paper's gel: eps_S = 0.25).
+pub const EPS_SWOLLEN_WARN: f64 = 10.0;
+
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Derived {
     pub phi0: f64,
@@ -81,6 +85,16 @@ impl Derived {
             warnings.push(format!(
                 "the schedule does not cross the transition cleanly: w(T_cold) = {cold_state:.2}, \
                  w(T_hot) = {hot_state:.2} (w = 0 fully cold, 1 fully hot)"
+            ));
+        }
+        // a valid but absurd material (docs/model.md §10: the paper's gel has eps_S = 0.25)
+        let eps_s = p.eps_swollen();
+        if eps_s.abs() > EPS_SWOLLEN_WARN {
+            warnings.push(format!(
+                "the free swollen strain eps_S = {} is beyond any gel (the paper's: 0.25; \
+                 warned above {EPS_SWOLLEN_WARN}): check material.shear_modulus, \
+                 material.solvent_volume and the chi parameters",
+                crate::scenario::validate::fmt_approx(eps_s)
             ));
         }
         // the regularised law creeps at ~ v_eps under loads below capacity: against the

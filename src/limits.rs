@@ -94,11 +94,12 @@ pub fn read_input(path: &std::path::Path) -> std::io::Result<String> {
 /// saturates or collapses to the same value.
 pub fn check_time_scale(s: &Scenario) -> Result<(), String> {
     let x = s.output.time_scale;
+    let shown = crate::scenario::validate::fmt_num(x);
     let end_ns = s.duration() / x * 1e9;
     let step_ns = s.output.sample_interval / x * 1e9;
     if end_ns.is_nan() || end_ns >= 1.8e19 {
         return Err(format!(
-            "output.time_scale = {x} is too small: the {} s run would last {end_ns:.3e} ns of \
+            "output.time_scale = {shown} is too small: the {} s run would last {end_ns:.3e} ns of \
              playback, beyond the 2^64 ns of MCAP log times; use a time scale of at least {:.3e}",
             s.duration(),
             s.duration() * 1e9 / 1.8e19
@@ -106,7 +107,7 @@ pub fn check_time_scale(s: &Scenario) -> Result<(), String> {
     }
     if step_ns.is_nan() || step_ns < 1.0 {
         return Err(format!(
-            "output.time_scale = {x} is too large: one output.sample_interval ({} s) would be \
+            "output.time_scale = {shown} is too large: one output.sample_interval ({} s) would be \
              {step_ns:.3e} ns of playback, below the 1 ns resolution of MCAP log times; use a \
              time scale of at most {:.3e}",
             s.output.sample_interval,

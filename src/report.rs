@@ -139,7 +139,7 @@ pub fn derived_report(s: &Scenario, d: &Derived) -> String {
     let _ = writeln!(o, "schedule       {}", schedule_line(s));
     let _ = writeln!(
         o,
-        "numerics       N = {} elements, {} rtol {:.0e} atol {:.0e}, at most {} steps",
+        "numerics       N = {} elements, {} rtol {:.0e} atol {:.0e}, at most {} steps per cycle",
         s.numerics.elements,
         s.numerics.solver.name(),
         s.numerics.rtol,

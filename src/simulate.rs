@@ -134,8 +134,42 @@ pub fn problem_of(
         .atol(atol)
         .h0(crawler.params.initial_step)
         .build_from_eqn(CrawlerEquations::new(crawler))?;
-    p.ode_options.max_number_timesteps = s.numerics.max_steps;
+    p.ode_options.max_number_timesteps = step_budget(s);
     Ok(p)
+}
+
+/// The run's time-step budget: `numerics.max_steps` per cycle, so that a long run is not
+/// refused for its length (a 1200-cycle default run takes about 222 000 steps).
+pub fn step_budget(s: &Scenario) -> usize {
+    s.numerics
+        .max_steps
+        .saturating_mul(s.schedule.cycles.max(1) as usize)
+}
+
+/// What to try after a solver failure: never the setting already in use.
+fn failure_hint(s: &Scenario, reason: &str) -> String {
+    let n = &s.numerics;
+    let mut tries = Vec::new();
+    // a step size collapsing under a tiny absolute tolerance: x_0 starts at 0, so its
+    // tolerance is atol L0 alone (docs/model.md §11)
+    if reason.contains("Step size is too small") && n.atol < 1e-12 {
+        tries.push(format!(
+            "a larger numerics.atol (now {:e}; the default is 1e-9)",
+            n.atol
+        ));
+    }
+    tries.push("a tighter numerics.rtol".to_string());
+    let others: Vec<&str> = [SolverKind::Bdf, SolverKind::Esdirk34, SolverKind::TrBdf2]
+        .into_iter()
+        .filter(|k| *k != n.solver)
+        .map(SolverKind::name)
+        .collect();
+    tries.push(format!("another numerics.solver ({})", others.join(" or ")));
+    if !s.friction.stick.eq(&crate::scenario::StickLaw::Exact) {
+        tries.push("a larger friction.v_eps".to_string());
+    }
+    let last = tries.pop().expect("at least two");
+    format!("try {}, or {last}", tries.join(", "))
 }
 
 /// Run a scenario to the end. `stop` is polled between steps (for Ctrl-C).
@@ -321,10 +355,14 @@ fn integrate<'a, S: OdeSolverMethod<'a, CrawlerEquations>>(
             let reason = solver.step().map_err(|e| {
                 let steps = solver.get_statistics().number_of_steps;
                 let inner_failure = eqn.take_failure();
-                if steps >= s.numerics.max_steps {
+                if steps >= step_budget(s) {
                     fail(
                         t_prev,
-                        format!("reached numerics.max_steps = {} time steps", s.numerics.max_steps),
+                        format!(
+                            "reached the budget of {} time steps (numerics.max_steps = {} per cycle)",
+                            step_budget(s),
+                            s.numerics.max_steps
+                        ),
                         "raise numerics.max_steps (e.g. --set numerics.max_steps=1000000) or loosen numerics.rtol",
                     )
                 } else {
@@ -336,11 +374,8 @@ fn integrate<'a, S: OdeSolverMethod<'a, CrawlerEquations>>(
                         Some((t, ve)) => format!("{e}; velocity solve at t = {:.3} min: {ve}", t / 60.0),
                         None => e.to_string(),
                     };
-                    fail(
-                        t_prev,
-                        why,
-                        "try a tighter numerics.rtol, the bdf solver, or a larger friction.v_eps",
-                    )
+                    let hint = failure_hint(s, &why);
+                    fail(t_prev, why, &hint)
                 }
             })?;
             let (t, ended) = {
@@ -356,6 +391,13 @@ fn integrate<'a, S: OdeSolverMethod<'a, CrawlerEquations>>(
                 while next_sample <= t * (1.0 + params.sample_time_tol)
                     && next_sample <= end * (1.0 + params.sample_time_tol)
                 {
+                    // one step may hold millions of samples at a tiny interval
+                    if stop() {
+                        return Err(SimError::Interrupted {
+                            t_min: next_sample / 60.0,
+                            cycle: schedule.cycle_of(next_sample) + 1,
+                        });
+                    }
                     let ts = next_sample.min(t);
                     solver
                         .interpolate_inplace(ts, &mut sample_buf)

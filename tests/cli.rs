@@ -271,7 +271,14 @@ fn bad_override() {
 
 #[test]
 fn solver_failure_says_where_and_exits_1() {
-    let o = gelcrawl(&["run", "--set", "numerics.max_steps=50"]);
+    // the budget is per cycle (50 × 8 steps reach cycle 3): one cycle fails in cycle 1
+    let o = gelcrawl(&[
+        "run",
+        "--set",
+        "numerics.max_steps=50",
+        "--set",
+        "schedule.cycles=1",
+    ]);
     assert_eq!(o.status.code(), Some(1));
     let msg = stderr(&o);
     for n in ["t = ", "cycle 1", "phase", "numerics.max_steps"] {

@@ -822,10 +822,14 @@ fn inspect_says_a_foreign_mcap_is_not_a_recording_and_escapes_control_characters
 #[test]
 fn check_prints_a_huge_time_constant_in_exponent_form() {
     let dir = tempfile::tempdir().unwrap();
+    // 1e305 s overflows zeta = tau K_ref: refused, the value in exponent form
     let o = gelcrawl_in(
         dir.path(),
         &["check", "--set", "kinetics.tau_swell=1e305 s"],
     );
+    refused(&o, "kinetics.tau_swell = 1e305 s is out of range");
+    assert!(stderr(&o).len() < 300, "{}", stderr(&o));
+    let o = gelcrawl_in(dir.path(), &["check", "--set", "kinetics.tau_swell=1e10 s"]);
     ok(&o);
     let line = stdout(&o)
         .lines()
@@ -833,7 +837,7 @@ fn check_prints_a_huge_time_constant_in_exponent_form() {
         .unwrap()
         .to_string();
     assert!(
-        line.contains("tau = 1.000e305 s cold") && line.len() < 200,
+        line.contains("tau = 1.000e10 s cold") && line.len() < 200,
         "{line}"
     );
 }
@@ -940,7 +944,11 @@ fn a_one_cycle_run_has_no_steady_step_and_says_why() {
         &["run", "-q", "--json", "--set", "schedule.cycles=1"],
     ));
     assert!(v["mean_step_m"].as_f64().unwrap().is_finite());
-    assert!(v["mean_step_steady_m"].is_null(), "{}", v["mean_step_steady_m"]);
+    assert!(
+        v["mean_step_steady_m"].is_null(),
+        "{}",
+        v["mean_step_steady_m"]
+    );
     assert!(v["speed_m_per_s"].is_null());
     assert!(
         v["steady_note"].as_str().unwrap().contains("cycles 2..n"),
@@ -1032,4 +1040,246 @@ fn inspect_and_plot_stream_a_large_recording() {
             "{what}: peak RSS {a} kB for {small} kB, {b} kB for {big} kB"
         );
     }
+}
+
+/// Inputs each in range whose derived quantities overflow are refused by `check` (exit 2, the
+/// key named) instead of failing the run at t = 0; an absurd but computable result is a warning.
+#[test]
+fn derived_quantities_that_overflow_are_refused_and_absurd_ones_warned() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    for (set, needle) in [
+        (
+            "geometry.dry_length=1e308",
+            "geometry.dry_length = 1e308 m is out of range: it gives the reference length L0 = inf m",
+        ),
+        (
+            "geometry.dry_length=1e10 m",
+            "geometry.dry_length = 1e10 m is out of range",
+        ),
+        (
+            "kinetics.tau_swell=1e305 s",
+            "kinetics.tau_swell = 1e305 s is out of range: with kinetics.tau_deswell = 120 s",
+        ),
+    ] {
+        refused_fast(d, &["check", "--set", set], needle);
+        refused_fast(d, &["run", "-q", "--set", set], needle);
+    }
+    let o = gelcrawl_in(d, &["check", "--set", "material.shear_modulus=1e-300 Pa"]);
+    ok(&o);
+    assert!(
+        stdout(&o).contains(
+            "warning: the free swollen strain eps_S = 1.3169333690965433e7 is beyond any gel"
+        ),
+        "{}",
+        stdout(&o)
+    );
+    // the default scenario is not warned about
+    let o = gelcrawl_in(d, &["check"]);
+    ok(&o);
+    assert!(!stdout(&o).contains("warning"), "{}", stdout(&o));
+}
+
+/// `numerics.max_steps` is a budget per cycle: a 1200-cycle default run (about 222 000 steps,
+/// more than the 200 000 of the default) is no longer refused for its length; the budget is
+/// still enforced (a budget of 100 steps per cycle fails in the first cycle, naming it).
+#[test]
+fn the_step_budget_is_per_cycle() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let v = json(&gelcrawl_in(
+        d,
+        &["run", "-q", "--json", "--set", "schedule.cycles=1200"],
+    ));
+    let steps = v["solver"]["steps"].as_u64().unwrap();
+    assert!(steps > 200_000, "{steps} steps");
+    assert_eq!(v["cycles"].as_array().unwrap().len(), 1200);
+    let o = gelcrawl_in(
+        d,
+        &[
+            "run",
+            "-q",
+            "--set",
+            "numerics.max_steps=100",
+            "--set",
+            "schedule.cycles=2",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(
+        stderr(&o)
+            .contains("reached the budget of 200 time steps (numerics.max_steps = 100 per cycle)"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+/// N = 100 000 ran ~30 s and then failed; the accepted range now ends at what was measured to
+/// run (25 000), so it is refused at once.
+#[test]
+fn too_many_elements_are_refused_before_running() {
+    let dir = tempfile::tempdir().unwrap();
+    refused_fast(
+        dir.path(),
+        &["run", "-q", "--set", "numerics.elements=100000"],
+        "numerics.elements = 100000 is out of range: must be a whole number in [4, 25000]",
+    );
+}
+
+/// A solver failure's hint never suggests the setting in use: for atol = 1e-30 it suggests a
+/// larger atol and the other solvers, not the one that failed.
+#[test]
+fn failure_hints_do_not_suggest_the_current_setting() {
+    let dir = tempfile::tempdir().unwrap();
+    for (solver, others) in [
+        ("bdf", "esdirk34 or tr-bdf2"),
+        ("tr-bdf2", "bdf or esdirk34"),
+    ] {
+        let o = gelcrawl_in(
+            dir.path(),
+            &[
+                "run",
+                "-q",
+                "--set",
+                "numerics.atol=1e-30",
+                "--set",
+                "schedule.cycles=1",
+                "--set",
+                &format!("numerics.solver={solver}"),
+            ],
+        );
+        assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+        let e = stderr(&o);
+        assert!(e.contains(&format!("the {solver} solver failed")), "{e}");
+        assert!(e.contains("a larger numerics.atol (now 1e-30"), "{e}");
+        assert!(
+            e.contains(&format!("another numerics.solver ({others})")),
+            "{e}"
+        );
+    }
+}
+
+/// A time scale printed in an error is in exponent form, not 300 digits.
+#[test]
+fn a_huge_time_scale_is_printed_in_exponent_form() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = gelcrawl_in(
+        dir.path(),
+        &["run", "-q", "--time-scale", "1e300", "-o", "x.mcap"],
+    );
+    refused(&o, "output.time_scale = 1e300 is too large");
+    assert!(stderr(&o).len() < 300, "{}", stderr(&o));
+}
+
+/// `plot steps` on a sweep with a third axis refuses to mix its slices (naming the axis) and
+/// draws one slice with --where.
+#[test]
+fn plot_steps_refuses_a_third_axis_and_takes_a_slice() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    write(
+        d,
+        "three.sweep.toml",
+        "name = \"three\"\n[set]\nnumerics.elements = 16\nschedule.cycles = 2\n\
+         [[axis]]\nkey = \"geometry.confinement\"\nvalues = [0.5, 0.67]\n\
+         [[axis]]\nkey = \"friction.s_over_w\"\nvalues = [0.3, 0.5]\n\
+         [[axis]]\nkey = \"schedule.t_cold\"\nvalues = [\"2 min\", \"3 min\"]\n",
+    );
+    ok(&gelcrawl_in(d, &["sweep", "-q", "three.sweep.toml"]));
+    let o = gelcrawl_in(d, &["plot", "steps", "three.csv", "-o", "figs"]);
+    refused(&o, "the sweep has another axis (schedule.t_cold)");
+    assert!(
+        stderr(&o).contains("--where \"schedule.t_cold=2 min\""),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!d.join("figs/steps.csv").exists());
+    let o = gelcrawl_in(
+        d,
+        &[
+            "plot",
+            "steps",
+            "three.csv",
+            "-o",
+            "figs",
+            "-q",
+            "--where",
+            "schedule.t_cold=3 min",
+        ],
+    );
+    ok(&o);
+    // one row per (c, s/w) of the slice
+    let csv = String::from_utf8(read(d, "figs/steps.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 4, "{csv}");
+}
+
+/// SIGINT while the recorder samples a single step millions of times (a 1 ns interval, the
+/// size limit raised): exit 130 at once, no recording and no temporary file left (before: the
+/// signal was ignored until the step's samples were done).
+#[test]
+fn sigint_inside_the_sampling_loop_stops_the_recording() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let mut child = Command::new(bin())
+        .args([
+            "run",
+            "-q",
+            "--set",
+            "output.sample_interval=1e-9 s",
+            "--time-scale",
+            "1e-3",
+            "--set",
+            "schedule.cycles=1",
+            "--max-output",
+            "100000T",
+            "-o",
+            "x.mcap",
+        ])
+        .current_dir(d)
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    ok(&sh(d, &format!("kill -INT {}", child.id())));
+    let sent = std::time::Instant::now();
+    let status = loop {
+        if let Some(s) = child.try_wait().unwrap() {
+            break s;
+        }
+        if sent.elapsed().as_secs() > 10 {
+            child.kill().unwrap();
+            panic!("SIGINT ignored for 10 s");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    };
+    assert_eq!(status.code(), Some(130));
+    let left: Vec<_> = std::fs::read_dir(d)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert!(left.is_empty(), "left behind: {left:?}");
+}
+
+/// A table through --set would replace a whole section silently: refused.
+#[test]
+fn a_table_through_set_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    refused_fast(
+        d,
+        &["check", "--set", "geometry={dry_length=\"1 cm\"}"],
+        "`geometry` is a section: --set takes one key at a time",
+    );
+    refused_fast(
+        d,
+        &["check", "--set", "geometry=1"],
+        "`geometry` is a section",
+    );
+    // a key of the section is still set
+    ok(&gelcrawl_in(
+        d,
+        &["check", "--set", "geometry.dry_length=1 cm"],
+    ));
 }

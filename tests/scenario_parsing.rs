@@ -602,7 +602,7 @@ fn too_few_elements() {
     let (_, msg) = error_of("[numerics]\nelements = 3");
     assert_eq!(
         msg,
-        "numerics.elements = 3 is out of range: must be a whole number in [4, 100000]"
+        "numerics.elements = 3 is out of range: must be a whole number in [4, 25000]"
     );
 }
 
@@ -742,7 +742,7 @@ fn overrides_change_the_scenario() {
 
     // The overridden value is validated like a file value.
     let msg = override_error(&["numerics.elements=2"]);
-    assert_mentions(&msg, &["numerics.elements = 2", "[4, 100000]"]);
+    assert_mentions(&msg, &["numerics.elements = 2", "[4, 25000]"]);
 }
 
 #[test]

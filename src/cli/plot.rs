@@ -104,6 +104,10 @@ pub(super) struct StepsArgs {
     /// steady_step_m, quasistatic_step_m, closed_form_step_m; failed points and empty cells are
     /// left out).
     pub file: PathBuf,
+    /// Keep only the rows whose COLUMN has this text (e.g. --where "schedule.t_cold=2 min"):
+    /// a sweep with an axis besides confinement and s/w is refused without it. Repeatable.
+    #[arg(long = "where", value_name = "COLUMN=VALUE")]
+    pub filters: Vec<String>,
     #[command(flatten)]
     pub out: OutputArgs,
 }
@@ -163,7 +167,10 @@ pub(super) fn plot(args: &PlotArgs) -> Result<(), Failure> {
         }
         PlotKind::Steps(a) => {
             inputs.push(a.file.clone());
-            (&a.out, plot::steps::figures(&a.file).map_err(failure)?)
+            (
+                &a.out,
+                plot::steps::figures(&a.file, &a.filters).map_err(failure)?,
+            )
         }
         PlotKind::Heatmap(a) => {
             inputs.push(a.file.clone());

@@ -68,7 +68,8 @@ pub(super) fn run(args: &RunArgs) -> Result<(), Failure> {
     if let Some(x) = args.time_scale {
         if !(x.is_finite() && x > 0.0) {
             return Err(Failure::input(format!(
-                "--time-scale must be a positive number of simulated seconds per second, got {x}"
+                "--time-scale must be a positive number of simulated seconds per second, got {}",
+                gelcrawl::scenario::validate::fmt_num(x)
             )));
         }
         s.output.time_scale = x;

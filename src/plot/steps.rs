@@ -17,7 +17,7 @@ use super::sweep::Sweep;
 use crate::compare::{MEASURED, paper_reference_length_m};
 use crate::quasistatic::StepModel;
 use crate::quasistatic::optimum::MIN_STEP_M;
-use anyhow::Result;
+use anyhow::{Result, bail};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
@@ -148,11 +148,47 @@ pub fn groups(sweep: &Sweep) -> Result<Vec<Group>> {
         .map(|(_, col, _)| sweep.column(col))
         .collect::<Result<_>>()?;
     let mut groups: Vec<Group> = Vec::new();
+    // (s/w, c) of every row so far: a second row with both the same is another axis's slice
+    let mut seen: std::collections::HashMap<(Option<u64>, u64), usize> =
+        std::collections::HashMap::new();
     for i in 0..sweep.rows.len() {
         let Some(c) = sweep.number(i, c_col)? else {
             continue;
         };
         let sw = sweep.number(i, sw_col)?;
+        if let Some(&j) = seen.get(&(sw.map(f64::to_bits), c.to_bits())) {
+            let other: Vec<usize> = sweep
+                .axis_columns()
+                .filter(|&col| sweep.text(i, col) != sweep.text(j, col))
+                .collect();
+            let names: Vec<&str> = other
+                .iter()
+                .map(|&col| sweep.headers[col].as_str())
+                .collect();
+            let example = other.first().map_or(String::new(), |&col| {
+                format!(
+                    ", e.g. --where \"{}={}\"",
+                    sweep.headers[col],
+                    sweep.text(j, col)
+                )
+            });
+            bail!(
+                "{}: lines {} and {} both have confinement = {} and s_over_w = {}: the sweep has \
+                 another axis ({}), whose slices would be mixed; pick one with --where \
+                 COLUMN=VALUE{example}",
+                sweep.path.display(),
+                j + 2,
+                i + 2,
+                sweep.text(i, c_col),
+                sweep.text(i, sw_col),
+                if names.is_empty() {
+                    "no axis column differs: a point recorded twice".to_string()
+                } else {
+                    names.join(", ")
+                }
+            );
+        }
+        seen.insert((sw.map(f64::to_bits), c.to_bits()), i);
         let mut steps = [None; 3];
         for (k, &col) in model_cols.iter().enumerate() {
             steps[k] = sweep.number(i, col)?;
@@ -439,9 +475,11 @@ pub fn render(d: &StepsData) -> Result<Rendered> {
 }
 
 /// The steps figure of the sweep CSV `file` (needs the columns confinement, s_over_w,
-/// steady_step_m, quasistatic_step_m, closed_form_step_m).
-pub fn figures(file: &Path) -> Result<Vec<Rendered>> {
-    let sweep = Sweep::read(file)?;
+/// steady_step_m, quasistatic_step_m, closed_form_step_m), of the rows matching every
+/// `COLUMN=VALUE` of `filters` (one slice of a sweep with a third axis; refused without).
+pub fn figures(file: &Path, filters: &[String]) -> Result<Vec<Rendered>> {
+    let mut sweep = Sweep::read(file)?;
+    sweep.select(filters)?;
     Ok(vec![render(&data(&sweep)?)?])
 }
 

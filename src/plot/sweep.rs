@@ -67,6 +67,41 @@ impl Sweep {
         })
     }
 
+    /// Keeps only the rows whose column has the text given, for every `COLUMN=VALUE` of
+    /// `filters` (`--where`, to pick one slice of a grid of more axes than a figure shows).
+    pub fn select(&mut self, filters: &[String]) -> Result<()> {
+        if filters.is_empty() {
+            return Ok(());
+        }
+        let mut by = Vec::new();
+        for f in filters {
+            let Some((k, v)) = f.split_once('=') else {
+                bail!("--where {f:?}: expected COLUMN=VALUE");
+            };
+            by.push((self.column(k.trim())?, v.trim().to_string()));
+        }
+        self.rows
+            .retain(|row| by.iter().all(|(c, v)| row[*c] == *v));
+        if self.rows.is_empty() {
+            bail!(
+                "{}: no row matches --where {}",
+                self.path.display(),
+                filters.join(" --where ")
+            );
+        }
+        Ok(())
+    }
+
+    /// The sweep's axis columns: those between `point` and `status`.
+    pub fn axis_columns(&self) -> std::ops::Range<usize> {
+        let first = self
+            .headers
+            .iter()
+            .position(|h| h == "point")
+            .map_or(0, |p| p + 1);
+        first..self.status.unwrap_or(first).max(first)
+    }
+
     /// The index of a column, or an error naming the file, the column and the columns there.
     pub fn column(&self, name: &str) -> Result<usize> {
         self.headers

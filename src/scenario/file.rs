@@ -1154,6 +1154,16 @@ pub fn apply_overrides_noting(
                 }
             }
             let mut parsed = override_value(value);
+            // a table through --set would replace a whole section (or a table key) silently,
+            // dropping every key it does not repeat: refused, keys are set one by one
+            if parsed.is_table() || current.get(*last).is_some_and(toml::Value::is_table) {
+                return Err(fail(format!(
+                    "`{}` is a section: --set takes one key at a time (e.g. `{}.KEY=VALUE`), \
+                     never a table, which would replace the whole section",
+                    path.join("."),
+                    path.join(".")
+                )));
+            }
             // `name=2024` means the string "2024".
             if parents.is_empty() && matches!(*last, "name" | "description") && !parsed.is_str() {
                 parsed = toml::Value::String(value.to_string());

@@ -202,7 +202,8 @@ pub struct Numerics {
     pub rtol: f64,
     /// Absolute tolerance on the stretches lambda (dimensionless) and on x_0 / L0.
     pub atol: f64,
-    /// Largest number of time steps for the whole run.
+    /// Time-step budget per cycle (the run's budget is `max_steps` × cycles,
+    /// `simulate::step_budget`).
     pub max_steps: usize,
 }
 

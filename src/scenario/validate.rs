@@ -12,8 +12,10 @@ use crate::friction::{ratchet_coefficients, ratchet_max_s_over_w};
 
 /// Accepted number of temperature cycles.
 pub const CYCLES_RANGE: (u64, u64) = (1, 10_000);
-/// Accepted number of elements N.
-pub const ELEMENTS_RANGE: (u64, u64) = (4, 100_000);
+/// Accepted number of elements N: up to what was measured to run (the default scenario at
+/// N = 25 000: 1570 steps, 24 s; at N = 100 000 the velocity Newton iteration fails at
+/// t = 13 min after about 30 s).
+pub const ELEMENTS_RANGE: (u64, u64) = (4, 25_000);
 /// Accepted step budget (the upper bound only guards against absurd values).
 pub const MAX_STEPS_RANGE: (u64, u64) = (1, 1_000_000_000_000);
 
@@ -171,7 +173,97 @@ pub fn validate(s: &Scenario) -> Result<(), ScenarioError> {
     friction(s)?;
     schedule(s)?;
     numerics(s)?;
-    output(s)
+    output(s)?;
+    derived(s)
+}
+
+/// Accepted reference length L0 [m] (eq. 3.9): from a nanometre to a kilometre. Every input
+/// can be in range while L0 = L_d R (1+c)^3 / R_d overflows (L_d = 1e308 m gives inf) or leaves
+/// anything a gel is (the paper's particle: 3.97 cm).
+pub const REFERENCE_LENGTH_RANGE: (f64, f64) = (1e-9, 1e3);
+
+/// Quantities derived from inputs that are each in range can still overflow or vanish
+/// (docs/model.md §1, §5, §10): the reference length L0, the swollen equilibrium phi_S and its
+/// strain eps_S, the stiffness K_ref and the friction coefficients zeta = tau K_ref. Each must
+/// be finite (and positive where it is a scale); the error names the input that set it.
+fn derived(s: &Scenario) -> Result<(), ScenarioError> {
+    let p = crate::physics::Physics::new(s);
+    let l0 = p.geom().reference_length;
+    let (lo, hi) = REFERENCE_LENGTH_RANGE;
+    if !(l0.is_finite() && (lo..=hi).contains(&l0)) {
+        return Err(invalid(
+            "geometry.dry_length",
+            s.geometry.dry_length,
+            "m",
+            format!(
+                "it gives the reference length L0 = {} (eq. 3.9), which must be in [{}, {}]",
+                with_unit(l0, "m"),
+                with_unit(lo, "m"),
+                with_unit(hi, "m")
+            ),
+        ));
+    }
+    let eps_s = p.eps_swollen();
+    if !(p.phi_s > 0.0 && p.phi_s < 1.0 && eps_s.is_finite()) {
+        return Err(invalid(
+            "material.shear_modulus",
+            s.material.shear_modulus,
+            "Pa",
+            format!(
+                "the material gives no finite swollen equilibrium (phi_S = {}, eps_S = {})",
+                fmt_num(p.phi_s),
+                fmt_num(eps_s)
+            ),
+        ));
+    }
+    if !(p.k_ref.is_finite() && p.k_ref > 0.0) {
+        return Err(invalid(
+            "material.shear_modulus",
+            s.material.shear_modulus,
+            "Pa",
+            format!(
+                "the material gives the reference stiffness K_ref = {} (docs/model.md §5), \
+                 which must be finite and > 0",
+                with_unit(p.k_ref, "Pa")
+            ),
+        ));
+    }
+    // tau(T) blends both times, so an extreme one spoils the other phase too: the larger is
+    // named, with the other
+    let k = &s.kinetics;
+    let (field, tau, other, other_tau) = if k.tau_swell >= k.tau_deswell {
+        (
+            "kinetics.tau_swell",
+            k.tau_swell,
+            "tau_deswell",
+            k.tau_deswell,
+        )
+    } else {
+        (
+            "kinetics.tau_deswell",
+            k.tau_deswell,
+            "tau_swell",
+            k.tau_swell,
+        )
+    };
+    for temperature in [p.temp_cold, p.temp_hot] {
+        let zeta = p.tau(temperature) * p.k_ref;
+        if !(zeta.is_finite() && zeta > 0.0) {
+            return Err(invalid(
+                field,
+                tau,
+                "s",
+                format!(
+                    "with kinetics.{other} = {} it gives the poroelastic friction \
+                     zeta = tau K_ref = {} at {} (docs/model.md §5), which must be finite and > 0",
+                    with_unit(other_tau, "s"),
+                    with_unit(zeta, "Pa s"),
+                    with_unit(temperature, "K")
+                ),
+            ));
+        }
+    }
+    Ok(())
 }
 
 fn geometry(s: &Scenario) -> Result<(), ScenarioError> {
