@@ -89,6 +89,36 @@ pub fn read_input(path: &std::path::Path) -> std::io::Result<String> {
     })
 }
 
+/// The largest result CSV read from something that is not a regular file (a device, a FIFO)
+/// [bytes]: a regular file is read whole (its size is what it holds), but `/dev/zero` or
+/// `/dev/full` given as a shard would be read until memory runs out.
+pub const MAX_STREAM_INPUT_BYTES: u64 = 256_000_000;
+
+/// Reads a result file (a sweep CSV, a shard): whole if it is a regular file, else at most
+/// [`MAX_STREAM_INPUT_BYTES`].
+pub fn read_results(path: &std::path::Path) -> std::io::Result<Vec<u8>> {
+    use std::io::Read;
+    let file = std::fs::File::open(path)?;
+    if file.metadata()?.is_file() {
+        let mut bytes = Vec::new();
+        (&file).read_to_end(&mut bytes)?;
+        return Ok(bytes);
+    }
+    let mut bytes = Vec::new();
+    file.take(MAX_STREAM_INPUT_BYTES + 1)
+        .read_to_end(&mut bytes)?;
+    if bytes.len() as u64 > MAX_STREAM_INPUT_BYTES {
+        return Err(std::io::Error::new(
+            std::io::ErrorKind::InvalidData,
+            format!(
+                "it is not a regular file and holds more than {} (a device such as /dev/zero?)",
+                human_bytes(MAX_STREAM_INPUT_BYTES as f64)
+            ),
+        ));
+    }
+    Ok(bytes)
+}
+
 /// Checks output.time_scale against the recording's nanosecond log times: the whole run must
 /// fit (2^64 ns) and one sample interval must be at least 1 ns of playback, or every time
 /// saturates or collapses to the same value.

@@ -1283,3 +1283,136 @@ fn a_table_through_set_is_refused() {
         &["check", "--set", "geometry.dry_length=1 cm"],
     ));
 }
+
+/// A point id typed as a float (`0.0` for `0`) in a shard is refused by `merge`, naming it.
+#[test]
+fn merge_refuses_a_point_id_typed_as_a_float() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    write(d, "small.sweep.toml", SMALL_SWEEP);
+    for k in ["1/2", "2/2"] {
+        ok(&gelcrawl_in(
+            d,
+            &["sweep", "-q", "small.sweep.toml", "--shard", k],
+        ));
+    }
+    let text = String::from_utf8(read(d, "small.shard-1-of-2.csv")).unwrap();
+    let edited: Vec<String> = text
+        .lines()
+        .map(|l| match l.strip_prefix("0,") {
+            Some(rest) => format!("0.0,{rest}"),
+            None => l.to_string(),
+        })
+        .collect();
+    write(d, "s1.csv", &(edited.join("\n") + "\n"));
+    let o = gelcrawl_in(d, &["merge", "out.csv", "s1.csv", "small.shard-2-of-2.csv"]);
+    refused(&o, "point \"0.0\" is not a grid index");
+    assert!(!d.join("out.csv").exists());
+}
+
+/// A device given where a result CSV is read (a shard, a sweep CSV to plot) is read up to a
+/// bound, not until memory runs out (before: `merge out.csv /dev/full` was OOM-killed at
+/// 23 GB); a full disk on the write-through path reports the OS error.
+#[test]
+fn devices_as_result_inputs_are_bounded_and_a_full_device_reports_the_os_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    if !can_mknod(d) {
+        eprintln!("skipped: mknod not permitted here");
+        return;
+    }
+    ok(&sh(d, "mknod -m 666 full c 1 7 && mknod -m 444 zero c 1 5"));
+    write(d, "small.sweep.toml", SMALL_SWEEP);
+    ok(&gelcrawl_in(
+        d,
+        &["sweep", "-q", "small.sweep.toml", "--shard", "1/2"],
+    ));
+    refused_fast(
+        d,
+        &["merge", "out.csv", "full", "small.shard-1-of-2.csv"],
+        "not a regular file and holds more than 256.0 MB",
+    );
+    refused_fast(
+        d,
+        &["plot", "steps", "zero", "-o", "figs"],
+        "not a regular file and holds more than 256.0 MB",
+    );
+    let o = gelcrawl_in(
+        d,
+        &["run", "-q", "--set", "schedule.cycles=1", "-o", "full"],
+    );
+    refused(&o, "No space left on device (os error 28)");
+}
+
+/// Unmounts a tmpfs mounted by a test, even when the test fails.
+struct Mounted(std::path::PathBuf);
+
+impl Drop for Mounted {
+    fn drop(&mut self) {
+        let _ = Command::new("umount").arg(&self.0).status();
+    }
+}
+
+/// `plot` on a full disk (a 300 kB tmpfs, mounted where permitted) leaves every old figure file
+/// as it was (no new `.svg` beside an old `.png`/`.csv`), no temporary file, and names the OS
+/// error.
+#[test]
+fn plot_on_a_full_disk_leaves_the_old_figures_whole() {
+    let dir = tempfile::tempdir().unwrap();
+    let small = dir.path().join("small");
+    std::fs::create_dir(&small).unwrap();
+    let mounted = Command::new("mount")
+        .args(["-t", "tmpfs", "-o", "size=300k", "tmpfs"])
+        .arg(&small)
+        .stderr(Stdio::null())
+        .status()
+        .is_ok_and(|s| s.success());
+    if !mounted {
+        eprintln!("skipped: cannot mount a tmpfs here");
+        return;
+    }
+    let _guard = Mounted(small.clone());
+    let plot = |cycles: &str| {
+        gelcrawl_in(
+            &small,
+            &[
+                "plot",
+                "run",
+                "-q",
+                "--set",
+                &format!("schedule.cycles={cycles}"),
+                "--set",
+                "numerics.elements=16",
+            ],
+        )
+    };
+    ok(&plot("1"));
+    let snapshot = || -> Vec<(std::ffi::OsString, Vec<u8>)> {
+        let mut v: Vec<_> = std::fs::read_dir(&small)
+            .unwrap()
+            .map(|e| {
+                let e = e.unwrap();
+                (e.file_name(), std::fs::read(e.path()).unwrap())
+            })
+            .collect();
+        v.sort();
+        v
+    };
+    let before = snapshot();
+    assert_eq!(before.len(), 6, "two figures of svg, png, csv");
+    // two cycles need more room than the 300 kB holds beside the old files
+    let o = plot("2");
+    refused(&o, "No space left on device (os error 28)");
+    assert!(snapshot() == before, "the old figure files changed");
+}
+
+/// `c = -0` is the valid c = 0 and prints as 0.0000, never -0.0000.
+#[test]
+fn a_negative_zero_confinement_prints_as_zero() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = gelcrawl_in(dir.path(), &["check", "--set", "geometry.confinement=-0"]);
+    ok(&o);
+    let out = stdout(&o);
+    assert!(out.contains("c = R_0/R - 1 = 0.0000"), "{out}");
+    assert!(!out.contains("-0.0"), "{out}");
+}

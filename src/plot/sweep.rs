@@ -30,7 +30,7 @@ impl Sweep {
     /// Reads and checks the file: readable, a header, at least one row, rows as wide as the
     /// header.
     pub fn read(path: &Path) -> Result<Sweep> {
-        let text = std::fs::read(path)
+        let text = crate::limits::read_results(path)
             .with_context(|| format!("cannot read the sweep file {}", path.display()))?;
         Sweep::parse(path, &text)
     }

@@ -25,7 +25,7 @@ impl Table {
 /// Reads a sweep CSV; `Ok(None)` if it does not exist. A last line without its newline is
 /// dropped (and flagged) when `allow_partial`, and an error otherwise.
 pub fn read(path: &Path, allow_partial: bool) -> Result<Option<Table>> {
-    let bytes = match std::fs::read(path) {
+    let bytes = match crate::limits::read_results(path) {
         Ok(b) => b,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
         Err(e) => return Err(e).with_context(|| format!("cannot read {}", path.display())),
