@@ -18,6 +18,9 @@ pub fn characteristic_sliding_speed(p: &Physics) -> f64 {
     let geom = p.geom();
     geom.reference_length * (geom.lambda(p.phi_s) - 1.0).abs() / p.relaxation.tau_swell
 }
+/// The free swollen strain eps_S above which a scenario is warned about: the gel would swell
+/// freely to more than 11 times its reference length (the paper's gel: eps_S = 0.25).
+pub const EPS_SWOLLEN_WARN: f64 = 10.0;
 
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Derived {
@@ -89,6 +92,16 @@ impl Derived {
             warnings.push(format!(
                 "the schedule does not cross the transition cleanly: w(T_cold) = {cold_state:.2}, \
                  w(T_hot) = {hot_state:.2} (w = 0 fully cold, 1 fully hot)"
+            ));
+        }
+        // a valid but absurd material (docs/model.md §10: the paper's gel has eps_S = 0.25)
+        let eps_s = p.eps_swollen();
+        if eps_s.abs() > EPS_SWOLLEN_WARN {
+            warnings.push(format!(
+                "the free swollen strain eps_S = {} is beyond any gel (the paper's: 0.25; \
+                 warned above {EPS_SWOLLEN_WARN}): check material.shear_modulus, \
+                 material.solvent_volume and the chi parameters",
+                crate::scenario::validate::fmt_approx(eps_s)
             ));
         }
         // the regularised law creeps at ~ v_eps under loads below capacity: against the

@@ -89,16 +89,47 @@ pub fn read_input(path: &std::path::Path) -> std::io::Result<String> {
     })
 }
 
+/// The largest result CSV read from something that is not a regular file (a device, a FIFO)
+/// [bytes]: a regular file is read whole (its size is what it holds), but `/dev/zero` or
+/// `/dev/full` given as a shard would be read until memory runs out.
+pub const MAX_STREAM_INPUT_BYTES: u64 = 256_000_000;
+
+/// Reads a result file (a sweep CSV, a shard): whole if it is a regular file, else at most
+/// [`MAX_STREAM_INPUT_BYTES`].
+pub fn read_results(path: &std::path::Path) -> std::io::Result<Vec<u8>> {
+    use std::io::Read;
+    let file = std::fs::File::open(path)?;
+    if file.metadata()?.is_file() {
+        let mut bytes = Vec::new();
+        (&file).read_to_end(&mut bytes)?;
+        return Ok(bytes);
+    }
+    let mut bytes = Vec::new();
+    file.take(MAX_STREAM_INPUT_BYTES + 1)
+        .read_to_end(&mut bytes)?;
+    if bytes.len() as u64 > MAX_STREAM_INPUT_BYTES {
+        return Err(std::io::Error::new(
+            std::io::ErrorKind::InvalidData,
+            format!(
+                "it is not a regular file and holds more than {} (a device such as /dev/zero?)",
+                human_bytes(MAX_STREAM_INPUT_BYTES as f64)
+            ),
+        ));
+    }
+    Ok(bytes)
+}
+
 /// Checks output.time_scale against the recording's nanosecond log times: the whole run must
 /// fit (2^64 ns) and one sample interval must be at least 1 ns of playback, or every time
 /// saturates or collapses to the same value.
 pub fn check_time_scale(s: &Scenario) -> Result<(), String> {
     let x = s.output.time_scale;
+    let shown = crate::scenario::validate::fmt_num(x);
     let end_ns = s.duration() / x * 1e9;
     let step_ns = s.output.sample_interval / x * 1e9;
     if end_ns.is_nan() || end_ns >= 1.8e19 {
         return Err(format!(
-            "output.time_scale = {x} is too small: the {} s run would last {end_ns:.3e} ns of \
+            "output.time_scale = {shown} is too small: the {} s run would last {end_ns:.3e} ns of \
              playback, beyond the 2^64 ns of MCAP log times; use a time scale of at least {:.3e}",
             s.duration(),
             s.duration() * 1e9 / 1.8e19
@@ -106,7 +137,7 @@ pub fn check_time_scale(s: &Scenario) -> Result<(), String> {
     }
     if step_ns.is_nan() || step_ns < 1.0 {
         return Err(format!(
-            "output.time_scale = {x} is too large: one output.sample_interval ({} s) would be \
+            "output.time_scale = {shown} is too large: one output.sample_interval ({} s) would be \
              {step_ns:.3e} ns of playback, below the 1 ns resolution of MCAP log times; use a \
              time scale of at most {:.3e}",
             s.output.sample_interval,

@@ -140,7 +140,7 @@ pub fn derived_report(s: &Scenario, d: &Derived) -> String {
     let _ = writeln!(o, "schedule       {}", schedule_line(s));
     let _ = writeln!(
         o,
-        "numerics       N = {} elements, {} rtol {:.0e} atol {:.0e}, at most {} steps",
+        "numerics       N = {} elements, {} rtol {:.0e} atol {:.0e}, at most {} steps per cycle",
         s.numerics.elements,
         s.numerics.solver.name(),
         s.numerics.rtol,
@@ -250,12 +250,19 @@ pub fn run_report(s: &Scenario, r: &RunResult) -> String {
             opt(r.mean_step_steady_m.map(cm), 4)
         );
     }
-    let _ = writeln!(
-        o,
-        "speed                         {} cm/min (period {:.2} min)",
-        opt(r.speed_m_per_s.map(|v| cm(v) * 60.0), 4),
-        r.period_s / 60.0
-    );
+    match &r.steady_note {
+        None => {
+            let _ = writeln!(
+                o,
+                "speed                         {} cm/min (period {:.2} min)",
+                opt(r.speed_m_per_s.map(|v| cm(v) * 60.0), 4),
+                r.period_s / 60.0
+            );
+        }
+        Some(note) => {
+            let _ = writeln!(o, "steady step and speed         - ({note})");
+        }
+    }
     let _ = writeln!(o, "{}", settle_line(r));
     let l = &r.locking;
     if r.locked {

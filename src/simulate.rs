@@ -74,7 +74,10 @@ pub struct LockingEvidence {
 pub struct RunResult {
     pub scenario: String,
     pub mean_step_m: Option<f64>,
+    /// The mean step over cycles 2..n (docs/model.md §8); None for a one-cycle run, whose only
+    /// cycle starts from the non-periodic reference state (the reason in `steady_note`).
     pub mean_step_steady_m: Option<f64>,
+    /// `mean_step_steady_m` over the period; None with it.
     pub speed_m_per_s: Option<f64>,
     /// The step of the settled orbit: the last cycle's step when the settle criterion was met
     /// (docs/periodic.md), else None. Unlike `mean_step_steady_m` (a least-squares slope over
@@ -84,6 +87,8 @@ pub struct RunResult {
     pub settled_speed_m_per_s: Option<f64>,
     /// The settle criterion's evidence: tolerance, cycle-to-cycle changes, the cycle it was met.
     pub settle: SettleEvidence,
+    /// Why `mean_step_steady_m` and `speed_m_per_s` are null, if they are.
+    pub steady_note: Option<String>,
     pub period_s: f64,
     pub cycles: Vec<CycleRecord>,
     pub derived: Derived,
@@ -138,8 +143,42 @@ pub fn problem_of(
         .atol(atol)
         .h0(crawler.params.initial_step)
         .build_from_eqn(CrawlerEquations::new(crawler))?;
-    p.ode_options.max_number_timesteps = s.numerics.max_steps;
+    p.ode_options.max_number_timesteps = step_budget(s);
     Ok(p)
+}
+
+/// The run's time-step budget: `numerics.max_steps` per cycle, so that a long run is not
+/// refused for its length (a 1200-cycle default run takes about 222 000 steps).
+pub fn step_budget(s: &Scenario) -> usize {
+    s.numerics
+        .max_steps
+        .saturating_mul(s.schedule.cycles.max(1) as usize)
+}
+
+/// What to try after a solver failure: never the setting already in use.
+fn failure_hint(s: &Scenario, reason: &str) -> String {
+    let n = &s.numerics;
+    let mut tries = Vec::new();
+    // a step size collapsing under a tiny absolute tolerance: x_0 starts at 0, so its
+    // tolerance is atol L0 alone (docs/model.md §11)
+    if reason.contains("Step size is too small") && n.atol < 1e-12 {
+        tries.push(format!(
+            "a larger numerics.atol (now {:e}; the default is 1e-9)",
+            n.atol
+        ));
+    }
+    tries.push("a tighter numerics.rtol".to_string());
+    let others: Vec<&str> = [SolverKind::Bdf, SolverKind::Esdirk34, SolverKind::TrBdf2]
+        .into_iter()
+        .filter(|k| *k != n.solver)
+        .map(SolverKind::name)
+        .collect();
+    tries.push(format!("another numerics.solver ({})", others.join(" or ")));
+    if !s.friction.stick.eq(&crate::scenario::StickLaw::Exact) {
+        tries.push("a larger friction.v_eps".to_string());
+    }
+    let last = tries.pop().expect("at least two");
+    format!("try {}, or {last}", tries.join(", "))
 }
 
 /// Run a scenario to the end. `stop` is polled between steps (for Ctrl-C).
@@ -267,21 +306,22 @@ fn integrate<'a, S: OdeSolverMethod<'a, CrawlerEquations>>(
     let mut sample_buf =
         diffsol::NalgebraVec::from_vec(y.clone(), diffsol::NalgebraContext::default());
     let mut sample_aps = Vec::new();
+    let mut sample_solve = crate::model::equations::SampleSolve::new(n);
     let mut samples_done = 0usize;
     let mut next_sample = f64::INFINITY;
     let emit_sample = |observer: &mut dyn StepObserver,
                        tracker: &CycleTracker,
                        ys: &[f64],
                        ts: f64,
+                       sol: &crate::model::equations::SampleSolve,
                        aps: &mut Vec<AnchorPoint>|
      -> Result<(), SimError> {
-        let inner = eqn.inner();
         let mid = ts.max(1e-9);
         let snap = Snapshot {
             t: ts,
             lambda: &ys[..n],
             x0: ys[n],
-            v: &inner.v,
+            v: &sol.v,
             dx,
             v_eps,
         };
@@ -293,7 +333,7 @@ fn integrate<'a, S: OdeSolverMethod<'a, CrawlerEquations>>(
             bath_temperature: schedule.bath(ts),
             gel_temperature: schedule.gel(ts),
             anchor_points: aps,
-            coefficients: &inner.ws.coef,
+            coefficients: &sol.ws.coef,
             crawler,
             finished_cycle: None,
             last_cycle: tracker.cycles.last(),
@@ -306,8 +346,9 @@ fn integrate<'a, S: OdeSolverMethod<'a, CrawlerEquations>>(
             })
     };
     if let Some(dt) = sample_dt {
-        let y0 = y.clone();
-        emit_sample(observer, &tracker, &y0, 0.0, &mut sample_aps)?;
+        eqn.solve_sample(&y, 0.0, &mut sample_solve)
+            .map_err(|e| fail(0.0, e.to_string(), "the velocity solve at a sample failed"))?;
+        emit_sample(observer, &tracker, &y, 0.0, &sample_solve, &mut sample_aps)?;
         samples_done = 1;
         next_sample = dt;
     }
@@ -326,10 +367,14 @@ fn integrate<'a, S: OdeSolverMethod<'a, CrawlerEquations>>(
             let reason = solver.step().map_err(|e| {
                 let steps = solver.get_statistics().number_of_steps;
                 let inner_failure = eqn.take_failure();
-                if steps >= s.numerics.max_steps {
+                if steps >= step_budget(s) {
                     fail(
                         t_prev,
-                        format!("reached numerics.max_steps = {} time steps", s.numerics.max_steps),
+                        format!(
+                            "reached the budget of {} time steps (numerics.max_steps = {} per cycle)",
+                            step_budget(s),
+                            s.numerics.max_steps
+                        ),
                         "raise numerics.max_steps (e.g. --set numerics.max_steps=1000000) or loosen numerics.rtol",
                     )
                 } else {
@@ -341,11 +386,8 @@ fn integrate<'a, S: OdeSolverMethod<'a, CrawlerEquations>>(
                         Some((t, ve)) => format!("{e}; velocity solve at t = {:.3} min: {ve}", t / 60.0),
                         None => e.to_string(),
                     };
-                    fail(
-                        t_prev,
-                        why,
-                        "try a tighter numerics.rtol, the bdf solver, or a larger friction.v_eps",
-                    )
+                    let hint = failure_hint(s, &why);
+                    fail(t_prev, why, &hint)
                 }
             })?;
             let (t, ended) = {
@@ -354,12 +396,20 @@ fn integrate<'a, S: OdeSolverMethod<'a, CrawlerEquations>>(
                 (st.t, matches!(reason, OdeSolverStopReason::TstopReached))
             };
             eqn.take_failure(); // failures inside rejected attempts are not errors
-            // fixed-interval samples in (t_prev, t], from the solver's interpolant (the warm
-            // start is still the previous accepted state's)
+            // fixed-interval samples in (t_prev, t], from the solver's interpolant; their
+            // velocity solves are detached from the integrator's (SampleSolve), so recording
+            // cannot change the steps taken (docs/model.md §11, Sampling)
             if let Some(dt) = sample_dt {
                 while next_sample <= t * (1.0 + params.sample_time_tol)
                     && next_sample <= end * (1.0 + params.sample_time_tol)
                 {
+                    // one step may hold millions of samples at a tiny interval
+                    if stop() {
+                        return Err(SimError::Interrupted {
+                            t_min: next_sample / 60.0,
+                            cycle: schedule.cycle_of(next_sample) + 1,
+                        });
+                    }
                     let ts = next_sample.min(t);
                     solver
                         .interpolate_inplace(ts, &mut sample_buf)
@@ -367,10 +417,18 @@ fn integrate<'a, S: OdeSolverMethod<'a, CrawlerEquations>>(
                             fail(ts, e.to_string(), "interpolation for sampling failed")
                         })?;
                     sample_y.copy_from_slice(sample_buf.inner().as_slice());
-                    eqn.solve_at(&sample_y, ts).map_err(|e| {
-                        fail(ts, e.to_string(), "the velocity solve at a sample failed")
-                    })?;
-                    emit_sample(observer, &tracker, &sample_y, ts, &mut sample_aps)?;
+                    eqn.solve_sample(&sample_y, ts, &mut sample_solve)
+                        .map_err(|e| {
+                            fail(ts, e.to_string(), "the velocity solve at a sample failed")
+                        })?;
+                    emit_sample(
+                        observer,
+                        &tracker,
+                        &sample_y,
+                        ts,
+                        &sample_solve,
+                        &mut sample_aps,
+                    )?;
                     samples_done += 1;
                     next_sample = samples_done as f64 * dt;
                 }
@@ -486,11 +544,19 @@ fn summarise(
     let derived = Derived::from_physics(physics);
     let centres = tracker.centre_history();
     let mean_step = least_squares_slope(centres);
+    // cycles 2..n only: the first cycle is transient (docs/model.md §8)
     let steady = if centres.len() >= 3 {
         least_squares_slope(&centres[1..])
     } else {
-        mean_step
+        None
     };
+    let steady_note = (centres.len() < 3).then(|| {
+        format!(
+            "a {}-cycle run has no steady cycles (the steady step and speed use cycles 2..n; \
+             the first starts from the non-periodic reference state): run at least 2 cycles",
+            centres.len().saturating_sub(1)
+        )
+    });
     let period = s.schedule.period();
     let cycles = tracker.cycles.clone();
     let l0 = derived.reference_length_m;
@@ -544,6 +610,7 @@ fn summarise(
         settled_step_m: settled_step,
         settled_speed_m_per_s: settled_step.map(|x| x / period),
         settle,
+        steady_note,
         period_s: period,
         locked: locking.stuck_fraction >= LOCKED_CORE_FRACTION,
         locking,

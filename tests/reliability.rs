@@ -822,10 +822,14 @@ fn inspect_says_a_foreign_mcap_is_not_a_recording_and_escapes_control_characters
 #[test]
 fn check_prints_a_huge_time_constant_in_exponent_form() {
     let dir = tempfile::tempdir().unwrap();
+    // 1e305 s overflows zeta = tau K_ref: refused, the value in exponent form
     let o = gelcrawl_in(
         dir.path(),
         &["check", "--set", "kinetics.tau_swell=1e305 s"],
     );
+    refused(&o, "kinetics.tau_swell = 1e305 s is out of range");
+    assert!(stderr(&o).len() < 300, "{}", stderr(&o));
+    let o = gelcrawl_in(dir.path(), &["check", "--set", "kinetics.tau_swell=1e10 s"]);
     ok(&o);
     let line = stdout(&o)
         .lines()
@@ -833,7 +837,7 @@ fn check_prints_a_huge_time_constant_in_exponent_form() {
         .unwrap()
         .to_string();
     assert!(
-        line.contains("tau = 1.000e305 s cold") && line.len() < 200,
+        line.contains("tau = 1.000e10 s cold") && line.len() < 200,
         "{line}"
     );
 }
@@ -883,4 +887,532 @@ fn a_leftover_temporary_of_a_killed_run_is_mentioned() {
         "{}",
         stderr(&o)
     );
+}
+
+// ---- follow-up: what the first pass left open -----------------------------------------------
+
+fn json(o: &Output) -> serde_json::Value {
+    ok(o);
+    serde_json::from_slice(&o.stdout).expect("strict JSON on stdout")
+}
+
+/// Recording must not perturb the integration: the samples are interpolated from the solver's
+/// dense output and their velocity solves are detached from the integrator's warm start, so
+/// `run -o` takes exactly the steps of `run` (before the fix: 5314 against 5319 steps over 30
+/// cycles, per-cycle steps up to 2.7e-6 m apart after cycle 12). Bit-identical is the right
+/// tolerance: the two paths must execute the same floating-point operations.
+#[test]
+fn recording_does_not_change_the_answer() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let plain = json(&gelcrawl_in(
+        d,
+        &["run", "--set", "schedule.cycles=30", "--json"],
+    ));
+    let recorded = json(&gelcrawl_in(
+        d,
+        &[
+            "run",
+            "--set",
+            "schedule.cycles=30",
+            "-o",
+            "x.mcap",
+            "--json",
+        ],
+    ));
+    let steps = |v: &serde_json::Value| -> Vec<u64> {
+        v["cycles"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|c| c["step_m"].as_f64().unwrap().to_bits())
+            .collect()
+    };
+    assert_eq!(steps(&plain).len(), 30);
+    assert_eq!(steps(&plain), steps(&recorded), "per-cycle steps differ");
+    assert_eq!(plain["solver"]["steps"], recorded["solver"]["steps"]);
+}
+
+/// A one-cycle run has no steady cycles (cycles 2..n): the steady step and the speed are null
+/// with the reason, in JSON and in the text report (before: the transient first cycle's step).
+#[test]
+fn a_one_cycle_run_has_no_steady_step_and_says_why() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let v = json(&gelcrawl_in(
+        d,
+        &["run", "-q", "--json", "--set", "schedule.cycles=1"],
+    ));
+    assert!(v["mean_step_m"].as_f64().unwrap().is_finite());
+    assert!(
+        v["mean_step_steady_m"].is_null(),
+        "{}",
+        v["mean_step_steady_m"]
+    );
+    assert!(v["speed_m_per_s"].is_null());
+    assert!(
+        v["steady_note"].as_str().unwrap().contains("cycles 2..n"),
+        "{}",
+        v["steady_note"]
+    );
+    let o = gelcrawl_in(d, &["run", "-q", "--set", "schedule.cycles=1"]);
+    ok(&o);
+    assert!(
+        stdout(&o).contains("steady step and speed         - (a 1-cycle run has no steady"),
+        "{}",
+        stdout(&o)
+    );
+    // two cycles: both present, no note
+    let v = json(&gelcrawl_in(
+        d,
+        &["run", "-q", "--json", "--set", "schedule.cycles=2"],
+    ));
+    assert!(v["mean_step_steady_m"].as_f64().unwrap().is_finite());
+    assert!(v["speed_m_per_s"].as_f64().unwrap().is_finite());
+    assert!(v["steady_note"].is_null());
+}
+
+/// Peak resident memory of a child in kB, by GNU time; None where it is not installed.
+fn peak_rss_kb(dir: &Path, args: &[&str]) -> Option<u64> {
+    let time = Path::new("/usr/bin/time");
+    if !time.exists() {
+        return None;
+    }
+    let o = Command::new(time)
+        .arg("-f")
+        .arg("RSS %M")
+        .arg(bin())
+        .args(args)
+        .current_dir(dir)
+        .stdin(Stdio::null())
+        .output()
+        .unwrap();
+    ok(&o);
+    let err = stderr(&o);
+    let line = err.lines().rev().find(|l| l.starts_with("RSS "))?;
+    line[4..].trim().parse().ok()
+}
+
+/// `inspect` and `plot run --mcap` stream the recording: their peak memory grows far less than
+/// the file (before: the whole file was read, 373 MB RSS for a 361 MB recording by inspect,
+/// 740 MB by plot; after: 19 MB and 83 MB). Here a ~55 MB recording (N = 400, 0.25 s samples)
+/// against a 20-times smaller one of the same run: the extra peak memory must stay below a
+/// quarter of the extra file size (plot keeps one velocity per node and sample, ~1/8 of it).
+#[test]
+fn inspect_and_plot_stream_a_large_recording() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let record = |name: &str, interval: &str| {
+        ok(&gelcrawl_in(
+            d,
+            &[
+                "run",
+                "-q",
+                "-o",
+                name,
+                "--set",
+                "numerics.elements=400",
+                "--set",
+                "schedule.cycles=1",
+                "--set",
+                &format!("output.sample_interval={interval}"),
+            ],
+        ));
+        std::fs::metadata(d.join(name)).unwrap().len() / 1024
+    };
+    let big = record("big.mcap", "0.25 s");
+    let small = record("small.mcap", "5 s");
+    assert!(big > 30_000 && small * 10 < big, "{big} kB, {small} kB");
+    let Some(inspect_small) = peak_rss_kb(d, &["inspect", "small.mcap"]) else {
+        eprintln!("skipped: /usr/bin/time not installed");
+        return;
+    };
+    let rss = |args: &[&str]| peak_rss_kb(d, args).unwrap();
+    let inspect_big = rss(&["inspect", "big.mcap"]);
+    let plot_small = rss(&["plot", "run", "--mcap", "small.mcap", "-q", "-o", "s"]);
+    let plot_big = rss(&["plot", "run", "--mcap", "big.mcap", "-q", "-o", "b"]);
+    for (what, a, b) in [
+        ("inspect", inspect_small, inspect_big),
+        ("plot run --mcap", plot_small, plot_big),
+    ] {
+        assert!(
+            b.saturating_sub(a) < (big - small) / 4,
+            "{what}: peak RSS {a} kB for {small} kB, {b} kB for {big} kB"
+        );
+    }
+}
+
+/// Inputs each in range whose derived quantities overflow are refused by `check` (exit 2, the
+/// key named) instead of failing the run at t = 0; an absurd but computable result is a warning.
+#[test]
+fn derived_quantities_that_overflow_are_refused_and_absurd_ones_warned() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    for (set, needle) in [
+        (
+            "geometry.dry_length=1e308",
+            "geometry.dry_length = 1e308 m is out of range: it gives the reference length L0 = inf m",
+        ),
+        (
+            "geometry.dry_length=1e10 m",
+            "geometry.dry_length = 1e10 m is out of range",
+        ),
+        (
+            "kinetics.tau_swell=1e305 s",
+            "kinetics.tau_swell = 1e305 s is out of range: with kinetics.tau_deswell = 120 s",
+        ),
+    ] {
+        refused_fast(d, &["check", "--set", set], needle);
+        refused_fast(d, &["run", "-q", "--set", set], needle);
+    }
+    let o = gelcrawl_in(d, &["check", "--set", "material.shear_modulus=1e-300 Pa"]);
+    ok(&o);
+    assert!(
+        stdout(&o).contains(
+            "warning: the free swollen strain eps_S = 1.3169333690965433e7 is beyond any gel"
+        ),
+        "{}",
+        stdout(&o)
+    );
+    // the default scenario is not warned about
+    let o = gelcrawl_in(d, &["check"]);
+    ok(&o);
+    assert!(!stdout(&o).contains("warning"), "{}", stdout(&o));
+}
+
+/// `numerics.max_steps` is a budget per cycle: a 1200-cycle default run (about 222 000 steps,
+/// more than the 200 000 of the default) is no longer refused for its length; the budget is
+/// still enforced (a budget of 100 steps per cycle fails in the first cycle, naming it).
+#[test]
+fn the_step_budget_is_per_cycle() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let v = json(&gelcrawl_in(
+        d,
+        &["run", "-q", "--json", "--set", "schedule.cycles=1200"],
+    ));
+    let steps = v["solver"]["steps"].as_u64().unwrap();
+    assert!(steps > 200_000, "{steps} steps");
+    assert_eq!(v["cycles"].as_array().unwrap().len(), 1200);
+    let o = gelcrawl_in(
+        d,
+        &[
+            "run",
+            "-q",
+            "--set",
+            "numerics.max_steps=100",
+            "--set",
+            "schedule.cycles=2",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(
+        stderr(&o)
+            .contains("reached the budget of 200 time steps (numerics.max_steps = 100 per cycle)"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+/// N = 100 000 ran ~30 s and then failed; the accepted range now ends at what was measured to
+/// run (25 000), so it is refused at once.
+#[test]
+fn too_many_elements_are_refused_before_running() {
+    let dir = tempfile::tempdir().unwrap();
+    refused_fast(
+        dir.path(),
+        &["run", "-q", "--set", "numerics.elements=100000"],
+        "numerics.elements = 100000 is out of range: must be a whole number in [4, 25000]",
+    );
+}
+
+/// A solver failure's hint never suggests the setting in use: for atol = 1e-30 it suggests a
+/// larger atol and the other solvers, not the one that failed.
+#[test]
+fn failure_hints_do_not_suggest_the_current_setting() {
+    let dir = tempfile::tempdir().unwrap();
+    for (solver, others) in [
+        ("bdf", "esdirk34 or tr-bdf2"),
+        ("tr-bdf2", "bdf or esdirk34"),
+    ] {
+        let o = gelcrawl_in(
+            dir.path(),
+            &[
+                "run",
+                "-q",
+                "--set",
+                "numerics.atol=1e-30",
+                "--set",
+                "schedule.cycles=1",
+                "--set",
+                &format!("numerics.solver={solver}"),
+            ],
+        );
+        assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+        let e = stderr(&o);
+        assert!(e.contains(&format!("the {solver} solver failed")), "{e}");
+        assert!(e.contains("a larger numerics.atol (now 1e-30"), "{e}");
+        assert!(
+            e.contains(&format!("another numerics.solver ({others})")),
+            "{e}"
+        );
+    }
+}
+
+/// A time scale printed in an error is in exponent form, not 300 digits.
+#[test]
+fn a_huge_time_scale_is_printed_in_exponent_form() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = gelcrawl_in(
+        dir.path(),
+        &["run", "-q", "--time-scale", "1e300", "-o", "x.mcap"],
+    );
+    refused(&o, "output.time_scale = 1e300 is too large");
+    assert!(stderr(&o).len() < 300, "{}", stderr(&o));
+}
+
+/// `plot steps` on a sweep with a third axis refuses to mix its slices (naming the axis) and
+/// draws one slice with --where.
+#[test]
+fn plot_steps_refuses_a_third_axis_and_takes_a_slice() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    write(
+        d,
+        "three.sweep.toml",
+        "name = \"three\"\n[set]\nnumerics.elements = 16\nschedule.cycles = 2\n\
+         [[axis]]\nkey = \"geometry.confinement\"\nvalues = [0.5, 0.67]\n\
+         [[axis]]\nkey = \"friction.s_over_w\"\nvalues = [0.3, 0.5]\n\
+         [[axis]]\nkey = \"schedule.t_cold\"\nvalues = [\"2 min\", \"3 min\"]\n",
+    );
+    ok(&gelcrawl_in(d, &["sweep", "-q", "three.sweep.toml"]));
+    let o = gelcrawl_in(d, &["plot", "steps", "three.csv", "-o", "figs"]);
+    refused(&o, "the sweep has another axis (schedule.t_cold)");
+    assert!(
+        stderr(&o).contains("--where \"schedule.t_cold=2 min\""),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!d.join("figs/steps.csv").exists());
+    let o = gelcrawl_in(
+        d,
+        &[
+            "plot",
+            "steps",
+            "three.csv",
+            "-o",
+            "figs",
+            "-q",
+            "--where",
+            "schedule.t_cold=3 min",
+        ],
+    );
+    ok(&o);
+    // one row per (c, s/w) of the slice
+    let csv = String::from_utf8(read(d, "figs/steps.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 4, "{csv}");
+}
+
+/// SIGINT while the recorder samples a single step millions of times (a 1 ns interval, the
+/// size limit raised): exit 130 at once, no recording and no temporary file left (before: the
+/// signal was ignored until the step's samples were done).
+#[test]
+fn sigint_inside_the_sampling_loop_stops_the_recording() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let mut child = Command::new(bin())
+        .args([
+            "run",
+            "-q",
+            "--set",
+            "output.sample_interval=1e-9 s",
+            "--time-scale",
+            "1e-3",
+            "--set",
+            "schedule.cycles=1",
+            "--max-output",
+            "100000T",
+            "-o",
+            "x.mcap",
+        ])
+        .current_dir(d)
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    ok(&sh(d, &format!("kill -INT {}", child.id())));
+    let sent = std::time::Instant::now();
+    let status = loop {
+        if let Some(s) = child.try_wait().unwrap() {
+            break s;
+        }
+        if sent.elapsed().as_secs() > 10 {
+            child.kill().unwrap();
+            panic!("SIGINT ignored for 10 s");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    };
+    assert_eq!(status.code(), Some(130));
+    let left: Vec<_> = std::fs::read_dir(d)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert!(left.is_empty(), "left behind: {left:?}");
+}
+
+/// A table through --set would replace a whole section silently: refused.
+#[test]
+fn a_table_through_set_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    refused_fast(
+        d,
+        &["check", "--set", "geometry={dry_length=\"1 cm\"}"],
+        "`geometry` is a section: --set takes one key at a time",
+    );
+    refused_fast(
+        d,
+        &["check", "--set", "geometry=1"],
+        "`geometry` is a section",
+    );
+    // a key of the section is still set
+    ok(&gelcrawl_in(
+        d,
+        &["check", "--set", "geometry.dry_length=1 cm"],
+    ));
+}
+
+/// A point id typed as a float (`0.0` for `0`) in a shard is refused by `merge`, naming it.
+#[test]
+fn merge_refuses_a_point_id_typed_as_a_float() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    write(d, "small.sweep.toml", SMALL_SWEEP);
+    for k in ["1/2", "2/2"] {
+        ok(&gelcrawl_in(
+            d,
+            &["sweep", "-q", "small.sweep.toml", "--shard", k],
+        ));
+    }
+    let text = String::from_utf8(read(d, "small.shard-1-of-2.csv")).unwrap();
+    let edited: Vec<String> = text
+        .lines()
+        .map(|l| match l.strip_prefix("0,") {
+            Some(rest) => format!("0.0,{rest}"),
+            None => l.to_string(),
+        })
+        .collect();
+    write(d, "s1.csv", &(edited.join("\n") + "\n"));
+    let o = gelcrawl_in(d, &["merge", "out.csv", "s1.csv", "small.shard-2-of-2.csv"]);
+    refused(&o, "point \"0.0\" is not a grid index");
+    assert!(!d.join("out.csv").exists());
+}
+
+/// A device given where a result CSV is read (a shard, a sweep CSV to plot) is read up to a
+/// bound, not until memory runs out (before: `merge out.csv /dev/full` was OOM-killed at
+/// 23 GB); a full disk on the write-through path reports the OS error.
+#[test]
+fn devices_as_result_inputs_are_bounded_and_a_full_device_reports_the_os_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    if !can_mknod(d) {
+        eprintln!("skipped: mknod not permitted here");
+        return;
+    }
+    ok(&sh(d, "mknod -m 666 full c 1 7 && mknod -m 444 zero c 1 5"));
+    write(d, "small.sweep.toml", SMALL_SWEEP);
+    ok(&gelcrawl_in(
+        d,
+        &["sweep", "-q", "small.sweep.toml", "--shard", "1/2"],
+    ));
+    refused_fast(
+        d,
+        &["merge", "out.csv", "full", "small.shard-1-of-2.csv"],
+        "not a regular file and holds more than 256.0 MB",
+    );
+    refused_fast(
+        d,
+        &["plot", "steps", "zero", "-o", "figs"],
+        "not a regular file and holds more than 256.0 MB",
+    );
+    let o = gelcrawl_in(
+        d,
+        &["run", "-q", "--set", "schedule.cycles=1", "-o", "full"],
+    );
+    refused(&o, "No space left on device (os error 28)");
+}
+
+/// Unmounts a tmpfs mounted by a test, even when the test fails.
+struct Mounted(std::path::PathBuf);
+
+impl Drop for Mounted {
+    fn drop(&mut self) {
+        let _ = Command::new("umount").arg(&self.0).status();
+    }
+}
+
+/// `plot` on a full disk (a 300 kB tmpfs, mounted where permitted) leaves every old figure file
+/// as it was (no new `.svg` beside an old `.png`/`.csv`), no temporary file, and names the OS
+/// error.
+#[test]
+fn plot_on_a_full_disk_leaves_the_old_figures_whole() {
+    let dir = tempfile::tempdir().unwrap();
+    let small = dir.path().join("small");
+    std::fs::create_dir(&small).unwrap();
+    let mounted = Command::new("mount")
+        .args(["-t", "tmpfs", "-o", "size=300k", "tmpfs"])
+        .arg(&small)
+        .stderr(Stdio::null())
+        .status()
+        .is_ok_and(|s| s.success());
+    if !mounted {
+        eprintln!("skipped: cannot mount a tmpfs here");
+        return;
+    }
+    let _guard = Mounted(small.clone());
+    let plot = |cycles: &str| {
+        gelcrawl_in(
+            &small,
+            &[
+                "plot",
+                "run",
+                "-q",
+                "--set",
+                &format!("schedule.cycles={cycles}"),
+                "--set",
+                "numerics.elements=16",
+            ],
+        )
+    };
+    ok(&plot("1"));
+    let snapshot = || -> Vec<(std::ffi::OsString, Vec<u8>)> {
+        let mut v: Vec<_> = std::fs::read_dir(&small)
+            .unwrap()
+            .map(|e| {
+                let e = e.unwrap();
+                (e.file_name(), std::fs::read(e.path()).unwrap())
+            })
+            .collect();
+        v.sort();
+        v
+    };
+    let before = snapshot();
+    assert_eq!(before.len(), 6, "two figures of svg, png, csv");
+    // two cycles need more room than the 300 kB holds beside the old files
+    let o = plot("2");
+    refused(&o, "No space left on device (os error 28)");
+    assert!(snapshot() == before, "the old figure files changed");
+}
+
+/// `c = -0` is the valid c = 0 and prints as 0.0000, never -0.0000.
+#[test]
+fn a_negative_zero_confinement_prints_as_zero() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = gelcrawl_in(dir.path(), &["check", "--set", "geometry.confinement=-0"]);
+    ok(&o);
+    let out = stdout(&o);
+    assert!(out.contains("c = R_0/R - 1 = 0.0000"), "{out}");
+    assert!(!out.contains("-0.0"), "{out}");
 }
