@@ -74,6 +74,53 @@ fn full_default(c: &mut Criterion) {
     g.finish();
 }
 
+/// The library's own time for what the Python package's `run` does (docs/python.md,
+/// "Overhead"): the default run (N = 100, 8 cycles) without samples, and with a sample every
+/// output.sample_interval copied out as the recording's profile and state messages (what the
+/// extension collects before handing numpy arrays to Python); python/bench/overhead.py times
+/// the same two from Python.
+fn python_overhead(c: &mut Criterion) {
+    use gelcrawl::record::messages::{ProfileMessage, RecordKind, StateMessage};
+    use gelcrawl::simulate::StepObserver;
+    struct Sampler {
+        interval: f64,
+        profile: ProfileMessage,
+        kept: Vec<(ProfileMessage, StateMessage)>,
+    }
+    impl StepObserver for Sampler {
+        fn step(&mut self, _: &StepEvent) -> Result<(), String> {
+            Ok(())
+        }
+        fn sample_interval(&self) -> Option<f64> {
+            Some(self.interval)
+        }
+        fn sample(&mut self, e: &StepEvent) -> Result<(), String> {
+            self.profile.fill(e);
+            self.kept.push((
+                self.profile.clone(),
+                StateMessage::new(e, RecordKind::Sample),
+            ));
+            Ok(())
+        }
+    }
+    let mut g = c.benchmark_group("python_overhead");
+    g.sample_size(10);
+    let s = scenario(100, 8);
+    g.bench_function("default_unsampled", |b| b.iter(|| simulate(black_box(&s))));
+    g.bench_function("default_sampled", |b| {
+        b.iter(|| {
+            let mut obs = Sampler {
+                interval: s.output.sample_interval,
+                profile: ProfileMessage::default(),
+                kept: Vec::new(),
+            };
+            let r = run(black_box(&s), &mut obs, &|| false).unwrap();
+            (r.mean_step_m, obs.kept.len())
+        })
+    });
+    g.finish();
+}
+
 fn evaluations(c: &mut Criterion) {
     let mut g = c.benchmark_group("evaluation");
     for n in [100, 1600] {
@@ -128,6 +175,6 @@ fn evaluations(c: &mut Criterion) {
 criterion_group! {
     name = benches;
     config = Criterion::default().without_plots();
-    targets = one_cycle, full_default, evaluations, stick_law
+    targets = one_cycle, full_default, evaluations, stick_law, python_overhead
 }
 criterion_main!(benches);

@@ -330,6 +330,127 @@ impl Staged {
     }
 }
 
+/// A directory of files written as one unit (`run --vtk DIR`): the files go into a temporary
+/// directory beside DIR (`.NAME.XXXX.part`), each synced as it is written; [`OutputDir::commit`]
+/// puts the whole directory in place. Dropped uncommitted, the temporary directory is removed
+/// and DIR is as it was. An existing DIR is replaced only when every entry in it is a file
+/// this writer's caller owns (`owned(name)`, e.g. a previous run's series), so a directory
+/// holding anything else is never emptied; a symlink or a file at DIR is refused.
+pub struct OutputDir {
+    target: PathBuf,
+    temp: tempfile::TempDir,
+    replace: bool,
+}
+
+impl OutputDir {
+    /// Prepares to write the directory `path`. The error names the path and why.
+    pub fn create(path: &Path, owned: &dyn Fn(&str) -> bool) -> Result<OutputDir, String> {
+        let shown = path.display();
+        let replace = match std::fs::symlink_metadata(path) {
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => false,
+            Err(e) => return Err(format!("cannot write the directory {shown}: {e}")),
+            Ok(m) if m.file_type().is_symlink() => {
+                return Err(format!(
+                    "cannot write the directory {shown}: it is a symbolic link; give the \
+                     directory itself"
+                ));
+            }
+            Ok(m) if !m.is_dir() => {
+                return Err(format!(
+                    "cannot write the directory {shown}: it exists and is not a directory"
+                ));
+            }
+            Ok(_) => {
+                let entries = std::fs::read_dir(path)
+                    .map_err(|e| format!("cannot read the directory {shown}: {e}"))?;
+                for entry in entries {
+                    let entry =
+                        entry.map_err(|e| format!("cannot read the directory {shown}: {e}"))?;
+                    let name = entry.file_name().to_string_lossy().into_owned();
+                    let is_file = entry.file_type().map(|t| t.is_file()).unwrap_or(false);
+                    if !is_file || !owned(&name) {
+                        return Err(format!(
+                            "the directory {shown} holds {name}, which gelcrawl did not write: \
+                             refusing to replace it; give a new or empty directory"
+                        ));
+                    }
+                }
+                true
+            }
+        };
+        let name = path
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let prefix = format!(".{name}.");
+        let mut builder = tempfile::Builder::new();
+        builder.prefix(&prefix).suffix(".part");
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            // the mode of any new directory (0777 less the umask), not tempfile's 0700
+            builder.permissions(std::fs::Permissions::from_mode(0o777));
+        }
+        let temp = builder
+            .tempdir_in(parent_dir(path))
+            .map_err(|e| format!("cannot create a temporary directory for {shown}: {e}"))?;
+        Ok(OutputDir {
+            target: path.to_path_buf(),
+            temp,
+            replace,
+        })
+    }
+
+    /// Writes the file `name` (a plain file name) of the directory, synced.
+    pub fn write(&self, name: &str, contents: &[u8]) -> Result<(), String> {
+        let p = self.temp.path().join(name);
+        let fail =
+            |e: std::io::Error| format!("cannot write {} in {}: {e}", name, self.target.display());
+        let mut f = File::create(&p).map_err(fail)?;
+        f.write_all(contents).map_err(fail)?;
+        f.sync_data().map_err(fail)
+    }
+
+    /// Puts the directory in place: renames it to the target; an existing target (checked by
+    /// [`OutputDir::create`]) is first moved aside and removed once the new one is in place.
+    pub fn commit(self) -> Result<(), String> {
+        let shown = self.target.display().to_string();
+        let staged = self.temp.keep();
+        let undo = |e: std::io::Error, what: &str| {
+            let _ = std::fs::remove_dir_all(&staged);
+            format!("cannot {what} {shown}: {e}")
+        };
+        if self.replace {
+            let aside = tempfile::Builder::new()
+                .prefix(&format!(
+                    ".{}.",
+                    self.target
+                        .file_name()
+                        .map(|n| n.to_string_lossy().into_owned())
+                        .unwrap_or_default()
+                ))
+                .suffix(".old")
+                .tempdir_in(parent_dir(&self.target))
+                .map_err(|e| undo(e, "move aside the old"))?
+                .keep();
+            // rename over the empty placeholder directory (allowed for an empty target)
+            std::fs::rename(&self.target, &aside).map_err(|e| {
+                let _ = std::fs::remove_dir(&aside);
+                undo(e, "move aside the old")
+            })?;
+            if let Err(e) = std::fs::rename(&staged, &self.target) {
+                let _ = std::fs::rename(&aside, &self.target);
+                return Err(undo(e, "rename the finished directory into"));
+            }
+            let _ = std::fs::remove_dir_all(&aside);
+            Ok(())
+        } else {
+            std::fs::rename(&staged, &self.target)
+                .map_err(|e| undo(e, "rename the finished directory into"))
+        }
+    }
+}
+
 /// Temporary files (`.NAME.XXXX.part`) beside the target of `path`: left by a write that was
 /// killed (SIGKILL, power loss), or in progress in another process; never removed
 /// automatically, so that another writer's file is not deleted under it.
@@ -457,6 +578,39 @@ mod tests {
                 .unwrap_err()
                 .contains("directory")
         );
+    }
+
+    #[test]
+    fn output_dir_replaces_only_its_own_files() {
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path().join("series");
+        let owned = |n: &str| n.ends_with(".vtu");
+        let w = OutputDir::create(&out, &owned).unwrap();
+        w.write("a.vtu", b"1").unwrap();
+        // not in place before the commit
+        assert!(!out.exists());
+        w.commit().unwrap();
+        assert_eq!(std::fs::read(out.join("a.vtu")).unwrap(), b"1");
+        // replaced whole: the old file not written again is gone
+        let w = OutputDir::create(&out, &owned).unwrap();
+        w.write("b.vtu", b"2").unwrap();
+        w.commit().unwrap();
+        assert!(!out.join("a.vtu").exists());
+        assert_eq!(std::fs::read(out.join("b.vtu")).unwrap(), b"2");
+        // dropped uncommitted: nothing changes, nothing left beside
+        let w = OutputDir::create(&out, &owned).unwrap();
+        w.write("c.vtu", b"3").unwrap();
+        drop(w);
+        assert!(out.join("b.vtu").exists() && !out.join("c.vtu").exists());
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+        // a foreign file: refused, named
+        std::fs::write(out.join("notes.txt"), b"mine").unwrap();
+        let e = OutputDir::create(&out, &owned).err().unwrap();
+        assert!(e.contains("notes.txt"), "{e}");
+        // a file at the path: refused
+        let f = dir.path().join("file");
+        std::fs::write(&f, b"x").unwrap();
+        assert!(OutputDir::create(&f, &owned).is_err());
     }
 
     #[test]

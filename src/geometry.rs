@@ -116,6 +116,19 @@ impl Confined {
         if self.in_contact(phi) { 1.0 } else { 3.0 }
     }
 
+    /// Radius of a slice of polymer fraction `phi`: the channel radius R in contact, the
+    /// isotropically deformed R_d phi^(-1/3) off the wall (docs/model.md §1; appendix A of the
+    /// paper). The cross-section [`Self::area`] is pi r^2 of it; the 3-D field output
+    /// (`record::vtk`) draws the gel's tube with this radius.
+    #[inline]
+    pub fn radius(&self, phi: f64) -> f64 {
+        if self.in_contact(phi) {
+            self.channel_radius
+        } else {
+            self.dry_radius * phi.cbrt().recip()
+        }
+    }
+
     /// Cross-section A(phi) and dA/dphi: pi R^2 in contact, pi R_d^2 phi^(-2/3) off the wall.
     #[inline]
     pub fn area(&self, phi: f64) -> (f64, f64) {
@@ -157,6 +170,25 @@ mod tests {
             let p = g.polymer_per_length(lambda);
             assert!((p / g.polymer_per_length(1.0) - 1.0).abs() < 1e-12);
         }
+    }
+
+    #[test]
+    fn radius_is_that_of_the_cross_section_and_continuous_at_contact() {
+        let g = paper(0.67);
+        for lambda in [0.3, 0.45, g.lambda_contact(), 0.8, 1.0, 1.4] {
+            let (phi, _) = g.phi(lambda);
+            let r = g.radius(phi);
+            let a = g.area(phi).0;
+            // pi r^2 = A to rounding (the two are computed by different expressions)
+            assert!(
+                (std::f64::consts::PI * r * r / a - 1.0).abs() < 1e-14,
+                "{lambda}"
+            );
+            assert!(r <= g.channel_radius * (1.0 + 1e-15));
+        }
+        // leaving the wall: the free radius at phi_c is R (phi_c = (R_d/R)^3, (A3))
+        let just_off = g.radius(g.phi_c * (1.0 + 1e-12));
+        assert!((just_off / g.channel_radius - 1.0).abs() < 1e-11);
     }
 
     #[test]

@@ -31,6 +31,12 @@ pub(super) struct RunArgs {
     /// checked before the run starts.
     #[arg(long, value_name = "SIZE", value_parser = gelcrawl::limits::parse_size)]
     max_output: Option<u64>,
+    /// Write a ParaView time series to DIR: run.pvd and one .vtu file of the gel's 3-D shape
+    /// per sample (every output.sample_interval), and the channel wall (see docs/paraview.md).
+    /// DIR is written beside and renamed into place when complete; an existing DIR is replaced
+    /// only if it holds nothing but a previous series.
+    #[arg(long, value_name = "DIR")]
+    vtk: Option<PathBuf>,
 }
 
 /// The command line, quoted where needed, as stored in a recording.
@@ -85,8 +91,16 @@ pub(super) fn run(args: &RunArgs) -> Result<(), Failure> {
     let flag = interrupt_flag();
     let stop = || flag.load(Ordering::SeqCst);
     let interrupted = |e: &SimError| matches!(e, SimError::Interrupted { .. });
+    let mut series = None;
+    let observer: &mut dyn simulate::StepObserver = match &args.vtk {
+        Some(dir) => series.insert(
+            gelcrawl::record::vtk::VtkSeries::new(&s, dir, &mut observer)
+                .map_err(Failure::input)?,
+        ),
+        None => &mut observer,
+    };
     let result = match &args.output {
-        None => simulate::run(&s, &mut observer, &stop).map_err(|e| Failure {
+        None => simulate::run(&s, observer, &stop).map_err(|e| Failure {
             code: if interrupted(&e) { 130 } else { 1 },
             message: e.to_string(),
         }),
@@ -123,7 +137,7 @@ pub(super) fn run(args: &RunArgs) -> Result<(), Failure> {
                 command_line: command_line(),
                 scenario_file_name: loaded.source.file_name(),
             };
-            match record::record_run(&s, &cfg, path, &mut observer, &stop) {
+            match record::record_run(&s, &cfg, path, observer, &stop) {
                 Ok((r, stats)) => {
                     if !args.quiet {
                         let counts: Vec<String> = stats
@@ -160,5 +174,17 @@ pub(super) fn run(args: &RunArgs) -> Result<(), Failure> {
         bar.finish_and_clear();
     }
     let r = result?;
+    if let Some(v) = series {
+        let stats = v.finish().map_err(Failure::input)?;
+        if !args.quiet {
+            warn!(
+                "wrote {} ({:.1} MB): {} samples, open {} in ParaView",
+                stats.dir.display(),
+                stats.bytes as f64 / 1e6,
+                stats.samples,
+                stats.dir.join(gelcrawl::record::vtk::PVD_NAME).display()
+            );
+        }
+    }
     emit_json_or(args.json, &r, || gelcrawl::report::run_report(&s, &r))
 }

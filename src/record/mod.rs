@@ -10,6 +10,7 @@ pub mod messages;
 pub mod read;
 pub mod scene;
 pub mod schemas;
+pub mod vtk;
 
 use crate::derived::Derived;
 use crate::physics::Physics;
@@ -329,6 +330,10 @@ impl<W: Write + std::io::Seek> StepObserver for Recorder<'_, W> {
     }
 
     fn sample(&mut self, e: &StepEvent) -> Result<(), String> {
+        // an inner observer that samples (the ParaView series) gets the recording's samples
+        if self.inner.sample_interval().is_some() {
+            self.inner.sample(e)?;
+        }
         let t = e.snapshot.t;
         if self.phase.is_none() {
             self.phase = Some(e.phase);

@@ -1,0 +1,438 @@
+"""gelcrawl: the hydrogel crawler simulator (Vernerey & Shen 2017) in-process from Python.
+
+A PNIPAAm cylinder squeezed into a ratcheted channel swells when cooled and shrinks when
+heated; asymmetric wall friction turns that breathing into forward steps. This package calls
+the gelcrawl Rust library (the same code as the ``gelcrawl`` command line) in-process, with
+the GIL released while it computes, and returns numpy arrays (pandas DataFrames when pandas is
+installed). SI units throughout: metres, seconds, pascals, kelvin.
+
+Example::
+
+    import gelcrawl
+    s = gelcrawl.Scenario()                          # the paper's c = 0.67, s/w = 0.5
+    r = gelcrawl.run(s.with_overrides({"schedule.cycles": 2}))
+    r.cycles                                         # one row per cycle: step_m, ...
+    r.time_s, r.x_m                                  # samples, samples x nodes
+
+Entry points: :class:`Scenario`, :func:`run`, :func:`read_recording`, :func:`sweep`,
+:func:`compare`; errors: ``ValueError`` (bad input, the CLI's message naming the field) and
+:class:`SolverError` (the integration failed; where: ``t_min``, ``cycle``, ``phase``).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from dataclasses import dataclass, field
+from typing import Any, Callable, Dict, Iterable, List, Mapping, Optional, Sequence, Union
+
+import numpy as np
+
+from . import _gelcrawl
+from ._gelcrawl import SolverError
+
+__all__ = [
+    "Scenario",
+    "RunResult",
+    "SolverError",
+    "run",
+    "read_recording",
+    "sweep",
+    "compare",
+    "Comparison",
+    "__version__",
+]
+
+__version__: str = _gelcrawl.version()
+
+PathLike = Union[str, "os.PathLike[str]"]
+Overrides = Union[Mapping[str, Any], Sequence[str], None]
+
+try:  # optional: DataFrames
+    import pandas as _pd
+except ImportError:  # pragma: no cover - exercised without pandas
+    _pd = None
+
+
+def _override_value(v: Any) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, float):
+        return repr(v)
+    return str(v)
+
+
+def _overrides(overrides: Overrides) -> List[str]:
+    """``{"friction.s_over_w": 0.3, "schedule.t_cold": "3 min"}`` or ``["key=value", ...]``
+    into the ``--set KEY=VALUE`` strings of the CLI."""
+    if overrides is None:
+        return []
+    if isinstance(overrides, str):
+        return [overrides]
+    if isinstance(overrides, Mapping):
+        return [f"{k}={_override_value(v)}" for k, v in overrides.items()]
+    return [str(o) for o in overrides]
+
+
+def _table(columns: Dict[str, Any]) -> Any:
+    """A DataFrame when pandas is installed, else the dict of numpy arrays itself."""
+    if _pd is not None:
+        return _pd.DataFrame(columns)
+    return columns
+
+
+def _columns(rows: Sequence[Mapping[str, Any]]) -> Dict[str, np.ndarray]:
+    """Rows (dicts) to columns (numpy arrays; None becomes NaN in a float column)."""
+    keys: List[str] = []
+    for r in rows:
+        for k in r:
+            if k not in keys:
+                keys.append(k)
+    out: Dict[str, np.ndarray] = {}
+    for k in keys:
+        vals = [r.get(k) for r in rows]
+        if all(isinstance(v, (int, float)) and not isinstance(v, bool) or v is None for v in vals) and any(
+            isinstance(v, float) or v is None for v in vals
+        ):
+            out[k] = np.array([np.nan if v is None else float(v) for v in vals], dtype=float)
+        else:
+            out[k] = np.array(vals)
+    return out
+
+
+class Scenario:
+    """A scenario: the embedded default, a TOML file, or a dict laid out like one, with
+    overrides in the ``--set`` syntax.
+
+    ``Scenario()`` is the paper's experiment (c = 0.67, s/w = 0.5); ``Scenario("my.toml")``
+    reads a file; ``Scenario({"friction": {"s_over_w": 0.3}})`` takes a dict (every key is
+    optional, as in a file; quantities as SI numbers or unit strings like ``"3 min"``).
+    ``overrides`` is a dict of dotted keys (``{"friction.s_over_w": 0.3, "schedule.t_cold":
+    "3 min"}``) or a list of ``"key=value"`` strings. Bad input raises ``ValueError`` with the
+    CLI's message, naming the field, the value and the valid range.
+    """
+
+    def __init__(self, source: Union[PathLike, Mapping[str, Any], None] = None, overrides: Overrides = None):
+        if isinstance(source, _gelcrawl.Scenario):
+            self._s = source.with_overrides(_overrides(overrides))
+        elif isinstance(source, Mapping):
+            self._s = _gelcrawl.Scenario.from_json(json.dumps(source), _overrides(overrides))
+        else:
+            path = None if source is None else os.fspath(source)
+            self._s = _gelcrawl.Scenario(path, _overrides(overrides))
+
+    @classmethod
+    def default(cls) -> "Scenario":
+        """The embedded default scenario (the paper's c = 0.67, s/w = 0.5 experiment)."""
+        return cls()
+
+    @classmethod
+    def from_file(cls, path: PathLike, overrides: Overrides = None) -> "Scenario":
+        """The scenario TOML file ``path``."""
+        return cls(path, overrides)
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any], overrides: Overrides = None) -> "Scenario":
+        """A scenario from a dict laid out like a scenario file."""
+        return cls(d, overrides)
+
+    def with_overrides(self, overrides: Overrides = None, **kwargs: Any) -> "Scenario":
+        """A copy with more overrides (a dict of dotted keys or ``"key=value"`` strings)."""
+        new = object.__new__(Scenario)
+        new._s = self._s.with_overrides(_overrides(overrides) + _overrides(kwargs or None))
+        return new
+
+    @property
+    def name(self) -> str:
+        """The scenario's name."""
+        return self._s.name
+
+    @property
+    def path(self) -> Optional[str]:
+        """The file it was read from (None for the default or a dict)."""
+        p = self._s.path
+        return None if p is None else str(p)
+
+    @property
+    def overrides(self) -> List[str]:
+        """The overrides applied, as ``"key=value"`` strings."""
+        return list(self._s.overrides)
+
+    @property
+    def duration_s(self) -> float:
+        """Simulated duration of a run [s]."""
+        return self._s.duration_s
+
+    @property
+    def sample_interval_s(self) -> float:
+        """Time between the samples of the sampled fields [s] (``output.sample_interval``)."""
+        return self._s.sample_interval_s
+
+    def check(self) -> Dict[str, Any]:
+        """The derived quantities (what ``gelcrawl check`` reports), SI units: confinement,
+        phi0, phi_c, reference length L0, equilibrium strains, friction coefficients..."""
+        return json.loads(self._s.check_json())
+
+    def check_report(self) -> str:
+        """The ``gelcrawl check`` report as text (cm, min, kPa)."""
+        return self._s.check_report()
+
+    def to_toml(self) -> str:
+        """The scenario fully resolved (defaults filled in, overrides applied, SI units)."""
+        return self._s.to_toml()
+
+    def __repr__(self) -> str:
+        return repr(self._s)
+
+
+@dataclass
+class RunResult:
+    """What a run (or a recording read back) gives.
+
+    Per cycle: ``cycles`` (DataFrame, or dict of arrays without pandas; columns as in
+    ``gelcrawl run --json``: index, step_m, centre_m, length_m, alpha_swell, ...).
+    Summary: ``mean_step_m``, ``steady_step_m`` (fit over cycles 2..), ``speed_m_per_s``,
+    ``locked`` and ``locking`` (the evidence), ``solver`` (statistics), ``derived``.
+    Sampled every ``output.sample_interval`` (arrays; S samples, N elements, N + 1 nodes):
+    ``time_s`` (S) [s], ``x_m`` node positions (S x N+1) [m], ``velocity_m_s`` (S x N+1)
+    [m/s], ``stuck`` (S x N+1, bool), ``wall_shear_pa`` (S x N+1) [Pa], ``strain`` lambda - 1
+    (S x N), ``phi`` polymer fraction (S x N), ``axial_stress_pa`` and ``normal_pressure_pa``
+    (S x N) [Pa], ``centre_m``, ``length_m``, ``bath_temperature_k``, ``gel_temperature_k``,
+    ``cycle`` (1-based), ``phase`` (S), ``reference_x_m`` (N+1) and ``element_x_m`` (N) [m],
+    and ``anchor_points`` (a table: sample, time_s, reference_m, position_m, alpha,
+    extending). ``json`` is the document ``gelcrawl run --json`` prints (None for a
+    recording); ``vtk`` says what ``run(..., vtk=DIR)`` wrote.
+    """
+
+    scenario: str
+    cycles: Any
+    mean_step_m: Optional[float]
+    steady_step_m: Optional[float]
+    speed_m_per_s: Optional[float]
+    locked: Optional[bool]
+    locking: Optional[Dict[str, Any]]
+    solver: Optional[Dict[str, Any]]
+    derived: Optional[Dict[str, Any]]
+    summary: Optional[Dict[str, Any]]
+    json: Optional[str]
+    samples: Optional[Dict[str, Any]] = field(default=None, repr=False)
+    anchor_points: Any = field(default=None, repr=False)
+    vtk: Optional[Dict[str, Any]] = None
+
+    def __getattr__(self, name: str) -> Any:
+        # the sampled arrays as attributes: r.time_s, r.x_m, r.strain...
+        samples = self.__dict__.get("samples")
+        if samples is not None and name in samples:
+            return samples[name]
+        raise AttributeError(name)
+
+    def __dir__(self) -> Iterable[str]:
+        return list(super().__dir__()) + list((self.__dict__.get("samples") or {}).keys())
+
+    def to_dict(self) -> Dict[str, Any]:
+        """The summary as ``gelcrawl run --json`` gives it (None for a recording)."""
+        return None if self.summary is None else json.loads(self.json)
+
+
+def _progress_bar(progress: Union[bool, Callable[..., Any], None], total: float, unit: str):
+    """(callback, close) for a progress option: False/None off, True a tqdm bar (if tqdm is
+    installed; ``tqdm.auto`` picks the notebook widget), or a callable(done, total)."""
+    if progress is None or progress is False:
+        return None, lambda: None
+    if callable(progress) and progress is not True:
+        return progress, lambda: None
+    try:
+        from tqdm.auto import tqdm
+    except ImportError:
+        return None, lambda: None
+    bar = tqdm(total=total, unit=unit)
+
+    def update(done, _total):
+        bar.n = round(done, 1) if unit == "s" else done
+        bar.refresh()
+
+    return update, bar.close
+
+
+def run(
+    scenario: Union[Scenario, PathLike, Mapping[str, Any], None] = None,
+    overrides: Overrides = None,
+    *,
+    samples: bool = True,
+    vtk: Optional[PathLike] = None,
+    progress: Union[bool, Callable[[float, float], Any], None] = False,
+) -> RunResult:
+    """Simulate a scenario (a :class:`Scenario`, a path, a dict, or None for the default)
+    with optional overrides; returns a :class:`RunResult`.
+
+    ``samples``: also sample the fields every ``output.sample_interval`` (the recording's
+    samples; False runs exactly what ``gelcrawl run`` runs, with no sampling). ``vtk``: write
+    the ParaView series to this directory, as ``gelcrawl run --vtk DIR``. ``progress``: True
+    for a tqdm bar (simulated seconds), a callable ``f(t_s, end_s)``, or False. The GIL is
+    released while the library integrates; Ctrl-C raises KeyboardInterrupt. Raises
+    ``ValueError`` for bad input and :class:`SolverError` when the integration fails.
+    """
+    s = scenario if isinstance(scenario, Scenario) else Scenario(scenario)
+    if overrides:
+        s = s.with_overrides(overrides)
+    callback, close = _progress_bar(progress, s.duration_s, "s")
+    try:
+        out = _gelcrawl._run(s._s, samples, None if vtk is None else os.fspath(vtk), callback)
+    finally:
+        close()
+    return _result_of_run(out)
+
+
+def _result_of_run(out: Dict[str, Any]) -> RunResult:
+    summary = out["summary"]
+    smp = out["samples"]
+    return RunResult(
+        scenario=summary["scenario"],
+        cycles=_table(_columns(summary["cycles"])),
+        mean_step_m=summary["mean_step_m"],
+        steady_step_m=summary["mean_step_steady_m"],
+        speed_m_per_s=summary["speed_m_per_s"],
+        locked=summary["locked"],
+        locking=summary["locking"],
+        solver=summary["solver"],
+        derived=summary["derived"],
+        summary=summary,
+        json=out["json"],
+        samples=smp,
+        anchor_points=None if smp is None else _table(smp["anchor_points"]),
+        vtk=out["vtk"],
+    )
+
+
+def read_recording(path: PathLike) -> RunResult:
+    """Read a recording written by ``gelcrawl run -o FILE.mcap`` into a :class:`RunResult`:
+    the sampled fields (the same arrays as :func:`run`), the per-cycle table from the
+    recorded cycle ends (index, t_s, centre_m, step_m) and the mean step. Fields a recording
+    does not hold (solver statistics, locking evidence) are None."""
+    out = _gelcrawl._read_recording(os.fspath(path))
+    meta = dict(out["metadata"])
+    smp = out["samples"]
+    return RunResult(
+        scenario=meta.get("scenario_name", ""),
+        cycles=_table(out["cycles"]),
+        mean_step_m=out["mean_step_m"],
+        steady_step_m=None,
+        speed_m_per_s=None,
+        locked=None,
+        locking=None,
+        solver=None,
+        derived=None,
+        summary=None,
+        json=None,
+        samples=smp,
+        anchor_points=_table(smp["anchor_points"]),
+        vtk={"metadata": meta},
+    )
+
+
+def _read_csv(path: str) -> Any:
+    if _pd is not None:
+        return _pd.read_csv(path)
+    import csv
+
+    with open(path, newline="") as f:
+        rows = list(csv.DictReader(f))
+    cols: Dict[str, np.ndarray] = {}
+    for k in rows[0].keys() if rows else []:
+        vals = [r[k] for r in rows]
+        try:
+            cols[k] = np.array([float(v) if v != "" else np.nan for v in vals])
+        except ValueError:
+            cols[k] = np.array(vals)
+    return cols
+
+
+def sweep(
+    spec: PathLike,
+    output: Optional[PathLike] = None,
+    *,
+    jobs: Optional[int] = None,
+    retry_failed: bool = False,
+    progress: Union[bool, Callable[[int, Optional[int]], Any], None] = False,
+    summary: bool = False,
+):
+    """Run a design study: every point of the sweep file ``spec`` (a ``.sweep.toml``; see
+    scenarios/paper-fig8b.sweep.toml) on ``jobs`` threads (None: all cores), exactly as
+    ``gelcrawl sweep SPEC -o OUTPUT``; returns the CSV as a DataFrame (dict of arrays
+    without pandas), and with ``summary=True`` also the summary dict. Without ``output`` the
+    CSV goes to a temporary directory; with it, an existing CSV is resumed. A point that
+    fails is a row with status "failed"; the call then raises :class:`SolverError` (its
+    ``summary`` attribute lists the failures)."""
+    with tempfile.TemporaryDirectory() as tmp:
+        csv_path = os.fspath(output) if output is not None else os.path.join(tmp, "sweep.csv")
+        state = {"total": None}
+        user, close = None, lambda: None
+        if progress is True:
+            try:
+                from tqdm.auto import tqdm
+
+                bar = None
+
+                def user(done, total):
+                    nonlocal bar
+                    if total is not None:
+                        bar = tqdm(total=total, unit="point")
+                    elif bar is not None:
+                        bar.update(1)
+
+                def close():
+                    if bar is not None:
+                        bar.close()
+            except ImportError:
+                pass
+        elif callable(progress):
+            user = progress
+        text = _gelcrawl._sweep(os.fspath(spec), csv_path, jobs, retry_failed, user)
+        close()
+        del state
+        table = _read_csv(csv_path)
+    return (table, json.loads(text)) if summary else table
+
+
+@dataclass
+class Comparison:
+    """What :func:`compare` gives: ``points`` (a DataFrame, or dict of arrays: one row per
+    grid point, the axis values, the dynamic step, the closed form and quasi-static steps, the
+    measurement) and ``optimum`` (the optimal confinement per ratchet, when asked), and the
+    whole ``gelcrawl compare --json`` document as ``summary``."""
+
+    points: Any
+    optimum: Optional[List[Dict[str, Any]]]
+    summary: Dict[str, Any]
+
+
+def compare(
+    scenario: Union[Scenario, PathLike, None] = None,
+    axes: Union[Mapping[str, Any], Sequence[str], None] = None,
+    overrides: Overrides = None,
+    *,
+    optimum: bool = False,
+    dynamic: bool = True,
+    jobs: Optional[int] = None,
+) -> Comparison:
+    """Compare the dynamic step with the paper's quasi-static theory and measurements, as
+    ``gelcrawl compare``: ``axes`` as ``{"geometry.confinement": "0.25,0.5", ...}`` or
+    ``["KEY=VALUES", ...]`` (the CLI's --grid syntax), ``overrides`` at every point. The
+    scenario is a file or the default (a :class:`Scenario` brings its file and overrides)."""
+    file = None
+    base: List[str] = []
+    if isinstance(scenario, Scenario):
+        if scenario._s.source == "<dict>":
+            raise ValueError("compare takes a scenario file or the default, not a dict: write it to a TOML file")
+        file, base = scenario.path, scenario.overrides
+    elif scenario is not None:
+        file = os.fspath(scenario)
+    text = _gelcrawl._compare(file, base + _overrides(overrides), _overrides(axes), optimum, dynamic, jobs)
+    doc = json.loads(text)
+    rows = []
+    for p in doc["points"]:
+        row = dict(p.get("axes", {}))
+        row.update({k: v for k, v in p.items() if k != "axes" and not isinstance(v, (dict, list))})
+        rows.append(row)
+    return Comparison(points=_table(_columns(rows)), optimum=doc.get("optimum"), summary=doc)

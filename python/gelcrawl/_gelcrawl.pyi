@@ -1,0 +1,66 @@
+"""Type stubs of the Rust extension gelcrawl._gelcrawl (python/src/lib.rs). The public API is
+gelcrawl/__init__.py (and __init__.pyi); these functions are its building blocks."""
+
+from os import PathLike
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, Union
+
+_Path = Union[str, PathLike[str]]
+
+class SolverError(RuntimeError):
+    """The time integration failed; the message is the CLI's (where and what to try)."""
+
+    t_min: float
+    t_s: float
+    cycle: int
+    phase: str
+    method: str
+    reason: str
+    hint: str
+    summary: Dict[str, Any]
+
+class Scenario:
+    def __init__(self, path: Optional[_Path] = None, overrides: Sequence[str] = ()) -> None: ...
+    @staticmethod
+    def from_json(json: str, overrides: Sequence[str] = ()) -> Scenario: ...
+    def with_overrides(self, overrides: Sequence[str]) -> Scenario: ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def path(self) -> Optional[str]: ...
+    @property
+    def overrides(self) -> List[str]: ...
+    @property
+    def source_text(self) -> str: ...
+    @property
+    def source(self) -> str: ...
+    @property
+    def duration_s(self) -> float: ...
+    @property
+    def sample_interval_s(self) -> float: ...
+    def to_toml(self) -> str: ...
+    def check_json(self) -> str: ...
+    def check_report(self) -> str: ...
+
+def _run(
+    scenario: Scenario,
+    samples: bool = True,
+    vtk: Optional[_Path] = None,
+    progress: Optional[Callable[[float, float], Any]] = None,
+) -> Dict[str, Any]: ...
+def _read_recording(path: _Path) -> Dict[str, Any]: ...
+def _sweep(
+    file: _Path,
+    output: _Path,
+    jobs: Optional[int] = None,
+    retry_failed: bool = False,
+    progress: Optional[Callable[[int, Optional[int]], Any]] = None,
+) -> str: ...
+def _compare(
+    file: Optional[_Path] = None,
+    overrides: Sequence[str] = (),
+    axes: Sequence[str] = (),
+    optimum: bool = False,
+    dynamic: bool = True,
+    jobs: Optional[int] = None,
+) -> str: ...
+def version() -> str: ...

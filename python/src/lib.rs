@@ -1,0 +1,705 @@
+//! `gelcrawl._gelcrawl`: the Python extension over the gelcrawl library (PyO3). It calls the
+//! library in-process and re-implements nothing: scenarios are loaded by
+//! `gelcrawl::scenario` (the `--set` override syntax included), runs by
+//! `gelcrawl::simulate::run`, the sampled fields are the recording's profile messages
+//! (`gelcrawl::record::messages::ProfileMessage`), ParaView output is `gelcrawl::record::vtk`,
+//! comparisons and sweeps are `gelcrawl::compare` and `gelcrawl::sweep`. Results cross as
+//! numpy arrays and as the library's own JSON (the document `gelcrawl run --json` prints),
+//! decoded by Python's `json` module. The GIL is released while the library computes.
+//!
+//! The pure-Python layer (python/gelcrawl/__init__.py) wraps these functions in the public
+//! API (DataFrames, progress bars); see python/gelcrawl/_gelcrawl.pyi for the signatures.
+
+use gelcrawl::record::messages::{ProfileMessage, RecordKind};
+use gelcrawl::scenario::{self, ScenarioError};
+use gelcrawl::simulate::{self, SimError, StepEvent, StepObserver};
+use numpy::{PyArray1, PyArrayMethods};
+use pyo3::exceptions::{PyKeyboardInterrupt, PyOSError, PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::time::{Duration, Instant};
+
+pyo3::create_exception!(
+    _gelcrawl,
+    SolverError,
+    PyRuntimeError,
+    "The time integration failed. The message is the CLI's (where and what to try); the \
+     attributes say where: t_min (simulated minutes), t_s, cycle (1-based), phase (as the message \
+     names it, e.g. 'swell (cold)'), method, reason, hint."
+);
+
+/// How often the progress callback and the interrupt check run, in wall-clock time.
+const PROGRESS_EVERY: Duration = Duration::from_millis(100);
+
+fn value_error(e: impl std::fmt::Display) -> PyErr {
+    PyValueError::new_err(e.to_string())
+}
+
+/// The exception of a library error chain: SolverError when a simulation failed (a sweep's or
+/// comparison's points), else ValueError (bad input), as the CLI's exit codes 1 and 2.
+fn anyhow_error(e: &anyhow::Error) -> PyErr {
+    let message = format!("{e:#}");
+    let solver = e.chain().any(|c| {
+        c.downcast_ref::<SimError>().is_some()
+            || c.downcast_ref::<gelcrawl::compare::PointsFailed>()
+                .is_some()
+    });
+    if e.chain()
+        .any(|c| c.downcast_ref::<gelcrawl::sweep::Interrupted>().is_some())
+    {
+        PyKeyboardInterrupt::new_err(message)
+    } else if solver {
+        SolverError::new_err(message)
+    } else {
+        PyValueError::new_err(message)
+    }
+}
+
+/// The SolverError (or KeyboardInterrupt, RuntimeError) of a failed run.
+fn sim_error(py: Python<'_>, e: &SimError) -> PyErr {
+    match e {
+        SimError::Solver {
+            method,
+            t_min,
+            cycle,
+            phase,
+            reason,
+            hint,
+        } => {
+            let err = SolverError::new_err(e.to_string());
+            let v = err.value(py);
+            let _ = v.setattr("t_min", *t_min);
+            let _ = v.setattr("t_s", *t_min * 60.0);
+            let _ = v.setattr("cycle", *cycle);
+            let _ = v.setattr("phase", phase.as_str());
+            let _ = v.setattr("method", method.as_str());
+            let _ = v.setattr("reason", reason.as_str());
+            let _ = v.setattr("hint", hint.as_str());
+            err
+        }
+        SimError::Interrupted { .. } => PyKeyboardInterrupt::new_err(e.to_string()),
+        SimError::Observer { .. } => PyOSError::new_err(e.to_string()),
+    }
+}
+
+fn json_loads<'py>(py: Python<'py>, text: &str) -> PyResult<Bound<'py, PyAny>> {
+    py.import("json")?.call_method1("loads", (text,))
+}
+
+fn to_json(value: &impl serde::Serialize) -> PyResult<String> {
+    serde_json::to_string_pretty(value).map_err(|e| PyRuntimeError::new_err(e.to_string()))
+}
+
+/// A scenario: TOML text (a file's, the embedded default's or a dict's) with `--set`
+/// overrides, resolved and validated by the library.
+#[pyclass(module = "gelcrawl._gelcrawl", frozen, name = "Scenario")]
+#[derive(Clone)]
+struct PyScenario {
+    /// The TOML text before the overrides.
+    text: String,
+    /// What messages call the text (a path, the default's name, "<dict>").
+    source: String,
+    /// The file, if the text is one's.
+    path: Option<PathBuf>,
+    overrides: Vec<String>,
+    scenario: scenario::Scenario,
+}
+
+fn resolve(
+    text: &str,
+    source: &str,
+    overrides: &[String],
+) -> Result<scenario::Scenario, ScenarioError> {
+    let mut table = scenario::file::parse_toml(text, source)?;
+    scenario::file::apply_overrides_noting(&mut table, overrides)?;
+    scenario::file::scenario_from_table(table)
+}
+
+#[pymethods]
+impl PyScenario {
+    /// Scenario(path=None, overrides=()): the TOML file `path`, or the embedded default
+    /// (the paper's c = 0.67, s/w = 0.5 experiment), with overrides "section.key=value"
+    /// as `gelcrawl run --set` takes them. Raises ValueError with the CLI's message.
+    #[new]
+    #[pyo3(signature = (path=None, overrides=Vec::new()))]
+    fn new(path: Option<PathBuf>, overrides: Vec<String>) -> PyResult<PyScenario> {
+        let source = scenario::ScenarioSource::read(path.as_deref()).map_err(value_error)?;
+        let (scenario, _) = source.scenario(&overrides).map_err(value_error)?;
+        Ok(PyScenario {
+            source: source.name(),
+            text: source.text,
+            path,
+            overrides,
+            scenario,
+        })
+    }
+
+    /// A scenario from the JSON text of a dict laid out like a scenario file (sections of
+    /// keys; quantities as numbers in SI or unit strings).
+    #[staticmethod]
+    #[pyo3(signature = (json, overrides=Vec::new()))]
+    fn from_json(json: &str, overrides: Vec<String>) -> PyResult<PyScenario> {
+        let value: serde_json::Value = serde_json::from_str(json).map_err(value_error)?;
+        let table: toml::Table = toml::Table::try_from(value)
+            .map_err(|e| value_error(format!("the scenario dict is not a TOML table: {e}")))?;
+        let text = toml::to_string(&table).map_err(value_error)?;
+        let source = "<dict>".to_string();
+        let scenario = resolve(&text, &source, &overrides).map_err(value_error)?;
+        Ok(PyScenario {
+            text,
+            source,
+            path: None,
+            overrides,
+            scenario,
+        })
+    }
+
+    /// This scenario with more overrides (applied after the present ones).
+    fn with_overrides(&self, overrides: Vec<String>) -> PyResult<PyScenario> {
+        let mut all = self.overrides.clone();
+        all.extend(overrides);
+        let scenario = resolve(&self.text, &self.source, &all).map_err(value_error)?;
+        Ok(PyScenario {
+            overrides: all,
+            scenario,
+            ..self.clone()
+        })
+    }
+
+    /// The scenario's name.
+    #[getter]
+    fn name(&self) -> String {
+        self.scenario.name.clone()
+    }
+
+    /// The file it was read from (None for the embedded default or a dict).
+    #[getter]
+    fn path(&self) -> Option<PathBuf> {
+        self.path.clone()
+    }
+
+    /// The overrides applied, in order.
+    #[getter]
+    fn overrides(&self) -> Vec<String> {
+        self.overrides.clone()
+    }
+
+    /// What messages call the text: the file's path, the embedded default's name, or
+    /// "<dict>".
+    #[getter]
+    fn source(&self) -> String {
+        self.source.clone()
+    }
+
+    /// The source text, before the overrides.
+    #[getter]
+    fn source_text(&self) -> String {
+        self.text.clone()
+    }
+
+    /// The scenario fully resolved (every default filled in, overrides applied, SI units), as
+    /// `gelcrawl scenario FILE` prints it.
+    fn to_toml(&self) -> String {
+        scenario::to_resolved_toml(&self.scenario)
+    }
+
+    /// JSON of the derived quantities (`gelcrawl check`): confinement, phi0, L0, equilibrium
+    /// strains, friction coefficients...
+    fn check_json(&self) -> PyResult<String> {
+        to_json(&gelcrawl::derived::Derived::new(&self.scenario))
+    }
+
+    /// The `gelcrawl check` report as text.
+    fn check_report(&self) -> String {
+        let s = &self.scenario;
+        gelcrawl::report::derived_report(s, &gelcrawl::derived::Derived::new(s))
+    }
+
+    /// Simulated duration of the run [s].
+    #[getter]
+    fn duration_s(&self) -> f64 {
+        self.scenario.duration()
+    }
+
+    /// Time between samples of the sampled fields [s] (output.sample_interval).
+    #[getter]
+    fn sample_interval_s(&self) -> f64 {
+        self.scenario.output.sample_interval
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Scenario({:?} from {}{})",
+            self.scenario.name,
+            self.source,
+            if self.overrides.is_empty() {
+                String::new()
+            } else {
+                format!(", overrides {:?}", self.overrides)
+            }
+        )
+    }
+}
+
+/// Polls the Python interrupt and calls the progress callback at most every PROGRESS_EVERY.
+struct Progress {
+    callback: Option<Py<PyAny>>,
+    last: Instant,
+    end: f64,
+    stop: StopFlag,
+    error: Option<PyErr>,
+}
+
+impl Progress {
+    fn new(callback: Option<Py<PyAny>>, end: f64) -> Progress {
+        Progress {
+            callback,
+            last: Instant::now(),
+            end,
+            stop: StopFlag::new(),
+            error: None,
+        }
+    }
+
+    fn tick(&mut self, t: f64, force: bool) {
+        if !force && self.last.elapsed() < PROGRESS_EVERY {
+            return;
+        }
+        self.last = Instant::now();
+        let result = Python::attach(|py| -> PyResult<()> {
+            py.check_signals()?;
+            if let Some(cb) = &self.callback {
+                cb.call1(py, (t, self.end))?;
+            }
+            Ok(())
+        });
+        if let Err(e) = result {
+            self.error = Some(e);
+            self.stop.0.store(true, Ordering::SeqCst);
+        }
+    }
+}
+
+/// The phase of a state message as its JSON names it ("swell", "deswell").
+fn phase_text(state: &gelcrawl::record::messages::StateMessage) -> String {
+    serde_json::to_value(state.phase)
+        .ok()
+        .and_then(|v| v.as_str().map(str::to_string))
+        .unwrap_or_default()
+}
+
+/// The sampled fields of a run, sample by sample (flattened samples x nodes / elements).
+#[derive(Default)]
+struct Samples {
+    profile: ProfileMessage,
+    nodes: usize,
+    elements: usize,
+    time_s: Vec<f64>,
+    x_m: Vec<f64>,
+    velocity_m_s: Vec<f64>,
+    stuck: Vec<bool>,
+    wall_shear_pa: Vec<f64>,
+    strain: Vec<f64>,
+    phi: Vec<f64>,
+    axial_stress_pa: Vec<f64>,
+    normal_pressure_pa: Vec<f64>,
+    centre_m: Vec<f64>,
+    length_m: Vec<f64>,
+    bath_temperature_k: Vec<f64>,
+    gel_temperature_k: Vec<f64>,
+    cycle: Vec<u32>,
+    phase: Vec<String>,
+    reference_x_m: Vec<f64>,
+    element_x_m: Vec<f64>,
+    // anchor points: one entry per anchor point per sample
+    ap_sample: Vec<u32>,
+    ap_time_s: Vec<f64>,
+    ap_reference_m: Vec<f64>,
+    ap_position_m: Vec<f64>,
+    ap_alpha: Vec<f64>,
+    ap_extending: Vec<bool>,
+}
+
+impl Samples {
+    /// Appends a profile message and its state's values.
+    fn push(&mut self, p: &ProfileMessage, state: &gelcrawl::record::messages::StateMessage) {
+        self.nodes = p.nodes as usize;
+        self.elements = p.elements as usize;
+        if self.reference_x_m.is_empty() {
+            self.reference_x_m = p.X_m.clone();
+            self.element_x_m = p.element_X_m.clone();
+        }
+        let k = self.time_s.len() as u32;
+        self.time_s.push(p.t_s);
+        self.x_m.extend_from_slice(&p.x_m);
+        self.velocity_m_s.extend_from_slice(&p.velocity_m_s);
+        self.stuck.extend(p.stuck.iter().map(|&s| s != 0));
+        self.wall_shear_pa.extend_from_slice(&p.wall_shear_pa);
+        self.strain.extend_from_slice(&p.strain);
+        self.phi.extend_from_slice(&p.phi);
+        self.axial_stress_pa.extend_from_slice(&p.axial_stress_pa);
+        self.normal_pressure_pa
+            .extend_from_slice(&p.normal_pressure_pa);
+        self.centre_m.push(state.centre_m);
+        self.length_m.push(state.length_m);
+        self.bath_temperature_k.push(state.bath_temperature_k);
+        self.gel_temperature_k.push(state.gel_temperature_k);
+        self.cycle.push(state.cycle);
+        self.phase.push(phase_text(state));
+        for a in &state.anchor_points {
+            self.ap_sample.push(k);
+            self.ap_time_s.push(p.t_s);
+            self.ap_reference_m.push(a.reference_m);
+            self.ap_position_m.push(a.position_m);
+            self.ap_alpha.push(a.alpha);
+            self.ap_extending.push(a.extending);
+        }
+    }
+
+    fn sample(&mut self, e: &StepEvent) {
+        let mut p = std::mem::take(&mut self.profile);
+        p.fill(e);
+        let state = gelcrawl::record::messages::StateMessage::new(e, RecordKind::Sample);
+        self.push(&p, &state);
+        self.profile = p;
+    }
+
+    fn into_dict(self, py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+        let d = PyDict::new(py);
+        let s = self.time_s.len();
+        let (n, e) = (self.nodes, self.elements);
+        let mat = |v: Vec<f64>, cols: usize| -> PyResult<Bound<'_, PyAny>> {
+            Ok(PyArray1::from_vec(py, v).reshape([s, cols])?.into_any())
+        };
+        d.set_item("time_s", PyArray1::from_vec(py, self.time_s))?;
+        d.set_item("reference_x_m", PyArray1::from_vec(py, self.reference_x_m))?;
+        d.set_item("element_x_m", PyArray1::from_vec(py, self.element_x_m))?;
+        d.set_item("x_m", mat(self.x_m, n)?)?;
+        d.set_item("velocity_m_s", mat(self.velocity_m_s, n)?)?;
+        d.set_item("stuck", PyArray1::from_vec(py, self.stuck).reshape([s, n])?)?;
+        d.set_item("wall_shear_pa", mat(self.wall_shear_pa, n)?)?;
+        d.set_item("strain", mat(self.strain, e)?)?;
+        d.set_item("phi", mat(self.phi, e)?)?;
+        d.set_item("axial_stress_pa", mat(self.axial_stress_pa, e)?)?;
+        d.set_item("normal_pressure_pa", mat(self.normal_pressure_pa, e)?)?;
+        d.set_item("centre_m", PyArray1::from_vec(py, self.centre_m))?;
+        d.set_item("length_m", PyArray1::from_vec(py, self.length_m))?;
+        d.set_item(
+            "bath_temperature_k",
+            PyArray1::from_vec(py, self.bath_temperature_k),
+        )?;
+        d.set_item(
+            "gel_temperature_k",
+            PyArray1::from_vec(py, self.gel_temperature_k),
+        )?;
+        d.set_item("cycle", PyArray1::from_vec(py, self.cycle))?;
+        d.set_item("phase", self.phase)?;
+        let ap = PyDict::new(py);
+        ap.set_item("sample", PyArray1::from_vec(py, self.ap_sample))?;
+        ap.set_item("time_s", PyArray1::from_vec(py, self.ap_time_s))?;
+        ap.set_item("reference_m", PyArray1::from_vec(py, self.ap_reference_m))?;
+        ap.set_item("position_m", PyArray1::from_vec(py, self.ap_position_m))?;
+        ap.set_item("alpha", PyArray1::from_vec(py, self.ap_alpha))?;
+        ap.set_item("extending", PyArray1::from_vec(py, self.ap_extending))?;
+        d.set_item("anchor_points", ap)?;
+        Ok(d)
+    }
+}
+
+/// The run's observer: samples the fields (when asked) and drives the progress callback.
+struct Collector {
+    samples: Option<Samples>,
+    interval: f64,
+    progress: Progress,
+}
+
+impl StepObserver for Collector {
+    fn step(&mut self, e: &StepEvent) -> Result<(), String> {
+        self.progress.tick(e.snapshot.t, false);
+        // a sample exactly at a cycle end belongs to the cycle that ends there, as the
+        // recording labels it (record::Recorder::flush): its phase and cycle are the
+        // cycle-end record's
+        if let (Some(smp), Some(_)) = (&mut self.samples, e.finished_cycle)
+            && smp.time_s.last() == Some(&e.snapshot.t)
+        {
+            let end = gelcrawl::record::messages::StateMessage::new(e, RecordKind::CycleEnd);
+            if let (Some(phase), Some(cycle)) = (smp.phase.last_mut(), smp.cycle.last_mut()) {
+                *phase = phase_text(&end);
+                *cycle = end.cycle;
+            }
+        }
+        Ok(())
+    }
+    fn sample_interval(&self) -> Option<f64> {
+        self.samples.as_ref().map(|_| self.interval)
+    }
+    fn sample(&mut self, e: &StepEvent) -> Result<(), String> {
+        if let Some(s) = &mut self.samples {
+            s.sample(e);
+        }
+        Ok(())
+    }
+}
+
+/// _run(scenario, samples=True, vtk=None, progress=None) -> dict: runs `scenario` with the GIL
+/// released. Returns {"json": the `gelcrawl run --json` document, "summary": it decoded,
+/// "samples": the sampled fields as numpy arrays or None, "vtk": {dir, samples, bytes} or None}.
+#[pyfunction]
+#[pyo3(signature = (scenario, samples=true, vtk=None, progress=None))]
+fn _run<'py>(
+    py: Python<'py>,
+    scenario: &PyScenario,
+    samples: bool,
+    vtk: Option<PathBuf>,
+    progress: Option<Py<PyAny>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let s = &scenario.scenario;
+    let mut collector = Collector {
+        samples: (samples || vtk.is_some()).then(Samples::default),
+        interval: s.output.sample_interval,
+        progress: Progress::new(progress, s.duration()),
+    };
+    let outcome = py.detach(|| {
+        let physics = gelcrawl::physics::Physics::new(s);
+        let stop = collector.progress.stop.clone();
+        let stop = || stop.get();
+        let (result, vtk_stats) = match &vtk {
+            Some(dir) => {
+                let mut series = gelcrawl::record::vtk::VtkSeries::new(s, dir, &mut collector)
+                    .map_err(Failure::Input)?;
+                let result = simulate::run_physics(s, &physics, &mut series, &stop);
+                let stats = match &result {
+                    Ok(_) => Some(series.finish().map_err(Failure::Output)?),
+                    Err(_) => None,
+                };
+                (result, stats)
+            }
+            None => (
+                simulate::run_physics(s, &physics, &mut collector, &stop),
+                None,
+            ),
+        };
+        collector.progress.tick(s.duration(), true);
+        Ok::<_, Failure>((result, vtk_stats))
+    });
+    let (result, vtk_stats) = match outcome {
+        Ok(x) => x,
+        Err(Failure::Input(m)) => return Err(PyValueError::new_err(m)),
+        Err(Failure::Output(m)) => return Err(PyOSError::new_err(m)),
+    };
+    if let Some(e) = collector.progress.error.take() {
+        return Err(e);
+    }
+    let r = result.map_err(|e| sim_error(py, &e))?;
+    let json = to_json(&r)?;
+    let d = PyDict::new(py);
+    d.set_item("summary", json_loads(py, &json)?)?;
+    d.set_item("json", json)?;
+    match collector.samples {
+        Some(smp) => d.set_item("samples", smp.into_dict(py)?)?,
+        None => d.set_item("samples", py.None())?,
+    }
+    match vtk_stats {
+        Some(v) => {
+            let vd = PyDict::new(py);
+            vd.set_item("dir", v.dir)?;
+            vd.set_item("samples", v.samples)?;
+            vd.set_item("bytes", v.bytes)?;
+            d.set_item("vtk", vd)?;
+        }
+        None => d.set_item("vtk", py.None())?,
+    }
+    Ok(d)
+}
+
+enum Failure {
+    Input(String),
+    Output(String),
+}
+
+/// A stop flag shared between the observer (which raises it) and the solver's poll.
+#[derive(Clone)]
+struct StopFlag(std::sync::Arc<AtomicBool>);
+
+impl StopFlag {
+    fn new() -> StopFlag {
+        StopFlag(std::sync::Arc::new(AtomicBool::new(false)))
+    }
+    fn get(&self) -> bool {
+        self.0.load(Ordering::SeqCst)
+    }
+}
+
+/// _read_recording(path) -> dict: a recording written by `gelcrawl run -o`, read by the
+/// library's MCAP reader: {"samples": the sampled fields as in _run, "cycles": the cycle ends
+/// (index, t_s, centre_m, step_m), "mean_step_m", "metadata": the file's metadata}.
+#[pyfunction]
+fn _read_recording(py: Python<'_>, path: PathBuf) -> PyResult<Bound<'_, PyDict>> {
+    use gelcrawl::record::{inspect, read};
+    let rec = py
+        .detach(|| read::read_file(&path, read::ReadOptions { profiles: true }))
+        .map_err(value_error)?;
+    let ins = inspect::inspect_recording(&rec).map_err(value_error)?;
+    let sample_states: Vec<_> = rec
+        .states
+        .iter()
+        .filter(|s| s.message.record == RecordKind::Sample)
+        .collect();
+    if sample_states.len() != rec.profiles.len() {
+        return Err(value_error(format!(
+            "{}: {} sample states but {} profiles",
+            path.display(),
+            sample_states.len(),
+            rec.profiles.len()
+        )));
+    }
+    let mut samples = Samples::default();
+    for (st, p) in sample_states.iter().zip(&rec.profiles) {
+        samples.push(&p.message, &st.message);
+    }
+    let d = PyDict::new(py);
+    d.set_item("samples", samples.into_dict(py)?)?;
+    let cycles = PyDict::new(py);
+    cycles.set_item(
+        "index",
+        PyArray1::from_vec(py, ins.cycles.iter().map(|c| c.index as u64).collect()),
+    )?;
+    cycles.set_item(
+        "t_s",
+        PyArray1::from_vec(py, ins.cycles.iter().map(|c| c.t_s).collect()),
+    )?;
+    cycles.set_item(
+        "centre_m",
+        PyArray1::from_vec(py, ins.cycles.iter().map(|c| c.centre_m).collect()),
+    )?;
+    cycles.set_item(
+        "step_m",
+        PyArray1::from_vec(py, ins.cycles.iter().map(|c| c.step_m).collect()),
+    )?;
+    d.set_item("cycles", cycles)?;
+    d.set_item("mean_step_m", ins.mean_step_m)?;
+    d.set_item(
+        "metadata",
+        ins.metadata.clone().into_iter().collect::<Vec<_>>(),
+    )?;
+    Ok(d)
+}
+
+/// Tells the sweep's progress callback of every point recorded (from the worker threads, each
+/// call under the GIL) and polls the Python interrupt.
+struct SweepProgress {
+    callback: Option<Py<PyAny>>,
+    done: AtomicUsize,
+    stop: AtomicBool,
+}
+
+impl gelcrawl::sweep::SweepObserver for SweepProgress {
+    fn started(&self, points: usize) {
+        if let Some(cb) = &self.callback {
+            Python::attach(|py| {
+                if cb.call1(py, (0usize, points)).is_err() {
+                    self.stop.store(true, Ordering::SeqCst);
+                }
+            });
+        }
+    }
+    fn point_done(&self, _point: usize, _failed: bool) {
+        let done = self.done.fetch_add(1, Ordering::SeqCst) + 1;
+        Python::attach(|py| {
+            let mut ok = py.check_signals().is_ok();
+            if let Some(cb) = &self.callback {
+                ok &= cb.call1(py, (done, py.None())).is_ok();
+            }
+            if !ok {
+                self.stop.store(true, Ordering::SeqCst);
+            }
+        });
+    }
+}
+
+/// _sweep(file, output, jobs=None, retry_failed=False, progress=None) -> str: runs (or resumes)
+/// the sweep file `file` into the CSV `output` on `jobs` threads (None: all cores), as
+/// `gelcrawl sweep FILE -o OUTPUT` does; returns the summary JSON written beside the CSV.
+#[pyfunction]
+#[pyo3(signature = (file, output, jobs=None, retry_failed=false, progress=None))]
+fn _sweep(
+    py: Python<'_>,
+    file: PathBuf,
+    output: PathBuf,
+    jobs: Option<usize>,
+    retry_failed: bool,
+    progress: Option<Py<PyAny>>,
+) -> PyResult<String> {
+    let opts = gelcrawl::sweep::SweepOptions {
+        file,
+        output: Some(output),
+        jobs,
+        retry_failed,
+        ..Default::default()
+    };
+    let observer = SweepProgress {
+        callback: progress,
+        done: AtomicUsize::new(0),
+        stop: AtomicBool::new(false),
+    };
+    let summary = py
+        .detach(|| {
+            gelcrawl::sweep::run_sweep(&opts, &observer, &|| observer.stop.load(Ordering::SeqCst))
+        })
+        .map_err(|e| anyhow_error(&e))?;
+    let json = to_json(&summary)?;
+    if let Some(e) = gelcrawl::sweep::points_failed(&summary) {
+        let err = SolverError::new_err(e.to_string());
+        let _ = err.value(py).setattr("summary", json_loads(py, &json)?);
+        return Err(err);
+    }
+    Ok(json)
+}
+
+/// _compare(file, overrides, axes, optimum, dynamic, jobs) -> str: `gelcrawl compare --json`'s
+/// document (the dynamic step against the paper's quasi-static theory and measurements).
+#[pyfunction]
+#[pyo3(signature = (file=None, overrides=Vec::new(), axes=Vec::new(), optimum=false, dynamic=true, jobs=None))]
+fn _compare(
+    py: Python<'_>,
+    file: Option<PathBuf>,
+    overrides: Vec<String>,
+    axes: Vec<String>,
+    optimum: bool,
+    dynamic: bool,
+    jobs: Option<usize>,
+) -> PyResult<String> {
+    let opts = gelcrawl::compare::CompareOptions {
+        file,
+        axes,
+        overrides,
+        optimum,
+        no_dynamic: !dynamic,
+        jobs,
+        ..Default::default()
+    };
+    let cmp = py
+        .detach(|| gelcrawl::compare::run_comparison(&opts))
+        .map_err(|e| anyhow_error(&e))?;
+    to_json(&cmp)
+}
+
+/// The gelcrawl library's version.
+#[pyfunction]
+fn version() -> &'static str {
+    env!("CARGO_PKG_VERSION")
+}
+
+#[pymodule]
+fn _gelcrawl(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyScenario>()?;
+    m.add("SolverError", m.py().get_type::<SolverError>())?;
+    m.add_function(wrap_pyfunction!(_run, m)?)?;
+    m.add_function(wrap_pyfunction!(_read_recording, m)?)?;
+    m.add_function(wrap_pyfunction!(_sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(_compare, m)?)?;
+    m.add_function(wrap_pyfunction!(version, m)?)?;
+    Ok(())
+}

@@ -1,0 +1,112 @@
+"""Python results against the CLI's --json, bit for bit (the same library in-process)."""
+
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import gelcrawl
+from conftest import SHORT, SHORT_SET, without_wall_clock
+
+
+@pytest.mark.parametrize(
+    "overrides",
+    [[], ["friction.s_over_w=0.3"]],
+    ids=["default", "locked-sw0.3"],
+)
+def test_run_equals_cli_json_to_the_last_digit(cli_json, overrides):
+    args = [a for o in overrides for a in ("--set", o)]
+    expected = without_wall_clock(cli_json(*args))
+    # samples=False runs exactly what `gelcrawl run` runs (no sampling)
+    r = gelcrawl.run(gelcrawl.Scenario(overrides=overrides), samples=False)
+    assert without_wall_clock(r.to_dict()) == expected
+    # the attributes are the document's numbers
+    assert r.steady_step_m == expected["mean_step_steady_m"]
+    assert r.locked == expected["locked"]
+    assert list(r.cycles["step_m"]) == [c["step_m"] for c in expected["cycles"]]
+    if overrides:
+        # s/w = 0.3 at c = 0.67 locks (docs/model.md §8): the verdict and its evidence
+        assert r.locked and r.locking["stuck_fraction"] >= 0.05
+    else:
+        assert not r.locked
+
+
+def test_sampled_run_equals_the_recorded_run(cli_json, tmp_path):
+    # with samples, the run is the one `run -o` records (sampling adds velocity solves)
+    expected = without_wall_clock(cli_json(*SHORT_SET, "-o", tmp_path / "r.mcap"))
+    r = gelcrawl.run(overrides=SHORT)
+    assert without_wall_clock(r.to_dict()) == expected
+
+
+def test_recording_reads_back_into_the_same_arrays(cli, tmp_path):
+    rec = tmp_path / "r.mcap"
+    code, _, err = cli("run", "--quiet", *SHORT_SET, "-o", rec)
+    assert code == 0, err
+    back = gelcrawl.read_recording(rec)
+    r = gelcrawl.run(overrides=SHORT)
+    for name in ["time_s", "x_m", "velocity_m_s", "stuck", "strain", "phi", "axial_stress_pa",
+                 "normal_pressure_pa", "centre_m", "length_m", "cycle"]:
+        np.testing.assert_array_equal(getattr(back, name), getattr(r, name), err_msg=name)
+    assert list(back.phase) == list(r.phase)
+    np.testing.assert_array_equal(np.asarray(back.cycles["step_m"]), np.asarray(r.cycles["step_m"]))
+
+
+def test_a_python_thread_runs_while_the_simulation_does():
+    s = gelcrawl.Scenario(overrides={"numerics.elements": 200})
+    done = threading.Event()
+    out = {"runs": 0}
+
+    def work():
+        # runs until at least a second of simulation has passed
+        t0 = time.perf_counter()
+        while time.perf_counter() - t0 < 1.0:
+            gelcrawl.run(s, samples=False)
+            out["runs"] += 1
+        out["wall"] = time.perf_counter() - t0
+        done.set()
+
+    t = threading.Thread(target=work)
+    t.start()
+    # this thread counts while the runs hold no GIL; if a run held it, this loop would stop for
+    # the whole run (the extension runs no Python bytecode that could let it switch)
+    count, last, max_gap = 0, time.perf_counter(), 0.0
+    while not done.is_set():
+        now = time.perf_counter()
+        max_gap = max(max_gap, now - last)
+        last = now
+        count += 1
+    t.join()
+    per_run = out["wall"] / out["runs"]
+    assert count > 10_000, count
+    assert max_gap < 0.5 * per_run, (max_gap, per_run)
+
+
+def test_sampled_arrays_have_the_documented_shapes_and_units():
+    r = gelcrawl.run(overrides=SHORT)
+    s = gelcrawl.Scenario(overrides=SHORT)
+    n = 20
+    dt = s.sample_interval_s
+    samples = int(np.floor(s.duration_s / dt * (1 + 1e-12))) + 1
+    assert r.time_s.shape == (samples,)
+    np.testing.assert_allclose(r.time_s, np.arange(samples) * dt, rtol=1e-12, atol=1e-9)
+    for name in ["x_m", "velocity_m_s", "stuck", "wall_shear_pa"]:
+        assert getattr(r, name).shape == (samples, n + 1), name
+    for name in ["strain", "phi", "axial_stress_pa", "normal_pressure_pa"]:
+        assert getattr(r, name).shape == (samples, n), name
+    assert r.stuck.dtype == np.bool_
+    assert r.reference_x_m.shape == (n + 1,) and r.element_x_m.shape == (n,)
+    l0 = s.check()["reference_length_m"]
+    # metres: the reference chain spans L0, and the strain is the stretch of each element
+    assert r.reference_x_m[-1] == pytest.approx(l0, rel=1e-12)
+    strain = np.diff(r.x_m, axis=1) / (l0 / n) - 1
+    np.testing.assert_allclose(strain, r.strain, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(r.x_m[:, -1] - r.x_m[:, 0], r.length_m, rtol=1e-12)
+    # starts in the reference state at x = 0 (docs/model.md §8)
+    assert r.x_m[0, 0] == 0.0 and np.all(np.abs(r.strain[0]) < 1e-12)
+    assert set(r.phase) <= {"swell", "deswell"} and set(r.cycle) == {1, 2}
+    # kelvin: the bath swings between 22 and 42 degC
+    assert r.bath_temperature_k.min() == pytest.approx(295.15) and r.bath_temperature_k.max() == pytest.approx(315.15)
+    ap = r.anchor_points
+    assert len(ap["alpha"]) > 0 and np.all(np.abs(np.asarray(ap["alpha"])) <= 1)
+    assert len(r.cycles["step_m"]) == 2 and np.all(np.isfinite(np.asarray(r.cycles["step_m"])))
