@@ -12,7 +12,7 @@ work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
 venv="${PYTHON_VENV:-$work/venv}"
 source "$root/scripts/common.sh"
-bin="$(gelcrawl_bin)"
+bin="$(realpath "$(gelcrawl_bin)")"
 
 [ -x "$venv/bin/python" ] || python3 -m venv "$venv"
 pip=("$venv/bin/python" -m pip install --quiet --disable-pip-version-check)
