@@ -104,3 +104,11 @@ def test_refuses_a_directory_it_did_not_write(cli, tmp_path):
     with pytest.raises(ValueError, match="notes.txt"):
         gelcrawl.run(overrides=SHORT, vtk=d)
     assert (d / "notes.txt").read_text() == "keep me"
+
+
+def test_a_failed_run_leaves_no_series(tmp_path):
+    d = tmp_path / "series"
+    with pytest.raises(gelcrawl.SolverError):
+        gelcrawl.run(overrides=dict(SHORT, **{"numerics.max_steps": 50}), vtk=d)
+    # nothing in place, no temporary directory left beside it
+    assert list(tmp_path.iterdir()) == []
