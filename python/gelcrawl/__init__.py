@@ -366,7 +366,6 @@ def sweep(
     ``summary`` attribute lists the failures)."""
     with tempfile.TemporaryDirectory() as tmp:
         csv_path = os.fspath(output) if output is not None else os.path.join(tmp, "sweep.csv")
-        state = {"total": None}
         user, close = None, lambda: None
         if progress is True:
             try:
@@ -390,7 +389,6 @@ def sweep(
             user = progress
         text = _gelcrawl._sweep(os.fspath(spec), csv_path, jobs, retry_failed, user)
         close()
-        del state
         table = _read_csv(csv_path)
     return (table, json.loads(text)) if summary else table
 
