@@ -80,7 +80,6 @@ impl Target {
 /// Follows `path` through any symlinks (at most 40, like the kernel) and says how it is
 /// written. The error names the path.
 pub fn resolve(path: &Path) -> Result<Target, String> {
-    use std::os::unix::fs::{FileTypeExt, MetadataExt};
     let refuse = |why: String| format!("cannot write {}: {why}", path.display());
     if path.as_os_str().is_empty() || path.file_name().is_none() {
         return Err(refuse("the path names no file".into()));
@@ -125,29 +124,12 @@ pub fn resolve(path: &Path) -> Result<Target, String> {
         return if t.is_file() {
             Ok(Target::Replace {
                 path: p,
-                existing: Some(ExistingFile {
-                    mode: meta.mode() & 0o7777,
-                    uid: meta.uid(),
-                    gid: meta.gid(),
-                }),
+                existing: Some(existing_file(&meta)),
             })
         } else if t.is_dir() {
             Err(refuse(format!("it is a directory{shown}")))
-        } else if t.is_char_device() {
-            Ok(Target::Direct {
-                path: p,
-                kind: "character device",
-            })
-        } else if t.is_block_device() {
-            Ok(Target::Direct {
-                path: p,
-                kind: "block device",
-            })
-        } else if t.is_fifo() {
-            Ok(Target::Direct {
-                path: p,
-                kind: "FIFO",
-            })
+        } else if let Some(kind) = special_kind(&t) {
+            Ok(Target::Direct { path: p, kind })
         } else {
             Err(refuse(format!("it is a socket{shown}")))
         };
@@ -276,7 +258,52 @@ fn failure(target: &Target, requested: &Path, what: &str, e: impl std::fmt::Disp
     format!("cannot {what} {shown}: {e}")
 }
 
+/// The permissions and owner of a regular file being replaced.
+#[cfg(unix)]
+fn existing_file(meta: &std::fs::Metadata) -> ExistingFile {
+    use std::os::unix::fs::MetadataExt;
+    ExistingFile {
+        mode: meta.mode() & 0o7777,
+        uid: meta.uid(),
+        gid: meta.gid(),
+    }
+}
+
+/// Off Unix (a wasm32 build of the core, which writes no files) there are no modes or owners.
+#[cfg(not(unix))]
+fn existing_file(_: &std::fs::Metadata) -> ExistingFile {
+    ExistingFile {
+        mode: 0o644,
+        uid: 0,
+        gid: 0,
+    }
+}
+
+/// The kind of a file written through rather than replaced: a device or a FIFO.
+#[cfg(unix)]
+fn special_kind(t: &std::fs::FileType) -> Option<&'static str> {
+    use std::os::unix::fs::FileTypeExt;
+    if t.is_char_device() {
+        Some("character device")
+    } else if t.is_block_device() {
+        Some("block device")
+    } else if t.is_fifo() {
+        Some("FIFO")
+    } else {
+        None
+    }
+}
+
+#[cfg(not(unix))]
+fn special_kind(_: &std::fs::FileType) -> Option<&'static str> {
+    None
+}
+
+#[cfg(not(unix))]
+fn keep_metadata(_: &File, _: &ExistingFile) {}
+
 /// Gives the replacement the replaced file's permissions and, where allowed, its owner.
+#[cfg(unix)]
 fn keep_metadata(f: &File, x: &ExistingFile) {
     use std::os::unix::fs::{MetadataExt, PermissionsExt};
     // the owner first: a chown may clear the set-id bits that set_permissions then restores
@@ -357,9 +384,16 @@ pub fn leftover_temporaries(path: &Path) -> Vec<PathBuf> {
 
 /// The identity (device, inode) of the file at `path`, following symlinks; None if it does not
 /// exist.
+#[cfg(unix)]
 pub fn identity(path: &Path) -> Option<(u64, u64)> {
     use std::os::unix::fs::MetadataExt;
     std::fs::metadata(path).ok().map(|m| (m.dev(), m.ino()))
+}
+
+/// Off Unix (a wasm32 build of the core) files have no inode to compare.
+#[cfg(not(unix))]
+pub fn identity(_: &Path) -> Option<(u64, u64)> {
+    None
 }
 
 /// Whether two paths name the same file: the same inode when it exists, else the same final

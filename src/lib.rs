@@ -69,6 +69,7 @@
 pub mod atomic;
 pub mod counters;
 pub mod derived;
+pub mod display;
 pub mod friction;
 pub mod geometry;
 pub mod limits;

@@ -15,7 +15,12 @@ use crate::scenario::{Scenario, SolverKind};
 use crate::schedule::Phase;
 use diffsol::{OdeBuilder, OdeSolverMethod, OdeSolverStopReason, Vector, VectorCommon};
 use serde::Serialize;
+// std::time::Instant panics on wasm32-unknown-unknown (no clock); web-time's reads the
+// browser's performance.now() there (the web/ explorer) and is std's elsewhere
+#[cfg(not(all(target_family = "wasm", target_os = "unknown")))]
 use std::time::Instant;
+#[cfg(all(target_family = "wasm", target_os = "unknown"))]
+use web_time::Instant;
 
 /// What an observer sees after every accepted step.
 pub struct StepEvent<'a> {

@@ -4,16 +4,13 @@
 //! end), z up; metres.
 
 pub use super::messages::Time;
+/// The colour scale and ridges, shared with the browser explorer (web/).
+pub use crate::display::{RIDGE_HEIGHT_M, RIDGE_SPACING_M, StrainScale};
 use crate::simulate::StepEvent;
 use serde::Serialize;
 
 /// Frame of every scene entity.
 pub const FRAME_ID: &str = "channel";
-/// Spacing of the ratchet ridges along the channel w \[m\] (docs/model.md §10: 3 mm).
-pub const RIDGE_SPACING_M: f64 = 3e-3;
-/// Height of the ratchet ridges \[m\] (docs/model.md §10: 0.8 mm); the wall tube is drawn at
-/// R + RIDGE_HEIGHT_M, the ridge tips at the channel radius R.
-pub const RIDGE_HEIGHT_M: f64 = 0.8e-3;
 /// At most this many cylinders draw the gel: consecutive elements are merged beyond it.
 pub const MAX_GEL_CYLINDERS: usize = 50;
 
@@ -25,43 +22,6 @@ const Z_TO_X: [f64; 4] = [
     0.0,
     std::f64::consts::FRAC_1_SQRT_2,
 ];
-
-/// The strain colour scale: blue at `lo` (the hot, collapsed equilibrium strain), white at zero
-/// strain (the reference state), red at `hi` (the cold, swollen equilibrium strain); linear in
-/// between and clamped outside.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct StrainScale {
-    pub lo: f64,
-    pub hi: f64,
-}
-
-impl StrainScale {
-    /// From the equilibrium strains; falls back to +-0.25 on a side that does not straddle zero.
-    pub fn new(eps_collapsed: f64, eps_swollen: f64) -> StrainScale {
-        let lo = if eps_collapsed.is_finite() && eps_collapsed < -1e-6 {
-            eps_collapsed
-        } else {
-            -0.25
-        };
-        let hi = if eps_swollen.is_finite() && eps_swollen > 1e-6 {
-            eps_swollen
-        } else {
-            0.25
-        };
-        StrainScale { lo, hi }
-    }
-
-    /// RGBA of a strain.
-    pub fn colour(&self, eps: f64) -> [f64; 4] {
-        if eps >= 0.0 {
-            let f = (eps / self.hi).clamp(0.0, 1.0);
-            [1.0, 1.0 - 0.85 * f, 1.0 - 0.85 * f, 1.0]
-        } else {
-            let f = (eps / self.lo).clamp(0.0, 1.0);
-            [1.0 - 0.85 * f, 1.0 - 0.6 * f, 1.0, 1.0]
-        }
-    }
-}
 
 #[derive(Debug, Clone, Copy, Serialize)]
 pub struct Color {

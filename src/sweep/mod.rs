@@ -22,7 +22,12 @@ use spec::{Sweep, SweepAxis, default_name};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, Ordering};
+// std::time::Instant panics on wasm32-unknown-unknown (no clock); web-time's reads the
+// browser's performance.now() there (the web/ explorer) and is std's elsewhere
+#[cfg(not(all(target_family = "wasm", target_os = "unknown")))]
 use std::time::Instant;
+#[cfg(all(target_family = "wasm", target_os = "unknown"))]
+use web_time::Instant;
 
 /// What a sweep invocation runs (the CLI's `gelcrawl sweep` flags without its output choices).
 #[derive(Debug, Clone)]
