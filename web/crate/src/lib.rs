@@ -1,0 +1,380 @@
+//! The gelcrawl simulator in the browser: the library's own scenario loader, simulation and
+//! quasi-static closed form behind a small wasm-bindgen interface for the explorer page
+//! (web/index.html, run in a Web Worker by web/src/worker.js).
+//!
+//! A scenario reaches the page as its TOML text and file name plus `--set`-style overrides
+//! (`friction.s_over_w=0.3`), read by [`gelcrawl::scenario::ScenarioSource`] exactly as `gelcrawl
+//! run FILE --set ...` reads them, so a bad value is refused with the CLI's message and a run
+//! gives the CLI's numbers. Everything here returns data; the page draws it.
+
+use gelcrawl::display::{RIDGE_HEIGHT_M, RIDGE_SPACING_M, StrainScale};
+use gelcrawl::physics::Physics;
+use gelcrawl::quasistatic::{self, Swelling};
+use gelcrawl::scenario::{Confinement, Scenario, ScenarioSource, Waveform};
+use gelcrawl::simulate::{self, StepEvent, StepObserver};
+use serde::Serialize;
+use std::path::PathBuf;
+use wasm_bindgen::prelude::*;
+
+include!(concat!(env!("OUT_DIR"), "/presets.rs"));
+
+/// At most this many animation frames are kept (the sample interval is widened beyond it).
+pub const MAX_FRAMES: usize = 4000;
+
+/// Colours in the page's colour bar.
+const COLOUR_BAR_SAMPLES: usize = 65;
+
+/// At most this many progress reports per run.
+const PROGRESS_REPORTS: f64 = 200.0;
+
+/// The paper's scenarios as `[{file, text}]` JSON: the page's presets.
+#[wasm_bindgen]
+pub fn presets() -> String {
+    #[derive(Serialize)]
+    struct Preset<'a> {
+        file: &'a str,
+        text: &'a str,
+    }
+    let list: Vec<Preset> = PRESETS
+        .iter()
+        .map(|&(file, text)| Preset { file, text })
+        .collect();
+    serde_json::to_string(&list).expect("strings encode as JSON")
+}
+
+/// Loads scenario text named `file` with `overrides`, as `gelcrawl run FILE --set ...` does; the
+/// error is the CLI's message (without its `error: ` prefix).
+pub fn load(text: &str, file: &str, overrides: &[String]) -> Result<Scenario, String> {
+    let source = ScenarioSource {
+        path: Some(PathBuf::from(file)),
+        text: text.to_string(),
+    };
+    source
+        .scenario(overrides)
+        .map(|(s, _)| s)
+        .map_err(|e| e.to_string())
+}
+
+/// The inputs of the page, read from a resolved scenario (SI units; the page shows cm and min).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Fields {
+    pub name: String,
+    pub description: String,
+    /// "channel_radius" or "confinement": which of the two the scenario gives.
+    pub confinement_key: &'static str,
+    pub confinement: f64,
+    pub channel_radius_m: f64,
+    /// None when the friction coefficients are given directly.
+    pub s_over_w: Option<f64>,
+    pub dry_length_m: f64,
+    /// None unless the schedule is a square wave.
+    pub t_cold_s: Option<f64>,
+    pub t_hot_s: Option<f64>,
+    pub cycles: u32,
+    /// The scenario fully resolved (`gelcrawl scenario FILE --set ...`): the page's "Download
+    /// scenario".
+    pub resolved_toml: String,
+}
+
+impl Fields {
+    pub fn of(s: &Scenario) -> Fields {
+        let (c, r) = s.geometry.confinement_and_radius();
+        let (t_cold_s, t_hot_s) = match s.schedule.waveform {
+            Waveform::Square { t_cold, t_hot, .. } => (Some(t_cold), Some(t_hot)),
+            _ => (None, None),
+        };
+        Fields {
+            name: s.name.clone(),
+            description: s.description.clone(),
+            confinement_key: match s.geometry.confinement {
+                Confinement::Ratio(_) => "confinement",
+                Confinement::ChannelRadius(_) => "channel_radius",
+            },
+            confinement: c,
+            channel_radius_m: r,
+            s_over_w: s.friction.law.s_over_w(),
+            dry_length_m: s.geometry.dry_length,
+            t_cold_s,
+            t_hot_s,
+            cycles: s.schedule.cycles,
+            resolved_toml: gelcrawl::scenario::to_resolved_toml(s),
+        }
+    }
+}
+
+/// The page's inputs of a scenario as JSON ([`Fields`]), or the CLI's message.
+#[wasm_bindgen]
+pub fn inspect(text: &str, file: &str, overrides: Vec<String>) -> Result<String, JsError> {
+    let s = load(text, file, &overrides).map_err(|e| JsError::new(&e))?;
+    Ok(serde_json::to_string(&Fields::of(&s)).expect("fields encode as JSON"))
+}
+
+/// What the animation needs besides the frames.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Scene {
+    pub channel_radius_m: f64,
+    pub ridge_spacing_m: f64,
+    pub ridge_height_m: f64,
+    /// The strain colour scale (blue at lo, white at 0, red at hi; [`StrainScale`]).
+    pub strain_lo: f64,
+    pub strain_hi: f64,
+    /// COLOUR_BAR_SAMPLES colours (r, g, b in 0..1) of strains evenly from lo to hi: the
+    /// page's colour bar.
+    pub colour_bar: Vec<[f64; 3]>,
+    pub elements: usize,
+    /// Numbers per frame in [`Run::frames`]: t, bath temperature, phase (0 swell, 1 deswell),
+    /// the N + 1 node positions, the N element radii, the N element colours (r, g, b in 0..1).
+    pub frame_stride: usize,
+    pub frame_count: usize,
+}
+
+/// Everything of a run but the frames, as the page receives it.
+#[derive(Serialize)]
+struct Summary<'a> {
+    /// `gelcrawl run --json` of the same scenario, as its text (the page's exported JSON).
+    run_json: &'a str,
+    closed_form: quasistatic::ClosedForm,
+    scene: Scene,
+    /// Every accepted step: time \[s\] and back, centre and front positions \[m\].
+    trajectory: &'a Trajectory,
+    /// Per frame: the anchor points as (current position \[m\], extending).
+    anchors: &'a [Vec<(f64, bool)>],
+    fields: Fields,
+}
+
+#[derive(Default, Serialize)]
+struct Trajectory {
+    t: Vec<f64>,
+    back: Vec<f64>,
+    centre: Vec<f64>,
+    front: Vec<f64>,
+}
+
+/// A finished run: its summary JSON and the animation frames.
+#[wasm_bindgen]
+pub struct Run {
+    summary: String,
+    frames: Vec<f64>,
+}
+
+#[wasm_bindgen]
+impl Run {
+    /// The run's summary as JSON (the CLI's `--json` text in `run_json`, the closed form, the
+    /// scene, the trajectory, the anchor points per frame, the inputs).
+    #[wasm_bindgen(getter)]
+    pub fn summary(&self) -> String {
+        self.summary.clone()
+    }
+
+    /// The frames, `scene.frame_stride` numbers each.
+    #[wasm_bindgen(getter)]
+    pub fn frames(&self) -> Vec<f64> {
+        self.frames.clone()
+    }
+}
+
+/// Collects the trajectory at every accepted step and a frame at the first accepted step past
+/// each multiple of the frame interval; reports progress.
+struct Collector<'a> {
+    scale: StrainScale,
+    end: f64,
+    frame_dt: f64,
+    next_frame: f64,
+    frames: Vec<f64>,
+    anchors: Vec<Vec<(f64, bool)>>,
+    trajectory: Trajectory,
+    positions: Vec<f64>,
+    progress: &'a mut dyn FnMut(f64),
+    next_progress: f64,
+}
+
+impl StepObserver for Collector<'_> {
+    fn step(&mut self, e: &StepEvent) -> Result<(), String> {
+        let s = &e.snapshot;
+        let t = s.t;
+        self.trajectory.t.push(t);
+        self.trajectory.back.push(s.back());
+        self.trajectory.centre.push(s.centre());
+        self.trajectory.front.push(s.front());
+        if t >= self.next_frame || t >= self.end * (1.0 - 1e-12) {
+            self.next_frame = ((t / self.frame_dt).floor() + 1.0) * self.frame_dt;
+            let phase = match e.phase {
+                gelcrawl::schedule::Phase::Swell => 0.0,
+                gelcrawl::schedule::Phase::Deswell => 1.0,
+            };
+            self.frames
+                .extend_from_slice(&[t, e.bath_temperature, phase]);
+            s.positions(&mut self.positions);
+            self.frames.extend_from_slice(&self.positions);
+            let area = &e.coefficients.area;
+            self.frames
+                .extend(area.iter().map(|a| (a / std::f64::consts::PI).sqrt()));
+            for l in s.lambda {
+                let [r, g, b, _] = self.scale.colour(l - 1.0);
+                self.frames.extend_from_slice(&[r, g, b]);
+            }
+            self.anchors.push(
+                e.anchor_points
+                    .iter()
+                    .map(|a| (a.position_m, a.extending))
+                    .collect(),
+            );
+        }
+        let f = t / self.end;
+        if f >= self.next_progress {
+            (self.progress)(f.min(1.0));
+            self.next_progress = ((f * PROGRESS_REPORTS).floor() + 1.0) / PROGRESS_REPORTS;
+        }
+        Ok(())
+    }
+}
+
+/// Runs a scenario (text named `file`, with `overrides`), calling `progress(fraction)` as the
+/// simulated time advances. The error is the CLI's message: the scenario's, or the solver's.
+pub fn run_scenario(
+    text: &str,
+    file: &str,
+    overrides: &[String],
+    progress: &mut dyn FnMut(f64),
+) -> Result<(String, Vec<f64>), String> {
+    let s = load(text, file, overrides)?;
+    let physics = Physics::new(&s);
+    let derived = gelcrawl::derived::Derived::from_physics(&physics);
+    let scale = StrainScale::new(derived.eps_collapsed, derived.eps_swollen);
+    let n = s.numerics.elements;
+    let end = s.duration();
+    let frame_dt = s
+        .output
+        .sample_interval
+        .max(end / MAX_FRAMES as f64)
+        .max(f64::MIN_POSITIVE);
+    let stride = 3 + (n + 1) + n + 3 * n;
+    let mut c = Collector {
+        scale,
+        end,
+        frame_dt,
+        next_frame: 0.0,
+        frames: Vec::with_capacity(stride * ((end / frame_dt) as usize + 2)),
+        anchors: Vec::new(),
+        trajectory: Trajectory::default(),
+        positions: Vec::with_capacity(n + 1),
+        progress,
+        next_progress: 0.0,
+    };
+    let r = simulate::run_physics(&s, &physics, &mut c, &|| false).map_err(|e| e.to_string())?;
+    let run_json = serde_json::to_string_pretty(&r)
+        .map_err(|e| format!("could not encode the output as JSON: {e}"))?;
+    let scene = Scene {
+        channel_radius_m: derived.channel_radius_m,
+        ridge_spacing_m: RIDGE_SPACING_M,
+        ridge_height_m: RIDGE_HEIGHT_M,
+        strain_lo: scale.lo,
+        strain_hi: scale.hi,
+        colour_bar: (0..COLOUR_BAR_SAMPLES)
+            .map(|k| {
+                let f = k as f64 / (COLOUR_BAR_SAMPLES - 1) as f64;
+                let [r, g, b, _] = scale.colour(scale.lo + f * (scale.hi - scale.lo));
+                [r, g, b]
+            })
+            .collect(),
+        elements: n,
+        frame_stride: stride,
+        frame_count: c.anchors.len(),
+    };
+    let summary = Summary {
+        run_json: &run_json,
+        closed_form: quasistatic::closed_form(&Swelling::from_physics(&physics)),
+        scene,
+        trajectory: &c.trajectory,
+        anchors: &c.anchors,
+        fields: Fields::of(&s),
+    };
+    let summary = serde_json::to_string(&summary)
+        .map_err(|e| format!("could not encode the output as JSON: {e}"))?;
+    Ok((summary, c.frames))
+}
+
+/// [`run_scenario`] for JavaScript: `progress` is called with the fraction of simulated time
+/// done.
+#[wasm_bindgen]
+pub fn run(
+    text: &str,
+    file: &str,
+    overrides: Vec<String>,
+    progress: &js_sys::Function,
+) -> Result<Run, JsError> {
+    let mut report = |f: f64| {
+        let _ = progress.call1(&JsValue::NULL, &JsValue::from_f64(f));
+    };
+    let (summary, frames) =
+        run_scenario(text, file, &overrides, &mut report).map_err(|e| JsError::new(&e))?;
+    Ok(Run { summary, frames })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn preset(file: &str) -> &'static str {
+        PRESETS.iter().find(|p| p.0 == file).expect("a preset").1
+    }
+
+    #[test]
+    fn presets_are_the_paper_scenarios_and_load() {
+        assert!(PRESETS.len() >= 5, "{}", PRESETS.len());
+        for (file, text) in PRESETS {
+            assert!(file.starts_with("paper-"), "{file}");
+            load(text, file, &[]).unwrap_or_else(|e| panic!("{file}: {e}"));
+        }
+    }
+
+    #[test]
+    fn a_bad_override_gives_the_loaders_message() {
+        let text = preset("paper-c0.67-sw0.5.toml");
+        let bad = ["friction.s_over_w=-1".to_string()];
+        let e = load(text, "paper-c0.67-sw0.5.toml", &bad).unwrap_err();
+        let direct = ScenarioSource {
+            path: Some("paper-c0.67-sw0.5.toml".into()),
+            text: text.into(),
+        }
+        .scenario(&bad)
+        .unwrap_err()
+        .to_string();
+        assert_eq!(e, direct);
+        assert!(e.contains("friction.s_over_w"), "{e}");
+    }
+
+    #[test]
+    fn a_short_run_has_frames_of_the_stated_stride_and_the_libraries_numbers() {
+        let text = preset("paper-c0.67-sw0.5.toml");
+        let ov = ["numerics.elements=20", "schedule.cycles=2"].map(String::from);
+        let mut last = 0.0;
+        let mut report = |f: f64| {
+            assert!(f >= last && f <= 1.0, "{f} after {last}");
+            last = f;
+        };
+        let (summary, frames) =
+            run_scenario(text, "paper-c0.67-sw0.5.toml", &ov, &mut report).unwrap();
+        let v: serde_json::Value = serde_json::from_str(&summary).unwrap();
+        let scene = &v["scene"];
+        let stride = scene["frame_stride"].as_u64().unwrap() as usize;
+        let count = scene["frame_count"].as_u64().unwrap() as usize;
+        assert_eq!(stride, 3 + 21 + 20 + 60);
+        assert_eq!(frames.len(), stride * count);
+        // a frame per 5 s sample interval over two 8 min cycles, and one at the end
+        assert!((190..=194).contains(&count), "{count}");
+        assert!(frames.iter().all(|x| x.is_finite()));
+        // the run is the library's: same steps as simulate::run on the same scenario
+        let s = load(text, "paper-c0.67-sw0.5.toml", &ov).unwrap();
+        let mut obs = |_: &StepEvent| -> Result<(), String> { Ok(()) };
+        let direct = simulate::run(&s, &mut obs, &|| false).unwrap();
+        let j: serde_json::Value = serde_json::from_str(v["run_json"].as_str().unwrap()).unwrap();
+        let cycles = j["cycles"].as_array().unwrap();
+        assert_eq!(cycles.len(), direct.cycles.len());
+        for (c, d) in cycles.iter().zip(&direct.cycles) {
+            assert_eq!(c["step_m"].as_f64().unwrap(), d.step_m);
+        }
+        assert_eq!(j["locked"].as_bool().unwrap(), direct.locked);
+        assert!(last > 0.99, "{last}");
+    }
+}
