@@ -361,8 +361,15 @@ mod tests {
         let count = scene["frame_count"].as_u64().unwrap() as usize;
         assert_eq!(stride, 3 + 21 + 20 + 60);
         assert_eq!(frames.len(), stride * count);
-        // a frame per 5 s sample interval over two 8 min cycles, and one at the end
-        assert!((190..=194).contains(&count), "{count}");
+        // at most one frame per 5 s sample interval (the first accepted step in it) over two
+        // 8 min cycles, the last one at the end; accepted steps are shorter than 5 s at least
+        // through the two 2 min cold phases
+        assert!((48..=194).contains(&count), "{count}");
+        let times: Vec<f64> = (0..count).map(|k| frames[k * stride]).collect();
+        for w in times.windows(2) {
+            assert!((w[1] / 5.0).floor() > (w[0] / 5.0).floor(), "{w:?}");
+        }
+        assert_eq!(*times.last().unwrap(), 2.0 * 480.0);
         assert!(frames.iter().all(|x| x.is_finite()));
         // the run is the library's: same steps as simulate::run on the same scenario
         let s = load(text, "paper-c0.67-sw0.5.toml", &ov).unwrap();
