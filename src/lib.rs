@@ -44,7 +44,9 @@
 //! [`report`] (derived quantities and the text reports). Drivers over it: [`compare`] (dynamic
 //! vs quasi-static vs measured, over grids) and [`sweep`] (resumable design studies), their
 //! independent points spread over cores by [`parallel`]. Output formats: `record` (MCAP
-//! recordings for Foxglove) and `plot` (SVG/PNG figures), [`atomic`] (whole-file writes).
+//! recordings for Foxglove) and `plot` (SVG/PNG figures), [`atomic`] (whole-file writes);
+//! [`display`] is what every picture of a run shares (the strain colour scale, the ridges), for
+//! the Foxglove scene and the browser explorer (web/).
 //!
 //! The library prints nothing and parses no command line: entry points take plain option
 //! structs ([`compare::CompareOptions`], [`sweep::SweepOptions`], `plot::*Options`) and return
