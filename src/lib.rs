@@ -93,6 +93,9 @@ pub mod quasistatic;
 
 // design studies over parameter grids
 pub mod sweep;
+// calibration against measurements and design optimisation (docs/fit.md)
+pub mod fit;
+pub mod optimize;
 // figures (SVG, PNG and their CSV data)
 #[cfg(feature = "plot")]
 pub mod plot;

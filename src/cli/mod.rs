@@ -14,8 +14,10 @@ macro_rules! warn {
 
 mod check;
 mod compare;
+mod fit;
 mod inspect;
 mod merge;
+mod optimize;
 mod plot;
 mod run;
 mod scenario;
@@ -83,6 +85,12 @@ enum Command {
     /// Draw figures (SVG and PNG, the plotted data as CSV beside each) of a run, of strain
     /// profiles or of a sweep (see docs/plots.md).
     Plot(plot::PlotArgs),
+    /// Fit scenario parameters to measured steps, speeds or trajectories (weighted least
+    /// squares with bounds; see docs/fit.md).
+    Fit(fit::FitArgs),
+    /// Find the design (confinement, s/w, dry length, t_cold, t_hot, ...) within bounds that
+    /// maximises the steady step or speed (see docs/fit.md).
+    Optimize(optimize::OptimizeArgs),
 }
 
 /// The scenario arguments shared by `run`, `check` and `scenario`.
@@ -218,6 +226,8 @@ pub fn main() -> ExitCode {
         Command::Sweep(a) => sweep::sweep(a),
         Command::Merge(a) => merge::merge(a),
         Command::Plot(a) => plot::plot(a),
+        Command::Fit(a) => fit::fit(a),
+        Command::Optimize(a) => optimize::optimize(a),
     };
     match outcome {
         Ok(()) => ExitCode::SUCCESS,

@@ -7,6 +7,7 @@
 //! nothing; [`write_all`] then writes them all (atomically, each beside its CSV data) and
 //! returns the paths, which the CLI lists.
 
+pub mod fit;
 pub mod heatmap;
 pub mod profiles;
 pub mod run;

@@ -1,0 +1,221 @@
+//! `gelcrawl optimize`: the design that maximises the steady step or speed (docs/fit.md).
+
+use super::{Failure, ScenarioArgs, emit_json_or, interrupt_flag};
+use clap::Args;
+use gelcrawl::compare::grid::format_number;
+use gelcrawl::optimize::{self, Goal, OptimizeOptions, OptimizeResult, Variable};
+use gelcrawl::scenario::ScenarioSource;
+use std::fmt::Write as _;
+use std::path::PathBuf;
+use std::sync::atomic::Ordering;
+
+#[derive(Args)]
+pub(super) struct OptimizeArgs {
+    #[command(flatten)]
+    scenario: ScenarioArgs,
+    /// A design variable and its bounds, e.g. --vary geometry.confinement=0.05:1 or
+    /// --vary "schedule.t_cold=1 min:4 min". Repeatable.
+    #[arg(long = "vary", value_name = "KEY=MIN:MAX", required = true)]
+    vary: Vec<String>,
+    /// What to maximise: the steady step per cycle or the steady speed.
+    #[arg(long, default_value = "step", value_parser = ["step", "speed"])]
+    goal: String,
+    /// Points per variable of the coarse grid.
+    #[arg(long, default_value_t = 5)]
+    grid: usize,
+    /// Tolerance of the local search, as a fraction of each variable's range.
+    #[arg(long, default_value_t = 0.005)]
+    xtol: f64,
+    /// Most runs of the local search.
+    #[arg(long, default_value_t = 40)]
+    max_local: usize,
+    /// Print one JSON document (SI units) on stdout instead of the table.
+    #[arg(long)]
+    json: bool,
+    /// Write the optimal scenario (fully resolved) here.
+    #[arg(long, short = 'o', value_name = "BEST.toml")]
+    output: Option<PathBuf>,
+    /// Worker threads (default: all cores).
+    #[arg(long, short = 'j', value_name = "N")]
+    jobs: Option<usize>,
+}
+
+pub(super) fn optimize(args: &OptimizeArgs) -> Result<(), Failure> {
+    let loaded = super::load(&args.scenario)?;
+    let source: ScenarioSource = loaded.source;
+    let overrides = args.scenario.overrides.clone();
+    let mut variables = Vec::new();
+    for v in &args.vary {
+        let (key, range) = v.split_once('=').ok_or_else(|| {
+            Failure::input(format!(
+                "--vary {v:?}: expected KEY=MIN:MAX, e.g. geometry.confinement=0.05:1"
+            ))
+        })?;
+        let key = key.trim();
+        let (lo, hi) = range
+            .split_once(':')
+            .ok_or_else(|| Failure::input(format!("--vary {v:?}: expected MIN:MAX after the =")))?;
+        let value = |t: &str| {
+            gelcrawl::fit::spec::resolve_value(&source, &overrides, key, t.trim())
+                .map_err(|e| Failure::input(format!("--vary {v:?}: {e:#}")))
+        };
+        let (lower, unit) = value(lo)?;
+        let (upper, _) = value(hi)?;
+        if !(lower < upper) {
+            return Err(Failure::input(format!(
+                "--vary {v:?}: MIN = {} must be below MAX = {}",
+                format_number(lower),
+                format_number(upper)
+            )));
+        }
+        if variables.iter().any(|x: &Variable| x.key == key) {
+            return Err(Failure::input(format!("--vary {key} is given twice")));
+        }
+        variables.push(Variable {
+            key: key.to_string(),
+            lower,
+            upper,
+            unit,
+        });
+    }
+    if !(args.xtol > 0.0 && args.xtol < 1.0) {
+        return Err(Failure::input(format!(
+            "--xtol {} is out of range: expected 0 < xtol < 1",
+            args.xtol
+        )));
+    }
+    if let Some(out) = &args.output
+        && let Some(input) = &args.scenario.file
+    {
+        gelcrawl::atomic::check_outputs(
+            &[("the optimal scenario", out)],
+            &[("the scenario file", input)],
+        )
+        .map_err(Failure::input)?;
+    }
+    let goal = Goal::parse(&args.goal).expect("clap checks the goal");
+    let flag = interrupt_flag();
+    let stop = move || flag.load(Ordering::SeqCst);
+    let opts = OptimizeOptions {
+        base: source,
+        overrides,
+        variables,
+        goal,
+        grid: args.grid,
+        xtol: args.xtol,
+        max_local: args.max_local,
+        stop: &stop,
+    };
+    let r = gelcrawl::parallel::with_jobs(args.jobs, || optimize::optimize(&opts))
+        .map_err(|e| Failure::input(format!("{e:#}")))?
+        .map_err(|e| super::fit::code_of(&e))?;
+    if let Some(out) = &args.output {
+        let mut ov = opts.overrides.clone();
+        for (v, x) in r.variables.iter().zip(&r.optimum) {
+            ov.push(format!("{}={}", v.key, format_number(*x)));
+        }
+        let (s, _) = opts
+            .base
+            .scenario(&ov)
+            .map_err(|e| Failure::input(e.to_string()))?;
+        let text = format!(
+            "# the optimum of `gelcrawl optimize` ({} {:.6e} {})\n{}",
+            r.goal.name(),
+            r.value,
+            if r.goal == Goal::Step { "m" } else { "m/s" },
+            gelcrawl::scenario::to_resolved_toml(&s)
+        );
+        gelcrawl::atomic::write_file(out, text.as_bytes()).map_err(Failure::solver)?;
+    }
+    emit_json_or(args.json, &r, || report(&r))
+}
+
+fn value_text(goal: Goal, v: Option<f64>) -> String {
+    match v {
+        None => "failed".into(),
+        Some(v) => match goal {
+            Goal::Step => format!("{:.5} cm", v * 100.0),
+            Goal::Speed => format!("{:.6} cm/min", v * 6000.0),
+        },
+    }
+}
+
+fn report(r: &OptimizeResult) -> String {
+    let mut o = String::new();
+    let keys: Vec<&str> = r.variables.iter().map(|v| v.key.as_str()).collect();
+    let _ = writeln!(
+        o,
+        "optimize {} over {} ({}, SI units)",
+        r.goal.name(),
+        keys.join(", "),
+        r.method
+    );
+    let _ = writeln!(
+        o,
+        "\n{:<10} {:<40} {:>18} locked",
+        "stage",
+        "design",
+        r.goal.name()
+    );
+    for e in &r.evaluations {
+        let x: Vec<String> = e.x.iter().map(|v| format!("{v:.6}")).collect();
+        let _ = writeln!(
+            o,
+            "{:<10} {:<40} {:>18} {}",
+            e.stage,
+            x.join(", "),
+            value_text(r.goal, e.value),
+            if e.locked { "yes" } else { "no" }
+        );
+    }
+    let _ = writeln!(o, "\noptimum:");
+    for (v, x) in r.variables.iter().zip(&r.optimum) {
+        let _ = writeln!(
+            o,
+            "  {} = {:.6} {}  (bounds [{}, {}])",
+            v.key,
+            x,
+            v.unit,
+            format_number(v.lower),
+            format_number(v.upper)
+        );
+    }
+    let run = &r.run;
+    let _ = writeln!(
+        o,
+        "  {} = {}; steady step {} per cycle, speed {}, mean step (all cycles) {}; {}",
+        r.goal.name(),
+        value_text(r.goal, Some(r.value)),
+        value_text(Goal::Step, run.mean_step_steady_m),
+        value_text(Goal::Speed, run.speed_m_per_s),
+        value_text(Goal::Step, run.mean_step_m),
+        if run.locked { "locked" } else { "not locked" }
+    );
+    let _ = writeln!(
+        o,
+        "\nfall-off around the optimum (one variable moved, share of its range):"
+    );
+    for f in &r.fall_off {
+        let _ = writeln!(
+            o,
+            "  {:<28} {:>+6.0} %  {:>12.6}  {:>18}  {}",
+            f.key,
+            f.fraction * 100.0,
+            f.x,
+            value_text(r.goal, f.value),
+            f.relative
+                .map(|x| format!("{:.1} % of the optimum", x * 100.0))
+                .unwrap_or_default()
+        );
+    }
+    let _ = writeln!(
+        o,
+        "\n{} runs to the optimum ({} grid, {} local), {} in all with the fall-off; {:.1} s",
+        r.calls_to_optimum,
+        r.grid_calls,
+        r.local_calls,
+        r.evaluations.len() + 1,
+        r.wall_time_s
+    );
+    o
+}

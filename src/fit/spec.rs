@@ -1,0 +1,524 @@
+//! The calibration file (`*.fit.toml`, docs/fit.md): a base scenario, the parameters to fit
+//! and the observations.
+//!
+//! ```toml
+//! name = "paper-calibration"
+//! base = "paper-c0.67-sw0.5.toml"      # relative to this file; omit for the embedded default
+//!
+//! [set]                                # overrides of every run (optional)
+//! numerics.elements = 100
+//!
+//! [fit]                                # solver settings (optional)
+//! max_iterations = 30
+//! fd_step = 1e-3                       # finite-difference step relative to the parameter scale
+//! differences = "forward"              # or "central"
+//!
+//! [[parameter]]
+//! key = "friction.mu_inf"              # any numeric scenario key
+//! start = 0.8                          # values with units as in scenario files ("40 s")
+//! min = 0.5
+//! max = 1.2
+//!
+//! [[observation]]                      # a steady step, the fit over all cycles, or a speed
+//! name = "c = 0.67, s/w = 0.5"
+//! set = { "friction.s_over_w" = 0.5 }
+//! quantity = "mean_step"               # "step" (cycles 2..), "mean_step" (all), "speed"
+//! value = "0.32 cm"
+//! sigma = "0.016 cm"
+//!
+//! [[observation]]                      # or a trajectory (docs/fit.md: the CSV columns)
+//! trajectory = "track.csv"
+//! ```
+
+use super::trajectory::Trajectory;
+use crate::compare::grid::format_number;
+use crate::scenario::{Scenario, ScenarioSource};
+use crate::units::{Dim, parse_quantity};
+use anyhow::{Context, Result, anyhow, bail};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct CalibrationFile {
+    name: Option<String>,
+    description: Option<String>,
+    base: Option<String>,
+    #[serde(default)]
+    set: toml::Table,
+    #[serde(default)]
+    fit: FitFile,
+    #[serde(default)]
+    parameter: Vec<ParameterFile>,
+    #[serde(default)]
+    observation: Vec<ObservationFile>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FitFile {
+    max_iterations: Option<i64>,
+    fd_step: Option<f64>,
+    differences: Option<super::lm::Differences>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ParameterFile {
+    key: String,
+    start: toml::Value,
+    min: toml::Value,
+    max: toml::Value,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ObservationFile {
+    name: Option<String>,
+    #[serde(default)]
+    set: toml::Table,
+    quantity: Option<String>,
+    value: Option<toml::Value>,
+    sigma: Option<toml::Value>,
+    trajectory: Option<String>,
+}
+
+/// A fitted parameter: a scenario key, its start and bounds in SI units.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Parameter {
+    pub key: String,
+    pub start: f64,
+    pub lower: f64,
+    pub upper: f64,
+    /// The SI unit of the value ("" for a pure number).
+    pub unit: String,
+}
+
+/// What a scalar observation measures.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Quantity {
+    /// The steady step: least-squares slope of the centre over cycles 2..end \[m\].
+    Step,
+    /// The least-squares slope over all cycles, the paper's procedure \[m\].
+    MeanStep,
+    /// The steady step over the period \[m/s\].
+    Speed,
+}
+
+impl Quantity {
+    pub fn parse(text: &str) -> Option<Quantity> {
+        Some(match text {
+            "step" => Quantity::Step,
+            "mean_step" => Quantity::MeanStep,
+            "speed" => Quantity::Speed,
+            _ => return None,
+        })
+    }
+    pub fn name(self) -> &'static str {
+        match self {
+            Quantity::Step => "step",
+            Quantity::MeanStep => "mean_step",
+            Quantity::Speed => "speed",
+        }
+    }
+    pub fn dim(self) -> Dim {
+        match self {
+            Quantity::Step | Quantity::MeanStep => Dim::Length,
+            Quantity::Speed => Dim::Velocity,
+        }
+    }
+    /// The value of this quantity of a run.
+    pub fn of(self, run: &crate::simulate::RunResult) -> Option<f64> {
+        match self {
+            Quantity::Step => run.mean_step_steady_m,
+            Quantity::MeanStep => run.mean_step_m,
+            Quantity::Speed => run.speed_m_per_s,
+        }
+    }
+}
+
+/// What an observation compares with the simulation.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Measured {
+    Scalar {
+        quantity: Quantity,
+        value: f64,
+        sigma: f64,
+    },
+    Trajectory(Trajectory),
+}
+
+/// One observation: a variation of the base scenario and what was measured in it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Observation {
+    pub name: String,
+    /// Its `--set` overrides (after the calibration's common ones).
+    pub overrides: Vec<String>,
+    pub measured: Measured,
+}
+
+impl Observation {
+    /// The number of residuals it contributes.
+    pub fn len(&self) -> usize {
+        match &self.measured {
+            Measured::Scalar { .. } => 1,
+            Measured::Trajectory(t) => t.len(),
+        }
+    }
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+}
+
+/// A parsed calibration.
+#[derive(Debug, Clone)]
+pub struct Calibration {
+    pub name: String,
+    pub description: String,
+    pub base: ScenarioSource,
+    pub overrides: Vec<String>,
+    pub parameters: Vec<Parameter>,
+    pub observations: Vec<Observation>,
+    pub lm: super::lm::LmOptions,
+}
+
+/// A TOML value as override text (`0.25`, `2 min`).
+fn value_text(v: &toml::Value, what: &str) -> Result<String> {
+    Ok(match v {
+        toml::Value::Float(x) => format_number(*x),
+        toml::Value::Integer(i) => i.to_string(),
+        toml::Value::String(s) => s.trim().to_string(),
+        toml::Value::Boolean(b) => b.to_string(),
+        other => bail!(
+            "{what}: {other} is a {}, expected a number or a string with a unit (\"2 min\")",
+            other.type_str()
+        ),
+    })
+}
+
+/// Flattens `[set]` into `key=value` overrides.
+pub(crate) fn flatten(prefix: &str, table: &toml::Table, out: &mut Vec<String>) -> Result<()> {
+    for (k, v) in table {
+        let key = if prefix.is_empty() {
+            k.clone()
+        } else {
+            format!("{prefix}.{k}")
+        };
+        match v {
+            toml::Value::Table(t) => flatten(&key, t, out)?,
+            v => out.push(format!("{key}={}", value_text(v, &format!("set.{key}"))?)),
+        }
+    }
+    Ok(())
+}
+
+const DIMS: [Dim; 8] = [
+    Dim::Length,
+    Dim::Time,
+    Dim::Pressure,
+    Dim::Temperature,
+    Dim::TemperatureDifference,
+    Dim::Velocity,
+    Dim::Viscosity,
+    Dim::Volume,
+];
+
+/// The SI value of `text` for the scenario key `key` (number or "number unit"), with its SI
+/// unit: the candidate dimensions of the unit are tried and the one for which the scenario
+/// built with the SI number equals the scenario built with the text is taken, so a unit of
+/// the wrong dimension, an unknown key or an invalid value fails with the scenario's message.
+pub fn resolve_value(
+    source: &ScenarioSource,
+    overrides: &[String],
+    key: &str,
+    text: &str,
+) -> Result<(f64, String)> {
+    let mut with_text = overrides.to_vec();
+    with_text.push(format!("{key}={text}"));
+    let (reference, _) = source.scenario(&with_text)?;
+    let bare: Option<f64> = text.trim().parse().ok();
+    let mut candidates: Vec<(f64, &'static str)> = Vec::new();
+    if let Some(x) = bare {
+        candidates.push((x, ""));
+    } else {
+        for d in DIMS {
+            if let Ok(x) = parse_quantity(text, d) {
+                candidates.push((x, d.si_unit()));
+            }
+        }
+    }
+    if candidates.is_empty() {
+        bail!("{key} = {text:?} is not a number, nor a number with a unit");
+    }
+    for (x, unit) in candidates {
+        if !x.is_finite() {
+            continue;
+        }
+        if same_scenario(source, overrides, key, x, &reference)? {
+            return Ok((x, unit.to_string()));
+        }
+    }
+    bail!(
+        "{key} = {text:?}: the value could not be turned into a number in SI units that gives \
+         the same scenario; is {key} a numeric key?"
+    )
+}
+
+fn same_scenario(
+    source: &ScenarioSource,
+    overrides: &[String],
+    key: &str,
+    x: f64,
+    reference: &Scenario,
+) -> Result<bool> {
+    let mut o = overrides.to_vec();
+    o.push(format!("{key}={}", format_number(x)));
+    Ok(match source.scenario(&o) {
+        Ok((s, _)) => &s == reference,
+        Err(_) => false,
+    })
+}
+
+fn quantity_of(v: &toml::Value, dim: Dim, what: &str) -> Result<f64> {
+    let text = value_text(v, what)?;
+    let x = parse_quantity(&text, dim).map_err(|e| anyhow!("{what} = {text:?}: {e}"))?;
+    if !x.is_finite() {
+        bail!("{what} = {text:?} is not finite");
+    }
+    Ok(x)
+}
+
+impl Calibration {
+    /// Reads a calibration file; `extra` overrides follow its `[set]` (e.g. the friction law
+    /// of a re-run, `friction.stick=exact`).
+    pub fn from_file(path: &Path, extra: &[String]) -> Result<Calibration> {
+        let text = crate::limits::read_input(path)
+            .with_context(|| format!("cannot read calibration file {}", path.display()))?;
+        let dir = path.parent().unwrap_or(Path::new("."));
+        let stem = path
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let stem = stem.strip_suffix(".toml").unwrap_or(&stem);
+        let stem = stem.strip_suffix(".fit").unwrap_or(stem).to_string();
+        Calibration::parse(&text, &path.display().to_string(), &stem, dir, extra)
+            .with_context(|| format!("in calibration file {}", path.display()))
+    }
+
+    /// Parses calibration text; `dir` resolves `base` and trajectory paths.
+    pub fn parse(
+        text: &str,
+        source: &str,
+        name: &str,
+        dir: &Path,
+        extra: &[String],
+    ) -> Result<Calibration> {
+        let file: CalibrationFile = toml::from_str(text).with_context(|| source.to_string())?;
+        let base = match file.base.as_deref() {
+            None | Some("default") => ScenarioSource::embedded(),
+            Some(b) => {
+                let p = dir.join(b);
+                ScenarioSource::file(&p).map_err(|e| anyhow!("base = {b:?}: {e}"))?
+            }
+        };
+        let mut overrides = Vec::new();
+        flatten("", &file.set, &mut overrides)?;
+        overrides.extend(extra.iter().cloned());
+        base.scenario(&overrides)
+            .map_err(|e| anyhow!("the base scenario with [set]: {e}"))?;
+        if file.parameter.is_empty() {
+            bail!("no [[parameter]]: name at least one scenario key to fit");
+        }
+        let mut parameters: Vec<Parameter> = Vec::new();
+        for (i, p) in file.parameter.iter().enumerate() {
+            let key = p.key.trim().to_string();
+            let what = format!("parameter {} ({key})", i + 1);
+            if parameters.iter().any(|q| q.key == key) {
+                bail!("{what}: the key is fitted twice");
+            }
+            let value = |v: &toml::Value, field: &str| -> Result<(f64, String)> {
+                let t = value_text(v, &format!("{what}.{field}"))?;
+                resolve_value(&base, &overrides, &key, &t)
+                    .with_context(|| format!("{what}: {field} = {t:?}"))
+            };
+            let (start, unit) = value(&p.start, "start")?;
+            let (lower, _) = value(&p.min, "min")?;
+            let (upper, _) = value(&p.max, "max")?;
+            if !(lower < upper) {
+                bail!(
+                    "{what}: min = {} must be below max = {} ({})",
+                    format_number(lower),
+                    format_number(upper),
+                    si(&unit)
+                );
+            }
+            if !(lower..=upper).contains(&start) {
+                bail!(
+                    "{what}: start = {} lies outside its bounds [{}, {}] ({})",
+                    format_number(start),
+                    format_number(lower),
+                    format_number(upper),
+                    si(&unit)
+                );
+            }
+            parameters.push(Parameter {
+                key,
+                start,
+                lower,
+                upper,
+                unit,
+            });
+        }
+        if file.observation.is_empty() {
+            bail!("no [[observation]]: give at least one measured step, speed or trajectory");
+        }
+        let mut observations = Vec::new();
+        for (i, o) in file.observation.iter().enumerate() {
+            let name = o
+                .name
+                .clone()
+                .unwrap_or_else(|| format!("observation {}", i + 1));
+            let what = format!("observation {} ({name})", i + 1);
+            let mut own = Vec::new();
+            flatten("", &o.set, &mut own).with_context(|| what.clone())?;
+            for ov in &own {
+                let key = ov.split('=').next().unwrap_or_default().trim();
+                if parameters.iter().any(|p| p.key == key) {
+                    bail!("{what}: sets {key}, which is a fitted parameter");
+                }
+            }
+            let mut all = overrides.clone();
+            all.extend(own.iter().cloned());
+            let scenario = base
+                .scenario(&all)
+                .map_err(|e| anyhow!("{what}: invalid scenario: {e}"))?;
+            // the scenario must be valid over the parameter box too: its corners' centre
+            for p in &parameters {
+                for x in [p.start, p.lower, p.upper] {
+                    let mut a = all.clone();
+                    a.push(format!("{}={}", p.key, format_number(x)));
+                    base.scenario(&a).map_err(|e| {
+                        anyhow!(
+                            "{what}: invalid scenario at {} = {}: {e}",
+                            p.key,
+                            format_number(x)
+                        )
+                    })?;
+                }
+            }
+            let measured = match (&o.trajectory, &o.quantity, &o.value, &o.sigma) {
+                (Some(t), None, None, None) => {
+                    let path = dir.join(t);
+                    let traj = Trajectory::from_file(&path).with_context(|| what.clone())?;
+                    let end = scenario.0.duration();
+                    if let Some(last) = traj.times_s.last()
+                        && *last > end * (1.0 + 1e-12)
+                    {
+                        bail!(
+                            "{what}: the trajectory {} ends at t = {} min, after the end of \
+                             its scenario's schedule ({} min)",
+                            path.display(),
+                            format_number(last / 60.0),
+                            format_number(end / 60.0)
+                        );
+                    }
+                    Measured::Trajectory(traj)
+                }
+                (Some(_), _, _, _) => bail!(
+                    "{what}: a trajectory observation takes no quantity, value or sigma \
+                     (the uncertainties are columns of the file)"
+                ),
+                (None, q, Some(v), Some(s)) => {
+                    let qt = q.as_deref().unwrap_or("step");
+                    let quantity = Quantity::parse(qt).ok_or_else(|| {
+                        anyhow!(
+                            "{what}: quantity = {qt:?} is not known: expected \"step\", \
+                             \"mean_step\" or \"speed\""
+                        )
+                    })?;
+                    let value = quantity_of(v, quantity.dim(), &format!("{what}.value"))?;
+                    let sigma = quantity_of(s, quantity.dim(), &format!("{what}.sigma"))?;
+                    if !(sigma > 0.0) {
+                        bail!("{what}: sigma must be positive");
+                    }
+                    Measured::Scalar {
+                        quantity,
+                        value,
+                        sigma,
+                    }
+                }
+                (None, _, _, _) => bail!(
+                    "{what}: give `value` and `sigma` (with `quantity`), or a `trajectory` file"
+                ),
+            };
+            observations.push(Observation {
+                name,
+                overrides: own,
+                measured,
+            });
+        }
+        let mut lm = super::lm::LmOptions::default();
+        if let Some(m) = file.fit.max_iterations {
+            if !(1..=10_000).contains(&m) {
+                bail!("fit.max_iterations = {m} is out of range: expected 1 to 10000");
+            }
+            lm.max_iterations = m as usize;
+        }
+        if let Some(h) = file.fit.fd_step {
+            if !(h > 0.0 && h <= 0.1) {
+                bail!("fit.fd_step = {h} is out of range: expected 0 < fd_step <= 0.1");
+            }
+            lm.fd_step = h;
+        }
+        if let Some(d) = file.fit.differences {
+            lm.differences = d;
+        }
+        Ok(Calibration {
+            name: file.name.unwrap_or_else(|| name.to_string()),
+            description: file.description.unwrap_or_default(),
+            base,
+            overrides,
+            parameters,
+            observations,
+            lm,
+        })
+    }
+
+    /// The number of residuals.
+    pub fn residual_count(&self) -> usize {
+        self.observations.iter().map(Observation::len).sum()
+    }
+
+    /// The overrides of observation `i` at parameters `theta` (common, its own, the parameters).
+    pub fn overrides_at(&self, i: usize, theta: &[f64]) -> Vec<String> {
+        let mut o = self.overrides.clone();
+        o.extend(self.observations[i].overrides.iter().cloned());
+        o.extend(self.parameter_overrides(theta));
+        o
+    }
+
+    /// `key=value` of every parameter at `theta`.
+    pub fn parameter_overrides(&self, theta: &[f64]) -> Vec<String> {
+        self.parameters
+            .iter()
+            .zip(theta)
+            .map(|(p, x)| format!("{}={}", p.key, format_number(*x)))
+            .collect()
+    }
+
+    /// The base scenario (with `[set]`) at `theta`: the fitted scenario.
+    pub fn scenario_at(&self, theta: &[f64]) -> Result<Scenario> {
+        let mut o = self.overrides.clone();
+        o.extend(self.parameter_overrides(theta));
+        Ok(self.base.scenario(&o)?.0)
+    }
+}
+
+fn si(unit: &str) -> String {
+    if unit.is_empty() {
+        "a pure number".into()
+    } else {
+        format!("SI units, {unit}")
+    }
+}

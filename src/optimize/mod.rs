@@ -1,0 +1,627 @@
+//! Design optimisation (`gelcrawl optimize`, docs/fit.md "Optimisation"): the design variables
+//! (confinement or channel radius, s/w, dry length, t_cold, t_hot, any numeric key) that
+//! maximise the steady step or speed within bounds, the rest of the scenario fixed.
+//!
+//! The objective can be flat where the crawler locks and is only piecewise smooth, so the search
+//! is global-then-local: a coarse grid over the box (all points in parallel) finds the basin;
+//! from its best point a local method refines: Brent's parabolic/golden-section search in one
+//! variable (on the bracket of the best grid point's neighbours), Nelder–Mead in several (the
+//! simplex projected into the box). The optimum's run and the fall-off of the objective around
+//! it (each variable moved by ±5 % and ±10 % of its range) are reported.
+//!
+//! The objective of a scenario is [`objective`]: today the least-squares steady step of an
+//! ordinary run (docs/model.md §8); a periodic steady-state solver plugs in there.
+
+use crate::compare::grid::format_number;
+use crate::scenario::{Scenario, ScenarioSource};
+use crate::simulate::{self, RunResult};
+use anyhow::{Result, anyhow, bail};
+use serde::Serialize;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::Instant;
+
+/// What is maximised.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Goal {
+    /// The steady step per cycle \[m\].
+    Step,
+    /// The steady step over the period \[m/s\] (differs from the step when the schedule varies).
+    Speed,
+}
+
+impl Goal {
+    pub fn parse(text: &str) -> Option<Goal> {
+        match text {
+            "step" => Some(Goal::Step),
+            "speed" => Some(Goal::Speed),
+            _ => None,
+        }
+    }
+    pub fn name(self) -> &'static str {
+        match self {
+            Goal::Step => "step",
+            Goal::Speed => "speed",
+        }
+    }
+}
+
+/// The objective of one scenario and the run that gave it: the one place where the steady
+/// state is computed (today: the least-squares slope of the centre over cycles 2..end of an
+/// ordinary run, `RunResult::mean_step_steady_m`).
+pub fn objective(
+    s: &Scenario,
+    goal: Goal,
+    stop: &dyn Fn() -> bool,
+) -> Result<(f64, RunResult), simulate::SimError> {
+    let run = simulate::run(s, &mut |_: &simulate::StepEvent| Ok(()), stop)?;
+    let step = run.mean_step_steady_m.unwrap_or(0.0);
+    let value = match goal {
+        Goal::Step => step,
+        Goal::Speed => step / run.period_s,
+    };
+    Ok((value, run))
+}
+
+/// A design variable: a scenario key and its bounds (SI).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Variable {
+    pub key: String,
+    pub lower: f64,
+    pub upper: f64,
+    pub unit: String,
+}
+
+pub struct OptimizeOptions<'a> {
+    pub base: ScenarioSource,
+    pub overrides: Vec<String>,
+    pub variables: Vec<Variable>,
+    pub goal: Goal,
+    /// Grid points per variable (≥ 3).
+    pub grid: usize,
+    /// Local search tolerance, relative to each variable's range.
+    pub xtol: f64,
+    /// Most evaluations of the local search.
+    pub max_local: usize,
+    pub stop: &'a (dyn Fn() -> bool + Sync),
+}
+
+/// One evaluated design.
+#[derive(Debug, Clone, Serialize)]
+pub struct Evaluation {
+    pub x: Vec<f64>,
+    /// The objective (None when the run failed).
+    pub value: Option<f64>,
+    pub locked: bool,
+    pub error: Option<String>,
+    /// "grid", "local" or "fall-off".
+    pub stage: &'static str,
+}
+
+/// The objective with one variable moved from the optimum.
+#[derive(Debug, Clone, Serialize)]
+pub struct FallOff {
+    pub key: String,
+    /// The move, as a fraction of the variable's range.
+    pub fraction: f64,
+    pub x: f64,
+    pub value: Option<f64>,
+    /// value / optimum.
+    pub relative: Option<f64>,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct OptimizeResult {
+    pub goal: Goal,
+    pub variables: Vec<Variable>,
+    pub optimum: Vec<f64>,
+    pub value: f64,
+    /// The run at the optimum.
+    pub run: RunResult,
+    pub fall_off: Vec<FallOff>,
+    pub evaluations: Vec<Evaluation>,
+    /// Runs of the grid and of the local search (the fall-off not included).
+    pub calls_to_optimum: usize,
+    pub grid_calls: usize,
+    pub local_calls: usize,
+    pub method: String,
+    pub wall_time_s: f64,
+}
+
+struct Evaluator<'a> {
+    o: &'a OptimizeOptions<'a>,
+    calls: AtomicUsize,
+}
+
+impl Evaluator<'_> {
+    fn scenario(&self, x: &[f64]) -> Result<Scenario> {
+        let mut ov = self.o.overrides.clone();
+        for (v, xi) in self.o.variables.iter().zip(x) {
+            ov.push(format!("{}={}", v.key, format_number(*xi)));
+        }
+        self.o
+            .base
+            .scenario(&ov)
+            .map(|(s, _)| s)
+            .map_err(|e| anyhow!("the design {}: invalid scenario: {e}", self.describe(x)))
+    }
+
+    fn describe(&self, x: &[f64]) -> String {
+        self.o
+            .variables
+            .iter()
+            .zip(x)
+            .map(|(v, xi)| format!("{} = {}", v.key, format_number(*xi)))
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+
+    /// The objective at x; an interruption is an error, a solver failure an evaluation
+    /// without value.
+    fn eval(&self, x: &[f64], stage: &'static str) -> Result<(Evaluation, Option<RunResult>)> {
+        let s = self.scenario(x)?;
+        self.calls.fetch_add(1, Ordering::Relaxed);
+        let stop = || (self.o.stop)();
+        match objective(&s, self.o.goal, &stop) {
+            Ok((v, run)) => Ok((
+                Evaluation {
+                    x: x.to_vec(),
+                    value: Some(v),
+                    locked: run.locked,
+                    error: None,
+                    stage,
+                },
+                Some(run),
+            )),
+            Err(e @ simulate::SimError::Interrupted { .. }) => Err(e.into()),
+            Err(e) => Ok((
+                Evaluation {
+                    x: x.to_vec(),
+                    value: None,
+                    locked: false,
+                    error: Some(format!("{}: {e}", self.describe(x))),
+                    stage,
+                },
+                None,
+            )),
+        }
+    }
+
+    fn eval_many(&self, xs: &[Vec<f64>], stage: &'static str) -> Result<Vec<Evaluation>> {
+        crate::parallel::map(xs, |x| self.eval(x, stage).map(|(e, _)| e))
+            .into_iter()
+            .collect()
+    }
+}
+
+/// The values of a grid of `n` points over [lo, hi], both ends included.
+fn linspace(lo: f64, hi: f64, n: usize) -> Vec<f64> {
+    (0..n)
+        .map(|i| lo + (hi - lo) * i as f64 / (n - 1) as f64)
+        .collect()
+}
+
+/// Maximises the objective over the design variables.
+pub fn optimize(o: &OptimizeOptions) -> Result<OptimizeResult> {
+    let start = Instant::now();
+    let d = o.variables.len();
+    if d == 0 {
+        bail!("no design variable: give at least one --vary KEY=MIN:MAX");
+    }
+    if o.grid < 3 {
+        bail!(
+            "--grid {} is too coarse: expected at least 3 points per variable",
+            o.grid
+        );
+    }
+    let npoints = (o.grid as f64).powi(d as i32);
+    if npoints > crate::limits::MAX_GRID_POINTS as f64 {
+        bail!(
+            "a grid of {} points per variable over {d} variables is {npoints} points, above the \
+             limit of {}",
+            o.grid,
+            crate::limits::MAX_GRID_POINTS
+        );
+    }
+    let ev = Evaluator {
+        o,
+        calls: AtomicUsize::new(0),
+    };
+    // the grid, validated before anything runs
+    let axes: Vec<Vec<f64>> = o
+        .variables
+        .iter()
+        .map(|v| linspace(v.lower, v.upper, o.grid))
+        .collect();
+    let mut xs: Vec<Vec<f64>> = vec![Vec::new()];
+    for a in &axes {
+        xs = xs
+            .into_iter()
+            .flat_map(|x| {
+                a.iter().map(move |v| {
+                    let mut x = x.clone();
+                    x.push(*v);
+                    x
+                })
+            })
+            .collect();
+    }
+    for x in &xs {
+        ev.scenario(x)?;
+    }
+    let mut evaluations = ev.eval_many(&xs, "grid")?;
+    let grid_calls = ev.calls.load(Ordering::Relaxed);
+    let best = evaluations
+        .iter()
+        .enumerate()
+        .filter_map(|(i, e)| e.value.map(|v| (i, v)))
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+        .map(|(i, _)| i)
+        .ok_or_else(|| {
+            anyhow!(
+                "every grid point failed; the first: {}",
+                evaluations[0].error.clone().unwrap_or_default()
+            )
+        })?;
+    let x_grid = evaluations[best].x.clone();
+    let ranges: Vec<f64> = o.variables.iter().map(|v| v.upper - v.lower).collect();
+    let spacing: Vec<f64> = ranges.iter().map(|r| r / (o.grid - 1) as f64).collect();
+    let f = |x: &[f64], log: &mut Vec<Evaluation>| -> Result<f64> {
+        let (e, _) = ev.eval(x, "local")?;
+        let v = e.value.unwrap_or(f64::NEG_INFINITY);
+        log.push(e);
+        Ok(v)
+    };
+    let mut local = Vec::new();
+    let method;
+    let (x_best, _) = if d == 1 {
+        method = "grid + Brent".to_string();
+        let v = &o.variables[0];
+        let a = (x_grid[0] - spacing[0]).max(v.lower);
+        let b = (x_grid[0] + spacing[0]).min(v.upper);
+        let fx = evaluations[best].value.unwrap_or(f64::NEG_INFINITY);
+        let (x, fx) = brent_max(
+            |x| f(&[x], &mut local),
+            a,
+            b,
+            x_grid[0],
+            fx,
+            o.xtol * ranges[0],
+            o.max_local,
+        )?;
+        (vec![x], fx)
+    } else {
+        method = "grid + Nelder-Mead".to_string();
+        let fx = evaluations[best].value.unwrap_or(f64::NEG_INFINITY);
+        nelder_mead_max(
+            |x| f(x, &mut local),
+            &x_grid,
+            fx,
+            &spacing,
+            &o.variables,
+            o.xtol,
+            o.max_local,
+        )?
+    };
+    let local_calls = ev.calls.load(Ordering::Relaxed) - grid_calls;
+    evaluations.extend(local);
+    // the best of everything evaluated (the local search never returns worse than its start)
+    let (bx, _) = evaluations
+        .iter()
+        .filter_map(|e| e.value.map(|v| (e.x.clone(), v)))
+        .fold((x_best.clone(), f64::NEG_INFINITY), |acc, (x, v)| {
+            if v > acc.1 { (x, v) } else { acc }
+        });
+    let s = ev.scenario(&bx)?;
+    let stop = || (o.stop)();
+    let (value, run) = objective(&s, o.goal, &stop)?;
+    // the fall-off around it
+    let mut moves = Vec::new();
+    for (j, v) in o.variables.iter().enumerate() {
+        for frac in [-0.1, -0.05, 0.05, 0.1] {
+            let xj = bx[j] + frac * ranges[j];
+            if xj < v.lower || xj > v.upper {
+                continue;
+            }
+            let mut x = bx.clone();
+            x[j] = xj;
+            moves.push((j, frac, x));
+        }
+    }
+    let xs: Vec<Vec<f64>> = moves.iter().map(|m| m.2.clone()).collect();
+    let falls = ev.eval_many(&xs, "fall-off")?;
+    let fall_off = moves
+        .iter()
+        .zip(&falls)
+        .map(|((j, frac, x), e)| FallOff {
+            key: o.variables[*j].key.clone(),
+            fraction: *frac,
+            x: x[*j],
+            value: e.value,
+            relative: e.value.map(|v| v / value),
+        })
+        .collect();
+    evaluations.extend(falls);
+    Ok(OptimizeResult {
+        goal: o.goal,
+        variables: o.variables.clone(),
+        optimum: bx,
+        value,
+        run,
+        fall_off,
+        evaluations,
+        calls_to_optimum: grid_calls + local_calls,
+        grid_calls,
+        local_calls,
+        method,
+        wall_time_s: start.elapsed().as_secs_f64(),
+    })
+}
+
+/// Brent's method (parabolic interpolation with golden-section steps) for the maximum of `f`
+/// on [a, b], started at the interior point `x` with value `fx`; stops when the bracket is
+/// below 2 `tol` or after `max_evals` evaluations.
+pub fn brent_max(
+    mut f: impl FnMut(f64) -> Result<f64>,
+    mut a: f64,
+    mut b: f64,
+    x0: f64,
+    fx0: f64,
+    tol: f64,
+    max_evals: usize,
+) -> Result<(f64, f64)> {
+    const CGOLD: f64 = 0.381_966_011_250_105;
+    // minimise g = −f
+    let (mut x, mut w, mut v) = (x0, x0, x0);
+    let (mut fxv, mut fw, mut fv) = (-fx0, -fx0, -fx0);
+    let (mut d, mut e): (f64, f64) = (0.0, 0.0);
+    for _ in 0..max_evals {
+        let xm = 0.5 * (a + b);
+        let tol1 = tol.max(1e-12 * x.abs());
+        let tol2 = 2.0 * tol1;
+        if (x - xm).abs() <= tol2 - 0.5 * (b - a) {
+            break;
+        }
+        let mut golden = true;
+        if e.abs() > tol1 {
+            let r = (x - w) * (fxv - fv);
+            let mut q = (x - v) * (fxv - fw);
+            let mut p = (x - v) * q - (x - w) * r;
+            q = 2.0 * (q - r);
+            if q > 0.0 {
+                p = -p;
+            }
+            q = q.abs();
+            let etemp = e;
+            e = d;
+            if p.abs() < (0.5 * q * etemp).abs() && p > q * (a - x) && p < q * (b - x) {
+                d = p / q;
+                let u = x + d;
+                if u - a < tol2 || b - u < tol2 {
+                    d = tol1.copysign(xm - x);
+                }
+                golden = false;
+            }
+        }
+        if golden {
+            e = if x >= xm { a - x } else { b - x };
+            d = CGOLD * e;
+        }
+        let u = if d.abs() >= tol1 {
+            x + d
+        } else {
+            x + tol1.copysign(d)
+        };
+        let fu = -f(u)?;
+        if fu <= fxv {
+            if u >= x {
+                a = x;
+            } else {
+                b = x;
+            }
+            (v, fv) = (w, fw);
+            (w, fw) = (x, fxv);
+            (x, fxv) = (u, fu);
+        } else {
+            if u < x {
+                a = u;
+            } else {
+                b = u;
+            }
+            if fu <= fw || w == x {
+                (v, fv) = (w, fw);
+                (w, fw) = (u, fu);
+            } else if fu <= fv || v == x || v == w {
+                (v, fv) = (u, fu);
+            }
+        }
+    }
+    Ok((x, -fxv))
+}
+
+/// Nelder–Mead for the maximum of `f`, from `x0` (value `f0`) with an initial simplex of one
+/// `step` along each axis, every vertex projected into the box; stops when the simplex spans
+/// less than `xtol` of each range or after `max_evals` evaluations.
+///
+/// Projection can flatten the simplex onto a face of the box, where it no longer spans every
+/// direction; so the search is restarted from its result with a fresh simplex of half the size
+/// until a restart no longer improves it.
+pub fn nelder_mead_max(
+    mut f: impl FnMut(&[f64]) -> Result<f64>,
+    x0: &[f64],
+    f0: f64,
+    step: &[f64],
+    vars: &[Variable],
+    xtol: f64,
+    max_evals: usize,
+) -> Result<(Vec<f64>, f64)> {
+    let (mut x, mut fx) = (x0.to_vec(), f0);
+    let mut step = step.to_vec();
+    let mut used = 0;
+    while used < max_evals {
+        let (xn, fxn, evals) =
+            nelder_mead_once(&mut f, &x, fx, &step, vars, xtol, max_evals - used)?;
+        used += evals;
+        let improved = fxn > fx;
+        if improved {
+            (x, fx) = (xn, fxn);
+        }
+        let min_step = step
+            .iter()
+            .zip(vars)
+            .all(|(s, v)| *s <= xtol * (v.upper - v.lower));
+        if !improved || min_step {
+            break;
+        }
+        for s in step.iter_mut() {
+            *s *= 0.5;
+        }
+    }
+    Ok((x, fx))
+}
+
+fn nelder_mead_once(
+    f: &mut impl FnMut(&[f64]) -> Result<f64>,
+    x0: &[f64],
+    f0: f64,
+    step: &[f64],
+    vars: &[Variable],
+    xtol: f64,
+    max_evals: usize,
+) -> Result<(Vec<f64>, f64, usize)> {
+    let n = x0.len();
+    let project = |x: &mut Vec<f64>| {
+        for (xi, v) in x.iter_mut().zip(vars) {
+            *xi = xi.clamp(v.lower, v.upper);
+        }
+    };
+    let mut evals = 0;
+    let mut simplex: Vec<(Vec<f64>, f64)> = vec![(x0.to_vec(), -f0)];
+    for j in 0..n {
+        let mut x = x0.to_vec();
+        // step inwards from a bound
+        x[j] += if x[j] + step[j] <= vars[j].upper {
+            step[j]
+        } else {
+            -step[j]
+        };
+        project(&mut x);
+        let g = -f(&x)?;
+        evals += 1;
+        simplex.push((x, g));
+    }
+    while evals < max_evals {
+        simplex.sort_by(|a, b| a.1.total_cmp(&b.1));
+        let spread_ok = (0..n).all(|j| {
+            let (lo, hi) = simplex
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |m, s| {
+                    (m.0.min(s.0[j]), m.1.max(s.0[j]))
+                });
+            hi - lo <= xtol * (vars[j].upper - vars[j].lower)
+        });
+        if spread_ok {
+            break;
+        }
+        let centroid: Vec<f64> = (0..n)
+            .map(|j| simplex[..n].iter().map(|s| s.0[j]).sum::<f64>() / n as f64)
+            .collect();
+        let worst = simplex[n].clone();
+        let along = |t: f64| -> Vec<f64> {
+            let mut x: Vec<f64> = (0..n)
+                .map(|j| centroid[j] + t * (worst.0[j] - centroid[j]))
+                .collect();
+            project(&mut x);
+            x
+        };
+        let xr = along(-1.0);
+        let fr = -f(&xr)?;
+        evals += 1;
+        if fr < simplex[0].1 {
+            let xe = along(-2.0);
+            let fe = -f(&xe)?;
+            evals += 1;
+            simplex[n] = if fe < fr { (xe, fe) } else { (xr, fr) };
+        } else if fr < simplex[n - 1].1 {
+            simplex[n] = (xr, fr);
+        } else {
+            let xc = if fr < worst.1 {
+                along(-0.5)
+            } else {
+                along(0.5)
+            };
+            let fc = -f(&xc)?;
+            evals += 1;
+            if fc < worst.1.min(fr) {
+                simplex[n] = (xc, fc);
+            } else {
+                // shrink towards the best
+                let best = simplex[0].0.clone();
+                for s in simplex.iter_mut().skip(1) {
+                    let mut x: Vec<f64> =
+                        (0..n).map(|j| best[j] + 0.5 * (s.0[j] - best[j])).collect();
+                    project(&mut x);
+                    s.1 = -f(&x)?;
+                    s.0 = x;
+                    evals += 1;
+                }
+            }
+        }
+    }
+    simplex.sort_by(|a, b| a.1.total_cmp(&b.1));
+    let (x, g) = simplex.swap_remove(0);
+    Ok((x, -g, evals))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn brent_finds_a_parabola_vertex_in_few_evaluations() {
+        let mut n = 0;
+        let (x, fx) = brent_max(
+            |x| {
+                n += 1;
+                Ok(1.0 - (x - 0.37).powi(2))
+            },
+            0.0,
+            1.0,
+            0.5,
+            1.0 - 0.13f64.powi(2),
+            1e-6,
+            50,
+        )
+        .unwrap();
+        assert!((x - 0.37).abs() < 1e-5, "{x}");
+        assert!((fx - 1.0).abs() < 1e-9);
+        assert!(n < 12, "{n} evaluations");
+    }
+
+    #[test]
+    fn nelder_mead_finds_a_bounded_maximum() {
+        let vars = [
+            Variable {
+                key: "a".into(),
+                lower: 0.0,
+                upper: 1.0,
+                unit: String::new(),
+            },
+            Variable {
+                key: "b".into(),
+                lower: 0.0,
+                upper: 1.0,
+                unit: String::new(),
+            },
+        ];
+        // maximum at (0.3, 1.2), outside the box in b: the bounded maximum is (0.3, 1.0)
+        let f = |x: &[f64]| Ok(-(x[0] - 0.3).powi(2) - 2.0 * (x[1] - 1.2).powi(2));
+        let x0 = [0.5, 0.5];
+        let (x, _) =
+            nelder_mead_max(f, &x0, f(&x0).unwrap(), &[0.25, 0.25], &vars, 1e-6, 500).unwrap();
+        assert!(
+            (x[0] - 0.3).abs() < 1e-4 && (x[1] - 1.0).abs() < 1e-4,
+            "{x:?}"
+        );
+    }
+}
