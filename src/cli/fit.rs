@@ -1,6 +1,6 @@
 //! `gelcrawl fit`: calibrate scenario parameters against measurements (docs/fit.md).
 
-use super::{Failure, emit, emit_json_or, interrupt_flag};
+use super::{Failure, emit_json_or, interrupt_flag};
 use clap::Args;
 use gelcrawl::compare::grid::format_number;
 use gelcrawl::fit::{self, Calibration, FitOptions, FitResult};
@@ -99,12 +99,19 @@ pub(super) fn fit(args: &FitArgs) -> Result<(), Failure> {
             warn!("wrote {}", p.display());
         }
     }
-    emit_json_or(args.json, &result, || report(&result))?;
-    if let Some(c) = &check {
-        if !args.json {
-            let mut t = String::from(
-                "\ngradient check at the estimate: forward against central differences\n",
-            );
+    let summary = check.as_ref().map(|c| GradientSummary {
+        relative_difference: c.relative_difference.clone(),
+        forward_calls: c.forward_calls,
+        central_calls: c.central_calls,
+    });
+    let doc = JsonReport {
+        fit: &result,
+        gradient_check: summary.as_ref(),
+    };
+    emit_json_or(args.json, &doc, || {
+        let mut t = report(&result);
+        if let Some(c) = &summary {
+            t += "\ngradient check at the estimate: forward against central differences\n";
             for (j, p) in result.parameters.iter().enumerate() {
                 let _ = writeln!(
                     t,
@@ -117,13 +124,31 @@ pub(super) fn fit(args: &FitArgs) -> Result<(), Failure> {
                 "  runs: forward {}, central {} (each including the point itself)",
                 c.forward_calls, c.central_calls
             );
-            emit(&t)?;
         }
-    }
+        t
+    })?;
     for w in &result.warnings {
         warn!("warning: {w}");
     }
     Ok(())
+}
+
+/// The forward-against-central comparison of `--check-gradient`.
+#[derive(serde::Serialize)]
+struct GradientSummary {
+    /// Per parameter: max |forward − central| / max |central| over the residuals.
+    relative_difference: Vec<f64>,
+    forward_calls: usize,
+    central_calls: usize,
+}
+
+/// The `--json` document: the fit, and the gradient check when asked for.
+#[derive(serde::Serialize)]
+struct JsonReport<'a> {
+    #[serde(flatten)]
+    fit: &'a FitResult,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    gradient_check: Option<&'a GradientSummary>,
 }
 
 /// A value in report units: steps in cm, speeds in cm/min.

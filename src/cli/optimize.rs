@@ -61,7 +61,7 @@ pub(super) fn optimize(args: &OptimizeArgs) -> Result<(), Failure> {
         };
         let (lower, unit) = value(lo)?;
         let (upper, _) = value(hi)?;
-        if !(lower < upper) {
+        if lower >= upper {
             return Err(Failure::input(format!(
                 "--vary {v:?}: MIN = {} must be below MAX = {}",
                 format_number(lower),

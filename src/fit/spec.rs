@@ -345,7 +345,7 @@ impl Calibration {
             let (start, unit) = value(&p.start, "start")?;
             let (lower, _) = value(&p.min, "min")?;
             let (upper, _) = value(&p.max, "max")?;
-            if !(lower < upper) {
+            if lower >= upper {
                 bail!(
                     "{what}: min = {} must be below max = {} ({})",
                     format_number(lower),
@@ -439,7 +439,7 @@ impl Calibration {
                     })?;
                     let value = quantity_of(v, quantity.dim(), &format!("{what}.value"))?;
                     let sigma = quantity_of(s, quantity.dim(), &format!("{what}.sigma"))?;
-                    if !(sigma > 0.0) {
+                    if sigma <= 0.0 {
                         bail!("{what}: sigma must be positive");
                     }
                     Measured::Scalar {

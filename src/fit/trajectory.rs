@@ -162,7 +162,7 @@ impl Trajectory {
             for (k, (_, v, s)) in pairs.iter().enumerate() {
                 let value = cell(*v)? * 0.01;
                 let sigma = cell(*s)? * 0.01;
-                if !(sigma > 0.0) {
+                if sigma <= 0.0 {
                     bail!(
                         "trajectory {file}: line {line}: {} must be positive",
                         header[*s]
