@@ -18,6 +18,12 @@ const KEYS: [&str; 3] = ["friction.mu_inf", "friction.mu_bar", "kinetics.tau_swe
 const SIGMA_STEP: f64 = 1e-4;
 /// Uncertainty of the synthetic trajectory points \[m\].
 const SIGMA_TRAJ: f64 = 2e-4;
+/// The noise of the Monte Carlo, in units of SIGMA_STEP and SIGMA_TRAJ: a tenth, so that the
+/// estimates stay in the linear regime the standard errors describe. At the full noise the
+/// standard error of tau_swell is 22 s (55 % of it): the estimates reach its bound of 20 s and
+/// the curvature of the model, and the linearised errors of mu_inf and tau_swell come out 1.6
+/// times the Monte Carlo scatter (measured, 30 data sets; central differences give the same).
+const MC_NOISE: f64 = 0.1;
 const CONFINEMENTS: [f64; 4] = [0.15, 0.25, 0.43, 0.67];
 
 fn no_stop() -> bool {
@@ -26,7 +32,7 @@ fn no_stop() -> bool {
 
 /// The calibration text: three parameters started 20-25 % away from the truth (mu_inf above it:
 /// below 0.73 the ratchet law gives mu+ <= 0 at s/w = 0.5), four steps at s/w = 0.5 and a trajectory of the centre every minute at c = 0.67.
-fn calibration_text(steps: &[f64]) -> String {
+fn calibration_text(steps: &[f64], f: f64) -> String {
     let mut t = String::from(
         "name = \"synthetic\"\n[set]\nnumerics.elements = 20\nschedule.cycles = 3\n\
          numerics.rtol = 1e-9\nnumerics.atol = 1e-12\n\
@@ -38,17 +44,18 @@ fn calibration_text(steps: &[f64]) -> String {
     for (c, v) in CONFINEMENTS.iter().zip(steps) {
         t += &format!(
             "[[observation]]\nname = \"c = {c}\"\nset = {{ \"geometry.confinement\" = {c} }}\n\
-             quantity = \"step\"\nvalue = {v:e}\nsigma = {SIGMA_STEP:e}\n"
+             quantity = \"step\"\nvalue = {v:e}\nsigma = {:e}\n",
+            f * SIGMA_STEP
         );
     }
     t += "[[observation]]\nname = \"track\"\ntrajectory = \"track.csv\"\n";
     t
 }
 
-fn trajectory_csv(values_m: &[f64]) -> String {
+fn trajectory_csv(values_m: &[f64], f: f64) -> String {
     let mut t = String::from("t_min,centre_cm,sigma_centre_cm\n");
     for (i, v) in values_m.iter().enumerate() {
-        t += &format!("{},{:e},{:e}\n", i + 1, v * 100.0, SIGMA_TRAJ * 100.0);
+        t += &format!("{},{:e},{:e}\n", i + 1, v * 100.0, f * SIGMA_TRAJ * 100.0);
     }
     t
 }
@@ -72,8 +79,8 @@ impl Normal {
 
 /// The simulated observations at the truth: four steps and 24 trajectory points.
 fn truth_data(dir: &Path) -> (Vec<f64>, Vec<f64>) {
-    std::fs::write(dir.join("track.csv"), trajectory_csv(&[0.0; 24])).unwrap();
-    let cal = Calibration::parse(&calibration_text(&[0.0; 4]), "t", "t", dir, &[]).unwrap();
+    std::fs::write(dir.join("track.csv"), trajectory_csv(&[0.0; 24], 1.0)).unwrap();
+    let cal = Calibration::parse(&calibration_text(&[0.0; 4], 1.0), "t", "t", dir, &[]).unwrap();
     let p = fit::Problem::new(&cal, &no_stop);
     let steps = (0..4)
         .map(|i| p.observation_residuals(i, &TRUTH).unwrap()[0] * SIGMA_STEP)
@@ -87,9 +94,10 @@ fn truth_data(dir: &Path) -> (Vec<f64>, Vec<f64>) {
     (steps, traj)
 }
 
-fn fit_with(dir: &Path, steps: &[f64], traj: &[f64]) -> fit::FitResult {
-    std::fs::write(dir.join("track.csv"), trajectory_csv(traj)).unwrap();
-    let cal = Calibration::parse(&calibration_text(steps), "t", "t", dir, &[]).unwrap();
+/// The fit of `steps` and `traj` with the uncertainties SIGMA_STEP and SIGMA_TRAJ times `f`.
+fn fit_with(dir: &Path, steps: &[f64], traj: &[f64], f: f64) -> fit::FitResult {
+    std::fs::write(dir.join("track.csv"), trajectory_csv(traj, f)).unwrap();
+    let cal = Calibration::parse(&calibration_text(steps, f), "t", "t", dir, &[]).unwrap();
     assert!(matches!(
         cal.observations[4].measured,
         Measured::Trajectory(_)
@@ -101,10 +109,16 @@ fn fit_with(dir: &Path, steps: &[f64], traj: &[f64]) -> fit::FitResult {
     .unwrap()
 }
 
-fn noisy(steps: &[f64], traj: &[f64], rng: &mut Normal) -> (Vec<f64>, Vec<f64>) {
+/// The data with normal noise of SIGMA_STEP and SIGMA_TRAJ times `f`.
+fn noisy(steps: &[f64], traj: &[f64], rng: &mut Normal, f: f64) -> (Vec<f64>, Vec<f64>) {
     (
-        steps.iter().map(|s| s + SIGMA_STEP * rng.next()).collect(),
-        traj.iter().map(|s| s + SIGMA_TRAJ * rng.next()).collect(),
+        steps
+            .iter()
+            .map(|s| s + f * SIGMA_STEP * rng.next())
+            .collect(),
+        traj.iter()
+            .map(|s| s + f * SIGMA_TRAJ * rng.next())
+            .collect(),
     )
 }
 
@@ -116,7 +130,7 @@ fn recovers_three_parameters_without_and_with_noise() {
         assert!(s.is_finite() && *s > 1e-4, "a synthetic step {s}");
     }
     // noise-free: the truth is an exact zero of the residuals; the fit must find it to 1e-5
-    let r = fit_with(dir.path(), &steps, &traj);
+    let r = fit_with(dir.path(), &steps, &traj, 1.0);
     assert!(r.converged, "{:?}", r.stop);
     for (p, t) in r.parameters.iter().zip(TRUTH) {
         let rel = (p.estimate - t).abs() / t;
@@ -134,8 +148,8 @@ fn recovers_three_parameters_without_and_with_noise() {
     assert!(r.chi_square < 1e-6, "chi-square {}", r.chi_square);
     // noise of known size: each estimate within two of its standard errors of the truth
     let mut rng = Normal(15);
-    let (s2, t2) = noisy(&steps, &traj, &mut rng);
-    let r = fit_with(dir.path(), &s2, &t2);
+    let (s2, t2) = noisy(&steps, &traj, &mut rng, 1.0);
+    let r = fit_with(dir.path(), &s2, &t2, 1.0);
     assert!(r.converged, "{:?}", r.stop);
     for (p, t) in r.parameters.iter().zip(TRUTH) {
         let se = p.standard_error.expect("identifiable");
@@ -162,27 +176,41 @@ fn standard_errors_match_the_monte_carlo_scatter() {
     let mut rng = Normal(2017);
     let mut est: Vec<Vec<f64>> = vec![Vec::new(); 3];
     let mut se: Vec<Vec<f64>> = vec![Vec::new(); 3];
+    let mut se_central: Vec<Vec<f64>> = vec![Vec::new(); 3];
     for _ in 0..30 {
-        let (s, t) = noisy(&steps, &traj, &mut rng);
-        let r = fit_with(dir.path(), &s, &t);
+        let (s, t) = noisy(&steps, &traj, &mut rng, MC_NOISE);
+        let r = fit_with(dir.path(), &s, &t, MC_NOISE);
         assert!(r.converged, "{:?}", r.stop);
+        // the standard errors again from central differences at the estimate
+        let cal =
+            Calibration::parse(&calibration_text(&s, MC_NOISE), "t", "t", dir.path(), &[]).unwrap();
+        let theta: Vec<f64> = r.parameters.iter().map(|p| p.estimate).collect();
+        let g = fit::check_gradient(&cal, &theta, &no_stop).unwrap();
+        let cov = fit::lm::uncertainty(&g.central).covariance.unwrap();
         for j in 0..3 {
             est[j].push(r.parameters[j].estimate);
             se[j].push(r.parameters[j].standard_error.unwrap());
+            se_central[j].push(cov[(j, j)].sqrt());
         }
     }
+    let mut ratios = Vec::new();
     for j in 0..3 {
         let n = est[j].len() as f64;
         let mean = est[j].iter().sum::<f64>() / n;
         let sd = (est[j].iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
         let mse = se[j].iter().sum::<f64>() / n;
+        let msc = se_central[j].iter().sum::<f64>() / n;
         let ratio = mse / sd;
         eprintln!(
-            "{}: scatter {sd:.4e}, mean fitted SE {mse:.4e}, ratio {ratio:.3}",
+            "{}: scatter {sd:.4e}, mean fitted SE {mse:.4e} (central differences {msc:.4e}), \
+             ratio {ratio:.3}, mean estimate {mean:.6}",
             KEYS[j]
         );
+        ratios.push(ratio);
+    }
+    for (j, ratio) in ratios.iter().enumerate() {
         assert!(
-            (1.0 / 1.5..=1.5).contains(&ratio),
+            (1.0 / 1.5..=1.5).contains(ratio),
             "{}: ratio {ratio}",
             KEYS[j]
         );

@@ -48,7 +48,13 @@ impl Figure for FitFigure {
         }
         let area = style::frame(root, k, &self.title, &self.subtitle, &legend)?;
         let all = || self.series.iter().flat_map(|(_, p)| p.iter());
-        let x = style::span(all().map(|p| p[0]), 0.05).unwrap_or(0.0..1.0);
+        // scalars by observation number: half a number of room on each side
+        let x = if self.line {
+            style::span(all().map(|p| p[0]), 0.05).unwrap_or(0.0..1.0)
+        } else {
+            let hi = all().map(|p| p[0]).fold(1.0, f64::max);
+            0.5..hi + 0.5
+        };
         let y = style::span(
             all()
                 .flat_map(|p| [p[1] - p[2], p[1] + p[2], p[3]])
