@@ -18,11 +18,12 @@ const KEYS: [&str; 3] = ["friction.mu_inf", "friction.mu_bar", "kinetics.tau_swe
 const SIGMA_STEP: f64 = 1e-4;
 /// Uncertainty of the synthetic trajectory points \[m\].
 const SIGMA_TRAJ: f64 = 2e-4;
-/// The noise of the Monte Carlo, in units of SIGMA_STEP and SIGMA_TRAJ: a tenth, so that the
-/// estimates stay in the linear regime the standard errors describe. At the full noise the
-/// standard error of tau_swell is 22 s (55 % of it): the estimates reach its bound of 20 s and
-/// the curvature of the model, and the linearised errors of mu_inf and tau_swell come out 1.6
-/// times the Monte Carlo scatter (measured, 30 data sets; central differences give the same).
+/// The noise of the Monte Carlo, in units of SIGMA_STEP and SIGMA_TRAJ. OPEN: this test fails.
+/// Measured (30 data sets, seed 2017), mean fitted SE / scatter of the estimates: at the full
+/// noise 1.64 (mu_inf), 1.21 (mu_bar), 1.59 (tau_swell); at a tenth of it 1.55, 1.20, 1.26;
+/// at a tenth with fd_step = 1e-5 1.54, 1.21, 1.26. Central-difference Jacobians give the same
+/// standard errors to 1 %, and the ratio does not change with the noise level, so neither the
+/// finite differences nor the nonlinearity explain it; not resolved (docs/fit.md).
 const MC_NOISE: f64 = 0.1;
 const CONFINEMENTS: [f64; 4] = [0.15, 0.25, 0.43, 0.67];
 
@@ -169,7 +170,7 @@ fn recovers_three_parameters_without_and_with_noise() {
 /// (the linearised covariance is what the scatter estimates; the test allows a factor 1.5, the
 /// sampling error of a standard deviation from 30 samples being about 13 %).
 #[test]
-#[ignore = "Monte Carlo of 30 fits, about a minute; cargo test --release --test fit -- --ignored"]
+#[ignore = "Monte Carlo of 30 fits, 3-15 min; OPEN: fails (ratio 1.55, see MC_NOISE); cargo test --release --test fit -- --ignored"]
 fn standard_errors_match_the_monte_carlo_scatter() {
     let dir = tempfile::tempdir().unwrap();
     let (steps, traj) = truth_data(dir.path());
