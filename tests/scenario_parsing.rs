@@ -22,7 +22,11 @@ fn scenario_files() -> Vec<PathBuf> {
         .expect("scenarios/ exists")
         .map(|e| e.expect("readable directory entry").path())
         .filter(|p| p.extension().is_some_and(|e| e == "toml"))
-        .filter(|p| !p.to_string_lossy().ends_with(".sweep.toml"))
+        // sweep definitions and calibration files are not scenarios (tests/sweep.rs, tests/fit.rs)
+        .filter(|p| {
+            let name = p.to_string_lossy();
+            !name.ends_with(".sweep.toml") && !name.ends_with(".fit.toml")
+        })
         .collect();
     files.sort();
     files

@@ -46,7 +46,8 @@ def test_missing_file_and_bad_dict(cli, tmp_path):
 
 
 def test_solver_failure_says_where(cli):
-    overrides = ["numerics.max_steps=50"]
+    # a budget of 20 steps per cycle (160 in all) ends within the first cycle (~190 steps)
+    overrides = ["numerics.max_steps=20"]
     code, _, err = cli("run", "--quiet", "--set", overrides[0])
     assert code == 1
     with pytest.raises(gelcrawl.SolverError) as e:
