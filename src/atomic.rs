@@ -31,20 +31,32 @@ pub fn parent_dir(path: &Path) -> &Path {
 /// A temporary file beside `path` (`.NAME.XXXX.part`), to be renamed over it when complete;
 /// dropped unrenamed, it deletes itself.
 pub fn temp_beside(path: &Path) -> std::io::Result<tempfile::NamedTempFile> {
+    let prefix = part_prefix(path);
+    // the file gets the permissions of any new file (0666 less the umask), not tempfile's 0600
+    part_builder(&prefix, 0o666).tempfile_in(parent_dir(path))
+}
+
+/// The name prefix `.NAME.` of the temporaries written beside `path` (with suffix `.part`).
+fn part_prefix(path: &Path) -> String {
     let name = path
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
-    let prefix = format!(".{name}.");
+    format!(".{name}.")
+}
+
+/// A builder of `.NAME.XXXX.part` temporaries created with `mode` (less the umask) on Unix.
+fn part_builder(prefix: &str, mode: u32) -> tempfile::Builder<'_, 'static> {
     let mut builder = tempfile::Builder::new();
-    builder.prefix(&prefix).suffix(".part");
-    // the file gets the permissions of any new file (0666 less the umask), not tempfile's 0600
+    builder.prefix(prefix).suffix(".part");
     #[cfg(unix)]
     {
         use std::os::unix::fs::PermissionsExt;
-        builder.permissions(std::fs::Permissions::from_mode(0o666));
+        builder.permissions(std::fs::Permissions::from_mode(mode));
     }
-    builder.tempfile_in(parent_dir(path))
+    #[cfg(not(unix))]
+    let _ = mode;
+    builder
 }
 
 /// What writing to a path means (see the module rules).
@@ -405,20 +417,9 @@ impl OutputDir {
                 true
             }
         };
-        let name = path
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_default();
-        let prefix = format!(".{name}.");
-        let mut builder = tempfile::Builder::new();
-        builder.prefix(&prefix).suffix(".part");
-        #[cfg(unix)]
-        {
-            use std::os::unix::fs::PermissionsExt;
-            // the mode of any new directory (0777 less the umask), not tempfile's 0700
-            builder.permissions(std::fs::Permissions::from_mode(0o777));
-        }
-        let temp = builder
+        let prefix = part_prefix(path);
+        // the mode of any new directory (0777 less the umask), not tempfile's 0700
+        let temp = part_builder(&prefix, 0o777)
             .tempdir_in(parent_dir(path))
             .map_err(|e| format!("cannot create a temporary directory for {shown}: {e}"))?;
         Ok(OutputDir {

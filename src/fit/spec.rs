@@ -33,6 +33,8 @@
 use super::trajectory::Trajectory;
 use crate::compare::grid::format_number;
 use crate::scenario::{Scenario, ScenarioSource};
+// a calibration file's `[set]` tables and values read as a sweep file's are (one reader)
+use crate::sweep::spec::{flatten, override_text as value_text};
 use crate::units::{Dim, parse_quantity};
 use anyhow::{Context, Result, anyhow, bail};
 use serde::{Deserialize, Serialize};
@@ -181,36 +183,6 @@ pub struct Calibration {
     pub parameters: Vec<Parameter>,
     pub observations: Vec<Observation>,
     pub lm: super::lm::LmOptions,
-}
-
-/// A TOML value as override text (`0.25`, `2 min`).
-fn value_text(v: &toml::Value, what: &str) -> Result<String> {
-    Ok(match v {
-        toml::Value::Float(x) => format_number(*x),
-        toml::Value::Integer(i) => i.to_string(),
-        toml::Value::String(s) => s.trim().to_string(),
-        toml::Value::Boolean(b) => b.to_string(),
-        other => bail!(
-            "{what}: {other} is a {}, expected a number or a string with a unit (\"2 min\")",
-            other.type_str()
-        ),
-    })
-}
-
-/// Flattens `[set]` into `key=value` overrides.
-pub(crate) fn flatten(prefix: &str, table: &toml::Table, out: &mut Vec<String>) -> Result<()> {
-    for (k, v) in table {
-        let key = if prefix.is_empty() {
-            k.clone()
-        } else {
-            format!("{prefix}.{k}")
-        };
-        match v {
-            toml::Value::Table(t) => flatten(&key, t, out)?,
-            v => out.push(format!("{key}={}", value_text(v, &format!("set.{key}"))?)),
-        }
-    }
-    Ok(())
 }
 
 const DIMS: [Dim; 8] = [

@@ -72,7 +72,7 @@ pub struct Sweep {
 }
 
 /// A TOML value as the text of a `--set` override (`0.25`, `2 min`, `true`).
-fn override_text(v: &toml::Value, what: &str) -> Result<String> {
+pub(crate) fn override_text(v: &toml::Value, what: &str) -> Result<String> {
     Ok(match v {
         toml::Value::Float(x) => format_number(*x),
         toml::Value::Integer(i) => i.to_string(),
@@ -86,7 +86,7 @@ fn override_text(v: &toml::Value, what: &str) -> Result<String> {
 }
 
 /// Flattens `[set]` (nested tables or dotted keys) into `key=value` overrides.
-fn flatten(prefix: &str, table: &toml::Table, out: &mut Vec<String>) -> Result<()> {
+pub(crate) fn flatten(prefix: &str, table: &toml::Table, out: &mut Vec<String>) -> Result<()> {
     for (k, v) in table {
         let key = if prefix.is_empty() {
             k.clone()
