@@ -1,4 +1,4 @@
-//! Embeds the paper's scenarios (scenarios/paper-*.toml, not the sweep files) as the page's
+//! Embeds the paper's scenarios (scenarios/paper-*.toml, not the sweep or calibration files) as the page's
 //! presets, so the list follows the directory.
 
 use std::fmt::Write as _;
@@ -12,7 +12,10 @@ fn main() {
         .map(|e| e.expect("a directory entry").path())
         .filter(|p| {
             let n = p.file_name().and_then(|n| n.to_str()).unwrap_or("");
-            n.starts_with("paper-") && n.ends_with(".toml") && !n.ends_with(".sweep.toml")
+            n.starts_with("paper-")
+                && n.ends_with(".toml")
+                && !n.ends_with(".sweep.toml")
+                && !n.ends_with(".fit.toml")
         })
         .collect();
     files.sort();
