@@ -41,6 +41,7 @@ __all__ = [
     "sweep",
     "compare",
     "Comparison",
+    "periodic",
     "__version__",
 ]
 
@@ -434,3 +435,21 @@ def compare(
         row.update({k: v for k, v in p.items() if k != "axes" and not isinstance(v, (dict, list))})
         rows.append(row)
     return Comparison(points=_table(_columns(rows)), optimum=doc.get("optimum"), summary=doc)
+
+
+def periodic(
+    scenario: Union[Scenario, PathLike, Mapping[str, Any], None] = None,
+    overrides: Overrides = None,
+) -> Dict[str, Any]:
+    """Solve the periodic steady state directly, as ``gelcrawl run --periodic --json``
+    (Newton-Krylov shooting on the period map of the stretches, docs/periodic.md). Returns the
+    CLI's JSON document as a dict: the orbit's step [m] and speed [m/s], the cycle residual, the
+    dominant Floquet multipliers, the period integrations spent, whether it converged (and the
+    fallback to integration with its reason when it did not). The GIL is released while it
+    integrates; Ctrl-C raises KeyboardInterrupt. Raises ``ValueError`` for bad input and
+    :class:`SolverError` when an integration fails.
+    """
+    s = scenario if isinstance(scenario, Scenario) else Scenario(scenario)
+    if overrides:
+        s = s.with_overrides(overrides)
+    return json.loads(_gelcrawl._periodic(s._s))

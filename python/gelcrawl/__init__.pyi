@@ -105,3 +105,8 @@ def compare(
     dynamic: bool = True,
     jobs: Optional[int] = None,
 ) -> Comparison: ...
+
+def periodic(
+    scenario: Union[Scenario, _Path, Mapping[str, Any], None] = None,
+    overrides: Overrides = None,
+) -> Dict[str, Any]: ...

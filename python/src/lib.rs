@@ -686,6 +686,41 @@ fn _compare(
     to_json(&cmp)
 }
 
+/// _periodic(scenario) -> str: `gelcrawl run --periodic --json`'s document: the periodic
+/// steady state solved directly (Newton-Krylov shooting on the period map, docs/periodic.md):
+/// orbit step and speed, cycle residual, Floquet multipliers, period integrations.
+#[pyfunction]
+fn _periodic(py: Python<'_>, scenario: &PyScenario) -> PyResult<String> {
+    let s = &scenario.scenario;
+    let outcome = py.detach(|| {
+        // Ctrl-C: the signal is looked at every PROGRESS_EVERY of wall time, as in _run
+        let last = std::cell::Cell::new(Instant::now());
+        let pending = std::cell::RefCell::new(None::<PyErr>);
+        let stop = || {
+            if pending.borrow().is_some() {
+                return true;
+            }
+            if last.get().elapsed() < PROGRESS_EVERY {
+                return false;
+            }
+            last.set(Instant::now());
+            if let Err(e) = Python::attach(|py| py.check_signals()) {
+                *pending.borrow_mut() = Some(e);
+                return true;
+            }
+            false
+        };
+        let opts = gelcrawl::periodic::PeriodicOptions::default();
+        let r = gelcrawl::periodic::solve(s, &opts, &stop);
+        (r, pending.into_inner())
+    });
+    match outcome {
+        (_, Some(e)) => Err(e),
+        (Err(e), None) => Err(sim_error(py, &e)),
+        (Ok(r), None) => to_json(&r),
+    }
+}
+
 /// The gelcrawl library's version.
 #[pyfunction]
 fn version() -> &'static str {
@@ -700,6 +735,7 @@ fn _gelcrawl(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(_read_recording, m)?)?;
     m.add_function(wrap_pyfunction!(_sweep, m)?)?;
     m.add_function(wrap_pyfunction!(_compare, m)?)?;
+    m.add_function(wrap_pyfunction!(_periodic, m)?)?;
     m.add_function(wrap_pyfunction!(version, m)?)?;
     Ok(())
 }

@@ -1,5 +1,6 @@
 """Python results against the CLI's --json, bit for bit (the same library in-process)."""
 
+import json
 import threading
 import time
 
@@ -110,3 +111,16 @@ def test_sampled_arrays_have_the_documented_shapes_and_units():
     ap = r.anchor_points
     assert len(ap["alpha"]) > 0 and np.all(np.abs(np.asarray(ap["alpha"])) <= 1)
     assert len(r.cycles["step_m"]) == 2 and np.all(np.isfinite(np.asarray(r.cycles["step_m"])))
+
+
+def test_periodic_equals_cli_json_to_the_last_digit(cli):
+    # the periodic steady state (docs/periodic.md) from Python is `run --periodic --json`'s
+    # document; N = 25 keeps the shooting's period integrations short
+    code, out, err = cli("run", "--quiet", "--periodic", "--json", "--set", "numerics.elements=25")
+    assert code == 0, err
+    expected = without_wall_clock(json.loads(out))
+    got = gelcrawl.periodic(overrides={"numerics.elements": 25})
+    assert without_wall_clock(got) == expected
+    # a forward orbit step below a centimetre, reached within the tolerance it reports
+    assert got["converged"] and 0 < got["step_m"] < 0.01
+    assert got["cycle_residual"] <= got["tol"]
