@@ -183,6 +183,29 @@ impl Shooter<'_> {
     fn apply(&mut self, u: &[f64]) -> Result<PeriodOutcome, SimError> {
         self.map.apply(u, self.cycle, self.stop)
     }
+    /// (Phi'(base) - I) v by a forward difference of period integrations, with a perturbation
+    /// of 2-norm `delta` (docs/periodic.md); `f_base` = Phi(base). One period integration.
+    fn jacobian_vector(
+        &mut self,
+        base: &[f64],
+        f_base: &PeriodOutcome,
+        delta: f64,
+        v: &[f64],
+        out: &mut Vec<f64>,
+    ) -> Result<(), SimError> {
+        let eps = delta / l2(v).max(f64::MIN_POSITIVE);
+        let trial: Vec<f64> = base.iter().zip(v).map(|(a, x)| a + eps * x).collect();
+        let f = self.apply(&trial)?;
+        out.clear();
+        out.extend(
+            f.lambda
+                .iter()
+                .zip(&f_base.lambda)
+                .zip(v)
+                .map(|((a, b), x)| (a - b) / eps - x),
+        );
+        Ok(())
+    }
     /// Step (centre displacement) of a period from u to its outcome.
     fn step(&self, u: &[f64], out: &PeriodOutcome) -> f64 {
         let l0: f64 = u.iter().sum::<f64>() * self.dx;
@@ -297,18 +320,8 @@ pub fn solve(
             .saturating_sub(sh.map.integrations + 1)
             .max(1);
         let mut apply = |v: &[f64], out: &mut Vec<f64>| -> Result<(), SimError> {
-            let eps = delta / l2(v).max(f64::MIN_POSITIVE);
-            let trial: Vec<f64> = base.iter().zip(v).map(|(a, x)| a + eps * x).collect();
-            let f = sh.apply(&trial)?;
+            sh.jacobian_vector(&base, &f_base, delta, v, out)?;
             jv += 1;
-            out.clear();
-            out.extend(
-                f.lambda
-                    .iter()
-                    .zip(&f_base.lambda)
-                    .zip(v)
-                    .map(|((a, b), x)| (a - b) / eps - x),
-            );
             Ok(())
         };
         let k = gmres(
@@ -393,18 +406,8 @@ pub fn solve(
     if last_krylov.is_none() && converged {
         let b: Vec<f64> = (0..n).map(|e| (1.0 + e as f64).sin()).collect();
         let mut apply = |v: &[f64], out: &mut Vec<f64>| -> Result<(), SimError> {
-            let eps = delta / l2(v).max(f64::MIN_POSITIVE);
-            let trial: Vec<f64> = base.iter().zip(v).map(|(a, x)| a + eps * x).collect();
-            let f = sh.apply(&trial)?;
+            sh.jacobian_vector(&base, &f_base, delta, v, out)?;
             jv += 1;
-            out.clear();
-            out.extend(
-                f.lambda
-                    .iter()
-                    .zip(&f_base.lambda)
-                    .zip(v)
-                    .map(|((a, b), x)| (a - b) / eps - x),
-            );
             Ok(())
         };
         last_krylov = Some(gmres(&b, 1e-3, 6, opts.singular_cut, &mut apply)?);
