@@ -25,6 +25,18 @@ pub enum Dim {
 }
 
 impl Dim {
+    /// Every dimension that takes a unit (all but `Dimensionless`).
+    pub const WITH_UNITS: [Dim; 8] = [
+        Dim::Length,
+        Dim::Time,
+        Dim::Pressure,
+        Dim::Temperature,
+        Dim::TemperatureDifference,
+        Dim::Velocity,
+        Dim::Viscosity,
+        Dim::Volume,
+    ];
+
     /// Human-readable name used in error messages.
     pub fn name(self) -> &'static str {
         match self {
@@ -459,16 +471,7 @@ mod tests {
 
     #[test]
     fn every_listed_unit_parses() {
-        for dim in [
-            Dim::Length,
-            Dim::Time,
-            Dim::Pressure,
-            Dim::Temperature,
-            Dim::TemperatureDifference,
-            Dim::Velocity,
-            Dim::Viscosity,
-            Dim::Volume,
-        ] {
+        for dim in Dim::WITH_UNITS {
             for unit in accepted_units(dim) {
                 let text = format!("1 {unit}");
                 assert!(parse_quantity(&text, dim).is_ok(), "{text} as {dim}");

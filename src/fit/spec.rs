@@ -185,17 +185,6 @@ pub struct Calibration {
     pub lm: super::lm::LmOptions,
 }
 
-const DIMS: [Dim; 8] = [
-    Dim::Length,
-    Dim::Time,
-    Dim::Pressure,
-    Dim::Temperature,
-    Dim::TemperatureDifference,
-    Dim::Velocity,
-    Dim::Viscosity,
-    Dim::Volume,
-];
-
 /// The SI value of `text` for the scenario key `key` (number or "number unit"), with its SI
 /// unit: the candidate dimensions of the unit are tried and the one for which the scenario
 /// built with the SI number equals the scenario built with the text is taken, so a unit of
@@ -214,7 +203,7 @@ pub fn resolve_value(
     if let Some(x) = bare {
         candidates.push((x, ""));
     } else {
-        for d in DIMS {
+        for d in Dim::WITH_UNITS {
             if let Ok(x) = parse_quantity(text, d) {
                 candidates.push((x, d.si_unit()));
             }
