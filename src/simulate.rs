@@ -186,6 +186,176 @@ fn failure_hint(s: &Scenario, reason: &str) -> String {
     format!("try {}, or {last}", tries.join(", "))
 }
 
+/// A solver failure at time `t`, located by cycle and phase of `schedule`.
+pub(crate) fn solver_failure(
+    method: &str,
+    schedule: &crate::schedule::TemperatureSchedule,
+    t: f64,
+    reason: String,
+    hint: &str,
+) -> SimError {
+    SimError::Solver {
+        method: method.to_string(),
+        t_min: t / 60.0,
+        cycle: schedule.cycle_of(t) + 1,
+        phase: schedule.phase(t).name().into(),
+        reason,
+        hint: hint.into(),
+    }
+}
+
+/// Work to be done with the diffsol solver that `numerics.solver` names. diffsol's solvers are
+/// distinct types, so the work is generic over [`OdeSolverMethod`] and [`with_solver`] makes
+/// the one dispatch over [`SolverKind`] (the ordinary run and the period map use it).
+pub(crate) trait SolverTask<'a> {
+    type Output;
+    fn run<S: OdeSolverMethod<'a, CrawlerEquations>>(
+        self,
+        solver: S,
+    ) -> Result<Self::Output, SimError>;
+}
+
+/// Build the solver of kind `kind` on `problem` (`setup` maps its failure) and run `task` with it.
+pub(crate) fn with_solver<'a, T: SolverTask<'a>>(
+    kind: SolverKind,
+    problem: &'a diffsol::OdeSolverProblem<CrawlerEquations>,
+    setup: impl Fn(diffsol::DiffsolError) -> SimError,
+    task: T,
+) -> Result<T::Output, SimError> {
+    match kind {
+        SolverKind::Bdf => task.run(problem.bdf::<ReducedLu>().map_err(setup)?),
+        SolverKind::Esdirk34 => task.run(problem.esdirk34::<ReducedLu>().map_err(setup)?),
+        SolverKind::TrBdf2 => task.run(problem.tr_bdf2::<ReducedLu>().map_err(setup)?),
+    }
+}
+
+/// What [`step_loop`] shows its observer after every accepted step, in this order.
+pub(crate) enum LoopEvent<'e, S> {
+    /// A step was accepted at `t`; the velocities there are not solved yet, and the solver's
+    /// dense output covers (t_prev, t] (for samples, docs/model.md §11).
+    Stepped { solver: &'e S, t: f64 },
+    /// The velocities at the accepted state `y`, time `t`, are solved and recorded
+    /// (`eqn.inner()`); `ended` when `t` is the stop time `t_stop`.
+    Accepted {
+        y: &'e [f64],
+        t: f64,
+        t_prev: f64,
+        t_stop: f64,
+        ended: bool,
+    },
+}
+
+/// The observer's answer to [`LoopEvent::Accepted`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Flow {
+    Continue,
+    /// End the integration here (e.g. the settle criterion holds).
+    Finish,
+}
+
+/// How [`step_loop`] names its failures.
+pub(crate) struct LoopSetup<'l> {
+    pub method: &'l str,
+    pub schedule: &'l crate::schedule::TemperatureSchedule,
+    /// Steps after which a failing step is reported as the budget being spent, with the
+    /// (reason, hint) this gives.
+    pub budget: usize,
+    pub budget_failure: &'l dyn Fn() -> (String, String),
+    /// The hint for any other step failure, given its reason.
+    pub failure_hint: &'l dyn Fn(&str) -> String,
+    /// Polled before every step (Ctrl-C).
+    pub stop: &'l dyn Fn() -> bool,
+}
+
+/// Step `solver` from time `t_start` through every stop time of `stops` in turn, stopping
+/// exactly at each (and restarting the method there, since the forcing has a kink), solving
+/// and recording the velocities at every accepted step into `y` / `eqn`, and showing each
+/// step to `observe` (see [`LoopEvent`]). A failing step is mapped to the budget, an inner
+/// velocity failure, or diffsol's own reason. Allocation-free per step.
+pub(crate) fn step_loop<'a, S, O>(
+    solver: &mut S,
+    eqn: &CrawlerEquations,
+    stops: &[f64],
+    t_start: f64,
+    y: &mut [f64],
+    setup: &LoopSetup,
+    mut observe: O,
+) -> Result<(), SimError>
+where
+    S: OdeSolverMethod<'a, CrawlerEquations>,
+    O: FnMut(LoopEvent<'_, S>) -> Result<Flow, SimError>,
+{
+    let schedule = setup.schedule;
+    let fail = |t: f64, reason: String, hint: &str| {
+        solver_failure(setup.method, schedule, t, reason, hint)
+    };
+    let mut t_prev = t_start;
+    for &t_stop in stops {
+        solver
+            .set_stop_time(t_stop)
+            .map_err(|e| fail(t_prev, e.to_string(), "could not set the stop time"))?;
+        loop {
+            if (setup.stop)() {
+                return Err(SimError::Interrupted {
+                    t_min: t_prev / 60.0,
+                    cycle: schedule.cycle_of(t_prev) + 1,
+                });
+            }
+            let reason = solver.step().map_err(|e| {
+                let steps = solver.get_statistics().number_of_steps;
+                let inner_failure = eqn.take_failure();
+                if steps >= setup.budget {
+                    let (why, hint) = (setup.budget_failure)();
+                    fail(t_prev, why, &hint)
+                } else {
+                    let why = match inner_failure {
+                        Some((t, VelocityError::Inadmissible)) => format!(
+                            "{e}; the gel was driven to an inadmissible state (phi >= 1) at t = {:.3} min",
+                            t / 60.0
+                        ),
+                        Some((t, ve)) => format!("{e}; velocity solve at t = {:.3} min: {ve}", t / 60.0),
+                        None => e.to_string(),
+                    };
+                    let hint = (setup.failure_hint)(&why);
+                    fail(t_prev, why, &hint)
+                }
+            })?;
+            let (t, ended) = {
+                let st = solver.state();
+                y.copy_from_slice(st.y.inner().as_slice());
+                (st.t, matches!(reason, OdeSolverStopReason::TstopReached))
+            };
+            eqn.take_failure(); // failures inside rejected attempts are not errors
+            observe(LoopEvent::Stepped { solver, t })?;
+            eqn.solve_at(y, t).map_err(|e| {
+                fail(
+                    t,
+                    e.to_string(),
+                    "the velocity solve at an accepted step failed",
+                )
+            })?;
+            eqn.record_accepted(t);
+            let flow = observe(LoopEvent::Accepted {
+                y,
+                t,
+                t_prev,
+                t_stop,
+                ended,
+            })?;
+            t_prev = t;
+            if flow == Flow::Finish {
+                return Ok(());
+            }
+            if ended {
+                break;
+            }
+        }
+        // the forcing has a kink here: restart the method at order one
+        let _ = solver.state_mut();
+    }
+    Ok(())
+}
+
 /// Run a scenario to the end. `stop` is polled between steps (for Ctrl-C).
 pub fn run(
     s: &Scenario,
@@ -220,34 +390,46 @@ pub fn run_physics(
         reason: e.to_string(),
         hint: "the initial state could not be set up".into(),
     };
-    match s.numerics.solver {
-        SolverKind::Bdf => integrate(
+    with_solver(
+        s.numerics.solver,
+        &problem,
+        setup_error,
+        Integrate {
             s,
             physics,
-            &problem,
-            problem.bdf::<ReducedLu>().map_err(setup_error)?,
+            problem: &problem,
             observer,
             stop,
             start,
-        ),
-        SolverKind::Esdirk34 => integrate(
-            s,
-            physics,
-            &problem,
-            problem.esdirk34::<ReducedLu>().map_err(setup_error)?,
-            observer,
-            stop,
-            start,
-        ),
-        SolverKind::TrBdf2 => integrate(
-            s,
-            physics,
-            &problem,
-            problem.tr_bdf2::<ReducedLu>().map_err(setup_error)?,
-            observer,
-            stop,
-            start,
-        ),
+        },
+    )
+}
+
+/// [`integrate`] as a [`SolverTask`].
+struct Integrate<'a, 'r> {
+    s: &'r Scenario,
+    physics: &'r Physics,
+    problem: &'a diffsol::OdeSolverProblem<CrawlerEquations>,
+    observer: &'r mut dyn StepObserver,
+    stop: &'r dyn Fn() -> bool,
+    start: Instant,
+}
+
+impl<'a> SolverTask<'a> for Integrate<'a, '_> {
+    type Output = RunResult;
+    fn run<S: OdeSolverMethod<'a, CrawlerEquations>>(
+        self,
+        solver: S,
+    ) -> Result<RunResult, SimError> {
+        integrate(
+            self.s,
+            self.physics,
+            self.problem,
+            solver,
+            self.observer,
+            self.stop,
+            self.start,
+        )
     }
 }
 
@@ -274,14 +456,8 @@ fn integrate<'a, S: OdeSolverMethod<'a, CrawlerEquations>>(
     let params = crawler.params;
 
     // consistent initial velocities from the convex solve at t = 0
-    let fail = |t: f64, reason: String, hint: &str| SimError::Solver {
-        method: method.clone(),
-        t_min: t / 60.0,
-        cycle: schedule.cycle_of(t) + 1,
-        phase: schedule.phase(t).name().into(),
-        reason,
-        hint: hint.into(),
-    };
+    let fail =
+        |t: f64, reason: String, hint: &str| solver_failure(&method, schedule, t, reason, hint);
     eqn.solve_at(&y, 0.0)
         .map_err(|e| fail(0.0, e.to_string(), "the initial velocity solve failed"))?;
     eqn.record_accepted(0.0);
@@ -296,7 +472,6 @@ fn integrate<'a, S: OdeSolverMethod<'a, CrawlerEquations>>(
     });
     let mut max_residual: f64 = 0.0;
     let mut residual = vec![0.0; n + 1];
-    let mut t_prev = 0.0;
     let period = schedule.period();
     let mut cycles_done = 0usize;
     let l0 = crawler.geom().reference_length;
@@ -304,7 +479,6 @@ fn integrate<'a, S: OdeSolverMethod<'a, CrawlerEquations>>(
         s.schedule.settle_rtol.unwrap_or(DEFAULT_SETTLE_RTOL),
         s.schedule.settle_rtol.is_some(),
     );
-    let mut settled_stop = false;
     let end = schedule.end();
     let sample_dt = observer.sample_interval().filter(|d| *d > 0.0);
     let mut sample_y = y.clone();
@@ -358,156 +532,142 @@ fn integrate<'a, S: OdeSolverMethod<'a, CrawlerEquations>>(
         next_sample = dt;
     }
 
-    'breakpoints: for &t_break in schedule.breakpoints() {
-        solver
-            .set_stop_time(t_break)
-            .map_err(|e| fail(t_prev, e.to_string(), "could not set the stop time"))?;
-        loop {
-            if stop() {
-                return Err(SimError::Interrupted {
-                    t_min: t_prev / 60.0,
-                    cycle: schedule.cycle_of(t_prev) + 1,
-                });
-            }
-            let reason = solver.step().map_err(|e| {
-                let steps = solver.get_statistics().number_of_steps;
-                let inner_failure = eqn.take_failure();
-                if steps >= step_budget(s) {
-                    fail(
-                        t_prev,
-                        format!(
-                            "reached the budget of {} time steps (numerics.max_steps = {} per cycle)",
-                            step_budget(s),
-                            s.numerics.max_steps
-                        ),
-                        "raise numerics.max_steps (e.g. --set numerics.max_steps=1000000) or loosen numerics.rtol",
-                    )
-                } else {
-                    let why = match inner_failure {
-                        Some((t, VelocityError::Inadmissible)) => format!(
-                            "{e}; the gel was driven to an inadmissible state (phi >= 1) at t = {:.3} min",
-                            t / 60.0
-                        ),
-                        Some((t, ve)) => format!("{e}; velocity solve at t = {:.3} min: {ve}", t / 60.0),
-                        None => e.to_string(),
-                    };
-                    let hint = failure_hint(s, &why);
-                    fail(t_prev, why, &hint)
-                }
-            })?;
-            let (t, ended) = {
-                let st = solver.state();
-                y.copy_from_slice(st.y.inner().as_slice());
-                (st.t, matches!(reason, OdeSolverStopReason::TstopReached))
-            };
-            eqn.take_failure(); // failures inside rejected attempts are not errors
+    let budget_failure = || {
+        (
+            format!(
+                "reached the budget of {} time steps (numerics.max_steps = {} per cycle)",
+                step_budget(s),
+                s.numerics.max_steps
+            ),
+            "raise numerics.max_steps (e.g. --set numerics.max_steps=1000000) or loosen numerics.rtol"
+                .to_string(),
+        )
+    };
+    let failure_hint = |why: &str| failure_hint(s, why);
+    let setup = LoopSetup {
+        method: &method,
+        schedule,
+        budget: step_budget(s),
+        budget_failure: &budget_failure,
+        failure_hint: &failure_hint,
+        stop,
+    };
+    step_loop(
+        &mut solver,
+        eqn,
+        schedule.breakpoints(),
+        0.0,
+        &mut y,
+        &setup,
+        |event| match event {
             // fixed-interval samples in (t_prev, t], from the solver's interpolant; their
             // velocity solves are detached from the integrator's (SampleSolve), so recording
             // cannot change the steps taken (docs/model.md §11, Sampling)
-            if let Some(dt) = sample_dt {
-                while next_sample <= t * (1.0 + params.sample_time_tol)
-                    && next_sample <= end * (1.0 + params.sample_time_tol)
-                {
-                    // one step may hold millions of samples at a tiny interval
-                    if stop() {
-                        return Err(SimError::Interrupted {
-                            t_min: next_sample / 60.0,
-                            cycle: schedule.cycle_of(next_sample) + 1,
-                        });
+            LoopEvent::Stepped { solver, t } => {
+                if let Some(dt) = sample_dt {
+                    while next_sample <= t * (1.0 + params.sample_time_tol)
+                        && next_sample <= end * (1.0 + params.sample_time_tol)
+                    {
+                        // one step may hold millions of samples at a tiny interval
+                        if stop() {
+                            return Err(SimError::Interrupted {
+                                t_min: next_sample / 60.0,
+                                cycle: schedule.cycle_of(next_sample) + 1,
+                            });
+                        }
+                        let ts = next_sample.min(t);
+                        solver
+                            .interpolate_inplace(ts, &mut sample_buf)
+                            .map_err(|e| {
+                                fail(ts, e.to_string(), "interpolation for sampling failed")
+                            })?;
+                        sample_y.copy_from_slice(sample_buf.inner().as_slice());
+                        eqn.solve_sample(&sample_y, ts, &mut sample_solve)
+                            .map_err(|e| {
+                                fail(ts, e.to_string(), "the velocity solve at a sample failed")
+                            })?;
+                        emit_sample(
+                            observer,
+                            &tracker,
+                            &sample_y,
+                            ts,
+                            &sample_solve,
+                            &mut sample_aps,
+                        )?;
+                        samples_done += 1;
+                        next_sample = samples_done as f64 * dt;
                     }
-                    let ts = next_sample.min(t);
-                    solver
-                        .interpolate_inplace(ts, &mut sample_buf)
-                        .map_err(|e| {
-                            fail(ts, e.to_string(), "interpolation for sampling failed")
-                        })?;
-                    sample_y.copy_from_slice(sample_buf.inner().as_slice());
-                    eqn.solve_sample(&sample_y, ts, &mut sample_solve)
-                        .map_err(|e| {
-                            fail(ts, e.to_string(), "the velocity solve at a sample failed")
-                        })?;
-                    emit_sample(
-                        observer,
-                        &tracker,
-                        &sample_y,
-                        ts,
-                        &sample_solve,
-                        &mut sample_aps,
-                    )?;
-                    samples_done += 1;
-                    next_sample = samples_done as f64 * dt;
                 }
+                Ok(Flow::Continue)
             }
-            eqn.solve_at(&y, t).map_err(|e| {
-                fail(
-                    t,
-                    e.to_string(),
-                    "the velocity solve at an accepted step failed",
-                )
-            })?;
-            eqn.record_accepted(t);
-            let inner = eqn.inner();
-            v.copy_from_slice(&inner.v);
-            crawler.force_residual(&inner.ws.coef, &v, &mut residual);
-            let scale = Crawler::force_scale(&inner.ws.coef).max(f64::MIN_POSITIVE);
-            let r = residual.iter().fold(0.0f64, |m, g| m.max(g.abs())) / scale;
-            max_residual = max_residual.max(r);
-            let mid = 0.5 * (t_prev + t);
-            let phase = schedule.phase(mid);
-            let cycle = schedule.cycle_of(mid);
-            let snap = Snapshot {
+            LoopEvent::Accepted {
+                y,
                 t,
-                lambda: &y[..n],
-                x0: y[n],
-                v: &v,
-                dx,
-                v_eps,
-            };
-            tracker.observe(&snap, phase);
-            // a cycle ends exactly at a breakpoint that is a multiple of the period
-            let ends_cycle = ended
-                && (t_break / period).round() as usize > cycles_done
-                && ((t_break / period) - (t_break / period).round()).abs() < params.cycle_end_tol;
-            if ends_cycle {
-                tracker.end_cycle(&snap);
-                cycles_done += 1;
-                // the settle criterion as a stop condition (schedule.settle_rtol)
-                settled_stop = settle.end_cycle(&tracker.cycles, l0) && settle.stop_when_settled;
-            }
-            let event = StepEvent {
-                snapshot: snap.clone(),
-                phase,
-                cycle,
-                bath_temperature: schedule.bath(t),
-                gel_temperature: schedule.gel(t),
-                anchor_points: tracker.last_anchor_points(),
-                coefficients: &inner.ws.coef,
-                crawler,
-                finished_cycle: if ends_cycle {
-                    tracker.cycles.last()
+                t_prev,
+                t_stop: t_break,
+                ended,
+            } => {
+                let inner = eqn.inner();
+                v.copy_from_slice(&inner.v);
+                crawler.force_residual(&inner.ws.coef, &v, &mut residual);
+                let scale = Crawler::force_scale(&inner.ws.coef).max(f64::MIN_POSITIVE);
+                let r = residual.iter().fold(0.0f64, |m, g| m.max(g.abs())) / scale;
+                max_residual = max_residual.max(r);
+                let mid = 0.5 * (t_prev + t);
+                let phase = schedule.phase(mid);
+                let cycle = schedule.cycle_of(mid);
+                let snap = Snapshot {
+                    t,
+                    lambda: &y[..n],
+                    x0: y[n],
+                    v: &v,
+                    dx,
+                    v_eps,
+                };
+                tracker.observe(&snap, phase);
+                // a cycle ends exactly at a breakpoint that is a multiple of the period
+                let ends_cycle = ended
+                    && (t_break / period).round() as usize > cycles_done
+                    && ((t_break / period) - (t_break / period).round()).abs()
+                        < params.cycle_end_tol;
+                let mut settled_stop = false;
+                if ends_cycle {
+                    tracker.end_cycle(&snap);
+                    cycles_done += 1;
+                    // the settle criterion as a stop condition (schedule.settle_rtol)
+                    settled_stop =
+                        settle.end_cycle(&tracker.cycles, l0) && settle.stop_when_settled;
+                }
+                let event = StepEvent {
+                    snapshot: snap.clone(),
+                    phase,
+                    cycle,
+                    bath_temperature: schedule.bath(t),
+                    gel_temperature: schedule.gel(t),
+                    anchor_points: tracker.last_anchor_points(),
+                    coefficients: &inner.ws.coef,
+                    crawler,
+                    finished_cycle: if ends_cycle {
+                        tracker.cycles.last()
+                    } else {
+                        None
+                    },
+                    last_cycle: tracker.cycles.last(),
+                };
+                observer
+                    .step(&event)
+                    .map_err(|message| SimError::Observer {
+                        t_min: t / 60.0,
+                        message,
+                    })?;
+                Ok(if settled_stop {
+                    Flow::Finish
                 } else {
-                    None
-                },
-                last_cycle: tracker.cycles.last(),
-            };
-            observer
-                .step(&event)
-                .map_err(|message| SimError::Observer {
-                    t_min: t / 60.0,
-                    message,
-                })?;
-            drop(inner);
-            t_prev = t;
-            if settled_stop {
-                break 'breakpoints;
+                    Flow::Continue
+                })
             }
-            if ended {
-                break;
-            }
-        }
-        // the forcing has a kink here: restart the method at order one
-        let _ = solver.state_mut();
-    }
+        },
+    )?;
 
     let stats = solver.get_statistics();
     let inner = eqn.inner();

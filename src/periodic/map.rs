@@ -9,14 +9,14 @@
 //! [`super`] are differences of two applications.
 
 use crate::counters::Counters;
-use crate::linsolve::ReducedLu;
-use crate::model::VelocityError;
 use crate::model::equations::CrawlerEquations;
 use crate::physics::Physics;
-use crate::scenario::{Scenario, SolverKind};
+use crate::scenario::Scenario;
 use crate::schedule::Phase;
-use crate::simulate::{SimError, problem_of};
-use diffsol::{OdeSolverMethod, OdeSolverStopReason, Vector, VectorCommon};
+use crate::simulate::{
+    Flow, LoopSetup, SimError, SolverTask, problem_of, solver_failure, step_loop, with_solver,
+};
+use diffsol::{OdeSolverMethod, Vector};
 
 /// The period map of one scenario, counting its applications.
 pub struct PeriodMap {
@@ -90,40 +90,20 @@ impl PeriodMap {
             hint: "could not set up the period integration".into(),
         };
         let problem = problem_of(s, &self.physics).map_err(setup)?;
-        let t0 = self.period * cycle as f64;
-        let t1 = self.period * (cycle + 1) as f64;
-        let out = match s.numerics.solver {
-            SolverKind::Bdf => advance(
-                &problem,
-                problem.bdf::<ReducedLu>().map_err(setup)?,
+        let out = with_solver(
+            s.numerics.solver,
+            &problem,
+            setup,
+            Advance {
+                problem: &problem,
                 lambda,
-                t0,
-                t1,
-                &method,
-                s.numerics.max_steps,
+                t0: self.period * cycle as f64,
+                t1: self.period * (cycle + 1) as f64,
+                method: &method,
+                max_steps: s.numerics.max_steps,
                 stop,
-            ),
-            SolverKind::Esdirk34 => advance(
-                &problem,
-                problem.esdirk34::<ReducedLu>().map_err(setup)?,
-                lambda,
-                t0,
-                t1,
-                &method,
-                s.numerics.max_steps,
-                stop,
-            ),
-            SolverKind::TrBdf2 => advance(
-                &problem,
-                problem.tr_bdf2::<ReducedLu>().map_err(setup)?,
-                lambda,
-                t0,
-                t1,
-                &method,
-                s.numerics.max_steps,
-                stop,
-            ),
-        }?;
+            },
+        )?;
         self.integrations += 1;
         let (outcome, stats) = out;
         let inner = problem.eqn.inner();
@@ -143,134 +123,103 @@ impl PeriodMap {
 }
 
 /// One period from (lambda, x_0 = 0) at t0 to t1, stopping at every breakpoint in between.
-#[allow(clippy::too_many_arguments)]
-fn advance<'a, S: OdeSolverMethod<'a, CrawlerEquations>>(
+struct Advance<'a, 'r> {
     problem: &'a diffsol::OdeSolverProblem<CrawlerEquations>,
-    mut solver: S,
-    lambda: &[f64],
+    lambda: &'r [f64],
     t0: f64,
     t1: f64,
-    method: &str,
+    method: &'r str,
     max_steps: usize,
-    stop: &dyn Fn() -> bool,
-) -> Result<(PeriodOutcome, [usize; 5]), SimError> {
-    let eqn = &problem.eqn;
-    let crawler = &eqn.crawler;
-    let schedule = &crawler.schedule;
-    let n = crawler.n;
-    let fail = |t: f64, reason: String, hint: &str| SimError::Solver {
-        method: method.to_string(),
-        t_min: t / 60.0,
-        cycle: schedule.cycle_of(t) + 1,
-        phase: schedule.phase(t).name().into(),
-        reason,
-        hint: hint.into(),
-    };
-    let mut y = lambda.to_vec();
-    y.push(0.0);
-    // consistent start: the velocities at (lambda, t0) give dy/dt
-    eqn.solve_at(&y, t0).map_err(|e| {
-        fail(
+    stop: &'r dyn Fn() -> bool,
+}
+
+impl<'a> SolverTask<'a> for Advance<'a, '_> {
+    type Output = (PeriodOutcome, [usize; 5]);
+    fn run<S: OdeSolverMethod<'a, CrawlerEquations>>(
+        self,
+        mut solver: S,
+    ) -> Result<Self::Output, SimError> {
+        let Advance {
+            problem,
+            lambda,
             t0,
-            e.to_string(),
-            "the velocity solve at the period start failed",
-        )
-    })?;
-    eqn.record_accepted(t0);
-    let mut dy = vec![0.0; n + 1];
-    crawler.rates(&eqn.inner().v, &mut dy);
-    {
-        let st = solver.state_mut();
-        st.y.inner_mut().as_mut_slice().copy_from_slice(&y);
-        st.dy.inner_mut().as_mut_slice().copy_from_slice(&dy);
-        *st.t = t0;
-        *st.h = crawler.params.initial_step;
-    }
-    // breakpoints strictly inside (t0, t1], then t1 itself
-    let tol = 1e-9 * t1.abs().max(1.0);
-    let mut stops: Vec<f64> = schedule
-        .breakpoints()
-        .iter()
-        .copied()
-        .filter(|&t| t > t0 + tol && t < t1 - tol)
-        .collect();
-    stops.push(t1);
-    let mut t_prev = t0;
-    for &t_stop in &stops {
-        solver
-            .set_stop_time(t_stop)
-            .map_err(|e| fail(t_prev, e.to_string(), "could not set the stop time"))?;
-        loop {
-            if stop() {
-                return Err(SimError::Interrupted {
-                    t_min: t_prev / 60.0,
-                    cycle: schedule.cycle_of(t_prev) + 1,
-                });
-            }
-            let reason = solver.step().map_err(|e| {
-                let inner_failure = eqn.take_failure();
-                if solver.get_statistics().number_of_steps >= max_steps {
-                    fail(
-                        t_prev,
-                        format!("reached numerics.max_steps = {max_steps} time steps in one period"),
-                        "raise numerics.max_steps or loosen numerics.rtol",
-                    )
-                } else {
-                    let why = match inner_failure {
-                        Some((t, VelocityError::Inadmissible)) => format!(
-                            "{e}; the gel was driven to an inadmissible state (phi >= 1) at t = {:.3} min",
-                            t / 60.0
-                        ),
-                        Some((t, ve)) => {
-                            format!("{e}; velocity solve at t = {:.3} min: {ve}", t / 60.0)
-                        }
-                        None => e.to_string(),
-                    };
-                    fail(
-                        t_prev,
-                        why,
-                        "try a tighter numerics.rtol, the bdf solver, or a larger friction.v_eps",
-                    )
-                }
-            })?;
-            let t = {
-                let st = solver.state();
-                y.copy_from_slice(st.y.inner().as_slice());
-                st.t
-            };
-            eqn.take_failure(); // failures inside rejected attempts are not errors
-            // the accepted velocities, as the ordinary run keeps them for its warm start
-            eqn.solve_at(&y, t).map_err(|e| {
-                fail(
-                    t,
-                    e.to_string(),
-                    "the velocity solve at an accepted step failed",
-                )
-            })?;
-            eqn.record_accepted(t);
-            t_prev = t;
-            if matches!(reason, OdeSolverStopReason::TstopReached) {
-                break;
-            }
+            t1,
+            method,
+            max_steps,
+            stop,
+        } = self;
+        let eqn = &problem.eqn;
+        let crawler = &eqn.crawler;
+        let schedule = &crawler.schedule;
+        let n = crawler.n;
+        let fail =
+            |t: f64, reason: String, hint: &str| solver_failure(method, schedule, t, reason, hint);
+        let mut y = lambda.to_vec();
+        y.push(0.0);
+        // consistent start: the velocities at (lambda, t0) give dy/dt
+        eqn.solve_at(&y, t0).map_err(|e| {
+            fail(
+                t0,
+                e.to_string(),
+                "the velocity solve at the period start failed",
+            )
+        })?;
+        eqn.record_accepted(t0);
+        let mut dy = vec![0.0; n + 1];
+        crawler.rates(&eqn.inner().v, &mut dy);
+        {
+            let st = solver.state_mut();
+            st.y.inner_mut().as_mut_slice().copy_from_slice(&y);
+            st.dy.inner_mut().as_mut_slice().copy_from_slice(&dy);
+            *st.t = t0;
+            *st.h = crawler.params.initial_step;
         }
-        // the forcing has a kink here: restart the method at order one
-        let _ = solver.state_mut();
+        // breakpoints strictly inside (t0, t1], then t1 itself
+        let tol = 1e-9 * t1.abs().max(1.0);
+        let mut stops: Vec<f64> = schedule
+            .breakpoints()
+            .iter()
+            .copied()
+            .filter(|&t| t > t0 + tol && t < t1 - tol)
+            .collect();
+        stops.push(t1);
+        let budget_failure = || {
+            (
+                format!("reached numerics.max_steps = {max_steps} time steps in one period"),
+                "raise numerics.max_steps or loosen numerics.rtol".to_string(),
+            )
+        };
+        let failure_hint = |_: &str| {
+            "try a tighter numerics.rtol, the bdf solver, or a larger friction.v_eps".to_string()
+        };
+        let setup = LoopSetup {
+            method,
+            schedule,
+            budget: max_steps,
+            budget_failure: &budget_failure,
+            failure_hint: &failure_hint,
+            stop,
+        };
+        // nothing to observe: the period's end state is all the map returns
+        step_loop(&mut solver, eqn, &stops, t0, &mut y, &setup, |_| {
+            Ok(Flow::Continue)
+        })?;
+        let st = solver.get_statistics();
+        let stats = [
+            st.number_of_steps,
+            st.number_of_linear_solver_setups,
+            st.number_of_nonlinear_solver_iterations,
+            st.number_of_error_test_failures,
+            st.number_of_nonlinear_solver_fails,
+        ];
+        let back = y[n];
+        y.truncate(n);
+        Ok((
+            PeriodOutcome {
+                lambda: y,
+                back_advance_m: back,
+            },
+            stats,
+        ))
     }
-    let st = solver.get_statistics();
-    let stats = [
-        st.number_of_steps,
-        st.number_of_linear_solver_setups,
-        st.number_of_nonlinear_solver_iterations,
-        st.number_of_error_test_failures,
-        st.number_of_nonlinear_solver_fails,
-    ];
-    let back = y[n];
-    y.truncate(n);
-    Ok((
-        PeriodOutcome {
-            lambda: y,
-            back_advance_m: back,
-        },
-        stats,
-    ))
 }
