@@ -307,7 +307,13 @@ pub fn run_report(s: &Scenario, r: &RunResult) -> String {
 /// The periodic orbit (`gelcrawl run --periodic`, docs/periodic.md).
 pub fn periodic_report(s: &Scenario, r: &PeriodicResult) -> String {
     let mut o = String::new();
-    let _ = writeln!(o, "{}: periodic orbit by Newton-Krylov shooting", s.name);
+    let by = match r.method.as_str() {
+        "anderson" => "Anderson-accelerated shooting",
+        "anderson+newton-krylov" => "Anderson-accelerated, then Newton-Krylov shooting",
+        "newton-krylov" => "Newton-Krylov shooting",
+        _ => "shooting, then integration (fallback)",
+    };
+    let _ = writeln!(o, "{}: periodic orbit by {by}", s.name);
     let _ = writeln!(o, "schedule: {}", schedule_line(s));
     let _ = writeln!(o);
     let _ = writeln!(
@@ -331,8 +337,15 @@ pub fn periodic_report(s: &Scenario, r: &PeriodicResult) -> String {
         None => {
             let _ = writeln!(
                 o,
-                "converged                     yes: cycle residual {:.2e} <= {:.0e} (max |Phi(u) - u| of the stretches)",
-                r.cycle_residual, r.tol
+                "converged                     yes: cycle residual {:.2e} {} {:.0e} (max |Phi(u) - u| of the stretches){}",
+                r.cycle_residual,
+                if r.cycle_residual <= r.tol { "<=" } else { ">" },
+                r.tol,
+                if r.cycle_residual <= r.tol {
+                    ""
+                } else {
+                    "; converged on the step, see the reading"
+                }
             );
         }
         Some(why) => {
@@ -377,7 +390,7 @@ pub fn periodic_report(s: &Scenario, r: &PeriodicResult) -> String {
         .collect();
     let _ = writeln!(
         o,
-        "Floquet multipliers           {} (largest first, from the Krylov space)",
+        "Floquet multipliers           {} (largest first, from the Krylov space or the iterates)",
         if mults.is_empty() {
             "-".to_string()
         } else {
@@ -398,7 +411,7 @@ pub fn periodic_report(s: &Scenario, r: &PeriodicResult) -> String {
     let st = &r.solver;
     let _ = writeln!(
         o,
-        "cost                          {} period integrations ({} initial cycles, {} Newton \
+        "cost                          {} period integrations ({} initial cycles, {} \
          iterations, {} Jacobian-vector products); {}: {} steps, {} RHS, rtol {:.0e}, \
          difference step {:.1e}, {:.3} s",
         r.period_integrations,

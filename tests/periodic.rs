@@ -87,8 +87,13 @@ fn krylov_multipliers_match_the_dense_monodromy_at_n25() {
 fn the_orbit_is_a_fixed_point_of_one_more_period() {
     // the orbit's stretches come back after a period (cycle residual within the tolerance)
     // and its step is the step of that period
+    // (on the residual alone: the default also stops on the step, see below)
     let s = with(&FAST_20, &["numerics.elements=25", "numerics.rtol=1e-9"]);
-    let r = periodic::solve(&s, &PeriodicOptions::default(), &|| false).unwrap();
+    let opts = PeriodicOptions {
+        step_rtol: None,
+        ..PeriodicOptions::default()
+    };
+    let r = periodic::solve(&s, &opts, &|| false).unwrap();
     assert!(r.converged);
     assert!(
         r.cycle_residual <= r.tol,
@@ -198,6 +203,78 @@ fn a_run_that_cannot_settle_says_so() {
     assert_eq!(r.settled_step_m, None);
     let text = gelcrawl::report::settle_line(&r);
     assert!(text.contains("NOT settled"), "{text}");
+}
+
+#[test]
+fn anderson_is_never_costlier_than_brute_force_and_agrees_with_it() {
+    // N = 25, rtol 1e-10 on both sides, the default schedule and 40 s / 120 s: brute force
+    // runs until its step and length change by < 1e-6 twice in a row; Anderson (the default
+    // method) stops on the same criterion applied to its iterates. It must converge without
+    // Newton, use no more period integrations than brute force needs cycles (each of its
+    // integrations is one ordinary cycle or a better-placed one, docs/periodic.md), and its
+    // step must agree with brute force's settled step within 1e-5 relative (the issue's bound;
+    // both are ~1e-6 from the orbit).
+    let numerics = [
+        "numerics.elements=25",
+        "numerics.rtol=1e-10",
+        "numerics.atol=1e-12",
+    ];
+    for (name, base) in [("default", &[][..]), ("40 s / 120 s", &FAST_40[..])] {
+        let s = with(base, &numerics);
+        let p = periodic::solve(&s, &PeriodicOptions::default(), &|| false).unwrap();
+        let b = brute_force(base, &numerics, 1e-6, 200);
+        let k = b.settle.settled_cycle.expect("the brute-force run settles");
+        let step = b.settled_step_m.unwrap();
+        let rel = (p.step_m - step).abs() / step;
+        eprintln!(
+            "{name}: {} ({} integrations, residual {:.1e}) vs brute force {k} cycles, rel. \
+             difference {rel:.1e}",
+            p.method, p.period_integrations, p.cycle_residual
+        );
+        assert!(
+            p.converged && p.method == "anderson",
+            "{name}: {}",
+            p.method
+        );
+        assert!(
+            p.period_integrations <= k,
+            "{name}: {} > {k}",
+            p.period_integrations
+        );
+        assert!(rel.is_finite() && rel < 1e-5, "{name}: {rel}");
+        // the dominant multiplier from the iterates' difference pairs is a contraction
+        let m = p.multipliers.first().expect("multipliers from the pairs");
+        assert!(m.modulus.is_finite() && m.modulus < 1.0, "{m:?}");
+    }
+}
+
+#[test]
+fn anderson_hands_over_to_newton_krylov_when_it_runs_out() {
+    // an Anderson budget of 3 integrations cannot reach the tolerance on 20 s / 60 s (its
+    // dominant multiplier is 0.57): Newton-Krylov continues from the best iterate, converges,
+    // and the result says so
+    let s = with(&FAST_20, &["numerics.elements=25", "numerics.rtol=1e-9"]);
+    let opts = PeriodicOptions {
+        anderson_integrations: 3,
+        ..PeriodicOptions::default()
+    };
+    let r = periodic::solve(&s, &opts, &|| false).unwrap();
+    assert_eq!(r.method, "anderson+newton-krylov");
+    assert!(
+        r.converged && r.cycle_residual <= 10.0 * r.tol,
+        "{}",
+        r.cycle_residual
+    );
+    assert!(
+        r.reading_detail.contains("Newton-Krylov continued"),
+        "{}",
+        r.reading_detail
+    );
+    assert!(r.jacobian_vector_products > 0);
+    // the same orbit as Anderson's own, to the tolerance's accuracy
+    let full = periodic::solve(&s, &PeriodicOptions::default(), &|| false).unwrap();
+    let rel = (r.step_m - full.step_m).abs() / full.step_m;
+    assert!(rel.is_finite() && rel < 1e-5, "{rel}");
 }
 
 /// The brute-force reference: run until the cycle-to-cycle change is below `rtol` for two
@@ -347,4 +424,170 @@ fn run_periodic_prints_the_orbit_and_its_json() {
         .output()
         .unwrap();
     assert_eq!(out.status.code(), Some(2));
+}
+
+#[test]
+#[ignore = "the candidates of docs/periodic.md's cost table against brute force (minutes)"]
+fn periodic_cost_candidates() {
+    use gelcrawl::periodic::Method;
+    let numerics = ["numerics.rtol=1e-11", "numerics.atol=1e-13"];
+    for (name, base) in [
+        ("40 s / 120 s", &FAST_40[..]),
+        ("20 s / 60 s", &FAST_20[..]),
+        ("default", &[][..]),
+    ] {
+        let b = brute_force(base, &numerics, 1e-6, 2000);
+        let k = b.settle.settled_cycle.expect("the brute-force run settles");
+        let reference = b.settled_step_m.unwrap();
+        eprintln!("{name}: brute force {reference:.10e} m settled at cycle {k}");
+        let s = with(base, &numerics);
+        let mut candidates: Vec<(String, PeriodicOptions)> = vec![(
+            "newton-krylov".into(),
+            PeriodicOptions {
+                method: Method::NewtonKrylov,
+                ..PeriodicOptions::default()
+            },
+        )];
+        for (window, step_rtol, hits) in [
+            (5, None, 2),
+            (10, None, 2),
+            (25, None, 2),
+            (10, Some(1e-6), 1),
+            (10, Some(1e-6), 2),
+            (10, Some(1e-7), 2),
+        ] {
+            candidates.push((
+                format!("anderson m={window} step {step_rtol:?} x{hits}"),
+                PeriodicOptions {
+                    method: Method::Anderson,
+                    window,
+                    step_rtol,
+                    settle_hits: hits,
+                    ..PeriodicOptions::default()
+                },
+            ));
+        }
+        for (label, opts) in candidates {
+            let p = periodic::solve(&s, &opts, &|| false).unwrap();
+            let rel = (p.step_m - reference).abs() / reference;
+            eprintln!(
+                "  {label:>34}: {} integrations ({:.2} of brute force), residual {:.2e}, \
+                 rel. error {rel:.2e}, {}, multipliers {:?}",
+                p.period_integrations,
+                p.period_integrations as f64 / k as f64,
+                p.cycle_residual,
+                p.method,
+                p.multipliers
+                    .iter()
+                    .take(4)
+                    .map(|m| (m.modulus, m.ritz_residual))
+                    .collect::<Vec<_>>()
+            );
+            assert!(rel.is_finite());
+        }
+    }
+}
+
+#[test]
+#[ignore = "dense N = 100 monodromy matrices at rtol 1e-11 and the best any Krylov method can do (a minute)"]
+fn krylov_lower_bound_from_the_dense_monodromy() {
+    // For the linearised map e -> M e about the orbit u*, every method that combines period
+    // images (Anderson, MPE/RRE, Newton-Krylov's GMRES) has after m period integrations an
+    // error p(M) e0 with p of degree m, p(1) = 1, e0 = u_ref - u* the reference state's
+    // error; brute force has M^m e0. The smallest such error is GMRES's on (I - M) x = e0
+    // (residual e0 - (I - M) x = p(M) e0), so its residual history is the lower bound.
+    use gelcrawl::periodic::krylov::gmres;
+    use gelcrawl::periodic::map::PeriodMap;
+    let numerics = ["numerics.rtol=1e-11", "numerics.atol=1e-13"];
+    for (name, base, brute) in [
+        ("40 s / 120 s", &FAST_40[..], 13usize),
+        ("20 s / 60 s", &FAST_20[..], 22),
+        ("default", &[][..], 6),
+    ] {
+        let s = with(base, &numerics);
+        let r = periodic::solve(&s, &PeriodicOptions::default(), &|| false).unwrap();
+        assert!(r.converged);
+        let n = r.orbit_lambda.len();
+        let dx = gelcrawl::physics::Physics::new(&s).geom().reference_length / n as f64;
+        let mut map = PeriodMap::new(&s, r.shooting_cycle + 1);
+        let stop = || false;
+        let f0 = map.apply(&r.orbit_lambda, r.shooting_cycle, &stop).unwrap();
+        let step_of = |u: &[f64], out: &periodic::map::PeriodOutcome| {
+            out.back_advance_m + 0.5 * dx * (out.lambda.iter().sum::<f64>() - u.iter().sum::<f64>())
+        };
+        let step0 = step_of(&r.orbit_lambda, &f0);
+        let mut m = nalgebra::DMatrix::<f64>::zeros(n, n);
+        let mut g = vec![0.0; n]; // gradient of the step
+        let mut u = r.orbit_lambda.clone();
+        for j in 0..n {
+            u[j] += r.fd_delta;
+            let f = map.apply(&u, r.shooting_cycle, &stop).unwrap();
+            g[j] = (step_of(&u, &f) - step0) / r.fd_delta;
+            u[j] = r.orbit_lambda[j];
+            for i in 0..n {
+                m[(i, j)] = (f.lambda[i] - f0.lambda[i]) / r.fd_delta;
+            }
+        }
+        let mut eig: Vec<f64> = m.complex_eigenvalues().iter().map(|z| z.norm()).collect();
+        eig.sort_by(|a, b| b.total_cmp(a));
+        let above = |x: f64| eig.iter().filter(|&&e| e > x).count();
+        eprintln!(
+            "{name}: |mu| largest {:?}; {} above 0.1, {} above 0.01, {} above 1e-3",
+            eig.iter()
+                .take(10)
+                .map(|x| (x * 1e4).round() / 1e4)
+                .collect::<Vec<_>>(),
+            above(0.1),
+            above(0.01),
+            above(1e-3)
+        );
+        let e0: Vec<f64> = r.orbit_lambda.iter().map(|x| 1.0 - x).collect();
+        let step_err = |e: &[f64]| g.iter().zip(e).map(|(a, b)| a * b).sum::<f64>().abs() / step0;
+        // brute force: M^k e0
+        let mut e = nalgebra::DVector::from_column_slice(&e0);
+        let mut picard = vec![];
+        for _ in 0..=brute {
+            picard.push((e.norm(), step_err(e.as_slice())));
+            e = &m * e;
+        }
+        let a = nalgebra::DMatrix::<f64>::identity(n, n) - &m;
+        let mut krylov = vec![(picard[0].0, picard[0].1)];
+        for dim in 1..=brute {
+            let mut apply = |v: &[f64], out: &mut Vec<f64>| -> Result<(), ()> {
+                let y = &a * nalgebra::DVector::from_column_slice(v);
+                out.clear();
+                out.extend(y.iter());
+                Ok(())
+            };
+            let k = gmres(&e0, 1e-300, dim, 1e-14, &mut apply).unwrap();
+            let x = nalgebra::DVector::from_vec(k.solution);
+            let res = nalgebra::DVector::from_column_slice(&e0) - &a * x;
+            krylov.push((res.norm(), step_err(res.as_slice())));
+        }
+        let target = picard[brute].0;
+        let m_same = krylov.iter().position(|k| k.0 <= target);
+        let m_step = krylov.iter().position(|k| k.1 <= 1e-5);
+        let p_step = picard.iter().position(|k| k.1 <= 1e-5);
+        eprintln!(
+            "{name}: ||e_m||_2 brute force {:?}",
+            picard
+                .iter()
+                .map(|p| format!("{:.1e}", p.0))
+                .collect::<Vec<_>>()
+        );
+        eprintln!(
+            "{name}: ||e_m||_2 best Krylov {:?}",
+            krylov
+                .iter()
+                .map(|p| format!("{:.1e}", p.0))
+                .collect::<Vec<_>>()
+        );
+        eprintln!(
+            "{name}: brute force's error at its settle cycle {brute} ({target:.1e}) is reached \
+             by the best Krylov polynomial at m = {m_same:?}; a linearised step error <= 1e-5 \
+             at m = {m_step:?} (brute force: m = {p_step:?}); 1/5 of {brute} is {:.1}",
+            brute as f64 / 5.0
+        );
+        assert!(eig.iter().all(|x| x.is_finite()));
+    }
 }

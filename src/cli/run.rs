@@ -31,8 +31,8 @@ pub(super) struct RunArgs {
     /// checked before the run starts.
     #[arg(long, value_name = "SIZE", value_parser = gelcrawl::limits::parse_size)]
     max_output: Option<u64>,
-    /// Solve the periodic steady state directly (Newton-Krylov shooting on the period map,
-    /// docs/periodic.md) instead of running schedule.cycles cycles: the orbit's step, speed,
+    /// Solve the periodic steady state directly (Anderson-accelerated shooting on the period
+    /// map, Newton-Krylov if it stalls, docs/periodic.md) instead of running schedule.cycles cycles: the orbit's step, speed,
     /// cycle residual, Floquet multipliers and the period integrations it cost.
     #[arg(long, conflicts_with_all = ["output", "time_scale", "max_output", "vtk"])]
     periodic: bool,

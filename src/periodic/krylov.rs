@@ -187,6 +187,83 @@ fn ritz_residual(h: &DMatrix<f64>, closing: f64, re: f64, im: f64) -> f64 {
     closing.abs() * last / total.max(f64::MIN_POSITIVE)
 }
 
+/// Ritz values of an operator A from difference pairs df_i ~ A du_i (Rayleigh-Ritz on the
+/// span of the du_i): with du = U S V^T (directions below 1e-8 of the largest dropped),
+/// Q = U and A Q ~ df V S^-1, the Ritz values are the eigenvalues of H = Q^T A Q, and each
+/// residual is ||(A Q - Q H) y|| for its unit eigenvector y of H. The pairs of an Anderson
+/// iteration give the multipliers of the period map this way (Lust et al. 1998 build their
+/// Newton-Picard basis from the same kind of iterates).
+pub fn ritz_from_pairs(du: &[Vec<f64>], df: &[Vec<f64>]) -> Vec<Ritz> {
+    let k = du.len().min(df.len());
+    if k == 0 {
+        return Vec::new();
+    }
+    let n = du[0].len();
+    let u_mat = DMatrix::from_fn(n, k, |i, j| du[j][i]);
+    let f_mat = DMatrix::from_fn(n, k, |i, j| df[j][i]);
+    let svd = u_mat.svd(true, true);
+    let (Some(u), Some(vt)) = (svd.u, svd.v_t) else {
+        return Vec::new();
+    };
+    let smax = svd.singular_values.iter().fold(0.0f64, |a, s| a.max(*s));
+    let keep: Vec<usize> = (0..svd.singular_values.len())
+        .filter(|&i| svd.singular_values[i] > 1e-8 * smax && smax > 0.0)
+        .collect();
+    let r = keep.len();
+    if r == 0 {
+        return Vec::new();
+    }
+    let q = DMatrix::from_fn(n, r, |i, j| u[(i, keep[j])]);
+    // A Q = df V S^-1 (V's columns are v_t's rows)
+    let vs = DMatrix::from_fn(k, r, |i, j| vt[(keep[j], i)] / svd.singular_values[keep[j]]);
+    let aq = &f_mat * vs;
+    let h = q.transpose() * &aq;
+    let e = &aq - &q * &h;
+    let mut out = Vec::with_capacity(r);
+    for theta in h.clone().complex_eigenvalues().iter() {
+        let y = null_vector(&h, theta.re, theta.im);
+        let (yr, yi) = (
+            DVector::from_fn(r, |i, _| y[i]),
+            DVector::from_fn(r, |i, _| y[i + r]),
+        );
+        let norm_y = (yr.norm_squared() + yi.norm_squared()).sqrt();
+        let residual = ((&e * &yr).norm_squared() + (&e * &yi).norm_squared()).sqrt()
+            / norm_y.max(f64::MIN_POSITIVE);
+        out.push(Ritz {
+            re: theta.re,
+            im: theta.im,
+            residual,
+        });
+    }
+    out.sort_by(|a, b| b.re.total_cmp(&a.re));
+    out
+}
+
+/// The unit null vector (re parts, then im parts) of H - theta I, theta = re + i im, from the
+/// SVD of its 2k x 2k real form.
+fn null_vector(h: &DMatrix<f64>, re: f64, im: f64) -> DVector<f64> {
+    let k = h.nrows();
+    let mut m = DMatrix::<f64>::zeros(2 * k, 2 * k);
+    for i in 0..k {
+        for j in 0..k {
+            let a = h[(i, j)] - if i == j { re } else { 0.0 };
+            let b = if i == j { -im } else { 0.0 };
+            m[(i, j)] = a;
+            m[(i, j + k)] = -b;
+            m[(i + k, j)] = b;
+            m[(i + k, j + k)] = a;
+        }
+    }
+    let svd = m.svd(false, true);
+    let Some(vt) = svd.v_t else {
+        return DVector::zeros(2 * k);
+    };
+    let imin = (0..svd.singular_values.len())
+        .min_by(|&a, &b| svd.singular_values[a].total_cmp(&svd.singular_values[b]))
+        .unwrap_or(0);
+    vt.row(imin).transpose()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -214,6 +291,39 @@ mod tests {
         for (e, want) in eig.iter().zip([-1.0, -0.5, -0.1]) {
             assert!((e - want).abs() < 1e-10, "{e} vs {want}");
         }
+    }
+
+    #[test]
+    fn ritz_from_pairs_recovers_the_eigenvalues_of_a_linear_map() {
+        // A = Q diag(-0.9, -0.6, -0.2) Q^T on R^3, pairs df = A du from three independent du:
+        // the Rayleigh-Ritz values are A's eigenvalues with zero residual
+        let q = DMatrix::from_row_slice(3, 3, &[0.6, 0.8, 0.0, -0.8, 0.6, 0.0, 0.0, 0.0, 1.0]);
+        let d = DMatrix::from_diagonal(&DVector::from_vec(vec![-0.9, -0.6, -0.2]));
+        let a = &q * d * q.transpose();
+        let du: Vec<Vec<f64>> = vec![
+            vec![1.0, 0.2, 0.0],
+            vec![0.1, 1.0, 0.3],
+            vec![0.0, 0.5, 1.0],
+        ];
+        let df: Vec<Vec<f64>> = du
+            .iter()
+            .map(|v| {
+                (&a * DVector::from_column_slice(v))
+                    .iter()
+                    .copied()
+                    .collect()
+            })
+            .collect();
+        let ritz = ritz_from_pairs(&du, &df);
+        assert_eq!(ritz.len(), 3);
+        for (r, want) in ritz.iter().zip([-0.2, -0.6, -0.9]) {
+            assert!((r.re - want).abs() < 1e-12 && r.im.abs() < 1e-12, "{r:?}");
+            assert!(r.residual < 1e-12, "{r:?}");
+        }
+        // two pairs span a 2-d subspace that is not invariant: the residuals say so
+        let ritz = ritz_from_pairs(&du[..2], &df[..2]);
+        assert_eq!(ritz.len(), 2);
+        assert!(ritz.iter().any(|r| r.residual > 1e-3), "{ritz:?}");
     }
 
     #[test]

@@ -1,5 +1,8 @@
 //! The periodic steady state solved directly (docs/periodic.md): shooting on the period map of
-//! the stretches, F(u) = Phi(u) - u = 0, by Newton-Krylov. Each Newton step solves
+//! the stretches, F(u) = Phi(u) - u = 0. By default by Anderson acceleration of the period
+//! map ([`anderson`]: the integrations themselves span the Krylov space, and their difference
+//! pairs give the multipliers), which hands over to Newton-Krylov from its best iterate if it
+//! runs out of budget; or by Newton-Krylov from the start. Each Newton step solves
 //! (M - I) d = -F(u) by GMRES, M = dPhi/du the monodromy matrix, with M v from differences of
 //! two period integrations; the Arnoldi space of the last GMRES gives the dominant Floquet
 //! multipliers (Ritz values of M). The translation x_0 -> x_0 + step is factored out: the
@@ -12,6 +15,7 @@
 //! transient lasts ~1/(1 - mu) cycles. When Newton does not converge the solver falls back to
 //! integrating periods until the settle criterion holds, and says why.
 
+mod anderson;
 pub mod krylov;
 pub mod map;
 
@@ -23,9 +27,31 @@ use map::{PeriodMap, PeriodOutcome};
 use serde::Serialize;
 use std::time::Instant;
 
+/// The iteration that solves Phi(u) = u.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Method {
+    /// Anderson acceleration of the period map (the integrations are the Krylov space), with
+    /// Newton-Krylov from its best iterate if it does not converge.
+    Anderson,
+    /// Newton-Krylov with Jacobian-vector products from difference quotients.
+    NewtonKrylov,
+}
+
 /// Knobs of the periodic solver.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PeriodicOptions {
+    pub method: Method,
+    /// Anderson's window: difference pairs kept.
+    pub window: usize,
+    /// Anderson's budget of period integrations, after which Newton-Krylov takes over.
+    pub anderson_integrations: usize,
+    /// Anderson also stops when the step and the length change by at most this (relative)
+    /// from iterate to iterate `settle_hits` times in a row: the settle criterion of the
+    /// brute-force runs it is compared with (docs/periodic.md), provided the cycle residual is
+    /// within 1000 tol (so that a slow mode's small changes cannot fake it). None: the
+    /// residual only.
+    pub step_rtol: Option<f64>,
+    pub settle_hits: usize,
     /// Ordinary cycles integrated from the reference state before shooting (the last of them
     /// is the first evaluation of the period map).
     pub initial_cycles: u32,
@@ -57,6 +83,11 @@ pub struct PeriodicOptions {
 impl Default for PeriodicOptions {
     fn default() -> Self {
         PeriodicOptions {
+            method: Method::Anderson,
+            window: 10,
+            anderson_integrations: 60,
+            step_rtol: Some(1e-6),
+            settle_hits: 2,
             initial_cycles: 2,
             tol: None,
             fd_delta: None,
@@ -118,6 +149,7 @@ pub struct NewtonRecord {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct PeriodicResult {
     pub scenario: String,
+    /// "anderson", "anderson+newton-krylov" (Anderson stopped, Newton-Krylov finished),
     /// "newton-krylov", or "integration" after a fallback.
     pub method: String,
     pub converged: bool,
@@ -137,7 +169,9 @@ pub struct PeriodicResult {
     /// Period integrations spent, all included (initial cycles, residuals, Jacobian-vector
     /// products, line-search trials, fallback cycles).
     pub period_integrations: usize,
+    /// Ordinary cycles before shooting (0 for Anderson, which starts at the reference state).
     pub initial_cycles: u32,
+    /// Iterations, Anderson's and Newton's (the key keeps its name for the JSON's readers).
     pub newton_iterations: usize,
     pub jacobian_vector_products: usize,
     /// The 0-based cycle whose forcing the orbit is computed under (past a thermal lag's
@@ -263,23 +297,58 @@ pub fn solve(
     // initial cycles from the reference state, the last one under the shooting cycle's
     // forcing: base = state at its start, f_base = Phi(base)
     let mut u = vec![1.0; n];
-    for k in 0..m0 - 1 {
-        let c = cycle + 1 - m0 + k;
-        u = sh.map.apply(&u, c, stop)?.lambda;
-    }
-    let mut base = u;
-    let mut f_base = sh.apply(&base)?;
+    let mut history = Vec::new();
+    let mut converged = false;
+    let mut anderson_ritz = None;
+    let mut anderson_note = None;
+    let mut by_step = false;
+    let (mut base, mut f_base) = match opts.method {
+        Method::Anderson => {
+            // from the reference state: its period image is the first ordinary cycle
+            let a = anderson::anderson(
+                &mut sh,
+                u,
+                &anderson::AndersonOptions {
+                    window: opts.window,
+                    tol,
+                    step_rtol: opts.step_rtol,
+                    settle_hits: opts.settle_hits,
+                    l0: dx * n as f64,
+                    dx,
+                    max_integrations: opts.anderson_integrations.min(opts.max_integrations),
+                    cut: 1e-12,
+                    fd_delta: delta,
+                },
+            )?;
+            history = a.history;
+            converged = a.converged;
+            anderson_ritz = Some(a.ritz);
+            anderson_note = a.reason;
+            by_step = a.by_step;
+            (a.base, a.f_base)
+        }
+        Method::NewtonKrylov => {
+            for k in 0..m0 - 1 {
+                let c = cycle + 1 - m0 + k;
+                u = sh.map.apply(&u, c, stop)?.lambda;
+            }
+            let f = sh.apply(&u)?;
+            (u, f)
+        }
+    };
     let mut r = residual(&base, &f_base);
     let mut res = inf_norm(&r);
 
-    let mut history = Vec::new();
     let mut last_krylov: Option<Krylov> = None;
     let mut jv = 0usize;
-    let mut converged = false;
     let mut fallback_reason = None;
     let mut used_min_norm = false;
     let mut at_floor = false;
-    for it in 0..=opts.max_newton {
+    let newton_start = history.len();
+    for it in newton_start..=newton_start + opts.max_newton {
+        if converged {
+            break;
+        }
         let step_here = sh.step(&base, &f_base);
         if res.is_finite() && res <= tol {
             history.push(NewtonRecord {
@@ -299,7 +368,7 @@ pub fn solve(
             ));
             break;
         }
-        if it == opts.max_newton {
+        if it == newton_start + opts.max_newton {
             fallback_reason = Some(format!(
                 "no convergence in {} Newton iterations (residual {res:.2e} > tol {:.0e})",
                 opts.max_newton, tol
@@ -401,9 +470,10 @@ pub fn solve(
         }
     }
 
-    // multipliers from the last Krylov space; at a first-guess convergence, from a short
-    // Arnoldi run at the orbit
-    if last_krylov.is_none() && converged {
+    // multipliers from the last Krylov space (Newton's, else Anderson's difference pairs); at
+    // a first-guess convergence, from a short Arnoldi run at the orbit
+    let anderson_ritz = anderson_ritz.filter(|r| !r.is_empty() && last_krylov.is_none());
+    if last_krylov.is_none() && anderson_ritz.is_none() && converged {
         let b: Vec<f64> = (0..n).map(|e| (1.0 + e as f64).sin()).collect();
         let mut apply = |v: &[f64], out: &mut Vec<f64>| -> Result<(), SimError> {
             sh.jacobian_vector(&base, &f_base, delta, v, out)?;
@@ -416,6 +486,7 @@ pub fn solve(
         let mut m: Vec<Multiplier> = last_krylov
             .as_ref()
             .map(|k| k.ritz())
+            .or(anderson_ritz)
             .unwrap_or_default()
             .into_iter()
             .map(|t| {
@@ -508,9 +579,28 @@ pub fn solve(
              the tolerance {tol:.0e}; tighten numerics.rtol to go lower)"
         ));
     }
+    if by_step {
+        detail.push_str(&format!(
+            "; converged on the step: it and the length changed by at most {:.0e} (relative) \
+             over the last {} iterates (cycle residual {res:.1e})",
+            opts.step_rtol.unwrap_or(f64::NAN),
+            opts.settle_hits
+        ));
+    }
+    if let Some(why) = &anderson_note {
+        detail.push_str(&format!(
+            "; Anderson acceleration stopped ({why}) and Newton-Krylov continued from its best \
+             iterate"
+        ));
+    }
     let mut fallback_settle = None;
     let (step, method) = if converged {
-        (sh.step(&base, &f_base), "newton-krylov")
+        let method = match (opts.method, newton_start == history.len()) {
+            (Method::NewtonKrylov, _) => "newton-krylov",
+            (Method::Anderson, true) => "anderson",
+            (Method::Anderson, false) => "anderson+newton-krylov",
+        };
+        (sh.step(&base, &f_base), method)
     } else {
         // fall back to integrating periods from the best iterate until settled
         let l0 = sh.map.dx() * n as f64;
@@ -563,7 +653,10 @@ pub fn solve(
         cycle_residual: res,
         tol,
         period_integrations: sh.map.integrations,
-        initial_cycles: m0,
+        initial_cycles: match opts.method {
+            Method::Anderson => 0,
+            Method::NewtonKrylov => m0,
+        },
         newton_iterations,
         jacobian_vector_products: jv,
         shooting_cycle: cycle,
