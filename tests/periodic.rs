@@ -455,6 +455,7 @@ fn periodic_cost_candidates() {
             (10, Some(1e-6), 1),
             (10, Some(1e-6), 2),
             (10, Some(1e-7), 2),
+            (10, Some(1e-5), 2),
         ] {
             candidates.push((
                 format!("anderson m={window} step {step_rtol:?} x{hits}"),
