@@ -61,6 +61,9 @@
 //! - `plot` (default): the `plot` module, figures (plotters, png, the DejaVu font).
 //! - `parallel` (default): grid points on all cores (rayon); without it they run one after the
 //!   other with the same results.
+//! - `portable-math` (default): native builds take `exp`, `log`, `pow`, `tanh`, `sin`, … from
+//!   the `libm` crate, as the wasm32 standard library does ([`portable_math`]), so results
+//!   equal the browser explorer's bit for bit; without it, from the platform's maths library.
 //!
 //! `cargo build --lib --no-default-features` builds the core (scenario, physics, model,
 //! simulate, observe, quasistatic, compare, sweep) without any of them.
@@ -80,6 +83,8 @@ pub mod material;
 pub mod model;
 pub mod observe;
 pub mod parallel;
+// the C maths symbols over the libm crate, so native runs equal wasm32 ones bit for bit
+pub mod portable_math;
 // the periodic steady state by Newton-Krylov shooting (docs/periodic.md)
 pub mod periodic;
 pub mod physics;

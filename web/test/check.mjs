@@ -2,8 +2,8 @@
 // the gelcrawl CLI on the same scenario files:
 //   - the default scenario and a friction-locked one (s/w = 0.3): the steps, speed, closed-form
 //     step and locking verdict shown equal `gelcrawl run --json` (and `compare --json`) to the
-//     digits shown; the JSON the page exports equals the CLI's document to the last digit (all
-//     but the wall time); "Download scenario" gives a file `gelcrawl run` runs to those numbers;
+//     digits shown; the JSON the page exports equals the CLI's `--json` text byte for byte (the
+//     wall time masked), every number bit-equal; "Download scenario" gives a file `gelcrawl run` runs to those numbers;
 //   - a downloaded scenario loaded back into the page gives its inputs and the same run;
 //   - the animation draws: two screenshots of the playing canvas differ in their gel pixels;
 //   - bad input in a field is refused with the CLI's message for the same --set;
@@ -33,11 +33,12 @@ function cli(cwd, ...argv) {
   const r = spawnSync(path.resolve(args.bin), argv, { cwd, encoding: "utf8" });
   return { status: r.status, stdout: r.stdout, stderr: r.stderr };
 }
-function cliJson(cwd, ...argv) {
+function cliText(cwd, ...argv) {
   const r = cli(cwd, ...argv);
   if (r.status !== 0) throw new Error(`gelcrawl ${argv.join(" ")}: exit ${r.status}: ${r.stderr}`);
-  return JSON.parse(r.stdout);
+  return r.stdout;
 }
+const cliJson = (cwd, ...argv) => JSON.parse(cliText(cwd, ...argv));
 // the digits of `gelcrawl run`'s report (src/report.rs), written here independently of the page
 const fixed = (x, d) => (x === null || x === undefined ? "n/a" : x.toFixed(d));
 const digits = {
@@ -61,31 +62,25 @@ const difference = (a, b) => {
   const d = differences(a, b);
   return d.length ? `${d.length} differ, first ${d[0][0]}: ${JSON.stringify(d[0][1])} vs ${JSON.stringify(d[0][2])}` : null;
 };
-// The browser's libm (Rust's wasm32 port of musl's) and the native one (glibc) differ in the
-// last bit of some exp/ln/powf/tanh values; the adaptive time integrator carries those to about
-// 1e-11 relative in the steps and to more in roundoff-level diagnostics. So: texts, flags and
-// counts exactly (the velocity solve's total iteration count within 0.1 %), numbers within the
-// scenario's numerics.rtol (the integrator's relative tolerance), the force residual (a
-// roundoff-level diagnostic) only both below 1e-8 of the force scale.
-function numericDifferences(a, b, rtol) {
-  let maxRel = 0, at = "", maxStep = 0;
-  const bad = [];
-  const all = differences(a, b);
-  for (const [p, x, y] of all) {
-    if (p === ".solver.max_force_residual") {
-      if (!(x < 1e-8 && y < 1e-8)) bad.push(`${p}: ${x} vs ${y}`);
-    } else if (p === ".solver.velocity_iterations") {
-      if (!(Math.abs(x - y) <= 1e-3 * y)) bad.push(`${p}: ${x} vs ${y}`);
-    } else if (typeof x === "number" && typeof y === "number" && !(Number.isInteger(x) && Number.isInteger(y))) {
+// The exported JSON against the CLI's --json text, to the last digit: both are serde_json's
+// pretty-printed text of the same document, so they must be byte-equal once the wall time (the
+// one value that is measured, not computed) is masked. That holds because native builds take
+// exp/ln/powf/tanh/sin/... from the libm crate, the library the wasm32 standard library uses
+// (the `portable-math` feature, src/portable_math.rs); with glibc's the adaptive time stepping
+// turned last-bit differences into ~77 differing numbers per run (docs/web.md).
+const maskWall = (t) => t.replace(/("wall_time_s": )[^,\n}]+/g, "$1<masked>").trimEnd();
+function exactDifferences(exportedText, refText) {
+  const a = JSON.parse(exportedText), b = JSON.parse(refText);
+  // every leaf, numbers compared as f64 (Object.is: bit-equal, +0 and -0 distinct)
+  const leaves = differences(a, b);
+  let maxRel = 0, at = "";
+  for (const [p, x, y] of leaves) {
+    if (typeof x === "number" && typeof y === "number") {
       const rel = Math.abs(x - y) / Math.max(Math.abs(x), Math.abs(y));
       if (rel > maxRel) { maxRel = rel; at = p; }
-      if (/step_m$/.test(p)) maxStep = Math.max(maxStep, rel);
-      if (!(rel <= rtol)) bad.push(`${p}: ${x} vs ${y}`);
-    } else {
-      bad.push(`${p}: ${JSON.stringify(x)} vs ${JSON.stringify(y)}`);
     }
   }
-  return { maxRel, at, maxStep, bad, count: all.length };
+  return { textEqual: maskWall(exportedText) === maskWall(refText), leaves, maxRel, at };
 }
 
 // ---- the page
@@ -150,7 +145,7 @@ async function runPage(label) {
 }
 
 // the shown numbers against the CLI's on `file` (and the exported JSON, the command line)
-function compare(label, shown, exported, ref, closedForm, rtol) {
+function compare(label, shown, exportedText, ref, refText, closedForm) {
   const eq = (a, b, what) => check(a === b, `${label}: ${what} shown ${a}, CLI ${b}`);
   eq(shown.meanStep, digits.step(ref.mean_step_m), "mean step [cm/cycle]");
   eq(shown.steadyStep, digits.step(ref.mean_step_steady_m), "steady step [cm/cycle]");
@@ -162,11 +157,11 @@ function compare(label, shown, exported, ref, closedForm, rtol) {
   eq(shown.signChanges, String(ref.locking.max_sign_changes), "velocity sign changes");
   eq(shown.stepRatio, digits.ratio(ref.locking.step_ratio_last_first), "last/first step");
   eq(shown.cycleSteps.join(" "), ref.cycles.map((c) => digits.step(c.step_m)).join(" "), "steps per cycle [cm]");
-  const n = numericDifferences(exported, ref, rtol);
-  console.log(`${label}: exported JSON vs gelcrawl run --json: ${n.count} values differ; largest relative difference ` +
-    `${n.maxRel.toExponential(2)}${n.at ? ` (${n.at})` : ""}, of the steps ${n.maxStep.toExponential(2)}`);
-  check(n.bad.length === 0, `${label}: the exported JSON equals the CLI's: texts, flags, counts exactly, numbers within ` +
-    `rtol = ${rtol} (${n.count} of them not to the last digit)${n.bad.length ? `: ${n.bad.slice(0, 5).join("; ")}` : ""}`);
+  const n = exactDifferences(exportedText, refText);
+  const first = n.leaves.slice(0, 3).map(([p, x, y]) => `${p}: ${JSON.stringify(x)} vs ${JSON.stringify(y)}`).join("; ");
+  check(n.leaves.length === 0, `${label}: every value of the exported JSON is bit-equal to gelcrawl run --json's ` +
+    `(${n.leaves.length} differ${n.leaves.length ? `, largest relative difference ${n.maxRel.toExponential(2)} at ${n.at}; ${first}` : ""})`);
+  check(n.textEqual, `${label}: the exported JSON is byte-equal to gelcrawl run --json's text (the wall time masked)`);
 }
 
 async function scenarioCase(label, setup, expectLocked) {
@@ -174,20 +169,20 @@ async function scenarioCase(label, setup, expectLocked) {
   const shown = await runPage(label);
   check(shown.progress === 1, `${label}: the progress bar reached the end`);
   const exportedFile = await download("export", `${label}-export`);
-  const exported = JSON.parse(fs.readFileSync(exportedFile, "utf8"));
+  const exportedText = fs.readFileSync(exportedFile, "utf8");
   const tomlFile = await download("download", `${label}-scenario`);
   // the command line the page shows, run from the scenarios directory (a preset's file name)
   const argv = JSON.parse(await page.evaluate(() => JSON.stringify(["run", document.getElementById("cli").textContent])));
   const overrides = await page.evaluate(() => window.gelcrawl.overrides());
   const file = await page.evaluate(() => window.gelcrawl.state.file);
   const viaSet = cliJson(args.scenarios, "run", "--json", "--quiet", file, ...overrides.flatMap((o) => ["--set", o]));
-  const viaFile = cliJson(path.dirname(tomlFile), "run", "--json", "--quiet", path.basename(tomlFile));
+  const viaFileText = cliText(path.dirname(tomlFile), "run", "--json", "--quiet", path.basename(tomlFile));
+  const viaFile = JSON.parse(viaFileText);
   check(viaSet.locked === expectLocked, `${label}: the CLI finds locked = ${viaSet.locked} (${argv[1]})`);
   const d = difference(viaFile, viaSet);
   check(d === null, `${label}: the downloaded scenario runs in gelcrawl run to the same numbers as ${argv[1]}${d ? `: ${d}` : ""}`);
   const cf = cliJson(path.dirname(tomlFile), "compare", "--json", path.basename(tomlFile)).points[0].closed_form_step_m;
-  const rtol = Number(/^rtol = (\S+)/m.exec(fs.readFileSync(tomlFile, "utf8"))[1]);
-  compare(label, shown, exported, viaFile, cf, rtol);
+  compare(label, shown, exportedText, viaFile, viaFileText, cf);
   return { shown, tomlFile, ref: viaFile };
 }
 
