@@ -741,3 +741,54 @@ fn steps_plot_a_real_sweep() {
         );
     }
 }
+
+/// `optimize --plot`: one variable gives `optimize.svg/png` (the objective against the
+/// variable, the optimum marked) with every evaluation with a value in `optimize.csv`, equal
+/// to the `--json` document's evaluations; two variables give the map of the same name.
+#[test]
+fn optimize_figures_show_every_evaluation_and_the_optimum() {
+    for vary in [
+        vec!["geometry.confinement=0.2:0.8"],
+        vec!["geometry.confinement=0.2:0.8", "friction.s_over_w=0.4:0.6"],
+    ] {
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path().join("fig");
+        let mut a = vec!["optimize", "--json", "--grid", "3", "--max-local", "6"];
+        a.extend(FAST);
+        for v in &vary {
+            a.extend(["--vary", v]);
+        }
+        a.extend(["--plot", out.to_str().unwrap()]);
+        let o = gelcrawl(&a);
+        assert!(o.status.success(), "{vary:?}: {}", stderr(&o));
+        let doc: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        assert_eq!(
+            files_in(&out),
+            ["optimize.csv", "optimize.png", "optimize.svg"]
+        );
+        assert_figure(
+            &out,
+            "optimize",
+            &["coarse grid", "optimum:", "geometry.confinement"],
+        );
+        let csv = Csv::read(&out.join("optimize.csv"));
+        let evals = doc["evaluations"].as_array().unwrap();
+        let with_value: Vec<_> = evals.iter().filter(|e| e["value"].is_f64()).collect();
+        assert!(with_value.len() >= 9, "{} evaluations", with_value.len());
+        assert_eq!(csv.rows.len(), with_value.len());
+        let step = csv.numbers("step_cm");
+        let c = csv.numbers("geometry.confinement");
+        for ((e, s), c) in with_value.iter().zip(&step).zip(&c) {
+            let v = e["value"].as_f64().unwrap() * 100.0;
+            assert!(close(s.unwrap(), v, 1e-12), "{s:?} vs {v}");
+            assert!(close(c.unwrap(), e["x"][0].as_f64().unwrap(), 1e-12));
+        }
+        // the optimum is one of the points drawn
+        let opt = doc["value"].as_f64().unwrap() * 100.0;
+        assert!(opt.is_finite() && opt > 0.0, "optimum {opt}");
+        assert!(
+            step.iter().any(|s| close(s.unwrap(), opt, 1e-12)),
+            "{opt} not drawn"
+        );
+    }
+}

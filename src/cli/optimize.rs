@@ -3,7 +3,7 @@
 use super::{Failure, ScenarioArgs, emit_json_or, interrupt_flag};
 use clap::Args;
 use gelcrawl::compare::grid::format_number;
-use gelcrawl::optimize::{self, Goal, OptimizeOptions, OptimizeResult, Variable};
+use gelcrawl::optimize::{self, Goal, OptimizeOptions, OptimizeResult};
 use gelcrawl::scenario::ScenarioSource;
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -35,6 +35,10 @@ pub(super) struct OptimizeArgs {
     /// Write the optimal scenario (fully resolved) here.
     #[arg(long, short = 'o', value_name = "BEST.toml")]
     output: Option<PathBuf>,
+    /// Draw the objective at every evaluated design, the optimum marked (SVG, PNG, CSV), into
+    /// this directory.
+    #[arg(long, value_name = "DIR")]
+    plot: Option<PathBuf>,
     /// Worker threads (default: all cores).
     #[arg(long, short = 'j', value_name = "N")]
     jobs: Option<usize>,
@@ -44,46 +48,8 @@ pub(super) fn optimize(args: &OptimizeArgs) -> Result<(), Failure> {
     let loaded = super::load(&args.scenario)?;
     let source: ScenarioSource = loaded.source;
     let overrides = args.scenario.overrides.clone();
-    let mut variables = Vec::new();
-    for v in &args.vary {
-        let (key, range) = v.split_once('=').ok_or_else(|| {
-            Failure::input(format!(
-                "--vary {v:?}: expected KEY=MIN:MAX, e.g. geometry.confinement=0.05:1"
-            ))
-        })?;
-        let key = key.trim();
-        let (lo, hi) = range
-            .split_once(':')
-            .ok_or_else(|| Failure::input(format!("--vary {v:?}: expected MIN:MAX after the =")))?;
-        let value = |t: &str| {
-            gelcrawl::fit::spec::resolve_value(&source, &overrides, key, t.trim())
-                .map_err(|e| Failure::input(format!("--vary {v:?}: {e:#}")))
-        };
-        let (lower, unit) = value(lo)?;
-        let (upper, _) = value(hi)?;
-        if lower >= upper {
-            return Err(Failure::input(format!(
-                "--vary {v:?}: MIN = {} must be below MAX = {}",
-                format_number(lower),
-                format_number(upper)
-            )));
-        }
-        if variables.iter().any(|x: &Variable| x.key == key) {
-            return Err(Failure::input(format!("--vary {key} is given twice")));
-        }
-        variables.push(Variable {
-            key: key.to_string(),
-            lower,
-            upper,
-            unit,
-        });
-    }
-    if !(args.xtol > 0.0 && args.xtol < 1.0) {
-        return Err(Failure::input(format!(
-            "--xtol {} is out of range: expected 0 < xtol < 1",
-            args.xtol
-        )));
-    }
+    let variables = optimize::parse_variables(&source, &overrides, &args.vary)
+        .map_err(|e| Failure::input(format!("{e:#}")))?;
     if let Some(out) = &args.output
         && let Some(input) = &args.scenario.file
     {
@@ -126,6 +92,15 @@ pub(super) fn optimize(args: &OptimizeArgs) -> Result<(), Failure> {
             gelcrawl::scenario::to_resolved_toml(&s)
         );
         gelcrawl::atomic::write_file(out, text.as_bytes()).map_err(Failure::solver)?;
+    }
+    if let Some(dir) = &args.plot {
+        let figs = gelcrawl::plot::optimize::figures(&r).map_err(super::failure)?;
+        let inputs: Vec<&std::path::Path> =
+            args.scenario.file.iter().map(|p| p.as_path()).collect();
+        let written = gelcrawl::plot::write_all(dir, "", &figs, &inputs).map_err(super::failure)?;
+        for p in written {
+            warn!("wrote {}", p.display());
+        }
     }
     emit_json_or(args.json, &r, || report(&r))
 }

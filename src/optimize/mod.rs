@@ -72,6 +72,49 @@ pub struct Variable {
     pub unit: String,
 }
 
+/// The design variables of `--vary KEY=MIN:MAX` texts (bounds as numbers in SI or with a
+/// unit, e.g. "schedule.t_cold=1 min:4 min"), each bound checked as a value of its key in the
+/// base scenario with `overrides`; a key may appear once.
+pub fn parse_variables(
+    base: &ScenarioSource,
+    overrides: &[String],
+    texts: &[String],
+) -> Result<Vec<Variable>> {
+    let mut variables: Vec<Variable> = Vec::new();
+    for v in texts {
+        let (key, range) = v.split_once('=').ok_or_else(|| {
+            anyhow!("--vary {v:?}: expected KEY=MIN:MAX, e.g. geometry.confinement=0.05:1")
+        })?;
+        let key = key.trim();
+        let (lo, hi) = range
+            .split_once(':')
+            .ok_or_else(|| anyhow!("--vary {v:?}: expected MIN:MAX after the ="))?;
+        let value = |t: &str| {
+            crate::fit::spec::resolve_value(base, overrides, key, t.trim())
+                .map_err(|e| anyhow!("--vary {v:?}: {e:#}"))
+        };
+        let (lower, unit) = value(lo)?;
+        let (upper, _) = value(hi)?;
+        if lower >= upper {
+            bail!(
+                "--vary {v:?}: MIN = {} must be below MAX = {}",
+                format_number(lower),
+                format_number(upper)
+            );
+        }
+        if variables.iter().any(|x| x.key == key) {
+            bail!("--vary {key} is given twice");
+        }
+        variables.push(Variable {
+            key: key.to_string(),
+            lower,
+            upper,
+            unit,
+        });
+    }
+    Ok(variables)
+}
+
 pub struct OptimizeOptions<'a> {
     pub base: ScenarioSource,
     pub overrides: Vec<String>,
@@ -207,6 +250,9 @@ pub fn optimize(o: &OptimizeOptions) -> Result<OptimizeResult> {
     let d = o.variables.len();
     if d == 0 {
         bail!("no design variable: give at least one --vary KEY=MIN:MAX");
+    }
+    if !(o.xtol > 0.0 && o.xtol < 1.0) {
+        bail!("--xtol {} is out of range: expected 0 < xtol < 1", o.xtol);
     }
     if o.grid < 3 {
         bail!(

@@ -9,6 +9,7 @@
 
 pub mod fit;
 pub mod heatmap;
+pub mod optimize;
 pub mod profiles;
 pub mod run;
 pub mod steps;

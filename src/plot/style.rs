@@ -547,7 +547,7 @@ fn legend_sample<DB: DrawingBackend>(
 }
 
 /// Draws one marker centred at a pixel position of `area`.
-fn marker_at<DB: DrawingBackend>(
+pub(crate) fn marker_at<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     k: Scale,
     m: Marker,
