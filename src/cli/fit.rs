@@ -3,7 +3,7 @@
 use super::{Failure, emit_json_or, interrupt_flag};
 use clap::Args;
 use gelcrawl::compare::grid::format_number;
-use gelcrawl::fit::{self, Calibration, FitOptions, FitResult};
+use gelcrawl::fit::{self, Calibration, FitResult};
 use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::sync::atomic::Ordering;
@@ -62,21 +62,12 @@ pub(super) fn fit(args: &FitArgs) -> Result<(), Failure> {
     }
     let flag = interrupt_flag();
     let stop = move || flag.load(Ordering::SeqCst);
-    let (result, check) = gelcrawl::parallel::with_jobs(args.jobs, || {
-        let r = fit::fit(&FitOptions {
-            calibration: &cal,
-            stop: &stop,
-        })?;
-        let check = if args.check_gradient {
-            let theta: Vec<f64> = r.parameters.iter().map(|p| p.estimate).collect();
-            Some(fit::check_gradient(&cal, &theta, &stop)?)
-        } else {
-            None
-        };
-        Ok::<_, anyhow::Error>((r, check))
+    let report_doc = gelcrawl::parallel::with_jobs(args.jobs, || {
+        fit::fit_report(&cal, args.check_gradient, &stop)
     })
     .map_err(|e| Failure::input(format!("{e:#}")))?
     .map_err(|e| code_of(&e))?;
+    let result = &report_doc.fit;
     let theta: Vec<f64> = result.parameters.iter().map(|p| p.estimate).collect();
     if let Some(out) = &args.output {
         let s = cal
@@ -92,25 +83,17 @@ pub(super) fn fit(args: &FitArgs) -> Result<(), Failure> {
         gelcrawl::atomic::write_file(out, text.as_bytes()).map_err(Failure::solver)?;
     }
     if let Some(dir) = &args.plot {
-        let figs = gelcrawl::plot::fit::figures(&result).map_err(super::failure)?;
+        let figs = gelcrawl::plot::fit::figures(result).map_err(super::failure)?;
         let written = gelcrawl::plot::write_all(dir, "", &figs, &[args.file.as_path()])
             .map_err(super::failure)?;
         for p in written {
             warn!("wrote {}", p.display());
         }
     }
-    let summary = check.as_ref().map(|c| GradientSummary {
-        relative_difference: c.relative_difference.clone(),
-        forward_calls: c.forward_calls,
-        central_calls: c.central_calls,
-    });
-    let doc = JsonReport {
-        fit: &result,
-        gradient_check: summary.as_ref(),
-    };
-    emit_json_or(args.json, &doc, || {
-        let mut t = report(&result);
-        if let Some(c) = &summary {
+    let summary = report_doc.gradient_check.as_ref();
+    emit_json_or(args.json, &report_doc, || {
+        let mut t = report(result);
+        if let Some(c) = summary {
             t += "\ngradient check at the estimate: forward against central differences\n";
             for (j, p) in result.parameters.iter().enumerate() {
                 let _ = writeln!(
@@ -127,28 +110,13 @@ pub(super) fn fit(args: &FitArgs) -> Result<(), Failure> {
         }
         t
     })?;
-    for w in &result.warnings {
-        warn!("warning: {w}");
+    // the table ends with its WARNING lines; with --json they go to stderr as well, once
+    if args.json {
+        for w in &result.warnings {
+            warn!("warning: {w}");
+        }
     }
     Ok(())
-}
-
-/// The forward-against-central comparison of `--check-gradient`.
-#[derive(serde::Serialize)]
-struct GradientSummary {
-    /// Per parameter: max |forward − central| / max |central| over the residuals.
-    relative_difference: Vec<f64>,
-    forward_calls: usize,
-    central_calls: usize,
-}
-
-/// The `--json` document: the fit, and the gradient check when asked for.
-#[derive(serde::Serialize)]
-struct JsonReport<'a> {
-    #[serde(flatten)]
-    fit: &'a FitResult,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    gradient_check: Option<&'a GradientSummary>,
 }
 
 /// A value in report units: steps in cm, speeds in cm/min.

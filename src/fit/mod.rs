@@ -435,6 +435,52 @@ fn warnings(
     w
 }
 
+/// The forward-against-central comparison of a [`GradientCheck`], as reported.
+#[derive(Debug, Clone, Serialize)]
+pub struct GradientSummary {
+    /// Per parameter: max |forward − central| / max |central| over the residuals.
+    pub relative_difference: Vec<f64>,
+    pub forward_calls: usize,
+    pub central_calls: usize,
+}
+
+/// The document of `gelcrawl fit --json` (and of Python's `gelcrawl.fit`): the fit, and the
+/// gradient check at the estimate when asked for.
+#[derive(Debug, Clone, Serialize)]
+pub struct FitReport {
+    #[serde(flatten)]
+    pub fit: FitResult,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub gradient_check: Option<GradientSummary>,
+}
+
+/// [`fit`], then with `check_gradient` [`check_gradient`] at the estimate.
+pub fn fit_report(
+    c: &Calibration,
+    check: bool,
+    stop: &(dyn Fn() -> bool + Sync),
+) -> Result<FitReport> {
+    let r = fit(&FitOptions {
+        calibration: c,
+        stop,
+    })?;
+    let gradient_check = if check {
+        let theta: Vec<f64> = r.parameters.iter().map(|p| p.estimate).collect();
+        let g = check_gradient(c, &theta, stop)?;
+        Some(GradientSummary {
+            relative_difference: g.relative_difference,
+            forward_calls: g.forward_calls,
+            central_calls: g.central_calls,
+        })
+    } else {
+        None
+    };
+    Ok(FitReport {
+        fit: r,
+        gradient_check,
+    })
+}
+
 /// The Jacobian of the weighted residuals at `theta` by forward and by central differences,
 /// and the largest difference between them relative to the largest entry of each column.
 pub struct GradientCheck {
