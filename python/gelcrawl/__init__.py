@@ -15,7 +15,7 @@ Example::
     r.time_s, r.x_m                                  # samples, samples x nodes
 
 Entry points: :class:`Scenario`, :func:`run`, :func:`read_recording`, :func:`sweep`,
-:func:`compare`; errors: ``ValueError`` (bad input, the CLI's message naming the field) and
+:func:`compare`, :func:`periodic`, :func:`fit`, :func:`optimize`; errors: ``ValueError`` (bad input, the CLI's message naming the field) and
 :class:`SolverError` (the integration failed; where: ``t_min``, ``cycle``, ``phase``).
 """
 
@@ -42,6 +42,8 @@ __all__ = [
     "compare",
     "Comparison",
     "periodic",
+    "fit",
+    "optimize",
     "__version__",
 ]
 
@@ -453,3 +455,75 @@ def periodic(
     if overrides:
         s = s.with_overrides(overrides)
     return json.loads(_gelcrawl._periodic(s._s))
+
+
+def fit(
+    calibration: PathLike,
+    overrides: Overrides = None,
+    *,
+    check_gradient: bool = False,
+    jobs: Optional[int] = None,
+) -> Dict[str, Any]:
+    """Calibrate scenario parameters against measurements, as ``gelcrawl fit CALIBRATION
+    --json`` (docs/fit.md): ``calibration`` is a calibration file (``*.fit.toml``: the
+    parameters with bounds and start values, a base scenario, the observations), ``overrides``
+    apply to every run after the file's ``[set]`` (as ``--set``). Weighted bounded
+    Levenberg-Marquardt with a finite-difference Jacobian, its runs on ``jobs`` threads (None:
+    all cores). Returns the CLI's JSON document as a dict (SI units): ``parameters`` (estimate,
+    standard_error, bounds, at_bound), ``correlation``, ``observations`` (observed, sigma, model,
+    normalised_residual), ``chi_square``, ``condition_number``, ``warnings``, ``iterations``,
+    ``simulator_calls``, ``wall_time_s``; with ``check_gradient`` also ``gradient_check``
+    (forward against central differences at the estimate). The GIL is released while it runs;
+    Ctrl-C raises KeyboardInterrupt. Raises ``ValueError`` for bad input (the CLI's message,
+    naming the file, key or observation) and :class:`SolverError` when a simulation fails.
+    """
+    return json.loads(
+        _gelcrawl._fit(os.fspath(calibration), _overrides(overrides), check_gradient, jobs)
+    )
+
+
+def _vary(vary: Union[Mapping[str, Any], Sequence[str], str]) -> List[str]:
+    """``{"geometry.confinement": (0.05, 1), "schedule.t_cold": ("1 min", "4 min")}`` or
+    ``["KEY=MIN:MAX", ...]`` into the CLI's ``--vary KEY=MIN:MAX`` strings."""
+    if isinstance(vary, str):
+        return [vary]
+    if isinstance(vary, Mapping):
+        out = []
+        for k, v in vary.items():
+            if isinstance(v, str) or len(v) != 2:
+                raise ValueError(f"vary[{k!r}] = {v!r}: expected the bounds (min, max)")
+            out.append(f"{k}={_override_value(v[0])}:{_override_value(v[1])}")
+        return out
+    return [str(v) for v in vary]
+
+
+def optimize(
+    vary: Union[Mapping[str, Any], Sequence[str], str],
+    scenario: Union[Scenario, PathLike, Mapping[str, Any], None] = None,
+    overrides: Overrides = None,
+    *,
+    goal: str = "step",
+    grid: int = 5,
+    xtol: float = 0.005,
+    max_local: int = 40,
+    jobs: Optional[int] = None,
+) -> Dict[str, Any]:
+    """Maximise the steady step (``goal="step"``) or speed (``"speed"``) over design variables,
+    as ``gelcrawl optimize --vary KEY=MIN:MAX ... --json`` (docs/fit.md, "Optimisation"):
+    ``vary`` maps each scenario key to its bounds (numbers in SI or unit strings), e.g.
+    ``{"geometry.confinement": (0.05, 1)}``, or is a list of ``"KEY=MIN:MAX"`` strings; the rest
+    of ``scenario`` (default: the paper's c = 0.67, s/w = 0.5) with ``overrides`` stays fixed.
+    A coarse grid of ``grid`` points per variable, then Brent (one variable) or Nelder-Mead
+    (several) to ``xtol`` of each range in at most ``max_local`` runs, on ``jobs`` threads.
+    Returns the CLI's JSON document as a dict (SI units): ``optimum``, ``value``, ``run`` (the
+    run at the optimum), ``fall_off`` (each variable moved by +-5 % and +-10 % of its range),
+    ``evaluations``, the run counts and ``wall_time_s``. The GIL is released while it runs;
+    Ctrl-C raises KeyboardInterrupt. Raises ``ValueError`` for bad input (the CLI's message)
+    and :class:`SolverError` when the search cannot go on.
+    """
+    s = scenario if isinstance(scenario, Scenario) else Scenario(scenario)
+    if overrides:
+        s = s.with_overrides(overrides)
+    return json.loads(
+        _gelcrawl._optimize(s._s, _vary(vary), goal, grid, xtol, max_local, jobs)
+    )

@@ -110,3 +110,23 @@ def periodic(
     scenario: Union[Scenario, _Path, Mapping[str, Any], None] = None,
     overrides: Overrides = None,
 ) -> Dict[str, Any]: ...
+
+def fit(
+    calibration: _Path,
+    overrides: Overrides = None,
+    *,
+    check_gradient: bool = False,
+    jobs: Optional[int] = None,
+) -> Dict[str, Any]: ...
+
+def optimize(
+    vary: Union[Mapping[str, Any], Sequence[str], str],
+    scenario: Union[Scenario, _Path, Mapping[str, Any], None] = None,
+    overrides: Overrides = None,
+    *,
+    goal: str = "step",
+    grid: int = 5,
+    xtol: float = 0.005,
+    max_local: int = 40,
+    jobs: Optional[int] = None,
+) -> Dict[str, Any]: ...

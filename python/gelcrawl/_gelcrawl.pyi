@@ -64,4 +64,19 @@ def _compare(
     jobs: Optional[int] = None,
 ) -> str: ...
 def _periodic(scenario: Scenario) -> str: ...
+def _fit(
+    file: _Path,
+    overrides: Sequence[str] = (),
+    check_gradient: bool = False,
+    jobs: Optional[int] = None,
+) -> str: ...
+def _optimize(
+    scenario: Scenario,
+    vary: Sequence[str],
+    goal: str = "step",
+    grid: int = 5,
+    xtol: float = 0.005,
+    max_local: int = 40,
+    jobs: Optional[int] = None,
+) -> str: ...
 def version() -> str: ...

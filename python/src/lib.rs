@@ -721,6 +721,117 @@ fn _periodic(py: Python<'_>, scenario: &PyScenario) -> PyResult<String> {
     }
 }
 
+/// Runs `work` on a thread of its own with the GIL released, this thread looking at Python's
+/// signals every PROGRESS_EVERY of wall time meanwhile: a KeyboardInterrupt (Ctrl-C) raises the
+/// stop flag `work` polls and is returned instead of `work`'s result. (The library's fit and
+/// optimisation run their simulations on worker threads, where Python's signals cannot be
+/// looked at.)
+fn interruptible<T: Send>(
+    py: Python<'_>,
+    work: impl FnOnce(&(dyn Fn() -> bool + Sync)) -> T + Send,
+) -> PyResult<T> {
+    let flag = AtomicBool::new(false);
+    let (out, pending) = py.detach(|| {
+        std::thread::scope(|s| {
+            let flag = &flag;
+            let worker = s.spawn(move || work(&|| flag.load(Ordering::SeqCst)));
+            let mut pending = None;
+            let mut last = Instant::now();
+            while !worker.is_finished() {
+                std::thread::sleep(Duration::from_millis(5));
+                if pending.is_none() && last.elapsed() >= PROGRESS_EVERY {
+                    last = Instant::now();
+                    if let Err(e) = Python::attach(|py| py.check_signals()) {
+                        pending = Some(e);
+                        flag.store(true, Ordering::SeqCst);
+                    }
+                }
+            }
+            let out = worker
+                .join()
+                .unwrap_or_else(|p| std::panic::resume_unwind(p));
+            (out, pending)
+        })
+    });
+    match pending {
+        Some(e) => Err(e),
+        None => Ok(out),
+    }
+}
+
+/// _fit(file, overrides, check_gradient, jobs) -> str: `gelcrawl fit FILE --json`'s document
+/// (docs/fit.md): estimates with standard errors, correlations, residuals, condition,
+/// warnings, iterations and simulator runs; with check_gradient the forward-against-central
+/// comparison at the estimate.
+#[pyfunction]
+#[pyo3(signature = (file, overrides=Vec::new(), check_gradient=false, jobs=None))]
+fn _fit(
+    py: Python<'_>,
+    file: PathBuf,
+    overrides: Vec<String>,
+    check_gradient: bool,
+    jobs: Option<usize>,
+) -> PyResult<String> {
+    let cal = gelcrawl::fit::Calibration::from_file(&file, &overrides)
+        .map_err(|e| value_error(format!("{e:#}")))?;
+    let r = interruptible(py, |stop| {
+        gelcrawl::parallel::with_jobs(jobs, || {
+            gelcrawl::fit::fit_report(&cal, check_gradient, stop)
+        })
+    })?
+    .map_err(|e| value_error(format!("{e:#}")))?
+    .map_err(|e| anyhow_error(&e))?;
+    to_json(&r)
+}
+
+/// _optimize(scenario, vary, goal, grid, xtol, max_local, jobs) -> str: `gelcrawl optimize
+/// --json`'s document (docs/fit.md, "Optimisation"): the design within the `vary` bounds
+/// ("KEY=MIN:MAX") that maximises the steady step or speed, the run at it, the fall-off
+/// around it and every evaluation.
+#[pyfunction]
+#[pyo3(signature = (scenario, vary, goal="step", grid=5, xtol=0.005, max_local=40, jobs=None))]
+#[allow(clippy::too_many_arguments)]
+fn _optimize(
+    py: Python<'_>,
+    scenario: &PyScenario,
+    vary: Vec<String>,
+    goal: &str,
+    grid: usize,
+    xtol: f64,
+    max_local: usize,
+    jobs: Option<usize>,
+) -> PyResult<String> {
+    use gelcrawl::optimize::{Goal, OptimizeOptions};
+    let goal = Goal::parse(goal).ok_or_else(|| {
+        value_error(format!(
+            "goal = {goal:?} is not a goal: expected \"step\" or \"speed\""
+        ))
+    })?;
+    let base = scenario::ScenarioSource {
+        path: scenario.path.clone(),
+        text: scenario.text.clone(),
+    };
+    let overrides = scenario.overrides.clone();
+    let variables = gelcrawl::optimize::parse_variables(&base, &overrides, &vary)
+        .map_err(|e| value_error(format!("{e:#}")))?;
+    let r = interruptible(py, |stop| {
+        let opts = OptimizeOptions {
+            base,
+            overrides,
+            variables,
+            goal,
+            grid,
+            xtol,
+            max_local,
+            stop,
+        };
+        gelcrawl::parallel::with_jobs(jobs, || gelcrawl::optimize::optimize(&opts))
+    })?
+    .map_err(|e| value_error(format!("{e:#}")))?
+    .map_err(|e| anyhow_error(&e))?;
+    to_json(&r)
+}
+
 /// The gelcrawl library's version.
 #[pyfunction]
 fn version() -> &'static str {
@@ -736,6 +847,8 @@ fn _gelcrawl(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(_sweep, m)?)?;
     m.add_function(wrap_pyfunction!(_compare, m)?)?;
     m.add_function(wrap_pyfunction!(_periodic, m)?)?;
+    m.add_function(wrap_pyfunction!(_fit, m)?)?;
+    m.add_function(wrap_pyfunction!(_optimize, m)?)?;
     m.add_function(wrap_pyfunction!(version, m)?)?;
     Ok(())
 }
