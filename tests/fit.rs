@@ -178,7 +178,8 @@ fn recovers_three_parameters_without_and_with_noise() {
 /// Carlo of the standard errors"): 30 sets of seed 2017 gave 1.55, 1.20, 1.26, beyond that
 /// distribution's 5-95 % range 0.83-1.30 while the fits equal the linearised estimator to
 /// 0.5 % in scatter; 100 sets give 1.16, 1.20, 1.11 (5-95 %: 0.90-1.13); the largest remaining
-/// Gauss-Newton step is 3.8e-3 SE; mean chi-square 25.2 for 25 degrees of freedom.
+/// Gauss-Newton step is 3.8e-3 SE; mean chi-square 25.2 for 25 degrees of freedom. 30 sets
+/// of seed 15 (GELCRAWL_MC_SETS=30 GELCRAWL_MC_SEED=15): 0.95, 0.83, 0.98.
 #[test]
 #[ignore = "Monte Carlo of 100 fits, 10-30 min; cargo test --release --test fit -- --ignored --nocapture"]
 fn standard_errors_match_the_monte_carlo_scatter() {
