@@ -14,7 +14,9 @@
      C  the largest step at s/w = 0.5 (`gelcrawl optimize` over c in [0.05, 1]) lies at a
         confinement between 0.2 and 0.5.
 Extra --set overrides apply to every run (e.g. --set friction.stick=exact). The friction law
-used is printed. Prints a Markdown table on stdout; standard library only.
+used is printed; docs/fit.md runs the study with the law named both ways (--set
+friction.stick=exact and --set friction.stick=regularised), since the default may change.
+Prints a Markdown table on stdout; standard library only.
 """
 
 import argparse
