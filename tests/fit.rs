@@ -514,3 +514,26 @@ fn fit_warnings_print_once() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(err.matches(needle).count(), 1, "stderr with --json: {err}");
 }
+
+/// `optimize` whose every grid run fails (a budget of 20 steps per cycle ends each in cycle 1) is
+/// a solver failure: exit status 1, one message naming the first failed design and its cause.
+#[test]
+fn optimize_with_every_run_failing_exits_1() {
+    let o = gelcrawl(&[
+        "optimize",
+        "--set",
+        "numerics.max_steps=20",
+        "--vary",
+        "geometry.confinement=0.2:0.8",
+        "--grid",
+        "3",
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("every grid point failed; the first: geometry.confinement = 0.2"),
+        "{err}"
+    );
+    assert!(err.contains("max_steps"), "{err}");
+    assert!(o.stdout.is_empty());
+}

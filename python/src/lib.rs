@@ -45,6 +45,7 @@ fn anyhow_error(e: &anyhow::Error) -> PyErr {
         c.downcast_ref::<SimError>().is_some()
             || c.downcast_ref::<gelcrawl::compare::PointsFailed>()
                 .is_some()
+            || c.downcast_ref::<gelcrawl::optimize::GridFailed>().is_some()
     });
     if e.chain()
         .any(|c| c.downcast_ref::<gelcrawl::sweep::Interrupted>().is_some())

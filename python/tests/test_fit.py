@@ -103,3 +103,13 @@ def test_ctrl_c_interrupts_a_fit():
     with pytest.raises(KeyboardInterrupt):
         gelcrawl.fit(CALIBRATION, check_gradient=True, jobs=1)
     assert time.monotonic() - t0 < 2.5
+
+
+def test_optimize_with_every_run_failing_is_a_solver_error(cli):
+    # a budget of 20 steps per cycle ends every grid run in cycle 1: exit 1 / SolverError
+    args = ["--vary", "geometry.confinement=0.2:0.8", "--grid", "3"]
+    code, _, err = cli("optimize", "--set", "numerics.max_steps=20", *args)
+    assert code == 1
+    with pytest.raises(gelcrawl.SolverError) as e:
+        gelcrawl.optimize(["geometry.confinement=0.2:0.8"], overrides=["numerics.max_steps=20"], grid=3)
+    assert f"error: {e.value}" == err.strip()

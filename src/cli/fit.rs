@@ -35,9 +35,10 @@ pub(super) struct FitArgs {
 
 /// Exit 130 when interrupted, 1 when a simulation failed, 2 for bad input.
 pub(super) fn code_of(e: &anyhow::Error) -> Failure {
-    let sim = e
-        .chain()
-        .any(|c| c.downcast_ref::<gelcrawl::simulate::SimError>().is_some());
+    let sim = e.chain().any(|c| {
+        c.downcast_ref::<gelcrawl::simulate::SimError>().is_some()
+            || c.downcast_ref::<gelcrawl::optimize::GridFailed>().is_some()
+    });
     Failure {
         code: if fit::interrupted(e) {
             130

@@ -63,6 +63,14 @@ pub fn objective(
     Ok((value, run))
 }
 
+/// Every run of the coarse grid failed: a solver failure (the CLI's exit status 1), with the
+/// first run's message (where it failed and what to try).
+#[derive(Debug, thiserror::Error)]
+#[error("every grid point failed; the first: {first}")]
+pub struct GridFailed {
+    pub first: String,
+}
+
 /// A design variable: a scenario key and its bounds (SI).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Variable {
@@ -303,11 +311,8 @@ pub fn optimize(o: &OptimizeOptions) -> Result<OptimizeResult> {
         .filter_map(|(i, e)| e.value.map(|v| (i, v)))
         .max_by(|a, b| a.1.total_cmp(&b.1))
         .map(|(i, _)| i)
-        .ok_or_else(|| {
-            anyhow!(
-                "every grid point failed; the first: {}",
-                evaluations[0].error.clone().unwrap_or_default()
-            )
+        .ok_or_else(|| GridFailed {
+            first: evaluations[0].error.clone().unwrap_or_default(),
         })?;
     let x_grid = evaluations[best].x.clone();
     let ranges: Vec<f64> = o.variables.iter().map(|v| v.upper - v.lower).collect();
