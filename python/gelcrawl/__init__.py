@@ -519,7 +519,7 @@ def optimize(
     run at the optimum), ``fall_off`` (each variable moved by +-5 % and +-10 % of its range),
     ``evaluations``, the run counts and ``wall_time_s``. The GIL is released while it runs;
     Ctrl-C raises KeyboardInterrupt. Raises ``ValueError`` for bad input (the CLI's message)
-    and :class:`SolverError` when the search cannot go on.
+    and :class:`SolverError` when every run of the coarse grid fails (its first message).
     """
     s = scenario if isinstance(scenario, Scenario) else Scenario(scenario)
     if overrides:
