@@ -63,6 +63,14 @@ pub fn objective(
     Ok((value, run))
 }
 
+/// Every run of the coarse grid failed: a solver failure (the CLI's exit status 1), with the
+/// first run's message (where it failed and what to try).
+#[derive(Debug, thiserror::Error)]
+#[error("every grid point failed; the first: {first}")]
+pub struct GridFailed {
+    pub first: String,
+}
+
 /// A design variable: a scenario key and its bounds (SI).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Variable {
@@ -70,6 +78,49 @@ pub struct Variable {
     pub lower: f64,
     pub upper: f64,
     pub unit: String,
+}
+
+/// The design variables of `--vary KEY=MIN:MAX` texts (bounds as numbers in SI or with a
+/// unit, e.g. "schedule.t_cold=1 min:4 min"), each bound checked as a value of its key in the
+/// base scenario with `overrides`; a key may appear once.
+pub fn parse_variables(
+    base: &ScenarioSource,
+    overrides: &[String],
+    texts: &[String],
+) -> Result<Vec<Variable>> {
+    let mut variables: Vec<Variable> = Vec::new();
+    for v in texts {
+        let (key, range) = v.split_once('=').ok_or_else(|| {
+            anyhow!("--vary {v:?}: expected KEY=MIN:MAX, e.g. geometry.confinement=0.05:1")
+        })?;
+        let key = key.trim();
+        let (lo, hi) = range
+            .split_once(':')
+            .ok_or_else(|| anyhow!("--vary {v:?}: expected MIN:MAX after the ="))?;
+        let value = |t: &str| {
+            crate::fit::spec::resolve_value(base, overrides, key, t.trim())
+                .map_err(|e| anyhow!("--vary {v:?}: {e:#}"))
+        };
+        let (lower, unit) = value(lo)?;
+        let (upper, _) = value(hi)?;
+        if lower >= upper {
+            bail!(
+                "--vary {v:?}: MIN = {} must be below MAX = {}",
+                format_number(lower),
+                format_number(upper)
+            );
+        }
+        if variables.iter().any(|x| x.key == key) {
+            bail!("--vary {key} is given twice");
+        }
+        variables.push(Variable {
+            key: key.to_string(),
+            lower,
+            upper,
+            unit,
+        });
+    }
+    Ok(variables)
 }
 
 pub struct OptimizeOptions<'a> {
@@ -208,6 +259,9 @@ pub fn optimize(o: &OptimizeOptions) -> Result<OptimizeResult> {
     if d == 0 {
         bail!("no design variable: give at least one --vary KEY=MIN:MAX");
     }
+    if !(o.xtol > 0.0 && o.xtol < 1.0) {
+        bail!("--xtol {} is out of range: expected 0 < xtol < 1", o.xtol);
+    }
     if o.grid < 3 {
         bail!(
             "--grid {} is too coarse: expected at least 3 points per variable",
@@ -257,11 +311,8 @@ pub fn optimize(o: &OptimizeOptions) -> Result<OptimizeResult> {
         .filter_map(|(i, e)| e.value.map(|v| (i, v)))
         .max_by(|a, b| a.1.total_cmp(&b.1))
         .map(|(i, _)| i)
-        .ok_or_else(|| {
-            anyhow!(
-                "every grid point failed; the first: {}",
-                evaluations[0].error.clone().unwrap_or_default()
-            )
+        .ok_or_else(|| GridFailed {
+            first: evaluations[0].error.clone().unwrap_or_default(),
         })?;
     let x_grid = evaluations[best].x.clone();
     let ranges: Vec<f64> = o.variables.iter().map(|v| v.upper - v.lower).collect();
