@@ -1,5 +1,7 @@
 //! The right-hand side and the Jacobian of the reduced ODE allocate no heap memory once warm
-//! (the time stepper calls them thousands of times per run). Counted with a global allocator.
+//! (the time stepper calls them thousands of times per run). Counted with a global allocator,
+//! per thread: the test harness's own thread allocates when it reports a test running for over
+//! 60 s on a loaded machine, which a process-wide counter once took for the model's allocation.
 
 use diffsol::{
     NalgebraContext, NalgebraVec, NonLinearOp, NonLinearOpJacobian, OdeEquations, Vector,
@@ -10,21 +12,32 @@ use gelcrawl::model::Crawler;
 use gelcrawl::model::equations::CrawlerEquations;
 use gelcrawl::scenario::{Scenario, StickLaw};
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::cell::Cell;
 
 struct Counting;
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+thread_local! {
+    // const-initialised and without a destructor: safe to touch from inside the allocator
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+fn count() {
+    let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
+}
+
+fn allocations() -> usize {
+    ALLOCATIONS.with(Cell::get)
+}
 
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        count();
         unsafe { System.alloc(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
         unsafe { System.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        count();
         unsafe { System.realloc(ptr, layout, new_size) }
     }
 }
@@ -34,7 +47,7 @@ static GLOBAL: Counting = Counting;
 
 #[test]
 fn rhs_and_jacobian_do_not_allocate() {
-    // both stick laws (docs/friction.md), one after the other (the counter is global)
+    // both stick laws (docs/friction.md), one after the other
     for stick in [StickLaw::Regularised, StickLaw::Exact] {
         let n = 200;
         let mut s = Scenario::embedded_default();
@@ -47,13 +60,13 @@ fn rhs_and_jacobian_do_not_allocate() {
         let mut jac = ReducedJacobian::identity(n + 1, 0.0, NalgebraContext::default());
         eq.rhs().call_inplace(&x, 60.0, &mut out);
         eq.rhs().jacobian_inplace(&x, 60.0, &mut jac);
-        let before = ALLOCATIONS.load(Ordering::SeqCst);
+        let before = allocations();
         for k in 0..50 {
             let t = 30.0 + 4.0 * k as f64; // through the cold ramp, cold phase and into the hot ramp
             eq.rhs().call_inplace(&x, t, &mut out);
             eq.rhs().jacobian_inplace(&x, t, &mut jac);
         }
-        let after = ALLOCATIONS.load(Ordering::SeqCst);
+        let after = allocations();
         assert!(
             out.inner().iter().all(|v| v.is_finite()),
             "{stick:?}: solve failed"
