@@ -360,34 +360,86 @@ fn standard_errors_match_the_monte_carlo_scatter() {
 
 /// `optimize` over the confinement at s/w = 0.5 with the sweep's numerics finds the optimum of
 /// the fig. 8b sweep (scenarios/paper-fig8b.sweep.toml: grid optimum 0.45, refined 0.456)
-/// within the sweep's resolution (0.05), in fewer runs than the sweep's 20-point slice.
+/// within the sweep's resolution (0.05), in fewer runs than the sweep's 20-point slice, with
+/// each of the three steady states. Their optimal steps agree within 1 % (the least-squares
+/// step over cycles 2..8 carries the cycle-2 transient, 0.4 % below the settled step at the
+/// default), and the settled and periodic optima are the settled run's and the orbit's steps.
 #[test]
 fn optimum_confinement_matches_the_fig8b_sweep() {
-    use gelcrawl::optimize::{Goal, OptimizeOptions, Variable, optimize};
-    let r = optimize(&OptimizeOptions {
-        base: gelcrawl::scenario::ScenarioSource::embedded(),
-        overrides: vec!["friction.s_over_w=0.5".into()],
-        variables: vec![Variable {
-            key: "geometry.confinement".into(),
-            lower: 0.05,
-            upper: 1.0,
-            unit: String::new(),
-        }],
-        goal: Goal::Step,
-        grid: 5,
-        xtol: 0.005,
-        max_local: 40,
-        stop: &no_stop,
-    })
-    .unwrap();
-    let c = r.optimum[0];
-    assert!((c - 0.456).abs() < 0.05, "c* = {c}");
-    assert!(r.calls_to_optimum < 20, "{} runs", r.calls_to_optimum);
-    assert!(r.value.is_finite() && r.value > 0.004, "step {}", r.value);
-    // the optimum is a maximum: every fall-off point is lower
-    for f in &r.fall_off {
-        let v = f.value.expect("the fall-off runs succeed");
-        assert!(v <= r.value, "{} at {}: {v} > {}", f.key, f.x, r.value);
+    use gelcrawl::optimize::{Goal, OptimizeOptions, Steady, Variable, optimize};
+    let mut values = Vec::new();
+    for steady in [Steady::Lsq, Steady::Settled, Steady::Periodic] {
+        let r = optimize(&OptimizeOptions {
+            base: gelcrawl::scenario::ScenarioSource::embedded(),
+            overrides: vec!["friction.s_over_w=0.5".into()],
+            variables: vec![Variable {
+                key: "geometry.confinement".into(),
+                lower: 0.05,
+                upper: 1.0,
+                unit: String::new(),
+            }],
+            goal: Goal::Step,
+            steady,
+            grid: 5,
+            xtol: 0.005,
+            max_local: 40,
+            stop: &no_stop,
+        })
+        .unwrap();
+        let c = r.optimum[0];
+        assert!((c - 0.456).abs() < 0.05, "{steady:?}: c* = {c}");
+        assert!(
+            r.calls_to_optimum < 20,
+            "{steady:?}: {} runs",
+            r.calls_to_optimum
+        );
+        assert!(
+            r.value.is_finite() && r.value > 0.004,
+            "{steady:?}: step {}",
+            r.value
+        );
+        assert!(r.note.is_none(), "{steady:?}: {:?}", r.note);
+        // the optimum is a maximum: every fall-off point is lower
+        for f in &r.fall_off {
+            let v = f.value.expect("the fall-off runs succeed");
+            assert!(
+                v <= r.value,
+                "{steady:?}: {} at {}: {v} > {}",
+                f.key,
+                f.x,
+                r.value
+            );
+        }
+        match steady {
+            Steady::Lsq => assert_eq!(Some(r.value), r.run.mean_step_steady_m),
+            Steady::Settled => assert_eq!(Some(r.value), r.run.settled_step_m),
+            Steady::Periodic => {
+                let (s, _) = gelcrawl::scenario::ScenarioSource::embedded()
+                    .scenario(&[
+                        "friction.s_over_w=0.5".into(),
+                        format!(
+                            "geometry.confinement={}",
+                            gelcrawl::compare::grid::format_number(c)
+                        ),
+                    ])
+                    .unwrap();
+                let p = gelcrawl::periodic::solve(
+                    &s,
+                    &gelcrawl::periodic::PeriodicOptions::default(),
+                    &no_stop,
+                )
+                .unwrap();
+                assert!(p.converged, "{}", p.reading_detail);
+                assert_eq!(p.step_m, r.value);
+            }
+        }
+        values.push(r.value);
+    }
+    for v in &values {
+        assert!(
+            (v / values[1] - 1.0).abs() < 0.01,
+            "optimal steps {values:?}"
+        );
     }
 }
 

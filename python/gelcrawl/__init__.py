@@ -503,6 +503,7 @@ def optimize(
     overrides: Overrides = None,
     *,
     goal: str = "step",
+    steady: str = "lsq",
     grid: int = 5,
     xtol: float = 0.005,
     max_local: int = 40,
@@ -513,7 +514,9 @@ def optimize(
     ``vary`` maps each scenario key to its bounds (numbers in SI or unit strings), e.g.
     ``{"geometry.confinement": (0.05, 1)}``, or is a list of ``"KEY=MIN:MAX"`` strings; the rest
     of ``scenario`` (default: the paper's c = 0.67, s/w = 0.5) with ``overrides`` stays fixed.
-    A coarse grid of ``grid`` points per variable, then Brent (one variable) or Nelder-Mead
+    ``steady`` names the steady state, as ``--steady``: ``"lsq"`` (the least-squares step over
+    cycles 2..n), ``"settled"`` (the step once the settle criterion holds) or ``"periodic"``
+    (the periodic orbit's step). A coarse grid of ``grid`` points per variable, then Brent (one variable) or Nelder-Mead
     (several) to ``xtol`` of each range in at most ``max_local`` runs, on ``jobs`` threads.
     Returns the CLI's JSON document as a dict (SI units): ``optimum``, ``value``, ``run`` (the
     run at the optimum), ``fall_off`` (each variable moved by +-5 % and +-10 % of its range),
@@ -525,5 +528,5 @@ def optimize(
     if overrides:
         s = s.with_overrides(overrides)
     return json.loads(
-        _gelcrawl._optimize(s._s, _vary(vary), goal, grid, xtol, max_local, jobs)
+        _gelcrawl._optimize(s._s, _vary(vary), goal, steady, grid, xtol, max_local, jobs)
     )

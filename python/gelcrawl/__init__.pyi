@@ -125,6 +125,7 @@ def optimize(
     overrides: Overrides = None,
     *,
     goal: str = "step",
+    steady: str = "lsq",
     grid: int = 5,
     xtol: float = 0.005,
     max_local: int = 40,

@@ -74,6 +74,7 @@ def _optimize(
     scenario: Scenario,
     vary: Sequence[str],
     goal: str = "step",
+    steady: str = "lsq",
     grid: int = 5,
     xtol: float = 0.005,
     max_local: int = 40,

@@ -785,27 +785,33 @@ fn _fit(
     to_json(&r)
 }
 
-/// _optimize(scenario, vary, goal, grid, xtol, max_local, jobs) -> str: `gelcrawl optimize
+/// _optimize(scenario, vary, goal, steady, grid, xtol, max_local, jobs) -> str: `gelcrawl optimize
 /// --json`'s document (docs/fit.md, "Optimisation"): the design within the `vary` bounds
 /// ("KEY=MIN:MAX") that maximises the steady step or speed, the run at it, the fall-off
 /// around it and every evaluation.
 #[pyfunction]
-#[pyo3(signature = (scenario, vary, goal="step", grid=5, xtol=0.005, max_local=40, jobs=None))]
+#[pyo3(signature = (scenario, vary, goal="step", steady="lsq", grid=5, xtol=0.005, max_local=40, jobs=None))]
 #[allow(clippy::too_many_arguments)]
 fn _optimize(
     py: Python<'_>,
     scenario: &PyScenario,
     vary: Vec<String>,
     goal: &str,
+    steady: &str,
     grid: usize,
     xtol: f64,
     max_local: usize,
     jobs: Option<usize>,
 ) -> PyResult<String> {
-    use gelcrawl::optimize::{Goal, OptimizeOptions};
+    use gelcrawl::optimize::{Goal, OptimizeOptions, Steady};
     let goal = Goal::parse(goal).ok_or_else(|| {
         value_error(format!(
             "goal = {goal:?} is not a goal: expected \"step\" or \"speed\""
+        ))
+    })?;
+    let steady = Steady::parse(steady).ok_or_else(|| {
+        value_error(format!(
+            "steady = {steady:?} is not a steady state: expected \"lsq\", \"settled\" or \"periodic\""
         ))
     })?;
     let base = scenario::ScenarioSource {
@@ -821,6 +827,7 @@ fn _optimize(
             overrides,
             variables,
             goal,
+            steady,
             grid,
             xtol,
             max_local,

@@ -59,6 +59,22 @@ def test_optimize_equals_cli_json_to_the_last_digit(cli):
     assert without_wall_clock(again) == expected
 
 
+def test_optimize_on_the_periodic_orbit_equals_cli_json(cli):
+    code, out, err = cli(
+        "optimize", "--json", "--grid", "3", "--max-local", "4", "--steady", "periodic",
+        "--vary", "geometry.confinement=0.2:0.8", *FAST_SET,
+    )
+    assert code == 0, err
+    expected = without_wall_clock(json.loads(out))
+    got = gelcrawl.optimize(
+        {"geometry.confinement": (0.2, 0.8)}, overrides=FAST, steady="periodic", grid=3, max_local=4
+    )
+    assert without_wall_clock(got) == expected
+    assert got["steady"] == "periodic" and got["value"] > 0
+    with pytest.raises(ValueError, match="steady = 'orbit' is not a steady state"):
+        gelcrawl.optimize({"geometry.confinement": (0.2, 0.8)}, steady="orbit")
+
+
 BAD_FIT = {
     "missing file": lambda tmp: ([tmp / "none.fit.toml"], []),
     "unknown override": lambda tmp: ([CALIBRATION], ["friction.mu_infinity=1"]),

@@ -3,7 +3,7 @@
 use super::{Failure, ScenarioArgs, emit_json_or, interrupt_flag};
 use clap::Args;
 use gelcrawl::compare::grid::format_number;
-use gelcrawl::optimize::{self, Goal, OptimizeOptions, OptimizeResult};
+use gelcrawl::optimize::{self, Goal, OptimizeOptions, OptimizeResult, Steady};
 use gelcrawl::scenario::ScenarioSource;
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -20,6 +20,12 @@ pub(super) struct OptimizeArgs {
     /// What to maximise: the steady step per cycle or the steady speed.
     #[arg(long, default_value = "step", value_parser = ["step", "speed"])]
     goal: String,
+    /// Which steady state: `lsq`, the least-squares step over cycles 2..n of a run of the
+    /// scenario's cycles; `settled`, the step once the settle criterion holds
+    /// (schedule.settle_rtol, 1e-3 if unset; the cycles are the cap); `periodic`, the step of
+    /// the periodic orbit (as `run --periodic`).
+    #[arg(long, default_value = "lsq", value_parser = ["lsq", "settled", "periodic"])]
+    steady: String,
     /// Points per variable of the coarse grid.
     #[arg(long, default_value_t = 5)]
     grid: usize,
@@ -60,6 +66,7 @@ pub(super) fn optimize(args: &OptimizeArgs) -> Result<(), Failure> {
         .map_err(Failure::input)?;
     }
     let goal = Goal::parse(&args.goal).expect("clap checks the goal");
+    let steady = Steady::parse(&args.steady).expect("clap checks the steady state");
     let flag = interrupt_flag();
     let stop = move || flag.load(Ordering::SeqCst);
     let opts = OptimizeOptions {
@@ -67,6 +74,7 @@ pub(super) fn optimize(args: &OptimizeArgs) -> Result<(), Failure> {
         overrides,
         variables,
         goal,
+        steady,
         grid: args.grid,
         xtol: args.xtol,
         max_local: args.max_local,
@@ -120,8 +128,9 @@ fn report(r: &OptimizeResult) -> String {
     let keys: Vec<&str> = r.variables.iter().map(|v| v.key.as_str()).collect();
     let _ = writeln!(
         o,
-        "optimize {} over {} ({}, SI units)",
+        "optimize {} ({} steady state) over {} ({}, SI units)",
         r.goal.name(),
+        r.steady.name(),
         keys.join(", "),
         r.method
     );
@@ -136,11 +145,15 @@ fn report(r: &OptimizeResult) -> String {
         let x: Vec<String> = e.x.iter().map(|v| format!("{v:.6}")).collect();
         let _ = writeln!(
             o,
-            "{:<10} {:<40} {:>18} {}",
+            "{:<10} {:<40} {:>18} {}{}",
             e.stage,
             x.join(", "),
             value_text(r.goal, e.value),
-            if e.locked { "yes" } else { "no" }
+            if e.locked { "yes" } else { "no" },
+            e.note
+                .as_deref()
+                .map(|n| format!("  ({n})"))
+                .unwrap_or_default()
         );
     }
     let _ = writeln!(o, "\noptimum:");
@@ -166,6 +179,9 @@ fn report(r: &OptimizeResult) -> String {
         value_text(Goal::Step, run.mean_step_m),
         if run.locked { "locked" } else { "not locked" }
     );
+    if let Some(n) = &r.note {
+        let _ = writeln!(o, "  note: {n}");
+    }
     let _ = writeln!(
         o,
         "\nfall-off around the optimum (one variable moved, share of its range):"

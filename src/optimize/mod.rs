@@ -9,8 +9,9 @@
 //! simplex projected into the box). The optimum's run and the fall-off of the objective around
 //! it (each variable moved by ±5 % and ±10 % of its range) are reported.
 //!
-//! The objective of a scenario is [`objective`]: today the least-squares steady step of an
-//! ordinary run (docs/model.md §8); a periodic steady-state solver plugs in there.
+//! The objective of a scenario is [`objective`]: the steady step (or speed) that [`Steady`]
+//! names — the least-squares step of an ordinary run (docs/model.md §8), the settled step of a
+//! run stopped by the settle criterion, or the step of the periodic orbit (docs/periodic.md).
 
 use crate::compare::grid::format_number;
 use crate::scenario::{Scenario, ScenarioSource};
@@ -46,21 +47,119 @@ impl Goal {
     }
 }
 
-/// The objective of one scenario and the run that gave it: the one place where the steady
-/// state is computed (today: the least-squares slope of the centre over cycles 2..end of an
-/// ordinary run, `RunResult::mean_step_steady_m`).
+/// Which steady state the objective takes (docs/fit.md "Optimisation").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Steady {
+    /// The least-squares steady step over cycles 2..n of an ordinary run of the scenario's
+    /// `cycles` (`RunResult::mean_step_steady_m`).
+    Lsq,
+    /// The settled step of an ordinary run stopped by the settle criterion
+    /// (`schedule.settle_rtol`; [`SETTLE_RTOL`] when the scenario sets none, its `cycles` the
+    /// cap). A design that does not settle within the cap takes its least-squares step, and its
+    /// evaluation says so.
+    Settled,
+    /// The step of the periodic orbit (`periodic::solve`, default options). A design whose
+    /// orbit is not resolved takes the fallback integration's step, and its evaluation says so.
+    Periodic,
+}
+
+/// The settle tolerance of [`Steady::Settled`] when the scenario sets none: the relative
+/// cycle-to-cycle change at which, at the default rtol 1e-6, the step is settled to well below
+/// the cycle-to-cycle noise of the integrator (about 1e-4, docs/periodic.md).
+pub const SETTLE_RTOL: f64 = 1e-3;
+
+impl Steady {
+    pub fn parse(text: &str) -> Option<Steady> {
+        match text {
+            "lsq" => Some(Steady::Lsq),
+            "settled" => Some(Steady::Settled),
+            "periodic" => Some(Steady::Periodic),
+            _ => None,
+        }
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Steady::Lsq => "lsq",
+            Steady::Settled => "settled",
+            Steady::Periodic => "periodic",
+        }
+    }
+}
+
+/// The objective of one design.
+#[derive(Debug, Clone)]
+pub struct Objective {
+    pub value: f64,
+    /// The run's locking verdict; for [`Steady::Periodic`], a creeping or neutral orbit.
+    pub locked: bool,
+    /// Why the value is not the steady state asked for (not settled, orbit not resolved).
+    pub note: Option<String>,
+    /// The ordinary run that gave the value (None for [`Steady::Periodic`]).
+    pub run: Option<RunResult>,
+}
+
+/// The objective of scenario `s`: the one place where the steady state is computed.
 pub fn objective(
     s: &Scenario,
     goal: Goal,
+    steady: Steady,
     stop: &dyn Fn() -> bool,
-) -> Result<(f64, RunResult), simulate::SimError> {
-    let run = simulate::run(s, &mut |_: &simulate::StepEvent| Ok(()), stop)?;
-    let step = run.mean_step_steady_m.unwrap_or(0.0);
-    let value = match goal {
+) -> Result<Objective, simulate::SimError> {
+    let of_step = |step: f64, period: f64| match goal {
         Goal::Step => step,
-        Goal::Speed => step / run.period_s,
+        Goal::Speed => step / period,
     };
-    Ok((value, run))
+    let run_of = |s: &Scenario| simulate::run(s, &mut |_: &simulate::StepEvent| Ok(()), stop);
+    match steady {
+        Steady::Lsq => {
+            let run = run_of(s)?;
+            let value = of_step(run.mean_step_steady_m.unwrap_or(0.0), run.period_s);
+            Ok(Objective {
+                value,
+                locked: run.locked,
+                note: run.steady_note.clone(),
+                run: Some(run),
+            })
+        }
+        Steady::Settled => {
+            let mut s = s.clone();
+            s.schedule.settle_rtol = s.schedule.settle_rtol.or(Some(SETTLE_RTOL));
+            let run = run_of(&s)?;
+            let (step, note) = match run.settled_step_m {
+                Some(x) => (x, None),
+                None => (
+                    run.mean_step_steady_m.unwrap_or(0.0),
+                    Some(format!(
+                        "not settled within {} cycles: the least-squares step",
+                        run.cycles.len()
+                    )),
+                ),
+            };
+            Ok(Objective {
+                value: of_step(step, run.period_s),
+                locked: run.locked,
+                note,
+                run: Some(run),
+            })
+        }
+        Steady::Periodic => {
+            let p = crate::periodic::solve(s, &crate::periodic::PeriodicOptions::default(), stop)?;
+            use crate::periodic::Reading;
+            Ok(Objective {
+                value: of_step(p.step_m, p.period_s),
+                locked: matches!(p.reading, Reading::Creeping | Reading::NeutralFamily),
+                note: (!p.converged).then(|| {
+                    format!(
+                        "orbit not resolved: {}",
+                        p.fallback_reason.as_deref().unwrap_or(&p.reading_detail)
+                    )
+                }),
+                run: None,
+            })
+        }
+    }
 }
 
 /// Every run of the coarse grid failed: a solver failure (the CLI's exit status 1), with the
@@ -128,6 +227,8 @@ pub struct OptimizeOptions<'a> {
     pub overrides: Vec<String>,
     pub variables: Vec<Variable>,
     pub goal: Goal,
+    /// Which steady state the objective takes.
+    pub steady: Steady,
     /// Grid points per variable (≥ 3).
     pub grid: usize,
     /// Local search tolerance, relative to each variable's range.
@@ -145,6 +246,8 @@ pub struct Evaluation {
     pub value: Option<f64>,
     pub locked: bool,
     pub error: Option<String>,
+    /// Why the value is not the steady state asked for (see [`Objective::note`]).
+    pub note: Option<String>,
     /// "grid", "local" or "fall-off".
     pub stage: &'static str,
 }
@@ -164,11 +267,15 @@ pub struct FallOff {
 #[derive(Debug, Clone, Serialize)]
 pub struct OptimizeResult {
     pub goal: Goal,
+    pub steady: Steady,
     pub variables: Vec<Variable>,
     pub optimum: Vec<f64>,
     pub value: f64,
-    /// The run at the optimum.
+    /// The ordinary run at the optimum (of the scenario's cycles; with the settle criterion
+    /// for [`Steady::Settled`]).
     pub run: RunResult,
+    /// Why the optimum's value is not the steady state asked for.
+    pub note: Option<String>,
     pub fall_off: Vec<FallOff>,
     pub evaluations: Vec<Evaluation>,
     /// Runs of the grid and of the local search (the fall-off not included).
@@ -213,16 +320,17 @@ impl Evaluator<'_> {
         let s = self.scenario(x)?;
         self.calls.fetch_add(1, Ordering::Relaxed);
         let stop = || (self.o.stop)();
-        match objective(&s, self.o.goal, &stop) {
-            Ok((v, run)) => Ok((
+        match objective(&s, self.o.goal, self.o.steady, &stop) {
+            Ok(obj) => Ok((
                 Evaluation {
                     x: x.to_vec(),
-                    value: Some(v),
-                    locked: run.locked,
+                    value: Some(obj.value),
+                    locked: obj.locked,
                     error: None,
+                    note: obj.note,
                     stage,
                 },
-                Some(run),
+                obj.run,
             )),
             Err(e @ simulate::SimError::Interrupted { .. }) => Err(e.into()),
             Err(e) => Ok((
@@ -231,6 +339,7 @@ impl Evaluator<'_> {
                     value: None,
                     locked: false,
                     error: Some(format!("{}: {e}", self.describe(x))),
+                    note: None,
                     stage,
                 },
                 None,
@@ -365,7 +474,13 @@ pub fn optimize(o: &OptimizeOptions) -> Result<OptimizeResult> {
         });
     let s = ev.scenario(&bx)?;
     let stop = || (o.stop)();
-    let (value, run) = objective(&s, o.goal, &stop)?;
+    let best = objective(&s, o.goal, o.steady, &stop)?;
+    let (value, note) = (best.value, best.note);
+    // the run at the optimum: the objective's own, or an ordinary run beside the orbit
+    let run = match best.run {
+        Some(run) => run,
+        None => simulate::run(&s, &mut |_: &simulate::StepEvent| Ok(()), &stop)?,
+    };
     // the fall-off around it
     let mut moves = Vec::new();
     for (j, v) in o.variables.iter().enumerate() {
@@ -395,10 +510,12 @@ pub fn optimize(o: &OptimizeOptions) -> Result<OptimizeResult> {
     evaluations.extend(falls);
     Ok(OptimizeResult {
         goal: o.goal,
+        steady: o.steady,
         variables: o.variables.clone(),
         optimum: bx,
         value,
         run,
+        note,
         fall_off,
         evaluations,
         calls_to_optimum: grid_calls + local_calls,
