@@ -266,3 +266,198 @@ fn a_large_regularisation_does_not_make_a_crawling_run_locked() {
             .any(|w| w.contains("friction.v_eps"))
     );
 }
+
+/// The exact law's answer does not depend on the numerical knobs of its solve
+/// ([`CoulombParameters`]): at accepted states of a locked run (c = 0.67, s/w = 0.3), the
+/// velocity solve with each knob moved (complementarity constant, tolerances, the predictor's
+/// trigger, v_eps, levels, budget and creep threshold, the iteration cap, the front proposals
+/// on or off), from rest and from the run's own velocities, gives the run's velocities to
+/// 1e-9 of max |v| (the minimiser is unique; the knobs only change the path to it, and every
+/// path ends on an exact classification or a round-off residual of 1e-11). Same velocities at
+/// every state means the same right-hand side, hence the same time integration.
+#[test]
+fn the_exact_solution_does_not_depend_on_the_knobs_of_its_solve() {
+    use gelcrawl::model::coulomb::{COULOMB, CoulombParameters};
+    let s = scenario(&[
+        "friction.s_over_w=0.3",
+        "friction.stick=exact",
+        "schedule.cycles=2",
+        "numerics.elements=60",
+    ]);
+    let mut states: Vec<(f64, Vec<f64>, Vec<f64>)> = Vec::new();
+    let mut k = 0usize;
+    run_checked(&s, |e| {
+        k += 1;
+        if k.is_multiple_of(7) {
+            let snap = &e.snapshot;
+            states.push((snap.t, snap.lambda.to_vec(), snap.v.to_vec()));
+        }
+    });
+    assert!(states.len() > 30, "{} states", states.len());
+    let variants: Vec<(&str, CoulombParameters)> = vec![
+        (
+            "c_scale 0.1",
+            CoulombParameters {
+                c_scale: 0.1,
+                ..COULOMB
+            },
+        ),
+        (
+            "c_scale 10",
+            CoulombParameters {
+                c_scale: 10.0,
+                ..COULOMB
+            },
+        ),
+        (
+            "residual_tol 1e-13",
+            CoulombParameters {
+                residual_tol: 1e-13,
+                ..COULOMB
+            },
+        ),
+        (
+            "step_tol 1e-14",
+            CoulombParameters {
+                step_tol: 1e-14,
+                ..COULOMB
+            },
+        ),
+        (
+            "descent_slack 1e-10",
+            CoulombParameters {
+                descent_slack: 1e-10,
+                ..COULOMB
+            },
+        ),
+        (
+            "predictor_after 2",
+            CoulombParameters {
+                predictor_after: 2,
+                ..COULOMB
+            },
+        ),
+        (
+            "predictor_after 40",
+            CoulombParameters {
+                predictor_after: 40,
+                ..COULOMB
+            },
+        ),
+        (
+            "predictor_v_eps 1e-8",
+            CoulombParameters {
+                predictor_v_eps: 1e-8,
+                ..COULOMB
+            },
+        ),
+        (
+            "predictor_v_eps 1e-11",
+            CoulombParameters {
+                predictor_v_eps: 1e-11,
+                ..COULOMB
+            },
+        ),
+        (
+            "predictor_levels 8",
+            CoulombParameters {
+                predictor_levels: 8,
+                ..COULOMB
+            },
+        ),
+        (
+            "predictor_budget 10",
+            CoulombParameters {
+                predictor_budget: 10,
+                ..COULOMB
+            },
+        ),
+        (
+            "predictor_creep 3",
+            CoulombParameters {
+                predictor_creep: 3.0,
+                ..COULOMB
+            },
+        ),
+        (
+            "max_iterations 1000",
+            CoulombParameters {
+                max_iterations: 1000,
+                ..COULOMB
+            },
+        ),
+        (
+            "fronts off",
+            CoulombParameters {
+                fronts: 0,
+                ..COULOMB
+            },
+        ),
+        (
+            "fronts always",
+            CoulombParameters {
+                fronts: usize::MAX,
+                ..COULOMB
+            },
+        ),
+    ];
+    for (name, knobs) in variants {
+        let mut crawler = Crawler::new(&s);
+        crawler.params.coulomb = knobs;
+        let n = crawler.n;
+        let mut ws = Workspace::new(n);
+        for (t, lambda, v_run) in &states {
+            let vmax = v_run.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            assert!(vmax.is_finite() && vmax > 0.0);
+            for cold in [true, false] {
+                let mut v = if cold {
+                    vec![0.0; n + 1]
+                } else {
+                    v_run.clone()
+                };
+                crawler
+                    .solve_velocity(lambda, &crawler.forcing(*t), &mut v, &mut ws)
+                    .unwrap_or_else(|e| panic!("{name}, t {t}: {e}"));
+                let dev = v
+                    .iter()
+                    .zip(v_run)
+                    .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+                assert!(
+                    dev.is_finite() && dev <= 1e-9 * vmax,
+                    "{name}, t {t}, cold {cold}: |dv| {dev:e} of max |v| {vmax:e}"
+                );
+            }
+        }
+    }
+}
+
+/// The exact law does not use v_eps: the locked run's steps per cycle at v_eps = 1e-6 and
+/// 1e-10 m/s equal those at the default 1e-8 m/s within the tolerance (2 % or 1e-7 m,
+/// whichever is larger; in fact they are identical, v_eps only enters the predictor's
+/// regularised problem through nothing but `predictor_v_eps`).
+#[test]
+fn the_exact_steps_do_not_depend_on_v_eps() {
+    let steps = |v_eps: &str| -> Vec<f64> {
+        let s = scenario(&[
+            "friction.s_over_w=0.3",
+            "friction.stick=exact",
+            "schedule.cycles=4",
+            "numerics.elements=40",
+            &format!("friction.v_eps={v_eps} m/s"),
+        ]);
+        run_checked(&s, |_| {})
+            .cycles
+            .iter()
+            .map(|c| c.step_m)
+            .collect()
+    };
+    let base = steps("1e-8");
+    assert_eq!(base.len(), 4);
+    for v_eps in ["1e-6", "1e-10"] {
+        for (a, b) in steps(v_eps).iter().zip(&base) {
+            assert!(a.is_finite() && b.is_finite());
+            let tol = (0.02 * b.abs()).max(1e-7);
+            assert!((a - b).abs() <= tol, "v_eps {v_eps}: step {a:e} vs {b:e}");
+        }
+    }
+}

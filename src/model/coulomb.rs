@@ -76,6 +76,12 @@ pub struct CoulombParameters {
     pub predictor_creep: f64,
     /// Largest number of iterations (linear solves) of one velocity solve.
     pub max_iterations: usize,
+    /// Iterations (of each start) that begin with front proposals ([`walk_fronts`],
+    /// [`place_reversal`]): a stick/slip front then moves as far as the force balance asks in
+    /// one step instead of one node per step. A proposal whose step would raise Psi is dropped
+    /// for the plain step; after these iterations the plain globalised iteration goes on (a
+    /// proposal can flip a node at a tie back and forth). 0 turns them off.
+    pub fronts: usize,
 }
 
 /// The default knobs of the exact-stick solve (measured in docs/friction.md), the `coulomb`
@@ -91,6 +97,7 @@ pub const COULOMB: CoulombParameters = CoulombParameters {
     predictor_budget: 30,
     predictor_creep: 10.0,
     max_iterations: 200,
+    fronts: 4,
 };
 
 /// Which nodes at rest loaded beyond capacity a primal active-set direction releases.
@@ -101,6 +108,10 @@ enum Release {
     None,
     Worst,
 }
+
+/// Relative margin (of cap+ + cap-) by which a node's wall force must exceed its capacity for
+/// the front walk to release it: a tie left to the plain iteration.
+const WALK_MARGIN: f64 = 1e-9;
 
 /// Node classification codes stored in `Workspace::active`.
 pub const STUCK: i8 = 0;
@@ -229,19 +240,25 @@ fn line_curvature(c: &Coefficients, d: &[f64]) -> f64 {
 }
 
 /// The change of Psi of a full step d from v, and the magnitude of its terms (for the round-off
-/// slack of the descent test).
-fn full_step_change(c: &Coefficients, v: &[f64], d: &[f64], lambda: &[f64], a: f64) -> (f64, f64) {
+/// slack of the descent test), in one pass with the curvature d.H d of [`line_curvature`].
+fn full_step_change(c: &Coefficients, v: &[f64], d: &[f64], lambda: &[f64]) -> (f64, f64) {
     let n = c.force0.len();
+    let (visc, drag) = (&c.visc[..n], &c.node_drag[..=n]);
     let (cap_plus, cap_minus) = (&c.capacity_plus[..=n], &c.capacity_minus[..=n]);
     let (v, d, lambda) = (&v[..=n], &d[..=n], &lambda[..=n]);
-    let (mut change, mut size) = (0.5 * a, 0.5 * a);
+    let (mut a, mut change, mut size) = (0.0, 0.0, 0.0);
     for i in 0..=n {
+        if i < n {
+            let dd = d[i + 1] - d[i];
+            a += visc[i] * dd * dd;
+        }
+        a += drag[i] * d[i] * d[i];
         let dphi = phi_change(cap_plus[i], cap_minus[i], v[i], d[i]);
         let work = lambda[i] * d[i];
         change += dphi - work;
         size += dphi.abs() + work.abs();
     }
-    (change, size)
+    (change + 0.5 * a, size + 0.5 * a)
 }
 
 /// Exact minimisation of the convex, piecewise quadratic t -> Psi(v + t d) over t >= 0, applied
@@ -312,6 +329,239 @@ fn exact_line_search(
         }
     }
     Some(t_star)
+}
+
+/// The wall force node `j` at rest must supply when its left neighbour moves at `vl` and its
+/// right neighbour at `vr` (docs/model.md §7): F_j - F_(j-1) with F_e = force0_e + visc_e dv_e.
+#[inline(always)]
+fn rest_force(c: &Coefficients, j: usize, vl: f64, vr: f64) -> f64 {
+    let n = c.force0.len();
+    let right = if j < n {
+        c.force0[j] + c.visc[j] * vr
+    } else {
+        0.0
+    };
+    let left = if j > 0 {
+        c.force0[j - 1] + c.visc[j - 1] * vl
+    } else {
+        0.0
+    };
+    right - left
+}
+
+/// Release code of a node at rest whose wall force would be `lambda`: FORWARD or BACKWARD when
+/// it exceeds a capacity, STUCK otherwise.
+#[inline(always)]
+fn release_code(lambda: f64, cp: f64, cm: f64) -> i8 {
+    let margin = WALK_MARGIN * (cp + cm);
+    if lambda > cp + margin {
+        FORWARD
+    } else if lambda < -cm - margin {
+        BACKWARD
+    } else {
+        STUCK
+    }
+}
+
+/// Front walking (docs/friction.md): move every stick/slip front of the classification `active`
+/// as far as the force balance of its sliding block asks, in two O(N) passes. The wall forces
+/// of nodes inside a stuck block do not depend on the velocities (their elements carry only
+/// their elastic force), so the active-set iteration alone moves a front by one node per
+/// iteration, and the front moves by many nodes between two velocity solves at large N. Here
+/// the forward pass eliminates each sliding block downward (Thomas, on the velocity equations
+/// H v = -b - s cap of its nodes); at a block's last node, with the stuck node after it held at
+/// rest, the elimination gives that last node's velocity exactly, hence the wall force the next
+/// node must supply; if that exceeds its capacity the node is released and the block extended
+/// by one row, O(1). The backward pass does the same upward. Velocities beyond a stuck node are
+/// taken from v. Only the classification changes (and, for a released node, its row of the
+/// right-hand side `rhs`: the residual lambda_i -+ cap of the sliding equation, `lambda` the
+/// wall forces at v); the iteration verifies it like any other.
+fn walk_fronts(
+    c: &Coefficients,
+    v: &[f64],
+    active: &mut [i8],
+    rhs: &mut [f64],
+    lambda: &[f64],
+) -> bool {
+    let mut any = false;
+    let n = c.force0.len();
+    let (force0, visc) = (&c.force0[..n], &c.visc[..n]);
+    let (cap_plus, cap_minus, diag0) = (
+        &c.capacity_plus[..=n],
+        &c.capacity_minus[..=n],
+        &c.diag0[..=n],
+    );
+    let (v, active, rhs, lambda) = (&v[..=n], &mut active[..=n], &mut rhs[..=n], &lambda[..=n]);
+    let row_rhs = |i: usize, code: i8| {
+        let f = if i < n { force0[i] } else { 0.0 } - if i > 0 { force0[i - 1] } else { 0.0 };
+        if code == FORWARD {
+            f - cap_plus[i]
+        } else {
+            f + cap_minus[i]
+        }
+    };
+    let release = |i: usize, code: i8, active: &mut [i8], rhs: &mut [f64]| {
+        active[i] = code;
+        rhs[i] = if code == FORWARD {
+            lambda[i] - cap_plus[i]
+        } else {
+            lambda[i] + cap_minus[i]
+        };
+    };
+    // downward: rows 0..=n
+    let (mut dp, mut yp, mut prev_sliding) = (0.0, 0.0, false);
+    let (mut walked, mut walked_rhs) = (None, 0.0);
+    for i in 0..=n {
+        let code = active[i];
+        if code == STUCK {
+            prev_sliding = false;
+            continue;
+        }
+        let (mut d, mut y) = (diag0[i], row_rhs(i, code));
+        if prev_sliding {
+            let m = visc[i - 1] / dp;
+            d -= visc[i - 1] * m;
+            y += m * yp;
+        }
+        (dp, yp, prev_sliding) = (d, y, true);
+        if i < n && active[i + 1] == STUCK {
+            let vi = y / d;
+            if walked == Some(i) && vi * f64::from(code) <= 0.0 {
+                // released by the walk but it would move against its friction: at rest after
+                // all, and this front stops here
+                active[i] = STUCK;
+                rhs[i] = walked_rhs;
+                prev_sliding = false;
+                continue;
+            }
+            let vr = if i + 2 <= n { v[i + 2] } else { 0.0 };
+            let j = i + 1;
+            let code = release_code(rest_force(c, j, -vi, vr), cap_plus[j], cap_minus[j]);
+            if code != STUCK {
+                walked = Some(j);
+                any = true;
+                walked_rhs = rhs[j];
+                release(j, code, active, rhs);
+            }
+        }
+    }
+    // upward: rows n..=0
+    let (mut dp, mut yp, mut prev_sliding) = (0.0, 0.0, false);
+    let (mut walked, mut walked_rhs) = (None, 0.0);
+    for i in (0..=n).rev() {
+        let code = active[i];
+        if code == STUCK {
+            prev_sliding = false;
+            continue;
+        }
+        let (mut d, mut y) = (diag0[i], row_rhs(i, code));
+        if prev_sliding {
+            let m = visc[i] / dp;
+            d -= visc[i] * m;
+            y += m * yp;
+        }
+        (dp, yp, prev_sliding) = (d, y, true);
+        if i > 0 && active[i - 1] == STUCK {
+            let vi = y / d;
+            if walked == Some(i) && vi * f64::from(code) <= 0.0 {
+                // released by the walk but it would move against its friction: at rest after
+                // all, and this front stops here
+                active[i] = STUCK;
+                rhs[i] = walked_rhs;
+                prev_sliding = false;
+                continue;
+            }
+            let vl = if i >= 2 { -v[i - 2] } else { 0.0 };
+            let j = i - 1;
+            let code = release_code(rest_force(c, j, vl, vi), cap_plus[j], cap_minus[j]);
+            if code != STUCK {
+                walked = Some(j);
+                any = true;
+                walked_rhs = rhs[j];
+                release(j, code, active, rhs);
+            }
+        }
+    }
+    any
+}
+
+/// The classification with no node at rest and one reversal (backward then forward, or the
+/// reverse) leaves the chain's rigid translation to the lubrication drag alone: its step slides
+/// the whole chain at the net friction over the total drag (docs/friction.md). At the solution
+/// the wall forces sum to -drag sum v (free ends: the element forces telescope), about zero, so
+/// the node at rest where the motion reverses carries the net friction of the others. This
+/// places the reversal at the node r where that balance fits its capacities, -(sum of the
+/// others' sliding friction) in [-cap-_r, cap+_r], by one prefix-sum scan, and proposes that
+/// classification (a proposal only: the iteration verifies it). Returns whether it changed
+/// anything.
+fn place_reversal(
+    c: &Coefficients,
+    v: &[f64],
+    active: &mut [i8],
+    rhs: &mut [f64],
+    lambda: &[f64],
+) -> bool {
+    let n = c.force0.len();
+    let (cap_plus, cap_minus) = (&c.capacity_plus[..=n], &c.capacity_minus[..=n]);
+    let (v, active, rhs, lambda) = (&v[..=n], &mut active[..=n], &mut rhs[..=n], &lambda[..=n]);
+    let (first, last) = (active[0], active[n]);
+    if first == STUCK || last == STUCK || first == last {
+        return false;
+    }
+    let mut reversals = 0;
+    for i in 0..n {
+        if active[i] == STUCK {
+            return false;
+        }
+        reversals += usize::from(active[i] != active[i + 1]);
+    }
+    if reversals != 1 {
+        return false;
+    }
+    // the sliding friction s cap of node i on the side of the first or the last code
+    let force = |code: i8, i: usize| {
+        if code == FORWARD {
+            cap_plus[i]
+        } else {
+            -cap_minus[i]
+        }
+    };
+    // before: nodes < r with the first code; after: nodes > r with the last code
+    let mut after: f64 = (1..=n).map(|i| force(last, i)).sum();
+    let mut before = 0.0;
+    let mut found = None;
+    for r in 0..=n {
+        let others = before + after;
+        if -others <= cap_plus[r] && -others >= -cap_minus[r] {
+            found = Some(r);
+            break;
+        }
+        before += force(first, r);
+        if r < n {
+            after -= force(last, r + 1);
+        }
+    }
+    let Some(r) = found else {
+        return false;
+    };
+    for i in 0..=n {
+        let code = if i < r {
+            first
+        } else if i > r {
+            last
+        } else {
+            STUCK
+        };
+        if code != active[i] {
+            active[i] = code;
+            rhs[i] = match code {
+                FORWARD => lambda[i] - cap_plus[i],
+                BACKWARD => lambda[i] + cap_minus[i],
+                _ => -v[i],
+            };
+        }
+    }
+    true
 }
 
 /// Solve the active-set Newton system in place: `x` holds the right-hand side from
@@ -425,15 +675,29 @@ impl Crawler {
         let c = &ws.coef;
         let (v, d, lambda) = (&mut ws.v, &mut ws.step, &mut ws.grad);
         let (active, inv, breaks) = (&mut ws.active, &mut ws.work, &mut ws.breaks);
-        // (v, lambda, active, rhs in d) are kept consistent at the top of every iteration
+        // (v, lambda, active, rhs in d) are kept consistent at the top of every iteration,
+        // except that the front proposals may have changed `active` (and its rows of d)
         classify::<false>(c, v, active, d, lambda, p.c_scale);
+        // front proposals in the first `p.fronts` iterations only: from there on the plain
+        // globalised iteration, which cannot cycle (module comment)
+        let propose = |it: usize, v: &[f64], active: &mut [i8], d: &mut [f64], lambda: &[f64]| {
+            it < p.fronts
+                && (walk_fronts(c, v, active, d, lambda) | place_reversal(c, v, active, d, lambda))
+        };
+        let mut proposed = propose(0, v, active, d, lambda);
         for it in 0..max_iterations {
             let Some(dmax) = solve_active(c, active, d, inv) else {
                 return Err(VelocityError::Singular);
             };
-            let a = line_curvature(c, d);
-            let (change, size) = full_step_change(c, v, d, lambda, a);
-            if change <= p.descent_slack * size {
+            let (change, size) = full_step_change(c, v, d, lambda);
+            let descends = change <= p.descent_slack * size;
+            if !descends && proposed {
+                // the proposed fronts overshot: the plain active-set step instead
+                classify::<false>(c, v, active, d, lambda, p.c_scale);
+                proposed = false;
+                continue;
+            }
+            if descends {
                 // the full active-set step descends: take it
                 let mut vmax = 0.0f64;
                 for (x, dx) in v.iter_mut().zip(d.iter()) {
@@ -447,6 +711,7 @@ impl Crawler {
                 if !changed || (resid <= p.residual_tol && dmax <= p.step_tol * vmax) {
                     return Ok(it + 1);
                 }
+                proposed = propose(it + 1, v, active, d, lambda);
                 continue;
             }
             // the full step raises Psi: a projected search along the active-set direction, then
