@@ -29,6 +29,9 @@ pub struct Counters {
     pub velocity_solves: usize,
     /// Newton iterations summed over the velocity solves.
     pub velocity_iterations: usize,
+    /// Velocity solves that failed (no convergence, singular, inadmissible stretches); each
+    /// makes the time stepper retry with a smaller step.
+    pub velocity_failures: usize,
     /// Largest |force residual| / force scale over the accepted steps.
     pub max_force_residual: f64,
     pub wall_time_s: f64,

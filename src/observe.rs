@@ -150,6 +150,8 @@ pub struct CycleRecord {
     pub eps_front_swell: f64,
     /// Longest run of nodes stuck through the whole swelling phase [m of reference length].
     pub stuck_length_m: f64,
+    /// The same as a fraction of the reference length L0.
+    pub stuck_fraction: f64,
     /// Largest number of velocity sign changes seen at one instant of the cycle.
     pub max_sign_changes: usize,
 }
@@ -294,6 +296,7 @@ impl CycleTracker {
             eps_back_swell: self.eps_ends.0,
             eps_front_swell: self.eps_ends.1,
             stuck_length_m: stuck_nodes.saturating_sub(1) as f64 * self.dx,
+            stuck_fraction: stuck_nodes.saturating_sub(1) as f64 * self.dx / s.reference_length(),
             max_sign_changes: self.max_sign_changes,
         });
         self.centre_history.push(centre);

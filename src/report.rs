@@ -290,7 +290,7 @@ pub fn run_report(s: &Scenario, r: &RunResult) -> String {
     let _ = writeln!(
         o,
         "solver                        {}: {} steps, {} RHS, {} Jacobians, {} factorisations, {} Newton \
-         iterations, {:.1} velocity iterations/solve, max force residual {:.1e}, {:.3} s",
+         iterations, {:.1} velocity iterations/solve, {} failed velocity solves, max force residual {:.1e}, {:.3} s",
         st.method,
         st.steps,
         st.rhs_evals,
@@ -298,6 +298,7 @@ pub fn run_report(s: &Scenario, r: &RunResult) -> String {
         st.linear_solver_setups,
         st.newton_iterations,
         st.velocity_iterations as f64 / st.velocity_solves.max(1) as f64,
+        st.velocity_failures,
         st.max_force_residual,
         st.wall_time_s
     );

@@ -88,6 +88,7 @@ impl CrawlerEquations {
                 Ok(())
             }
             Err(e) => {
+                inner.counters.velocity_failures += 1;
                 // restart the next solve cold: the warm start may be what failed
                 inner.v.iter_mut().for_each(|x| *x = 0.0);
                 if inner.failure.is_none() {

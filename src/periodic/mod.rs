@@ -533,6 +533,7 @@ pub fn solve(
                 eps_back_swell: 0.0,
                 eps_front_swell: 0.0,
                 stuck_length_m: 0.0,
+                stuck_fraction: 0.0,
                 max_sign_changes: 0,
             });
             if ev.end_cycle(&cycles, l0) {
