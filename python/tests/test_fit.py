@@ -71,7 +71,7 @@ def test_optimize_on_the_periodic_orbit_equals_cli_json(cli):
     )
     assert without_wall_clock(got) == expected
     assert got["steady"] == "periodic" and got["value"] > 0
-    with pytest.raises(ValueError, match="steady = 'orbit' is not a steady state"):
+    with pytest.raises(ValueError, match='steady = "orbit" is not a steady state'):
         gelcrawl.optimize({"geometry.confinement": (0.2, 0.8)}, steady="orbit")
 
 
