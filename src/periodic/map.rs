@@ -118,6 +118,7 @@ impl PeriodMap {
         c.jacobian_evals += inner.counters.jacobian_evals;
         c.velocity_solves += inner.counters.velocity_solves;
         c.velocity_iterations += inner.counters.velocity_iterations;
+        c.velocity_failures += inner.counters.velocity_failures;
         Ok(outcome)
     }
 }
