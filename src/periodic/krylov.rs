@@ -155,33 +155,7 @@ impl Krylov {
 /// matrix (the right singular vector of the smallest singular value).
 fn ritz_residual(h: &DMatrix<f64>, closing: f64, re: f64, im: f64) -> f64 {
     let k = h.nrows();
-    let mut m = DMatrix::<f64>::zeros(2 * k, 2 * k);
-    for i in 0..k {
-        for j in 0..k {
-            let a = h[(i, j)] - if i == j { re } else { 0.0 };
-            let b = if i == j { -im } else { 0.0 };
-            // [a -b; b a] block form of the complex entry a + i b
-            m[(i, j)] = a;
-            m[(i, j + k)] = -b;
-            m[(i + k, j)] = b;
-            m[(i + k, j + k)] = a;
-        }
-    }
-    let svd = m.svd(false, true);
-    let Some(vt) = svd.v_t else {
-        return f64::NAN;
-    };
-    let (imin, _) =
-        svd.singular_values
-            .iter()
-            .enumerate()
-            .fold(
-                (0, f64::INFINITY),
-                |(bi, bs), (i, s)| {
-                    if *s < bs { (i, *s) } else { (bi, bs) }
-                },
-            );
-    let x = vt.row(imin);
+    let x = null_vector(h, re, im);
     let last = (x[k - 1].powi(2) + x[2 * k - 1].powi(2)).sqrt();
     let total = x.norm();
     closing.abs() * last / total.max(f64::MIN_POSITIVE)
@@ -248,6 +222,7 @@ fn null_vector(h: &DMatrix<f64>, re: f64, im: f64) -> DVector<f64> {
         for j in 0..k {
             let a = h[(i, j)] - if i == j { re } else { 0.0 };
             let b = if i == j { -im } else { 0.0 };
+            // [a -b; b a] block form of the complex entry a + i b
             m[(i, j)] = a;
             m[(i, j + k)] = -b;
             m[(i + k, j)] = b;

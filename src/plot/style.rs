@@ -797,6 +797,49 @@ pub fn viridis(t: f64) -> RGBColor {
     RGBColor(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
 }
 
+/// The viridis colour bar of a colour map: the scale over `range` with the axis `label`, drawn
+/// into `bar`, the strip to the right of the map (heat maps, the optimiser's 2-D figure).
+pub fn colour_bar<DB: DrawingBackend>(
+    bar: &DrawingArea<DB, Shift>,
+    k: Scale,
+    range: Range<f64>,
+    label: &str,
+) -> Result<(), String> {
+    let span = range.end - range.start;
+    let mut cb = ChartBuilder::on(bar)
+        .margin_top(k.px(10.0))
+        .margin_bottom(k.px(10.0) + k.px(64.0))
+        .margin_left(k.px(10.0))
+        .margin_right(k.px(30.0))
+        .right_y_label_area_size(k.px(100.0))
+        .build_cartesian_2d(0.0..1.0, range.clone())
+        .m()?;
+    cb.configure_mesh()
+        .disable_x_mesh()
+        .disable_x_axis()
+        .disable_y_mesh()
+        .y_desc(label)
+        .axis_desc_style(k.font(18.0))
+        .label_style(k.font(16.0))
+        .y_labels(8)
+        .set_all_tick_mark_size(k.px(6.0))
+        .y_label_formatter(&|v| tick_in(*v, span))
+        .axis_style(INK.stroke_width(k.upx(1.5)))
+        .draw()
+        .m()?;
+    let steps = 128;
+    let dv = span / steps as f64;
+    cb.draw_series((0..steps).map(|i| {
+        let v0 = range.start + i as f64 * dv;
+        Rectangle::new(
+            [(0.0, v0), (1.0, v0 + dv)],
+            viridis((i as f64 + 0.5) / steps as f64).filled(),
+        )
+    }))
+    .m()?;
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
