@@ -141,18 +141,18 @@ fn classify<const FACE: bool>(
     let (v, active, rhs) = (&v[..=n], &mut active[..=n], &mut rhs[..=n]);
     let lambda_out = &mut lambda_out[..=n];
     let mut changed = false;
-    let (mut resid, mut scale) = (0.0f64, 0.0f64);
+    let (mut resid, mut scale, mut scale_force) = (0.0f64, 0.0f64, 0.0f64);
     let mut left_force = 0.0;
     for i in 0..=n {
         let right_force = if i < n {
-            scale = scale.max(force0[i].abs());
+            scale_force = fmax(scale_force, force0[i].abs());
             force0[i] + visc[i] * (v[i + 1] - v[i])
         } else {
             0.0
         };
         let x = v[i];
         let (cp, cm) = (cap_plus[i], cap_minus[i]);
-        scale = scale.max(cp).max(cm);
+        scale = fmax(scale, fmax(cp, cm));
         // the force the wall must supply for balance: F_i - F_(i-1) - drag v
         let lambda = right_force - left_force - drag[i] * x;
         lambda_out[i] = lambda;
@@ -161,9 +161,9 @@ fn classify<const FACE: bool>(
         } else if x < 0.0 {
             (lambda + cm).abs()
         } else {
-            (lambda - cp).max(-cm - lambda).max(0.0)
+            fmax(fmax(lambda - cp, -cm - lambda), 0.0)
         };
-        resid = resid.max(r);
+        resid = fmax(resid, r);
         let t = if FACE {
             if x > 0.0 {
                 f64::INFINITY
@@ -192,7 +192,16 @@ fn classify<const FACE: bool>(
         rhs[i] = y;
         left_force = right_force;
     }
-    (changed, resid / scale.max(f64::MIN_POSITIVE))
+    let scale = fmax(fmax(scale, scale_force), f64::MIN_POSITIVE);
+    (changed, resid / scale)
+}
+
+/// max(a, b) in one instruction for the running maxima of the passes below (f64::max also
+/// orders NaNs, which costs several and chains them; the velocities' finiteness is checked by
+/// [`solve_active`]).
+#[inline(always)]
+fn fmax(a: f64, b: f64) -> f64 {
+    if a > b { a } else { b }
 }
 
 /// phi_i(x) = cap+ max(x, 0) + cap- max(-x, 0), the friction part of a node's potential.
@@ -567,50 +576,99 @@ fn place_reversal(
 /// Solve the active-set Newton system in place: `x` holds the right-hand side from
 /// [`classify`] and receives the step d. Rows of sliding nodes are those of H (diagonal
 /// diag0_i, off-diagonals -visc), rows of stuck nodes identity rows (d_i = -v_i). Thomas
-/// without pivoting (see the module comment); `inv` keeps the reciprocal pivots. Returns
-/// max |d_i|, or None on a zero or non-finite pivot.
+/// without pivoting (see the module comment), twisted like the regularised law's Newton
+/// direction (`velocity::newton_direction`): rows 0..m are eliminated downward and rows n..m
+/// upward in one interleaved loop, so two independent chains of divisions run at once, and
+/// the back substitution runs outward from the middle row m; `inv` keeps the reciprocal
+/// pivots. Returns max |d_i|, or None on a zero or non-finite pivot.
 fn solve_active(c: &Coefficients, active: &[i8], x: &mut [f64], inv: &mut [f64]) -> Option<f64> {
     let n = c.force0.len();
     let visc = &c.visc[..n];
     let diag0 = &c.diag0[..=n];
     let (active, x, inv) = (&active[..=n], &mut x[..=n], &mut inv[..=n]);
-    // forward elimination: row i has lower -visc_(i-1), upper -visc_i (identity if stuck)
-    let mut prev_inv = 0.0; // reciprocal pivot of row i - 1
-    let mut prev_y = 0.0; // eliminated right-hand side of row i - 1
-    let mut prev_upper = 0.0; // upper entry of row i - 1
-    for i in 0..=n {
-        let (d, y, upper) = if active[i] == STUCK {
-            (1.0, x[i], 0.0)
-        } else {
-            let m = if i > 0 { -visc[i - 1] * prev_inv } else { 0.0 };
-            (
-                diag0[i] - m * prev_upper,
-                x[i] - m * prev_y,
-                if i < n { -visc[i] } else { 0.0 },
-            )
-        };
-        let r = 1.0 / d;
-        inv[i] = r;
-        x[i] = y;
-        prev_inv = r;
-        prev_y = y;
-        prev_upper = upper;
-    }
-    // back substitution
-    let mut next = 0.0;
-    let mut dmax = 0.0f64;
-    for i in (0..=n).rev() {
-        let upper = if i < n && active[i] != STUCK {
-            -visc[i]
+    // row i: lower entry -visc_(i-1), upper -visc_i when sliding; identity row when stuck
+    let sliding = |i: usize| active[i] != STUCK;
+    let lower = |i: usize| {
+        if i > 0 && sliding(i) {
+            visc[i - 1]
         } else {
             0.0
-        };
-        let d = (x[i] - upper * next) * inv[i];
-        x[i] = d;
-        dmax = dmax.max(d.abs());
-        next = d;
+        }
+    };
+    let upper = |i: usize| if i < n && sliding(i) { visc[i] } else { 0.0 };
+    let diag = |i: usize| if sliding(i) { diag0[i] } else { 1.0 };
+    let m = n / 2;
+    // top chain: rows 0..m downward; the state is row i - 1's reciprocal pivot, eliminated
+    // right-hand side and upper entry (magnitudes: the matrix's off-diagonals are -visc)
+    let (mut inv_top, mut y_top, mut up_top) = (0.0, 0.0, 0.0);
+    // bottom chain: rows n..m+1 upward; row j + 1's reciprocal pivot, right-hand side, lower
+    let (mut inv_bot, mut y_bot, mut lo_bot) = (0.0, 0.0, 0.0);
+    for k in 0..m {
+        let i = k;
+        let f = lower(i) * inv_top;
+        y_top = x[i] + f * y_top;
+        inv_top = 1.0 / (diag(i) - f * up_top);
+        up_top = upper(i);
+        inv[i] = inv_top;
+        x[i] = y_top;
+        let j = n - k;
+        let f = upper(j) * inv_bot;
+        y_bot = x[j] + f * y_bot;
+        inv_bot = 1.0 / (diag(j) - f * lo_bot);
+        lo_bot = lower(j);
+        inv[j] = inv_bot;
+        x[j] = y_bot;
     }
-    dmax.is_finite().then_some(dmax)
+    if n - m > m {
+        // the bottom chain's extra row m + 1
+        let j = m + 1;
+        let f = upper(j) * inv_bot;
+        y_bot = x[j] + f * y_bot;
+        inv_bot = 1.0 / (diag(j) - f * lo_bot);
+        lo_bot = lower(j);
+        inv[j] = inv_bot;
+        x[j] = y_bot;
+    }
+    // the middle row takes both neighbours' eliminations
+    let (mut d_mid, mut y_mid) = (diag(m), x[m]);
+    if m > 0 {
+        let f = lower(m) * inv_top;
+        d_mid -= f * up_top;
+        y_mid += f * y_top;
+    }
+    if m < n {
+        let f = upper(m) * inv_bot;
+        d_mid -= f * lo_bot;
+        y_mid += f * y_bot;
+    }
+    let mid = y_mid / d_mid;
+    inv[m] = 1.0 / d_mid;
+    x[m] = mid;
+    let mut dmax = mid.abs();
+    // a zero or non-finite pivot anywhere shows in this sum (f64::max would drop a NaN)
+    let mut sum = mid;
+    // back substitution outward: d_i = (y_i + visc_i d_(i+1)) / pivot_i above the middle,
+    // d_j = (y_j + visc_(j-1) d_(j-1)) / pivot_j below it (zero couplings for stuck rows)
+    let (mut up, mut down) = (mid, mid);
+    for k in 1..=m {
+        let i = m - k;
+        up = (x[i] + upper(i) * up) * inv[i];
+        x[i] = up;
+        dmax = fmax(dmax, up.abs());
+        let j = m + k;
+        down = (x[j] + lower(j) * down) * inv[j];
+        x[j] = down;
+        dmax = fmax(dmax, down.abs());
+        sum += up + down;
+    }
+    if n - m > m {
+        let j = n;
+        down = (x[j] + lower(j) * down) * inv[j];
+        x[j] = down;
+        dmax = fmax(dmax, down.abs());
+        sum += down;
+    }
+    (dmax.is_finite() && sum.is_finite()).then_some(dmax)
 }
 
 impl Crawler {
@@ -702,7 +760,7 @@ impl Crawler {
                 let mut vmax = 0.0f64;
                 for (x, dx) in v.iter_mut().zip(d.iter()) {
                     *x += dx;
-                    vmax = vmax.max(x.abs());
+                    vmax = fmax(vmax, x.abs());
                 }
                 let (changed, resid) = classify::<false>(c, v, active, d, lambda, p.c_scale);
                 // done when the classification reproduces itself (the conditions hold
@@ -757,7 +815,7 @@ impl Crawler {
                 }
             }
             let (_, resid) = classify::<false>(c, v, active, d, lambda, p.c_scale);
-            let vmax = v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            let vmax = v.iter().fold(0.0f64, |m, x| fmax(m, x.abs()));
             match moved {
                 Some(step) if resid <= p.residual_tol && step <= p.step_tol * vmax => {
                     return Ok(it + 1);
