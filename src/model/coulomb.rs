@@ -237,15 +237,15 @@ fn line_curvature(c: &Coefficients, d: &[f64]) -> f64 {
     let n = c.force0.len();
     let (visc, drag) = (&c.visc[..n], &c.node_drag[..=n]);
     let d = &d[..=n];
-    let mut a = 0.0;
+    let (mut a_visc, mut a_drag) = (0.0, 0.0);
     for i in 0..=n {
         if i < n {
             let dd = d[i + 1] - d[i];
-            a += visc[i] * dd * dd;
+            a_visc += visc[i] * dd * dd;
         }
-        a += drag[i] * d[i] * d[i];
+        a_drag += drag[i] * d[i] * d[i];
     }
-    a
+    a_visc + a_drag
 }
 
 /// The change of Psi of a full step d from v, and the magnitude of its terms (for the round-off
@@ -255,19 +255,23 @@ fn full_step_change(c: &Coefficients, v: &[f64], d: &[f64], lambda: &[f64]) -> (
     let (visc, drag) = (&c.visc[..n], &c.node_drag[..=n]);
     let (cap_plus, cap_minus) = (&c.capacity_plus[..=n], &c.capacity_minus[..=n]);
     let (v, d, lambda) = (&v[..=n], &d[..=n], &lambda[..=n]);
-    let (mut a, mut change, mut size) = (0.0, 0.0, 0.0);
+    // independent accumulators: one chain of additions each, not two
+    let (mut a_visc, mut a_drag) = (0.0, 0.0);
+    let (mut change, mut size_phi, mut size_work) = (0.0, 0.0, 0.0);
     for i in 0..=n {
         if i < n {
             let dd = d[i + 1] - d[i];
-            a += visc[i] * dd * dd;
+            a_visc += visc[i] * dd * dd;
         }
-        a += drag[i] * d[i] * d[i];
+        a_drag += drag[i] * d[i] * d[i];
         let dphi = phi_change(cap_plus[i], cap_minus[i], v[i], d[i]);
         let work = lambda[i] * d[i];
         change += dphi - work;
-        size += dphi.abs() + work.abs();
+        size_phi += dphi.abs();
+        size_work += work.abs();
     }
-    (change + 0.5 * a, size + 0.5 * a)
+    let a = a_visc + a_drag;
+    (change + 0.5 * a, size_phi + size_work + 0.5 * a)
 }
 
 /// Exact minimisation of the convex, piecewise quadratic t -> Psi(v + t d) over t >= 0, applied
