@@ -855,3 +855,64 @@ impl Crawler {
         classify::<false>(c, v, active, scratch, lambda, COULOMB.c_scale).1
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The two-ended Thomas sweep of [`solve_active`] solves the active-set system (sliding
+    /// rows those of H, stuck rows identity rows) for every classification of chains of 1 to 7
+    /// elements (odd and even node counts: the middle row and the bottom chain's extra row), to
+    /// round-off: the system is diagonally dominant (the drag), so its condition number is
+    /// below max diag / min drag = 10 here, and 1e-13 of the largest term leaves room for it.
+    #[test]
+    fn solve_active_solves_the_active_set_system() {
+        for n in 1..=7usize {
+            let mut c = Coefficients::new(n);
+            for e in 0..n {
+                c.visc[e] = 1.0 + 0.37 * e as f64 + 0.11 * (e * e % 5) as f64;
+            }
+            for i in 0..=n {
+                c.node_drag[i] = 0.5 + 0.05 * i as f64;
+                let left = if i > 0 { c.visc[i - 1] } else { 0.0 };
+                let right = if i < n { c.visc[i] } else { 0.0 };
+                c.diag0[i] = left + right + c.node_drag[i];
+            }
+            let rhs: Vec<f64> = (0..=n).map(|i| (1.3 * i as f64 + 0.7).sin()).collect();
+            for pattern in 0u32..(1 << (n + 1)) {
+                let active: Vec<i8> = (0..=n)
+                    .map(|i| {
+                        if pattern >> i & 1 == 1 {
+                            STUCK
+                        } else {
+                            FORWARD
+                        }
+                    })
+                    .collect();
+                let mut x = rhs.clone();
+                let mut inv = vec![0.0; n + 1];
+                let dmax = solve_active(&c, &active, &mut x, &mut inv).expect("regular system");
+                let largest = x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+                assert!(
+                    dmax.is_finite() && dmax == largest,
+                    "n = {n}, pattern {pattern:b}"
+                );
+                for i in 0..=n {
+                    let row = if active[i] == STUCK {
+                        x[i]
+                    } else {
+                        let lower = if i > 0 { c.visc[i - 1] * x[i - 1] } else { 0.0 };
+                        let upper = if i < n { c.visc[i] * x[i + 1] } else { 0.0 };
+                        c.diag0[i] * x[i] - lower - upper
+                    };
+                    let scale = c.diag0[i] * largest + 1.0;
+                    assert!(
+                        (row - rhs[i]).abs() <= 1e-13 * scale,
+                        "n = {n}, pattern {pattern:b}, row {i}: {row} against {}",
+                        rhs[i]
+                    );
+                }
+            }
+        }
+    }
+}
