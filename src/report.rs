@@ -121,21 +121,12 @@ pub fn derived_report(s: &Scenario, d: &Derived) -> String {
         d.zeta_cold_pa_s,
         d.zeta_hot_pa_s
     );
-    let source = match s.friction.law {
-        FrictionLaw::Ratchet { s_over_w, .. } => format!("ratchet s/w = {s_over_w} (eqs. 4.1-4.2)"),
-        FrictionLaw::Explicit { .. } => "given explicitly".to_string(),
-    };
     let _ = writeln!(
         o,
-        "friction       mu+ = {:.4}, mu- = {:.4}, {source}; {} stick{}",
+        "friction       mu+ = {:.4}, mu- = {:.4}, {}",
         d.mu_plus,
         d.mu_minus,
-        s.friction.stick.name(),
-        match s.friction.stick {
-            crate::scenario::StickLaw::Regularised =>
-                format!(", v_eps = {:.1e} m/s", s.friction.v_eps),
-            crate::scenario::StickLaw::Exact => String::new(),
-        }
+        friction_line(s)
     );
     let _ = writeln!(o, "schedule       {}", schedule_line(s));
     let _ = writeln!(
@@ -188,6 +179,21 @@ pub fn settle_line(r: &RunResult) -> String {
     }
 }
 
+/// Where the friction coefficients come from and which stick law ran (docs/friction.md).
+fn friction_line(s: &Scenario) -> String {
+    let source = match s.friction.law {
+        FrictionLaw::Ratchet { s_over_w, .. } => format!("ratchet s/w = {s_over_w} (eqs. 4.1-4.2)"),
+        FrictionLaw::Explicit { .. } => "given explicitly".to_string(),
+    };
+    let stick = match s.friction.stick {
+        crate::scenario::StickLaw::Regularised => {
+            format!(", v_eps = {:.1e} m/s", s.friction.v_eps)
+        }
+        crate::scenario::StickLaw::Exact => String::new(),
+    };
+    format!("{source}; {} stick{stick}", s.friction.stick.name())
+}
+
 /// The per-cycle table and summary of a run (`gelcrawl run`).
 pub fn run_report(s: &Scenario, r: &RunResult) -> String {
     let mut o = String::new();
@@ -204,6 +210,7 @@ pub fn run_report(s: &Scenario, r: &RunResult) -> String {
         d.eps_swollen
     );
     let _ = writeln!(o, "schedule: {}", schedule_line(s));
+    let _ = writeln!(o, "friction: {}", friction_line(s));
     for w in &d.warnings {
         let _ = writeln!(o, "warning: {w}");
     }
@@ -316,6 +323,7 @@ pub fn periodic_report(s: &Scenario, r: &PeriodicResult) -> String {
     };
     let _ = writeln!(o, "{}: periodic orbit by {by}", s.name);
     let _ = writeln!(o, "schedule: {}", schedule_line(s));
+    let _ = writeln!(o, "friction: {}", friction_line(s));
     let _ = writeln!(o);
     let _ = writeln!(
         o,

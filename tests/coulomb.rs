@@ -255,7 +255,10 @@ fn the_globalised_solve_converges_from_a_cold_start() {
 /// as a stuck core (the absolute 10 v_eps said FRICTION-LOCKED here).
 #[test]
 fn a_large_regularisation_does_not_make_a_crawling_run_locked() {
-    let r = run_checked(&scenario(&["friction.v_eps=1e-5 m/s"]), |_| {});
+    let r = run_checked(
+        &scenario(&["friction.stick=regularised", "friction.v_eps=1e-5 m/s"]),
+        |_| {},
+    );
     let step = r.mean_step_steady_m.expect("steady step");
     assert!(step > 1e-3, "the crawler moves: {step:e} m per cycle");
     assert!(!r.locked, "stuck fraction {}", r.locking.stuck_fraction);

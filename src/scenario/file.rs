@@ -710,7 +710,7 @@ fn resolve_friction(f: &FrictionFile) -> Result<Friction, ScenarioError> {
     };
     Ok(Friction {
         law,
-        stick: match f.stick.unwrap_or(StickName::Regularised) {
+        stick: match f.stick.unwrap_or(StickName::Exact) {
             StickName::Exact => StickLaw::Exact,
             StickName::Regularised => StickLaw::Regularised,
         },
