@@ -396,6 +396,22 @@ fn walk_fronts(
     rhs: &mut [f64],
     lambda: &[f64],
 ) -> bool {
+    let down = walk_pass(c, v, active, rhs, lambda, true);
+    let up = walk_pass(c, v, active, rhs, lambda, false);
+    down || up
+}
+
+/// One pass of [`walk_fronts`]: rows 0..=n downward (`down`), else n..=0 upward. "Previous"
+/// and "next" are in the pass's direction; the element between row i and the previous row is
+/// i - 1 downward and i upward.
+fn walk_pass(
+    c: &Coefficients,
+    v: &[f64],
+    active: &mut [i8],
+    rhs: &mut [f64],
+    lambda: &[f64],
+    down: bool,
+) -> bool {
     let mut any = false;
     let n = c.force0.len();
     let (force0, visc) = (&c.force0[..n], &c.visc[..n]);
@@ -413,86 +429,58 @@ fn walk_fronts(
             f + cap_minus[i]
         }
     };
-    let release = |i: usize, code: i8, active: &mut [i8], rhs: &mut [f64]| {
-        active[i] = code;
-        rhs[i] = if code == FORWARD {
-            lambda[i] - cap_plus[i]
+    let (mut dp, mut yp, mut prev_sliding) = (0.0, 0.0, false);
+    let (mut walked, mut walked_rhs) = (None, 0.0);
+    for k in 0..=n {
+        let i = if down { k } else { n - k };
+        let code = active[i];
+        if code == STUCK {
+            prev_sliding = false;
+            continue;
+        }
+        let (mut d, mut y) = (diag0[i], row_rhs(i, code));
+        if prev_sliding {
+            let e = if down { i - 1 } else { i };
+            let m = visc[e] / dp;
+            d -= visc[e] * m;
+            y += m * yp;
+        }
+        (dp, yp, prev_sliding) = (d, y, true);
+        let next = if down {
+            (i < n).then(|| i + 1)
         } else {
-            lambda[i] + cap_minus[i]
+            i.checked_sub(1)
         };
-    };
-    // downward: rows 0..=n
-    let (mut dp, mut yp, mut prev_sliding) = (0.0, 0.0, false);
-    let (mut walked, mut walked_rhs) = (None, 0.0);
-    for i in 0..=n {
-        let code = active[i];
-        if code == STUCK {
+        let Some(j) = next.filter(|&j| active[j] == STUCK) else {
+            continue;
+        };
+        let vi = y / d;
+        if walked == Some(i) && vi * f64::from(code) <= 0.0 {
+            // released by the walk but it would move against its friction: at rest after
+            // all, and this front stops here
+            active[i] = STUCK;
+            rhs[i] = walked_rhs;
             prev_sliding = false;
             continue;
         }
-        let (mut d, mut y) = (diag0[i], row_rhs(i, code));
-        if prev_sliding {
-            let m = visc[i - 1] / dp;
-            d -= visc[i - 1] * m;
-            y += m * yp;
-        }
-        (dp, yp, prev_sliding) = (d, y, true);
-        if i < n && active[i + 1] == STUCK {
-            let vi = y / d;
-            if walked == Some(i) && vi * f64::from(code) <= 0.0 {
-                // released by the walk but it would move against its friction: at rest after
-                // all, and this front stops here
-                active[i] = STUCK;
-                rhs[i] = walked_rhs;
-                prev_sliding = false;
-                continue;
-            }
-            let vr = if i + 2 <= n { v[i + 2] } else { 0.0 };
-            let j = i + 1;
-            let code = release_code(rest_force(c, j, -vi, vr), cap_plus[j], cap_minus[j]);
-            if code != STUCK {
-                walked = Some(j);
-                any = true;
-                walked_rhs = rhs[j];
-                release(j, code, active, rhs);
-            }
-        }
-    }
-    // upward: rows n..=0
-    let (mut dp, mut yp, mut prev_sliding) = (0.0, 0.0, false);
-    let (mut walked, mut walked_rhs) = (None, 0.0);
-    for i in (0..=n).rev() {
-        let code = active[i];
-        if code == STUCK {
-            prev_sliding = false;
-            continue;
-        }
-        let (mut d, mut y) = (diag0[i], row_rhs(i, code));
-        if prev_sliding {
-            let m = visc[i] / dp;
-            d -= visc[i] * m;
-            y += m * yp;
-        }
-        (dp, yp, prev_sliding) = (d, y, true);
-        if i > 0 && active[i - 1] == STUCK {
-            let vi = y / d;
-            if walked == Some(i) && vi * f64::from(code) <= 0.0 {
-                // released by the walk but it would move against its friction: at rest after
-                // all, and this front stops here
-                active[i] = STUCK;
-                rhs[i] = walked_rhs;
-                prev_sliding = false;
-                continue;
-            }
-            let vl = if i >= 2 { -v[i - 2] } else { 0.0 };
-            let j = i - 1;
-            let code = release_code(rest_force(c, j, vl, vi), cap_plus[j], cap_minus[j]);
-            if code != STUCK {
-                walked = Some(j);
-                any = true;
-                walked_rhs = rhs[j];
-                release(j, code, active, rhs);
-            }
+        // rest_force takes the neighbours' velocities as (-v_left, v_right); the one beyond j
+        // is v's
+        let (vl, vr) = if down {
+            (-vi, if j < n { v[j + 1] } else { 0.0 })
+        } else {
+            (if j > 0 { -v[j - 1] } else { 0.0 }, vi)
+        };
+        let code = release_code(rest_force(c, j, vl, vr), cap_plus[j], cap_minus[j]);
+        if code != STUCK {
+            walked = Some(j);
+            any = true;
+            walked_rhs = rhs[j];
+            active[j] = code;
+            rhs[j] = if code == FORWARD {
+                lambda[j] - cap_plus[j]
+            } else {
+                lambda[j] + cap_minus[j]
+            };
         }
     }
     any
