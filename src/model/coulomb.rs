@@ -182,14 +182,9 @@ fn classify<const FACE: bool>(
         } else {
             STUCK
         };
-        let y = match code {
-            FORWARD => lambda - cp,
-            BACKWARD => lambda + cm,
-            _ => -x,
-        };
         changed |= code != active[i];
         active[i] = code;
-        rhs[i] = y;
+        rhs[i] = row_rhs(code, lambda, cp, cm, x);
         left_force = right_force;
     }
     let scale = fmax(fmax(scale, scale_force), f64::MIN_POSITIVE);
@@ -362,6 +357,18 @@ fn rest_force(c: &Coefficients, j: usize, vl: f64, vr: f64) -> f64 {
     right - left
 }
 
+/// The active-set system's right-hand side of a node classified `code` (docs/friction.md):
+/// the residual lambda -+ cap of its sliding equation, or -v for a node held at rest. The one
+/// formula for the classification, the front walk and the reversal placement.
+#[inline(always)]
+fn row_rhs(code: i8, lambda: f64, cap_plus: f64, cap_minus: f64, v: f64) -> f64 {
+    match code {
+        FORWARD => lambda - cap_plus,
+        BACKWARD => lambda + cap_minus,
+        _ => -v,
+    }
+}
+
 /// Release code of a node at rest whose wall force would be `lambda`: FORWARD or BACKWARD when
 /// it exceeds a capacity, STUCK otherwise.
 #[inline(always)]
@@ -421,13 +428,10 @@ fn walk_pass(
         &c.diag0[..=n],
     );
     let (v, active, rhs, lambda) = (&v[..=n], &mut active[..=n], &mut rhs[..=n], &lambda[..=n]);
-    let row_rhs = |i: usize, code: i8| {
+    // a sliding row's right-hand side with the elements' elastic forces alone (v = 0)
+    let elastic_rhs = |i: usize, code: i8| {
         let f = if i < n { force0[i] } else { 0.0 } - if i > 0 { force0[i - 1] } else { 0.0 };
-        if code == FORWARD {
-            f - cap_plus[i]
-        } else {
-            f + cap_minus[i]
-        }
+        row_rhs(code, f, cap_plus[i], cap_minus[i], 0.0)
     };
     let (mut dp, mut yp, mut prev_sliding) = (0.0, 0.0, false);
     let (mut walked, mut walked_rhs) = (None, 0.0);
@@ -438,7 +442,7 @@ fn walk_pass(
             prev_sliding = false;
             continue;
         }
-        let (mut d, mut y) = (diag0[i], row_rhs(i, code));
+        let (mut d, mut y) = (diag0[i], elastic_rhs(i, code));
         if prev_sliding {
             let e = if down { i - 1 } else { i };
             let m = visc[e] / dp;
@@ -476,11 +480,7 @@ fn walk_pass(
             any = true;
             walked_rhs = rhs[j];
             active[j] = code;
-            rhs[j] = if code == FORWARD {
-                lambda[j] - cap_plus[j]
-            } else {
-                lambda[j] + cap_minus[j]
-            };
+            rhs[j] = row_rhs(code, lambda[j], cap_plus[j], cap_minus[j], v[j]);
         }
     }
     any
@@ -555,11 +555,7 @@ fn place_reversal(
         };
         if code != active[i] {
             active[i] = code;
-            rhs[i] = match code {
-                FORWARD => lambda[i] - cap_plus[i],
-                BACKWARD => lambda[i] + cap_minus[i],
-                _ => -v[i],
-            };
+            rhs[i] = row_rhs(code, lambda[i], cap_plus[i], cap_minus[i], v[i]);
         }
     }
     true
