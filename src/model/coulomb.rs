@@ -403,22 +403,23 @@ fn walk_fronts(
     rhs: &mut [f64],
     lambda: &[f64],
 ) -> bool {
-    let down = walk_pass(c, v, active, rhs, lambda, true);
-    let up = walk_pass(c, v, active, rhs, lambda, false);
+    let down = walk_pass::<true>(c, v, active, rhs, lambda);
+    let up = walk_pass::<false>(c, v, active, rhs, lambda);
     down || up
 }
 
-/// One pass of [`walk_fronts`]: rows 0..=n downward (`down`), else n..=0 upward. "Previous"
+/// One pass of [`walk_fronts`]: rows 0..=n downward (`DOWN`), else n..=0 upward. "Previous"
 /// and "next" are in the pass's direction; the element between row i and the previous row is
-/// i - 1 downward and i upward.
-fn walk_pass(
+/// i - 1 downward and i upward. (A const parameter, so that each direction compiles to its own
+/// loop.)
+fn walk_pass<const DOWN: bool>(
     c: &Coefficients,
     v: &[f64],
     active: &mut [i8],
     rhs: &mut [f64],
     lambda: &[f64],
-    down: bool,
 ) -> bool {
+    let down = DOWN;
     let mut any = false;
     let n = c.force0.len();
     let (force0, visc) = (&c.force0[..n], &c.visc[..n]);
@@ -450,14 +451,15 @@ fn walk_pass(
             y += m * yp;
         }
         (dp, yp, prev_sliding) = (d, y, true);
-        let next = if down {
-            (i < n).then(|| i + 1)
-        } else {
-            i.checked_sub(1)
-        };
-        let Some(j) = next.filter(|&j| active[j] == STUCK) else {
+        // the next row in the pass's direction, if it is at rest: a front
+        let at_end = if down { i == n } else { i == 0 };
+        if at_end {
             continue;
-        };
+        }
+        let j = if down { i + 1 } else { i - 1 };
+        if active[j] != STUCK {
+            continue;
+        }
         let vi = y / d;
         if walked == Some(i) && vi * f64::from(code) <= 0.0 {
             // released by the walk but it would move against its friction: at rest after
