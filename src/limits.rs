@@ -69,7 +69,7 @@ pub const MAX_INPUT_BYTES: u64 = 16_000_000;
 pub fn read_input(path: &std::path::Path) -> std::io::Result<String> {
     use std::io::Read;
     let mut bytes = Vec::new();
-    std::fs::File::open(path)?
+    crate::atomic::open_read(path)?
         .take(MAX_INPUT_BYTES + 1)
         .read_to_end(&mut bytes)?;
     if bytes.len() as u64 > MAX_INPUT_BYTES {
@@ -98,7 +98,7 @@ pub const MAX_STREAM_INPUT_BYTES: u64 = 256_000_000;
 /// [`MAX_STREAM_INPUT_BYTES`].
 pub fn read_results(path: &std::path::Path) -> std::io::Result<Vec<u8>> {
     use std::io::Read;
-    let file = std::fs::File::open(path)?;
+    let file = crate::atomic::open_read(path)?;
     if file.metadata()?.is_file() {
         let mut bytes = Vec::new();
         (&file).read_to_end(&mut bytes)?;
@@ -160,15 +160,37 @@ pub fn recording_bytes_estimate(s: &Scenario) -> f64 {
     samples * (SAMPLE_BYTES_FIXED + SAMPLE_BYTES_PER_ELEMENT * s.numerics.elements as f64)
 }
 
+/// Bytes per sample of a `run --vtk` series (one gel file, and its line of run.pvd): a fixed
+/// part plus one per element, fitted to series of the default scenario at N = 25, 100, 400
+/// elements, 2 cycles (measured: 9.67, 28.3, 101.7 kB per sample: 3.5-3.8 kB + 245-248 B per
+/// element), rounded up.
+const VTK_SAMPLE_BYTES_FIXED: f64 = 4_000.0;
+const VTK_SAMPLE_BYTES_PER_ELEMENT: f64 = 250.0;
+
+/// The estimated size of the `--vtk` series of `s` [bytes]: one gel file every
+/// output.sample_interval over the whole run (the wall file is small and left out).
+pub fn vtk_bytes_estimate(s: &Scenario) -> f64 {
+    let samples = (s.duration() / s.output.sample_interval).floor() + 1.0;
+    samples * (VTK_SAMPLE_BYTES_FIXED + VTK_SAMPLE_BYTES_PER_ELEMENT * s.numerics.elements as f64)
+}
+
 /// Checks the estimated recording against `max` bytes; Ok(estimate) or an error with the
 /// numbers and what to change.
 pub fn check_recording(s: &Scenario, max: u64) -> Result<f64, String> {
-    let est = recording_bytes_estimate(s);
+    check_estimate("the recording", recording_bytes_estimate(s), s, max)
+}
+
+/// Checks the estimated `--vtk` series against `max` bytes, as [`check_recording`].
+pub fn check_vtk(s: &Scenario, max: u64) -> Result<f64, String> {
+    check_estimate("the --vtk series", vtk_bytes_estimate(s), s, max)
+}
+
+fn check_estimate(what: &str, est: f64, s: &Scenario, max: u64) -> Result<f64, String> {
     if est.is_finite() && est <= max as f64 {
         return Ok(est);
     }
     Err(format!(
-        "the recording would be about {} ({:.3e} samples every output.sample_interval = {} s \
+        "{what} would be about {} ({:.3e} samples every output.sample_interval = {} s \
          over {} s), above the limit of {}: raise output.sample_interval, or the limit with \
          --max-output",
         human_bytes(est),

@@ -1341,7 +1341,23 @@ fn devices_as_result_inputs_are_bounded_and_a_full_device_reports_the_os_error()
         d,
         &["run", "-q", "--set", "schedule.cycles=1", "-o", "full"],
     );
-    refused(&o, "No space left on device (os error 28)");
+    // an I/O failure, not bad input (issue 22)
+    io_failure(&o, "No space left on device (os error 28)");
+}
+
+/// Exit 1 (an I/O failure) with `needle` in the message.
+fn io_failure(o: &Output, needle: &str) {
+    assert_eq!(
+        o.status.code(),
+        Some(1),
+        "not an I/O failure: {}",
+        stderr(o)
+    );
+    assert!(
+        stderr(o).contains(needle),
+        "{needle:?} not in {}",
+        stderr(o)
+    );
 }
 
 /// Unmounts a tmpfs mounted by a test, even when the test fails.
@@ -1402,7 +1418,7 @@ fn plot_on_a_full_disk_leaves_the_old_figures_whole() {
     assert_eq!(before.len(), 6, "two figures of svg, png, csv");
     // two cycles need more room than the 300 kB holds beside the old files
     let o = plot("2");
-    refused(&o, "No space left on device (os error 28)");
+    io_failure(&o, "No space left on device (os error 28)");
     assert!(snapshot() == before, "the old figure files changed");
 }
 

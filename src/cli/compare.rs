@@ -57,12 +57,11 @@ pub(super) fn compare(args: &CompareArgs) -> Result<(), Failure> {
         max_points: args.max_points,
     };
     if let (Some(out), Some(input)) = (&args.csv, &args.file) {
-        gelcrawl::atomic::check_outputs(&[("the CSV", out)], &[("the scenario file", input)])
-            .map_err(Failure::input)?;
+        gelcrawl::atomic::check_outputs(&[("the CSV", out)], &[("the scenario file", input)])?;
     }
     let cmp = run_comparison(&options).map_err(failure)?;
     if let Some(path) = &args.csv {
-        gelcrawl::atomic::write_file(path, output::csv(&cmp).as_bytes()).map_err(Failure::input)?;
+        gelcrawl::atomic::write_file(path, output::csv(&cmp).as_bytes())?;
     }
     emit_json_or(args.json, &cmp, || output::tables(&cmp))?;
     match points_failed(&cmp) {

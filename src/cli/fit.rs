@@ -54,13 +54,20 @@ pub(super) fn code_of(e: &anyhow::Error) -> Failure {
 pub(super) fn fit(args: &FitArgs) -> Result<(), Failure> {
     let cal = Calibration::from_file(&args.file, &args.overrides)
         .map_err(|e| Failure::input(format!("{e:#}")))?;
-    if let Some(out) = &args.output {
-        gelcrawl::atomic::check_outputs(
-            &[("the fitted scenario", out)],
-            &[("the calibration file", &args.file)],
-        )
-        .map_err(Failure::input)?;
+    // every file read: the calibration, its base scenario and its trajectories
+    let mut inputs = vec![("the calibration file", args.file.as_path())];
+    if let Some(b) = &cal.base.path {
+        inputs.push(("the base scenario", b.as_path()));
     }
+    inputs.extend(
+        cal.trajectory_files
+            .iter()
+            .map(|p| ("the trajectory file", p.as_path())),
+    );
+    if let Some(out) = &args.output {
+        gelcrawl::atomic::check_outputs(&[("the fitted scenario", out)], &inputs)?;
+    }
+    let input_paths: Vec<&std::path::Path> = inputs.iter().map(|(_, p)| *p).collect();
     let flag = interrupt_flag();
     let stop = move || flag.load(Ordering::SeqCst);
     let report_doc = gelcrawl::parallel::with_jobs(args.jobs, || {
@@ -81,12 +88,16 @@ pub(super) fn fit(args: &FitArgs) -> Result<(), Failure> {
             fit::describe(&cal, &theta),
             gelcrawl::scenario::to_resolved_toml(&s)
         );
-        gelcrawl::atomic::write_file(out, text.as_bytes()).map_err(Failure::solver)?;
+        gelcrawl::atomic::write_file(out, text.as_bytes())?;
     }
     if let Some(dir) = &args.plot {
         let figs = gelcrawl::plot::fit::figures(result).map_err(super::failure)?;
-        let written = gelcrawl::plot::write_all(dir, "", &figs, &[args.file.as_path()])
-            .map_err(super::failure)?;
+        let mut inputs = input_paths.clone();
+        if let Some(out) = &args.output {
+            // the fitted scenario just written
+            inputs.push(out.as_path());
+        }
+        let written = gelcrawl::plot::write_all(dir, "", &figs, &inputs).map_err(super::failure)?;
         for p in written {
             warn!("wrote {}", p.display());
         }

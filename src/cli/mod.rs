@@ -1,6 +1,7 @@
 //! The `gelcrawl` command line: a thin layer over the library, one file per subcommand. It owns
 //! every clap type, everything written to stdout and stderr (reports, progress bars, notes)
-//! and the exit codes: 0 success, 1 solver failure (or an unwritable stdout), 2 bad input,
+//! and the exit codes (README "Exit status"): 0 success, 1 solver failure or I/O failure
+//! (writing an output, an unwritable stdout), 2 bad input (a refused output included),
 //! 130 interrupted. The library computes and returns data; nothing in it prints.
 
 /// `eprintln!` that ignores a full or closed stderr (a note or progress line that cannot be
@@ -24,6 +25,7 @@ mod scenario;
 mod sweep;
 
 use clap::{Args, Parser, Subcommand};
+use gelcrawl::atomic::{FileError, FileErrorKind};
 use gelcrawl::scenario::{Loaded, ScenarioError};
 use gelcrawl::simulate::SimError;
 use std::path::PathBuf;
@@ -129,19 +131,61 @@ impl Failure {
 
 impl From<ScenarioError> for Failure {
     fn from(e: ScenarioError) -> Self {
-        Failure::input(e.to_string())
+        let code = match &e {
+            ScenarioError::Io { source, .. } if gelcrawl::atomic::is_interruption(source) => 130,
+            _ => 2,
+        };
+        Failure {
+            code,
+            message: e.to_string(),
+        }
     }
 }
 
-/// Exit code of a library error: 1 when a simulation failed, 2 for bad input.
+/// The exit code of a file error: 2 refused, 1 an I/O failure, 130 interrupted.
+fn file_code(kind: FileErrorKind) -> u8 {
+    match kind {
+        FileErrorKind::Refused => 2,
+        FileErrorKind::Io => 1,
+        FileErrorKind::Interrupted => 130,
+    }
+}
+
+impl From<FileError> for Failure {
+    fn from(e: FileError) -> Self {
+        Failure {
+            code: file_code(e.kind),
+            message: e.message,
+        }
+    }
+}
+
+/// Exit code of a library error: 130 when interrupted waiting for a FIFO, 1 when a simulation
+/// failed or an output could not be written ([`FileError`]), 2 for bad input (refused outputs
+/// included).
 fn failure(e: anyhow::Error) -> Failure {
-    let solver = e.chain().any(|c| {
-        c.downcast_ref::<SimError>().is_some()
+    let mut code = 2;
+    for c in e.chain() {
+        if let Some(f) = c.downcast_ref::<FileError>() {
+            code = file_code(f.kind);
+            break;
+        }
+        if c.downcast_ref::<std::io::Error>()
+            .is_some_and(gelcrawl::atomic::is_interruption)
+        {
+            code = 130;
+            break;
+        }
+        if c.downcast_ref::<SimError>().is_some()
             || c.downcast_ref::<gelcrawl::compare::PointsFailed>()
                 .is_some()
-    });
+        {
+            code = 1;
+            break;
+        }
+    }
     Failure {
-        code: if solver { 1 } else { 2 },
+        code,
         message: format!("{e:#}"),
     }
 }
@@ -204,11 +248,17 @@ fn note_replaced(loaded: &Loaded) {
     }
 }
 
-/// A flag raised by SIGINT/SIGTERM (Ctrl-C), polled by the library between steps and points.
+/// A flag raised by SIGINT/SIGTERM (Ctrl-C), polled by the library between steps and points;
+/// the handler also raises the library's [`gelcrawl::atomic::raise_interrupt`], which ends a
+/// wait for the other end of a FIFO.
 fn interrupt_flag() -> Arc<AtomicBool> {
     let flag = Arc::new(AtomicBool::new(false));
     let f = flag.clone();
-    if let Err(e) = ctrlc::set_handler(move || f.store(true, Ordering::SeqCst)) {
+    let handler = move || {
+        f.store(true, Ordering::SeqCst);
+        gelcrawl::atomic::raise_interrupt();
+    };
+    if let Err(e) = ctrlc::set_handler(handler) {
         warn!("warning: cannot install the interrupt handler: {e}");
     }
     flag

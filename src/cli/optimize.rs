@@ -62,8 +62,7 @@ pub(super) fn optimize(args: &OptimizeArgs) -> Result<(), Failure> {
         gelcrawl::atomic::check_outputs(
             &[("the optimal scenario", out)],
             &[("the scenario file", input)],
-        )
-        .map_err(Failure::input)?;
+        )?;
     }
     let goal = Goal::parse(&args.goal).expect("clap checks the goal");
     let steady = Steady::parse(&args.steady).expect("clap checks the steady state");
@@ -99,12 +98,17 @@ pub(super) fn optimize(args: &OptimizeArgs) -> Result<(), Failure> {
             if r.goal == Goal::Step { "m" } else { "m/s" },
             gelcrawl::scenario::to_resolved_toml(&s)
         );
-        gelcrawl::atomic::write_file(out, text.as_bytes()).map_err(Failure::solver)?;
+        gelcrawl::atomic::write_file(out, text.as_bytes())?;
     }
     if let Some(dir) = &args.plot {
         let figs = gelcrawl::plot::optimize::figures(&r).map_err(super::failure)?;
-        let inputs: Vec<&std::path::Path> =
-            args.scenario.file.iter().map(|p| p.as_path()).collect();
+        let inputs: Vec<&std::path::Path> = args
+            .scenario
+            .file
+            .iter()
+            .chain(&args.output)
+            .map(|p| p.as_path())
+            .collect();
         let written = gelcrawl::plot::write_all(dir, "", &figs, &inputs).map_err(super::failure)?;
         for p in written {
             warn!("wrote {}", p.display());

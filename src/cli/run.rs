@@ -27,8 +27,8 @@ pub(super) struct RunArgs {
     /// Simulated seconds per second of playback in the recording (overrides output.time_scale).
     #[arg(long, value_name = "X")]
     time_scale: Option<f64>,
-    /// Refuse a recording estimated above SIZE bytes (k, M, G, T suffixes; default 4G),
-    /// checked before the run starts.
+    /// Refuse a recording, or a --vtk series, estimated above SIZE bytes (k, M, G, T
+    /// suffixes; default 4G), checked before the run starts.
     #[arg(long, value_name = "SIZE", value_parser = gelcrawl::limits::parse_size)]
     max_output: Option<u64>,
     /// Solve the periodic steady state directly (Anderson-accelerated shooting on the period
@@ -58,6 +58,19 @@ fn command_line() -> String {
         .join(" ")
 }
 
+/// Notes each `.NAME.XXXX.part` temporary file or directory left beside `path` by a killed
+/// write (README "Output files").
+fn note_leftovers(path: &std::path::Path) {
+    for p in gelcrawl::atomic::leftover_temporaries(path) {
+        warn!(
+            "note: {} is left from an interrupted write of {} (or another gelcrawl is writing \
+             it); delete it if no gelcrawl is running",
+            p.display(),
+            path.display()
+        );
+    }
+}
+
 /// The run's progress bar (simulated time), on a terminal only and not with --quiet.
 fn progress_bar(quiet: bool) -> Option<indicatif::ProgressBar> {
     (!quiet && std::io::stderr().is_terminal()).then(|| {
@@ -74,6 +87,9 @@ fn progress_bar(quiet: bool) -> Option<indicatif::ProgressBar> {
 }
 
 pub(super) fn run(args: &RunArgs) -> Result<(), Failure> {
+    // before anything is read: Ctrl-C must end a wait for a FIFO scenario file's writer
+    let flag = interrupt_flag();
+    let stop = || flag.load(Ordering::SeqCst);
     let loaded = load(&args.scenario)?;
     let mut s = loaded.scenario;
     if let Some(x) = args.time_scale {
@@ -86,8 +102,6 @@ pub(super) fn run(args: &RunArgs) -> Result<(), Failure> {
         s.output.time_scale = x;
     }
     if args.periodic {
-        let flag = interrupt_flag();
-        let stop = || flag.load(Ordering::SeqCst);
         let opts = gelcrawl::periodic::PeriodicOptions::default();
         let r = gelcrawl::periodic::solve(&s, &opts, &stop).map_err(|e| Failure {
             code: if matches!(e, SimError::Interrupted { .. }) {
@@ -108,15 +122,37 @@ pub(super) fn run(args: &RunArgs) -> Result<(), Failure> {
         }
         Ok(())
     };
-    let flag = interrupt_flag();
-    let stop = || flag.load(Ordering::SeqCst);
     let interrupted = |e: &SimError| matches!(e, SimError::Interrupted { .. });
+    let max = args
+        .max_output
+        .unwrap_or(gelcrawl::limits::MAX_OUTPUT_BYTES);
+    if let Some(dir) = &args.vtk {
+        // the directory is replaced whole: no input or other output may be inside it
+        let mut files = Vec::new();
+        if let Some(p) = &args.output {
+            files.push(("the recording", p.as_path()));
+        }
+        if let Some(p) = &args.scenario.file {
+            files.push(("the scenario file", p.as_path()));
+        }
+        gelcrawl::atomic::check_output_dir(("the --vtk directory", dir), &files)?;
+        let estimate = gelcrawl::limits::check_vtk(&s, max).map_err(Failure::input)?;
+        if !args.quiet && estimate > gelcrawl::limits::NOTE_OUTPUT_BYTES as f64 {
+            warn!(
+                "note: the --vtk series {} will be about {}",
+                dir.display(),
+                gelcrawl::limits::human_bytes(estimate)
+            );
+        }
+        note_leftovers(dir);
+    }
     let mut series = None;
     let observer: &mut dyn simulate::StepObserver = match &args.vtk {
-        Some(dir) => series.insert(
-            gelcrawl::record::vtk::VtkSeries::new(&s, dir, &mut observer)
-                .map_err(Failure::input)?,
-        ),
+        Some(dir) => series.insert(gelcrawl::record::vtk::VtkSeries::create(
+            &s,
+            dir,
+            &mut observer,
+        )?),
         None => &mut observer,
     };
     let result = match &args.output {
@@ -129,12 +165,8 @@ pub(super) fn run(args: &RunArgs) -> Result<(), Failure> {
                 gelcrawl::atomic::check_outputs(
                     &[("the recording", path)],
                     &[("the scenario file", input)],
-                )
-                .map_err(Failure::input)?;
+                )?;
             }
-            let max = args
-                .max_output
-                .unwrap_or(gelcrawl::limits::MAX_OUTPUT_BYTES);
             let estimate = gelcrawl::limits::check_recording(&s, max).map_err(Failure::input)?;
             gelcrawl::limits::check_time_scale(&s).map_err(Failure::input)?;
             if !args.quiet && estimate > gelcrawl::limits::NOTE_OUTPUT_BYTES as f64 {
@@ -144,14 +176,7 @@ pub(super) fn run(args: &RunArgs) -> Result<(), Failure> {
                     gelcrawl::limits::human_bytes(estimate)
                 );
             }
-            for p in gelcrawl::atomic::leftover_temporaries(path) {
-                warn!(
-                    "note: {} is left from an interrupted write of {} (or another gelcrawl is \
-                     writing it); delete it if no gelcrawl is running",
-                    p.display(),
-                    path.display()
-                );
-            }
+            note_leftovers(path);
             let existed = path.is_file();
             let cfg = RecordConfig {
                 command_line: command_line(),
@@ -178,7 +203,7 @@ pub(super) fn run(args: &RunArgs) -> Result<(), Failure> {
                     let code = match &e {
                         RecordError::Run { source, .. } if interrupted(source) => 130,
                         RecordError::Run { .. } => 1,
-                        RecordError::Output { .. } => 2,
+                        RecordError::Output { kind, .. } => super::file_code(*kind),
                     };
                     let mut message = e.to_string();
                     if existed {
@@ -195,7 +220,7 @@ pub(super) fn run(args: &RunArgs) -> Result<(), Failure> {
     }
     let r = result?;
     if let Some(v) = series {
-        let stats = v.finish().map_err(Failure::input)?;
+        let stats = v.complete()?;
         if !args.quiet {
             warn!(
                 "wrote {} ({:.1} MB): {} samples, open {} in ParaView",

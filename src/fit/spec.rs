@@ -183,6 +183,9 @@ pub struct Calibration {
     pub parameters: Vec<Parameter>,
     pub observations: Vec<Observation>,
     pub lm: super::lm::LmOptions,
+    /// The trajectory files read (paths as resolved against the calibration's directory), so
+    /// that no output of `fit` may overwrite one.
+    pub trajectory_files: Vec<std::path::PathBuf>,
 }
 
 /// The SI value of `text` for the scenario key `key` (number or "number unit"), with its SI
@@ -335,6 +338,7 @@ impl Calibration {
             bail!("no [[observation]]: give at least one measured step, speed or trajectory");
         }
         let mut observations = Vec::new();
+        let mut trajectory_files = Vec::new();
         for (i, o) in file.observation.iter().enumerate() {
             let name = o
                 .name
@@ -371,6 +375,7 @@ impl Calibration {
             let measured = match (&o.trajectory, &o.quantity, &o.value, &o.sigma) {
                 (Some(t), None, None, None) => {
                     let path = dir.join(t);
+                    trajectory_files.push(path.clone());
                     let traj = Trajectory::from_file(&path).with_context(|| what.clone())?;
                     let end = scenario.0.duration();
                     if let Some(last) = traj.times_s.last()
@@ -443,6 +448,7 @@ impl Calibration {
             parameters,
             observations,
             lm,
+            trajectory_files,
         })
     }
 

@@ -222,11 +222,13 @@ pub fn render(fig: &impl Figure, stem: &str, tables: Vec<(String, Table)>) -> Re
 fn replaceable(path: &Path, new: &[u8]) -> Result<()> {
     use std::io::Read;
     let mut head = Vec::new();
+    // a device or FIFO is written through, never replaced (and a FIFO must not be opened here:
+    // that would wait for a writer)
+    if crate::atomic::is_stream(path) {
+        return Ok(());
+    }
     match std::fs::File::open(path) {
         Ok(f) => {
-            if crate::atomic::is_stream(path) {
-                return Ok(());
-            }
             f.take(4096)
                 .read_to_end(&mut head)
                 .with_context(|| format!("cannot read the existing {}", path.display()))?;
@@ -281,15 +283,15 @@ pub fn write_all(
         .map(|(p, _)| ("the plot file", p.as_path()))
         .collect();
     let ins: Vec<(&str, &Path)> = inputs.iter().map(|p| ("the input", *p)).collect();
-    crate::atomic::check_outputs(&outputs, &ins).map_err(anyhow::Error::msg)?;
+    crate::atomic::check_outputs(&outputs, &ins)?;
     for (path, bytes) in &files {
         replaceable(path, bytes)?;
     }
     let mut staged = crate::atomic::Staged::new();
     for (path, bytes) in &files {
-        staged.add(path, bytes).map_err(anyhow::Error::msg)?;
+        staged.add(path, bytes)?;
     }
-    staged.commit().map_err(anyhow::Error::msg)?;
+    staged.commit()?;
     Ok(files.into_iter().map(|(p, _)| p).collect())
 }
 

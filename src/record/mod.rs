@@ -45,8 +45,14 @@ pub struct RecordStats {
 
 #[derive(Debug, thiserror::Error)]
 pub enum RecordError {
+    /// Refused before the run (a bad path, bad output settings), a failed write (a full disk:
+    /// the OS error is in the message) or interrupted waiting for a FIFO's reader: `kind`.
     #[error("cannot write the recording {}: {message}", path.display())]
-    Output { path: PathBuf, message: String },
+    Output {
+        path: PathBuf,
+        kind: crate::atomic::FileErrorKind,
+        message: String,
+    },
     #[error("{source}; the recording {} was not written", path.display())]
     Run {
         path: PathBuf,
@@ -127,8 +133,13 @@ const PROFILE: usize = 1;
 const SCENE: usize = 2;
 const LOG: usize = 3;
 
+/// The MCAP writer's error with its cause (the OS error of a failed write: "No space left on
+/// device (os error 28)"), which its own message leaves out.
 fn mcap_err(e: mcap::McapError) -> String {
-    format!("MCAP write failed: {e}")
+    match std::error::Error::source(&e) {
+        Some(cause) => format!("MCAP write failed: {e}: {cause}"),
+        None => format!("MCAP write failed: {e}"),
+    }
 }
 
 impl<'a, W: Write + std::io::Seek> Recorder<'a, W> {
@@ -371,8 +382,17 @@ impl<W: Write + std::io::Seek> StepObserver for Recorder<'_, W> {
 }
 
 fn output_error(path: &Path, message: impl Into<String>) -> RecordError {
+    output_failure(path, crate::atomic::FileErrorKind::Io, message)
+}
+
+fn output_failure(
+    path: &Path,
+    kind: crate::atomic::FileErrorKind,
+    message: impl Into<String>,
+) -> RecordError {
     RecordError::Output {
         path: path.to_path_buf(),
+        kind,
         message: message.into(),
     }
 }
@@ -386,20 +406,30 @@ pub fn record_run(
     inner: &mut dyn StepObserver,
     stop: &dyn Fn() -> bool,
 ) -> Result<(RunResult, RecordStats), RecordError> {
+    use crate::atomic::FileErrorKind::Refused;
     if !(s.output.time_scale.is_finite() && s.output.time_scale > 0.0) {
-        return Err(output_error(path, "output.time_scale must be positive"));
+        return Err(output_failure(
+            path,
+            Refused,
+            "output.time_scale must be positive",
+        ));
     }
     if !(s.output.sample_interval.is_finite() && s.output.sample_interval > 0.0) {
-        return Err(output_error(
+        return Err(output_failure(
             path,
+            Refused,
             "output.sample_interval must be positive",
         ));
     }
     // a regular file (or a symlink's target) is written beside and renamed into place; a
     // device or FIFO is written through (crate::atomic)
-    let out = crate::atomic::Output::create(path).map_err(|m| {
+    let out = crate::atomic::Output::create(path).map_err(|e| {
         let prefix = format!("cannot write {}: ", path.display());
-        output_error(path, m.strip_prefix(&prefix).unwrap_or(&m))
+        output_failure(
+            path,
+            e.kind,
+            e.message.strip_prefix(&prefix).unwrap_or(&e.message),
+        )
     })?;
     let file = out
         .file()
@@ -418,7 +448,9 @@ pub fn record_run(
     let (w, messages) = recorder.finish().map_err(|m| output_error(path, m))?;
     w.into_inner()
         .map_err(|e| output_error(path, e.error().to_string()))?;
-    let bytes = out.commit().map_err(|m| output_error(path, m))?;
+    let bytes = out
+        .commit()
+        .map_err(|e| output_failure(path, e.kind, e.message))?;
     Ok((
         result,
         RecordStats {

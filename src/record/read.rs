@@ -110,8 +110,8 @@ fn read_path(
     opts: ReadOptions,
     on_profile: Option<ProfileVisitor>,
 ) -> Result<Recording, String> {
-    let file =
-        std::fs::File::open(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    let file = crate::atomic::open_read(path)
+        .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
     read_from(file, opts, on_profile).map_err(|e| format!("{}: {e}", path.display()))
 }
 

@@ -22,7 +22,7 @@
 //! every value is the f64 the run computed. Frame: x along the channel axis (x = 0 is the gel's initial back end), metres.
 
 use super::messages::ProfileMessage;
-use crate::atomic::OutputDir;
+use crate::atomic::{FileError, OutputDir};
 use crate::simulate::{StepEvent, StepObserver};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -307,11 +307,20 @@ impl<'a> VtkSeries<'a> {
         dir: &Path,
         inner: &'a mut dyn StepObserver,
     ) -> Result<VtkSeries<'a>, String> {
+        Self::create(s, dir, inner).map_err(|e| e.message)
+    }
+
+    /// [`VtkSeries::new`] with the kind of failure (refused, or an I/O error).
+    pub fn create(
+        s: &crate::scenario::Scenario,
+        dir: &Path,
+        inner: &'a mut dyn StepObserver,
+    ) -> Result<VtkSeries<'a>, FileError> {
         let interval = s.output.sample_interval;
         if !(interval.is_finite() && interval > 0.0) {
-            return Err(format!(
+            return Err(FileError::refused(format!(
                 "output.sample_interval must be positive for --vtk, got {interval}"
-            ));
+            )));
         }
         let out = OutputDir::create(dir, &is_series_file)?;
         Ok(VtkSeries {
@@ -331,6 +340,11 @@ impl<'a> VtkSeries<'a> {
 
     /// Writes the wall and the collection and puts the directory in place.
     pub fn finish(self) -> Result<VtkStats, String> {
+        self.complete().map_err(|e| e.message)
+    }
+
+    /// [`VtkSeries::finish`] with the kind of failure (refused, or an I/O error).
+    pub fn complete(self) -> Result<VtkStats, FileError> {
         use super::scene::RIDGE_SPACING_M as W;
         let (lo, hi) = self.x_range;
         let (xa, xb) = if lo.is_finite() && hi.is_finite() {
@@ -403,7 +417,9 @@ impl StepObserver for VtkSeries<'_> {
         let s = &e.snapshot;
         self.x_range = (self.x_range.0.min(s.back()), self.x_range.1.max(s.front()));
         let bytes = gel_vtu(e, &self.profile);
-        self.out.write(&gel_file_name(self.times.len()), &bytes)?;
+        self.out
+            .write(&gel_file_name(self.times.len()), &bytes)
+            .map_err(|e| e.message)?;
         self.bytes += bytes.len() as u64;
         self.times.push(s.t);
         Ok(())

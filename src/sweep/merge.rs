@@ -24,9 +24,10 @@ fn list(points: &[usize]) -> String {
     s.join(", ")
 }
 
-/// An existing OUT is replaced only if it is a sweep CSV of the same grid (or an empty file):
-/// `merge my.sweep.toml shard*.csv`, arguments swapped, must not destroy the sweep file.
-fn replaceable(out: &Path, grid_id: &str) -> Result<()> {
+/// An existing OUT is replaced only if it is a sweep CSV of the same grid (the shards' header,
+/// and grid_id if it has rows) or an empty file: `merge my.sweep.toml shard*.csv`, arguments
+/// swapped, must not destroy the sweep file, nor a one-line note without a newline.
+fn replaceable(out: &Path, header: &[String], grid_id: &str) -> Result<()> {
     if crate::atomic::is_stream(out) || !out.exists() {
         return Ok(());
     }
@@ -42,6 +43,13 @@ fn replaceable(out: &Path, grid_id: &str) -> Result<()> {
         Ok(None) => return Ok(()),
         Err(_) => return Err(refuse("is not a gelcrawl sweep CSV".into())),
     };
+    if !t.header.is_empty() && t.header != header {
+        return Err(refuse(format!(
+            "holds another sweep (its columns are `{}`, the shards' are `{}`)",
+            t.header.join(","),
+            header.join(",")
+        )));
+    }
     match t.rows.first() {
         Some(r) if r.result.grid_id != grid_id => Err(refuse(format!(
             "holds another sweep (grid_id {}, the shards' is {grid_id})",
@@ -58,7 +66,7 @@ pub fn merge(out: &Path, shards: &[PathBuf]) -> Result<Merged> {
     }
     let outputs = [("the merged CSV", out)];
     let inputs: Vec<(&str, &Path)> = shards.iter().map(|p| ("the shard", p.as_path())).collect();
-    crate::atomic::check_outputs(&outputs, &inputs).map_err(anyhow::Error::msg)?;
+    crate::atomic::check_outputs(&outputs, &inputs)?;
     let mut header: Option<(Vec<String>, &Path)> = None;
     // (grid id, points total) of the first row, and where it came from
     let mut grid: Option<(String, usize, PathBuf)> = None;
@@ -150,7 +158,7 @@ pub fn merge(out: &Path, shards: &[PathBuf]) -> Result<Merged> {
         );
     }
     let (grid_id, ..) = grid.as_ref().expect("checked above");
-    replaceable(out, grid_id)?;
+    replaceable(out, &header, grid_id)?;
     table::write_sorted(out, &header, &mut rows)?;
     failed.sort();
     let failed = failed.into_iter().map(|(_, f)| f).collect();

@@ -154,6 +154,14 @@ pub fn summary_path(csv: &Path) -> PathBuf {
 /// its base scenario or each other, and an existing file at the summary's (derived) name that
 /// is not this sweep's summary (README "Output files").
 fn check_outputs(args: &SweepOptions, sweep: &Sweep, csv: &Path) -> Result<()> {
+    if crate::atomic::is_fifo(csv) {
+        bail!(
+            "the sweep CSV {} is a FIFO: a sweep CSV is read back to resume, so it must be a \
+             regular file (or a device such as /dev/null); write the CSV to a file and read it \
+             from there",
+            csv.display()
+        );
+    }
     let summary = summary_path(csv);
     if summary == csv || crate::atomic::same_file(&summary, csv) {
         bail!(
@@ -169,8 +177,8 @@ fn check_outputs(args: &SweepOptions, sweep: &Sweep, csv: &Path) -> Result<()> {
     crate::atomic::check_outputs(
         &[("the sweep CSV", csv), ("the sweep summary", &summary)],
         &inputs,
-    )
-    .map_err(anyhow::Error::msg)
+    )?;
+    Ok(())
 }
 
 /// An existing file at the summary's name must be this sweep's summary (same grid).
@@ -222,12 +230,19 @@ fn lock(csv: &Path) -> Result<Option<std::fs::File>> {
     let Some(path) = lock_path(csv) else {
         return Ok(None);
     };
-    let f = std::fs::OpenOptions::new()
-        .create(true)
-        .truncate(false)
-        .write(true)
-        .open(&path)
-        .with_context(|| format!("cannot create the lock file {}", path.display()))?;
+    let f = crate::atomic::open_waiting(
+        &path,
+        std::fs::OpenOptions::new()
+            .create(true)
+            .truncate(false)
+            .write(true),
+    )
+    .map_err(|e| {
+        crate::atomic::FileError::from_io(
+            &e,
+            format!("cannot create the lock file {}: {e}", path.display()),
+        )
+    })?;
     match f.try_lock() {
         Ok(()) => Ok(Some(f)),
         Err(std::fs::TryLockError::WouldBlock) => bail!(
@@ -237,7 +252,7 @@ fn lock(csv: &Path) -> Result<Option<std::fs::File>> {
             path.display()
         ),
         Err(std::fs::TryLockError::Error(e)) => {
-            Err(e).with_context(|| format!("cannot lock {}", path.display()))
+            Err(crate::atomic::FileError::io(format!("cannot lock {}: {e}", path.display())).into())
         }
     }
 }
@@ -389,18 +404,7 @@ pub fn plan(args: &SweepOptions) -> Result<Plan> {
         .filter(|&i| args.shard.is_none_or(|s| s.contains(i)))
         .collect();
     check_outputs(args, &sweep, &csv)?;
-    let mut kept = match table::read(&csv, true)? {
-        Some(t) => resumable_rows(&csv, t, &header, &points, &hashes, args.shard)?,
-        None => Vec::new(),
-    };
-    check_summary(&csv, &grid)?;
-    if args.retry_failed {
-        kept.retain(SweepRow::is_ok);
-    }
-    let mut done = vec![false; points.len()];
-    kept.iter().for_each(|r| done[r.point] = true);
-    let pending = mine.iter().copied().filter(|&i| !done[i]).collect();
-    Ok(Plan {
+    let mut plan = Plan {
         sweep,
         points,
         hashes,
@@ -409,9 +413,11 @@ pub fn plan(args: &SweepOptions) -> Result<Plan> {
         csv,
         shard: args.shard,
         mine,
-        kept,
-        pending,
-    })
+        kept: Vec::new(),
+        pending: Vec::new(),
+    };
+    plan.read_recorded(args.retry_failed)?;
+    Ok(plan)
 }
 
 /// The result of `gelcrawl sweep --check`.
@@ -425,6 +431,27 @@ pub struct Check {
 }
 
 impl Plan {
+    /// Reads the rows already in the CSV (validated against the grid) and the points still to
+    /// run; an existing summary must be this sweep's.
+    fn read_recorded(&mut self, retry_failed: bool) -> Result<()> {
+        let csv = &self.csv;
+        let mut kept = match table::read(csv, true)? {
+            Some(t) => {
+                resumable_rows(csv, t, &self.header, &self.points, &self.hashes, self.shard)?
+            }
+            None => Vec::new(),
+        };
+        check_summary(csv, &self.grid_id)?;
+        if retry_failed {
+            kept.retain(SweepRow::is_ok);
+        }
+        let mut done = vec![false; self.points.len()];
+        kept.iter().for_each(|r| done[r.point] = true);
+        self.pending = self.mine.iter().copied().filter(|&i| !done[i]).collect();
+        self.kept = kept;
+        Ok(())
+    }
+
     pub fn grid(&self) -> Grid {
         Grid {
             sweep: self.sweep.name.clone(),
@@ -460,13 +487,13 @@ pub fn run_sweep(
         None => None,
     };
     let jobs = crate::parallel::threads(jobs);
-    let csv = args
-        .output
-        .clone()
-        .unwrap_or_else(|| default_output(&args.file, args.shard));
+    // every refusal comes before the lock file is created (no NAME.lock is left by a refused
+    // command); the CSV is read again once the lock is held, as another sweep may have
+    // appended to it in between
+    let mut plan = plan(args)?;
     // held until the sweep returns: a second sweep on the same CSV is refused
-    let _lock = lock(&csv)?;
-    let plan = plan(args)?;
+    let _lock = lock(&plan.csv)?;
+    plan.read_recorded(args.retry_failed)?;
     let grid_info = plan.grid();
     let Plan {
         sweep,
@@ -510,7 +537,13 @@ pub fn run_sweep(
             Err(e) => {
                 write_failed.store(true, Ordering::Relaxed);
                 let mut first = first_error.lock().unwrap_or_else(|e| e.into_inner());
-                first.get_or_insert(anyhow::anyhow!("cannot append to {}: {e}", csv.display()));
+                first.get_or_insert(
+                    crate::atomic::FileError::io(format!(
+                        "cannot append to {}: {e}",
+                        csv.display()
+                    ))
+                    .into(),
+                );
             }
         }
     };
@@ -546,7 +579,7 @@ pub fn run_sweep(
         failures,
     };
     let json = serde_json::to_string_pretty(&summary)? + "\n";
-    crate::atomic::write_file(&summary_path(&csv), json.as_bytes()).map_err(anyhow::Error::msg)?;
+    crate::atomic::write_file(&summary_path(&csv), json.as_bytes())?;
     Ok(summary)
 }
 

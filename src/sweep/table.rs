@@ -22,8 +22,11 @@ impl Table {
     }
 }
 
-/// Reads a sweep CSV; `Ok(None)` if it does not exist. A last line without its newline is
-/// dropped (and flagged) when `allow_partial`, and an error otherwise.
+/// Reads a sweep CSV; `Ok(None)` if it does not exist, an empty table if it is empty. A last
+/// line without its newline is dropped (and flagged) when `allow_partial`, and an error
+/// otherwise; but a file without one whole line is never a sweep CSV (gelcrawl writes the
+/// header line whole, by a rename, before any row), so it is refused, not taken for a row cut
+/// off by a kill.
 pub fn read(path: &Path, allow_partial: bool) -> Result<Option<Table>> {
     let bytes = match crate::limits::read_results(path) {
         Ok(b) => b,
@@ -35,6 +38,15 @@ pub fn read(path: &Path, allow_partial: bool) -> Result<Option<Table>> {
         None => 0,
     };
     let dropped_partial_row = complete < bytes.len();
+    if complete == 0 && !bytes.is_empty() {
+        bail!(
+            "{} is not a gelcrawl sweep CSV: it holds {} bytes and no whole line (a sweep CSV \
+             starts with its header line `point,…`); refusing to resume or replace it: move it \
+             away or choose another output",
+            path.display(),
+            bytes.len()
+        );
+    }
     if dropped_partial_row && !allow_partial {
         bail!(
             "{} ends in an incomplete row: the sweep that wrote it did not finish; rerun it",
@@ -51,7 +63,7 @@ pub fn read(path: &Path, allow_partial: bool) -> Result<Option<Table>> {
             .iter()
             .map(str::to_string)
             .collect(),
-        None if dropped_partial_row || bytes.is_empty() => {
+        None if bytes.is_empty() => {
             return Ok(Some(Table {
                 header: Vec::new(),
                 rows: Vec::new(),
@@ -130,7 +142,7 @@ pub fn to_bytes(header: &[String], rows: &[SweepRow]) -> Result<Vec<u8>> {
 /// Writes the table sorted by grid index, atomically.
 pub fn write_sorted(path: &Path, header: &[String], rows: &mut [SweepRow]) -> Result<()> {
     rows.sort_by_key(|r| r.point);
-    crate::atomic::write_file(path, &to_bytes(header, rows)?).map_err(anyhow::Error::msg)
+    Ok(crate::atomic::write_file(path, &to_bytes(header, rows)?)?)
 }
 
 /// Appends rows to a sweep CSV as points finish; each row is flushed to the file at once.
@@ -141,10 +153,13 @@ pub struct Appender {
 impl Appender {
     /// Opens `path` for appending (it must hold the header already).
     pub fn open(path: &Path) -> Result<Appender> {
-        let f = std::fs::OpenOptions::new()
-            .append(true)
-            .open(path)
-            .with_context(|| format!("cannot open {} for appending", path.display()))?;
+        let f = crate::atomic::open_waiting(path, std::fs::OpenOptions::new().append(true))
+            .map_err(|e| {
+                crate::atomic::FileError::from_io(
+                    &e,
+                    format!("cannot open {} for appending: {e}", path.display()),
+                )
+            })?;
         Ok(Appender { w: writer(f) })
     }
 

@@ -1,0 +1,122 @@
+//! The exit-code table of the README ("Exit status"), each code through a real command in a
+//! temporary directory: 0 success, 1 a simulation failure and an I/O failure, 2 bad input and
+//! a refused output, 130 interrupted (SIGINT and SIGTERM), and a closed stdout.
+
+use std::path::Path;
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+/// The binary under test; GELCRAWL_TEST_BIN runs these tests against another build.
+fn bin() -> String {
+    std::env::var("GELCRAWL_TEST_BIN").unwrap_or_else(|_| env!("CARGO_BIN_EXE_gelcrawl").into())
+}
+
+fn gelcrawl_in(dir: &Path, args: &[&str]) -> Output {
+    Command::new(bin())
+        .args(args)
+        .current_dir(dir)
+        .stdin(Stdio::null())
+        .output()
+        .expect("the binary runs")
+}
+
+/// The exit code and stderr of `args`.
+fn code(dir: &Path, args: &[&str]) -> (Option<i32>, String) {
+    let o = gelcrawl_in(dir, args);
+    (
+        o.status.code(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn every_exit_code_of_the_table() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    // 0: success
+    assert_eq!(code(d, &["check"]).0, Some(0));
+    // 1: a simulation failed (the step budget of a cycle)
+    let (c, e) = code(
+        d,
+        &[
+            "run",
+            "-q",
+            "--set",
+            "numerics.max_steps=100",
+            "--set",
+            "schedule.cycles=2",
+        ],
+    );
+    assert_eq!(c, Some(1), "{e}");
+    assert!(e.contains("reached the budget"), "{e}");
+    // 1: an I/O failure writing an output (a full stdout)
+    let o = Command::new("sh")
+        .arg("-c")
+        .arg(format!("{} scenario > /dev/full", bin()))
+        .current_dir(d)
+        .output()
+        .unwrap();
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{e}");
+    assert!(e.contains("No space left on device (os error 28)"), "{e}");
+    // 1: an output file on a full disk (written through the device; exit 2 before issue 22)
+    let (c, e) = code(d, &["compare", "--no-dynamic", "--csv", "/dev/full"]);
+    assert_eq!(c, Some(1), "{e}");
+    assert!(e.contains("No space left on device (os error 28)"), "{e}");
+    // 2: bad input, one line naming the key
+    let (c, e) = code(d, &["check", "--set", "friction.s_over_w=2"]);
+    assert_eq!(c, Some(2), "{e}");
+    assert!(e.contains("friction.s_over_w"), "{e}");
+    // 2: a refused output (the scenario file itself)
+    std::fs::write(d.join("s.toml"), "name = \"s\"\n").unwrap();
+    let (c, e) = code(d, &["run", "-q", "s.toml", "-o", "s.toml"]);
+    assert_eq!(c, Some(2), "{e}");
+    assert!(e.contains("refusing to write over an input"), "{e}");
+    // 2: a limit
+    let (c, e) = code(d, &["run", "-q", "-o", "r.mcap", "--max-output", "1k"]);
+    assert_eq!(c, Some(2), "{e}");
+    assert!(e.contains("above the limit"), "{e}");
+    // 130: interrupted, by SIGINT and by SIGTERM, within 2 s
+    for signal in ["INT", "TERM"] {
+        let mut child = Command::new(bin())
+            .args(["run", "-q", "--set", "schedule.cycles=10000"])
+            .current_dir(d)
+            .stdin(Stdio::null())
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(Duration::from_millis(500));
+        let kill = Command::new("kill")
+            .args([&format!("-{signal}"), &child.id().to_string()])
+            .status()
+            .unwrap();
+        assert!(kill.success());
+        let sent = Instant::now();
+        let status = loop {
+            if let Some(s) = child.try_wait().unwrap() {
+                break s;
+            }
+            if sent.elapsed() > Duration::from_secs(2) {
+                child.kill().unwrap();
+                let _ = child.wait();
+                panic!("SIG{signal} did not stop the run within 2 s");
+            }
+            std::thread::sleep(Duration::from_millis(20));
+        };
+        assert_eq!(status.code(), Some(130), "SIG{signal}");
+    }
+    // a closed stdout (`| head`) is not an error: the status is the command's own
+    let o = Command::new("bash")
+        .arg("-c")
+        .arg(format!(
+            "{} compare --no-dynamic --axis friction.s_over_w=0:0.5:1000 | head -1 >/dev/null; \
+             echo \"status ${{PIPESTATUS[0]}}\"",
+            bin()
+        ))
+        .current_dir(d)
+        .output()
+        .unwrap();
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(out.contains("status 0"), "{out}");
+}
