@@ -119,6 +119,11 @@ impl Derived {
                 V_EPS_WARN_FRACTION * v_char
             ));
         }
+        warnings.extend(crate::limits::stiff_time_constants(
+            p.relaxation.tau_swell,
+            p.relaxation.tau_deswell,
+            p.schedule.period(),
+        ));
         Derived {
             phi0: geom.phi0,
             phi_c: geom.phi_c,

@@ -61,6 +61,97 @@ pub fn check_grid_size(sizes: &[(String, usize)], max: usize) -> Result<usize, S
     }
 }
 
+/// The latest cycle the periodic solver shoots on (`run --periodic`, `optimize --steady
+/// periodic`, Python `periodic()`): the most `schedule.cycles` allows, since the forcing of
+/// that cycle is resolved (about 250 B per cycle) as a run of as many cycles would.
+pub const MAX_SHOOTING_CYCLE: u32 = crate::scenario::validate::CYCLES_RANGE.1 as u32;
+
+/// Checks that the thermal lag's start-up transient decays within [`MAX_SHOOTING_CYCLE`]
+/// cycles (docs/periodic.md): a lag of thousands of periods keeps the gel near its start
+/// temperature for every practical number of cycles, so no periodic state is reached.
+pub fn check_periodic(s: &Scenario) -> Result<(), String> {
+    let need = crate::periodic::warm_up_cycles(s);
+    if need <= f64::from(MAX_SHOOTING_CYCLE) {
+        return Ok(());
+    }
+    let fmt = crate::scenario::validate::fmt_approx;
+    let period = s.schedule.period();
+    let max_lag = f64::from(MAX_SHOOTING_CYCLE) * period / (14.0 * std::f64::consts::LN_10);
+    Err(format!(
+        "kinetics.thermal_lag = {} s is out of range for the periodic solver: expected 0 to {} \
+         s ({MAX_SHOOTING_CYCLE} cycles of {} s / (14 ln 10)). The gel's start-up transient \
+         exp(-t / thermal_lag) falls below 1e-14 of the swing only after {} cycles, beyond the \
+         {MAX_SHOOTING_CYCLE} cycles a run may have (schedule.cycles): the gel does not reach \
+         its periodic state in any practical run",
+        fmt(s.kinetics.thermal_lag),
+        fmt(max_lag),
+        fmt(period),
+        fmt(need.ceil()),
+    ))
+}
+
+/// The largest MCAP record, or chunk once decompressed, that `inspect`, `plot run --mcap` and
+/// Python `read_recording` read [bytes]: gelcrawl's chunks hold about 1 MB (the mcap writer's
+/// default chunk size; one profile message of N = 25 000 elements is a few MB), so a larger
+/// length is a corrupt file, refused before anything is allocated.
+pub const MAX_RECORD_BYTES: u64 = 256_000_000;
+
+/// The largest ratio of a chunk's claimed uncompressed size to its compressed size (above
+/// 4 kB): zstd on gelcrawl's JSON messages reaches far less (measured in README "Limits"), so a
+/// higher claim is a corrupt length field.
+pub const MAX_CHUNK_RATIO: u64 = 1000;
+
+/// The largest `--max-time` [s]: a year (a larger limit is no limit).
+pub const MAX_WALL_TIME_S: f64 = 3.2e7;
+
+/// The most values of one sweep-file range axis (`count`).
+pub const MAX_AXIS_VALUES: i64 = 1_000_000;
+
+/// The most iterations of `fit` (`fit.max_iterations` of a calibration file).
+pub const MAX_FIT_ITERATIONS: i64 = 10_000;
+
+/// The most runs of `optimize`'s local search (`--max-local`): each is a whole simulation.
+pub const MAX_LOCAL_RUNS: usize = 10_000;
+
+/// The most temperature cycles of a run (`schedule.cycles`).
+pub const MAX_CYCLES: u64 = crate::scenario::validate::CYCLES_RANGE.1;
+
+/// The most elements N (`numerics.elements`).
+pub const MAX_ELEMENTS: u64 = crate::scenario::validate::ELEMENTS_RANGE.1;
+
+/// The largest step budget per cycle (`numerics.max_steps`).
+pub const MAX_STEPS: u64 = crate::scenario::validate::MAX_STEPS_RANGE.1;
+
+/// A relaxation time below this fraction of the period is warned about (docs/limits.md,
+/// "Stiff time constants"): the integrator resolves every phase switch's transient on the
+/// scale of tau, so the steps per cycle grow while the motion no longer changes.
+pub const STIFF_TAU_FRACTION: f64 = 1e-6;
+
+/// Warnings for relaxation times below [`STIFF_TAU_FRACTION`] of the period \[s\].
+pub fn stiff_time_constants(tau_swell: f64, tau_deswell: f64, period: f64) -> Vec<String> {
+    let fmt = crate::scenario::validate::fmt_num;
+    [
+        ("kinetics.tau_swell", tau_swell),
+        ("kinetics.tau_deswell", tau_deswell),
+    ]
+    .into_iter()
+    .filter(|(_, tau)| *tau < STIFF_TAU_FRACTION * period)
+    .map(|(key, tau)| {
+        format!(
+            "{key} = {} s is {:.1e} of the {} s period, below {STIFF_TAU_FRACTION:e}: the \
+             integrator resolves each phase switch on this time scale, so every cycle costs \
+             far more steps and time (measured at 1e-12 s: about 12 s per cycle, against \
+             0.01 s at the default 40 s) while the gel just follows its equilibrium; a tau of \
+             {} s gives the same motion",
+            fmt(tau),
+            tau / period,
+            fmt(period),
+            fmt(STIFF_TAU_FRACTION * period)
+        )
+    })
+    .collect()
+}
+
 /// The largest scenario or sweep file read [bytes]: real ones are a few kB; a device such as
 /// /dev/zero or a huge file is refused instead of read until memory runs out.
 pub const MAX_INPUT_BYTES: u64 = 16_000_000;

@@ -258,9 +258,13 @@ pub(crate) struct LoopSetup<'l> {
     pub method: &'l str,
     pub schedule: &'l crate::schedule::TemperatureSchedule,
     /// Steps after which a failing step is reported as the budget being spent, with the
-    /// (reason, hint) this gives.
+    /// (reason, hint) this gives for the cycles begun.
     pub budget: usize,
-    pub budget_failure: &'l dyn Fn() -> (String, String),
+    pub budget_failure: &'l dyn Fn(usize) -> (String, String),
+    /// Steps per cycle: the run fails with the budget's message once its steps exceed this
+    /// times the cycles begun, so that a stiff run stops in its first cycle instead of after
+    /// spending the whole run's budget (docs/limits.md, "Long runs").
+    pub per_cycle: Option<usize>,
     /// The hint for any other step failure, given its reason.
     pub failure_hint: &'l dyn Fn(&str) -> String,
     /// Polled before every step (Ctrl-C).
@@ -305,7 +309,7 @@ where
                 let steps = solver.get_statistics().number_of_steps;
                 let inner_failure = eqn.take_failure();
                 if steps >= setup.budget {
-                    let (why, hint) = (setup.budget_failure)();
+                    let (why, hint) = (setup.budget_failure)(schedule.cycle_of(t_prev) + 1);
                     fail(t_prev, why, &hint)
                 } else {
                     let why = match inner_failure {
@@ -335,6 +339,14 @@ where
                 )
             })?;
             eqn.record_accepted(t);
+            if let Some(n) = setup.per_cycle {
+                let steps = solver.get_statistics().number_of_steps;
+                let begun = schedule.cycle_of(t) + 1;
+                if steps > n.saturating_mul(begun) {
+                    let (why, hint) = (setup.budget_failure)(begun);
+                    return Err(fail(t, why, &hint));
+                }
+            }
             let flow = observe(LoopEvent::Accepted {
                 y,
                 t,
@@ -532,11 +544,12 @@ fn integrate<'a, S: OdeSolverMethod<'a, CrawlerEquations>>(
         next_sample = dt;
     }
 
-    let budget_failure = || {
+    let budget_failure = |begun: usize| {
         (
             format!(
-                "reached the budget of {} time steps (numerics.max_steps = {} per cycle)",
-                step_budget(s),
+                "reached the budget of {} time steps by cycle {begun} (numerics.max_steps = {} \
+                 per cycle)",
+                s.numerics.max_steps.saturating_mul(begun),
                 s.numerics.max_steps
             ),
             "raise numerics.max_steps (e.g. --set numerics.max_steps=1000000) or loosen numerics.rtol"
@@ -549,6 +562,7 @@ fn integrate<'a, S: OdeSolverMethod<'a, CrawlerEquations>>(
         schedule,
         budget: step_budget(s),
         budget_failure: &budget_failure,
+        per_cycle: Some(s.numerics.max_steps),
         failure_hint: &failure_hint,
         stop,
     };

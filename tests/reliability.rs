@@ -1082,7 +1082,9 @@ fn derived_quantities_that_overflow_are_refused_and_absurd_ones_warned() {
 
 /// `numerics.max_steps` is a budget per cycle: a 1200-cycle default run (about 222 000 steps,
 /// more than the 200 000 of the default) is no longer refused for its length; the budget is
-/// still enforced (a budget of 100 steps per cycle fails in the first cycle, naming it).
+/// still enforced (a budget of 100 steps per cycle fails in the first cycle, naming it, not
+/// after spending the 200 steps of both cycles: issue 22, a stiff run that spends its budget
+/// fails in its first cycle, not after cycles × max_steps steps).
 #[test]
 fn the_step_budget_is_per_cycle() {
     let dir = tempfile::tempdir().unwrap();
@@ -1107,8 +1109,9 @@ fn the_step_budget_is_per_cycle() {
     );
     assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
     assert!(
-        stderr(&o)
-            .contains("reached the budget of 200 time steps (numerics.max_steps = 100 per cycle)"),
+        stderr(&o).contains(
+            "reached the budget of 100 time steps by cycle 1 (numerics.max_steps = 100 per cycle)"
+        ),
         "{}",
         stderr(&o)
     );

@@ -693,6 +693,7 @@ fn _compare(
 #[pyfunction]
 fn _periodic(py: Python<'_>, scenario: &PyScenario) -> PyResult<String> {
     let s = &scenario.scenario;
+    gelcrawl::limits::check_periodic(s).map_err(PyValueError::new_err)?;
     let outcome = py.detach(|| {
         // Ctrl-C: the signal is looked at every PROGRESS_EVERY of wall time, as in _run
         let last = std::cell::Cell::new(Instant::now());

@@ -1,12 +1,11 @@
 //! `gelcrawl fit`: calibrate scenario parameters against measurements (docs/fit.md).
 
-use super::{Failure, emit_json_or, interrupt_flag};
+use super::{Failure, Stopper, TimeLimit, emit_json_or};
 use clap::Args;
 use gelcrawl::compare::grid::format_number;
 use gelcrawl::fit::{self, Calibration, FitResult};
 use std::fmt::Write as _;
 use std::path::PathBuf;
-use std::sync::atomic::Ordering;
 
 #[derive(Args)]
 pub(super) struct FitArgs {
@@ -31,6 +30,8 @@ pub(super) struct FitArgs {
     /// Worker threads (default: all cores).
     #[arg(long, short = 'j', value_name = "N")]
     jobs: Option<usize>,
+    #[command(flatten)]
+    time: TimeLimit,
 }
 
 /// Exit 130 when interrupted, 1 when a simulation failed, 2 for bad input.
@@ -61,13 +62,13 @@ pub(super) fn fit(args: &FitArgs) -> Result<(), Failure> {
         )
         .map_err(Failure::input)?;
     }
-    let flag = interrupt_flag();
-    let stop = move || flag.load(Ordering::SeqCst);
+    let stopper = Stopper::new(args.time);
+    let stop = || stopper.stop();
     let report_doc = gelcrawl::parallel::with_jobs(args.jobs, || {
         fit::fit_report(&cal, args.check_gradient, &stop)
     })
     .map_err(|e| Failure::input(format!("{e:#}")))?
-    .map_err(|e| code_of(&e))?;
+    .map_err(|e| stopper.failure(code_of(&e)))?;
     let result = &report_doc.fit;
     let theta: Vec<f64> = result.parameters.iter().map(|p| p.estimate).collect();
     if let Some(out) = &args.output {

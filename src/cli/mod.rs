@@ -214,6 +214,86 @@ fn interrupt_flag() -> Arc<AtomicBool> {
     flag
 }
 
+/// `--max-time DURATION`, the wall-clock limit of the long commands (README "Limits").
+#[derive(Args, Clone, Copy, Debug)]
+pub(crate) struct TimeLimit {
+    /// Stop after DURATION of wall time (e.g. 90, "90 s", "30 min", "2 h") and exit 1 with a
+    /// message naming the limit and how far the command got (what is finished is kept as on
+    /// Ctrl-C).
+    #[arg(long, value_name = "DURATION", value_parser = parse_wall_time)]
+    max_time: Option<f64>,
+}
+
+/// A positive wall-clock duration in seconds (s, ms, min, h; a bare number is seconds).
+fn parse_wall_time(text: &str) -> Result<f64, String> {
+    match gelcrawl::units::parse_quantity(text, gelcrawl::units::Dim::Time) {
+        Ok(x) if x.is_finite() && x > 0.0 && x <= gelcrawl::limits::MAX_WALL_TIME_S => Ok(x),
+        Ok(x) => Err(format!(
+            "--max-time {} is out of range: expected more than 0 s and at most {} s (a year)",
+            gelcrawl::scenario::validate::fmt_num(x),
+            gelcrawl::limits::MAX_WALL_TIME_S
+        )),
+        Err(e) => Err(e.to_string()),
+    }
+}
+
+/// What stops a command: the Ctrl-C flag (SIGINT/SIGTERM) or the `--max-time` deadline, polled
+/// by the library between steps and points through [`Stopper::stop`].
+struct Stopper {
+    flag: Arc<AtomicBool>,
+    start: std::time::Instant,
+    limit: Option<f64>,
+    deadline: Option<std::time::Instant>,
+    expired: AtomicBool,
+}
+
+impl Stopper {
+    fn new(limit: TimeLimit) -> Stopper {
+        let start = std::time::Instant::now();
+        Stopper {
+            flag: interrupt_flag(),
+            start,
+            limit: limit.max_time,
+            deadline: limit
+                .max_time
+                .map(|s| start + std::time::Duration::from_secs_f64(s)),
+            expired: AtomicBool::new(false),
+        }
+    }
+
+    /// True once Ctrl-C was pressed or the deadline passed.
+    fn stop(&self) -> bool {
+        if self.flag.load(Ordering::SeqCst) {
+            return true;
+        }
+        match self.deadline {
+            Some(d) if std::time::Instant::now() >= d => {
+                self.expired.store(true, Ordering::SeqCst);
+                true
+            }
+            _ => false,
+        }
+    }
+
+    /// A failure of the stopped command: unchanged (exit 130) after Ctrl-C; after the deadline,
+    /// exit 1 with `message` (how far it got) prefixed by the limit.
+    fn failure(&self, f: Failure) -> Failure {
+        if f.code != 130 || !self.expired.load(Ordering::SeqCst) {
+            return f;
+        }
+        let limit = self.limit.unwrap_or(0.0);
+        Failure {
+            code: 1,
+            message: format!(
+                "stopped by --max-time {} s after {:.1} s of wall time: {}",
+                gelcrawl::scenario::validate::fmt_num(limit),
+                self.start.elapsed().as_secs_f64(),
+                f.message.replacen("interrupted", "stopped", 1)
+            ),
+        }
+    }
+}
+
 /// Parses the command line, runs the subcommand, prints any error and returns the exit code.
 pub fn main() -> ExitCode {
     let cli = Cli::parse();

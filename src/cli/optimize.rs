@@ -1,13 +1,12 @@
 //! `gelcrawl optimize`: the design that maximises the steady step or speed (docs/fit.md).
 
-use super::{Failure, ScenarioArgs, emit_json_or, interrupt_flag};
+use super::{Failure, ScenarioArgs, Stopper, TimeLimit, emit_json_or};
 use clap::Args;
 use gelcrawl::compare::grid::format_number;
 use gelcrawl::optimize::{self, Goal, OptimizeOptions, OptimizeResult, Steady};
 use gelcrawl::scenario::ScenarioSource;
 use std::fmt::Write as _;
 use std::path::PathBuf;
-use std::sync::atomic::Ordering;
 
 #[derive(Args)]
 pub(super) struct OptimizeArgs {
@@ -48,6 +47,8 @@ pub(super) struct OptimizeArgs {
     /// Worker threads (default: all cores).
     #[arg(long, short = 'j', value_name = "N")]
     jobs: Option<usize>,
+    #[command(flatten)]
+    time: TimeLimit,
 }
 
 pub(super) fn optimize(args: &OptimizeArgs) -> Result<(), Failure> {
@@ -67,8 +68,8 @@ pub(super) fn optimize(args: &OptimizeArgs) -> Result<(), Failure> {
     }
     let goal = Goal::parse(&args.goal).expect("clap checks the goal");
     let steady = Steady::parse(&args.steady).expect("clap checks the steady state");
-    let flag = interrupt_flag();
-    let stop = move || flag.load(Ordering::SeqCst);
+    let stopper = Stopper::new(args.time);
+    let stop = || stopper.stop();
     let opts = OptimizeOptions {
         base: source,
         overrides,
@@ -82,7 +83,7 @@ pub(super) fn optimize(args: &OptimizeArgs) -> Result<(), Failure> {
     };
     let r = gelcrawl::parallel::with_jobs(args.jobs, || optimize::optimize(&opts))
         .map_err(|e| Failure::input(format!("{e:#}")))?
-        .map_err(|e| super::fit::code_of(&e))?;
+        .map_err(|e| stopper.failure(super::fit::code_of(&e)))?;
     if let Some(out) = &args.output {
         let mut ov = opts.overrides.clone();
         for (v, x) in r.variables.iter().zip(&r.optimum) {

@@ -1,13 +1,17 @@
 //! `gelcrawl run`: simulate a scenario and report the motion cycle by cycle, optionally
 //! recording it as MCAP; a progress bar on a terminal.
 
-use super::{Failure, ScenarioArgs, emit_json_or, interrupt_flag, load};
+use super::{Failure, ScenarioArgs, Stopper, TimeLimit, emit_json_or, load};
 use clap::Args;
 use gelcrawl::record::{self, RecordConfig, RecordError};
 use gelcrawl::simulate::{self, SimError, StepEvent};
 use std::io::IsTerminal;
 use std::path::PathBuf;
-use std::sync::atomic::Ordering;
+use std::time::{Duration, Instant};
+
+/// Wall time between two progress lines on a stderr that is not a terminal: a run shorter
+/// than this prints none.
+const PROGRESS_LINE_EVERY: Duration = Duration::from_secs(10);
 
 #[derive(Args)]
 pub(super) struct RunArgs {
@@ -42,6 +46,8 @@ pub(super) struct RunArgs {
     /// only if it holds nothing but a previous series.
     #[arg(long, value_name = "DIR")]
     vtk: Option<PathBuf>,
+    #[command(flatten)]
+    time: TimeLimit,
 }
 
 /// The command line, quoted where needed, as stored in a recording.
@@ -86,31 +92,66 @@ pub(super) fn run(args: &RunArgs) -> Result<(), Failure> {
         s.output.time_scale = x;
     }
     if args.periodic {
-        let flag = interrupt_flag();
-        let stop = || flag.load(Ordering::SeqCst);
+        gelcrawl::limits::check_periodic(&s).map_err(Failure::input)?;
+        let stopper = Stopper::new(args.time);
+        let stop = || stopper.stop();
         let opts = gelcrawl::periodic::PeriodicOptions::default();
-        let r = gelcrawl::periodic::solve(&s, &opts, &stop).map_err(|e| Failure {
-            code: if matches!(e, SimError::Interrupted { .. }) {
-                130
-            } else {
-                1
-            },
-            message: e.to_string(),
+        let r = gelcrawl::periodic::solve(&s, &opts, &stop).map_err(|e| {
+            stopper.failure(Failure {
+                code: if matches!(e, SimError::Interrupted { .. }) {
+                    130
+                } else {
+                    1
+                },
+                message: e.to_string(),
+            })
         })?;
         return emit_json_or(args.json, &r, || gelcrawl::report::periodic_report(&s, &r));
     }
+    if !args.quiet {
+        // at the start too: the report that lists it comes only when the run ends
+        let k = &s.kinetics;
+        for w in
+            gelcrawl::limits::stiff_time_constants(k.tau_swell, k.tau_deswell, s.schedule.period())
+        {
+            warn!("warning: {w}");
+        }
+    }
     let progress = progress_bar(args.quiet);
     let end = s.duration();
+    // without a terminal, one line every PROGRESS_LINE_EVERY of wall time instead of the bar
+    let lines = !args.quiet && progress.is_none();
+    let started = Instant::now();
+    let mut last_line = started;
     let mut observer = |e: &StepEvent| -> Result<(), String> {
         if let Some(bar) = &progress {
             bar.set_position((1000.0 * e.snapshot.t / end) as u64);
             bar.set_message(format!("cycle {}/{}", e.cycle + 1, s.schedule.cycles));
+        } else if lines && last_line.elapsed() >= PROGRESS_LINE_EVERY {
+            last_line = Instant::now();
+            warn!(
+                "progress: cycle {} of {}, t = {:.3} min of {:.3} min simulated, {:.0} s elapsed",
+                e.cycle + 1,
+                s.schedule.cycles,
+                e.snapshot.t / 60.0,
+                end / 60.0,
+                started.elapsed().as_secs_f64()
+            );
         }
         Ok(())
     };
-    let flag = interrupt_flag();
-    let stop = || flag.load(Ordering::SeqCst);
+    let stopper = Stopper::new(args.time);
+    let stop = || stopper.stop();
     let interrupted = |e: &SimError| matches!(e, SimError::Interrupted { .. });
+    // how far an interrupted run got, against the whole run
+    let how_far = |e: &SimError| match e {
+        SimError::Interrupted { t_min, cycle } => format!(
+            "interrupted at t = {t_min:.3} min of {:.3} min (cycle {cycle} of {})",
+            end / 60.0,
+            s.schedule.cycles
+        ),
+        other => other.to_string(),
+    };
     let mut series = None;
     let observer: &mut dyn simulate::StepObserver = match &args.vtk {
         Some(dir) => series.insert(
@@ -120,9 +161,11 @@ pub(super) fn run(args: &RunArgs) -> Result<(), Failure> {
         None => &mut observer,
     };
     let result = match &args.output {
-        None => simulate::run(&s, observer, &stop).map_err(|e| Failure {
-            code: if interrupted(&e) { 130 } else { 1 },
-            message: e.to_string(),
+        None => simulate::run(&s, observer, &stop).map_err(|e| {
+            stopper.failure(Failure {
+                code: if interrupted(&e) { 130 } else { 1 },
+                message: how_far(&e),
+            })
         }),
         Some(path) => {
             if let Some(input) = &args.scenario.file {
@@ -180,12 +223,17 @@ pub(super) fn run(args: &RunArgs) -> Result<(), Failure> {
                         RecordError::Run { .. } => 1,
                         RecordError::Output { .. } => 2,
                     };
-                    let mut message = e.to_string();
+                    let mut message = match &e {
+                        RecordError::Run { source, .. } if interrupted(source) => {
+                            e.to_string().replace(&source.to_string(), &how_far(source))
+                        }
+                        _ => e.to_string(),
+                    };
                     if existed {
                         message
                             .push_str(&format!(" (the existing {} is unchanged)", path.display()));
                     }
-                    Err(Failure { code, message })
+                    Err(stopper.failure(Failure { code, message }))
                 }
             }
         }

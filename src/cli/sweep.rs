@@ -1,7 +1,7 @@
 //! `gelcrawl sweep`: a design study over a parameter grid, with its progress on stderr (an
 //! indicatif bar on a terminal, plain periodic lines in batch logs, nothing with --quiet).
 
-use super::{Failure, emit_json_or, failure, interrupt_flag};
+use super::{Failure, Stopper, TimeLimit, emit_json_or, failure};
 use clap::Args;
 use gelcrawl::compare::grid::describe;
 use gelcrawl::sweep::shard::Shard;
@@ -11,7 +11,6 @@ use gelcrawl::sweep::{
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
-use std::sync::atomic::Ordering;
 use std::time::{Duration, Instant};
 
 /// Arguments of `gelcrawl sweep`.
@@ -48,6 +47,8 @@ pub(super) struct SweepArgs {
     /// print the grid size and what would run. Runs and writes nothing.
     #[arg(long)]
     pub check: bool,
+    #[command(flatten)]
+    pub time: TimeLimit,
 }
 
 /// How often a plain progress line is written when stderr is not a terminal.
@@ -164,15 +165,15 @@ pub(super) fn sweep(args: &SweepArgs) -> Result<(), Failure> {
         let check = sweep::plan(&options).map_err(failure)?.check();
         return emit_json_or(args.json, &check, || check_report(&check));
     }
-    let flag = interrupt_flag();
-    let stop = || flag.load(Ordering::SeqCst);
+    let stopper = Stopper::new(args.time);
+    let stop = || stopper.stop();
     let progress = Reporter::new(args.quiet);
     let summary = sweep::run_sweep(&options, &progress, &stop).map_err(|e| {
         if e.is::<Interrupted>() {
-            Failure {
+            stopper.failure(Failure {
                 code: 130,
                 message: format!("{e:#}"),
-            }
+            })
         } else {
             failure(e)
         }

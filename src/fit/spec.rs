@@ -421,8 +421,9 @@ impl Calibration {
         }
         let mut lm = super::lm::LmOptions::default();
         if let Some(m) = file.fit.max_iterations {
-            if !(1..=10_000).contains(&m) {
-                bail!("fit.max_iterations = {m} is out of range: expected 1 to 10000");
+            let max = crate::limits::MAX_FIT_ITERATIONS;
+            if !(1..=max).contains(&m) {
+                bail!("fit.max_iterations = {m} is out of range: expected 1 to {max}");
             }
             lm.max_iterations = m as usize;
         }

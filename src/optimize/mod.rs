@@ -300,8 +300,14 @@ impl Evaluator<'_> {
         self.o
             .base
             .scenario(&ov)
-            .map(|(s, _)| s)
             .map_err(|e| anyhow!("the design {}: invalid scenario: {e}", self.describe(x)))
+            .and_then(|(s, _)| {
+                if self.o.steady == Steady::Periodic {
+                    crate::limits::check_periodic(&s)
+                        .map_err(|e| anyhow!("the design {}: {e}", self.describe(x)))?;
+                }
+                Ok(s)
+            })
     }
 
     fn describe(&self, x: &[f64]) -> String {
@@ -370,6 +376,13 @@ pub fn optimize(o: &OptimizeOptions) -> Result<OptimizeResult> {
     }
     if !(o.xtol > 0.0 && o.xtol < 1.0) {
         bail!("--xtol {} is out of range: expected 0 < xtol < 1", o.xtol);
+    }
+    let max_local = crate::limits::MAX_LOCAL_RUNS;
+    if !(1..=max_local).contains(&o.max_local) {
+        bail!(
+            "--max-local {} is out of range: expected 1 to {max_local} runs of the local search",
+            o.max_local
+        );
     }
     if o.grid < 3 {
         bail!(

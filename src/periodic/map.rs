@@ -184,7 +184,7 @@ impl<'a> SolverTask<'a> for Advance<'a, '_> {
             .filter(|&t| t > t0 + tol && t < t1 - tol)
             .collect();
         stops.push(t1);
-        let budget_failure = || {
+        let budget_failure = |_: usize| {
             (
                 format!("reached numerics.max_steps = {max_steps} time steps in one period"),
                 "raise numerics.max_steps or loosen numerics.rtol".to_string(),
@@ -198,6 +198,7 @@ impl<'a> SolverTask<'a> for Advance<'a, '_> {
             schedule,
             budget: max_steps,
             budget_failure: &budget_failure,
+            per_cycle: None,
             failure_hint: &failure_hint,
             stop,
         };

@@ -195,15 +195,29 @@ pub struct PeriodicResult {
 /// The 0-based cycle to shoot on: late enough that the thermal lag's start-up transient (it
 /// decays as exp(-t / thermal_lag) from a gel that starts at the bath temperature) is below
 /// 1e-14 of the swing, and at least `initial_cycles`.
+/// At most [`crate::limits::MAX_SHOOTING_CYCLE`]: the schedule is resolved up to that cycle, and
+/// a lag that needs more is refused beforehand by [`crate::limits::check_periodic`].
 pub fn shooting_cycle(s: &Scenario, initial_cycles: u32) -> u32 {
-    let lag = s.kinetics.thermal_lag;
-    let period = s.schedule.period();
-    let transient = if lag > 0.0 {
-        (lag * 14.0 * std::f64::consts::LN_10 / period).ceil() as u32
+    let transient = warm_up_cycles(s).ceil();
+    let transient = if transient > 0.0 {
+        transient.min(f64::from(crate::limits::MAX_SHOOTING_CYCLE)) as u32
     } else {
         0
     };
-    transient.max(initial_cycles)
+    transient
+        .max(initial_cycles)
+        .min(crate::limits::MAX_SHOOTING_CYCLE)
+}
+
+/// The cycles the thermal lag's start-up transient takes to fall below 1e-14 of the swing,
+/// 14 ln(10) thermal_lag / period (0 without a lag; not rounded, not capped).
+pub fn warm_up_cycles(s: &Scenario) -> f64 {
+    let lag = s.kinetics.thermal_lag;
+    if lag > 0.0 {
+        lag * 14.0 * std::f64::consts::LN_10 / s.schedule.period()
+    } else {
+        0.0
+    }
 }
 
 struct Shooter<'a> {

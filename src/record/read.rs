@@ -3,6 +3,7 @@
 
 use super::messages::{LogMessage, ProfileMessage, StateMessage};
 use super::schemas::{METADATA_NAME, TOPIC_LOG, TOPIC_PROFILE, TOPIC_SCENE, TOPIC_STATE};
+use crate::limits::{MAX_CHUNK_RATIO, MAX_RECORD_BYTES};
 use std::collections::BTreeMap;
 use std::io::{Read, Seek, SeekFrom};
 
@@ -152,11 +153,88 @@ fn message_index_entries<R: Read + Seek>(
     }
 }
 
+/// Walks the file's top-level records by their length fields before anything is decoded
+/// (README "Limits"): every record must end inside the file, and every chunk's claimed
+/// uncompressed size must be at most [`MAX_RECORD_BYTES`] and at most [`MAX_CHUNK_RATIO`]
+/// times its compressed size, so that a corrupt length is refused here instead of being
+/// allocated by the mcap crate (0.26 reserves a chunk's claimed uncompressed size, and a record's
+/// claimed length, before reading them). Returns the largest length seen (a record's, or a
+/// chunk's uncompressed size): no record inside a chunk can be longer, so it bounds the mcap
+/// reader's record length limit.
+fn check_lengths<R: Read + Seek>(src: &mut R, size: u64) -> Result<u64, String> {
+    use mcap::records::op;
+    let magic = mcap::MAGIC.len() as u64;
+    let end = size.saturating_sub(magic);
+    let mut pos = magic;
+    let mut head = [0u8; 9];
+    let mut largest = 0u64;
+    while pos < end {
+        if end - pos < 9 {
+            return Err(bad(format!(
+                "the record at byte {pos} is cut off by the end of the file (truncated?)"
+            )));
+        }
+        src.seek(SeekFrom::Start(pos)).map_err(bad)?;
+        src.read_exact(&mut head).map_err(bad)?;
+        let opcode = head[0];
+        let len = u64::from_le_bytes(head[1..9].try_into().expect("8 bytes"));
+        let body = pos + 9;
+        if len > end - body {
+            return Err(bad(format!(
+                "the record at byte {pos} (opcode {opcode:#04x}) claims {len} bytes, past the end \
+                 of the {size}-byte file (truncated or corrupt)"
+            )));
+        }
+        if opcode == op::CHUNK {
+            // message start and end time, uncompressed size, CRC, compression string (its
+            // length, then the name), records (their length, then the bytes)
+            let mut fixed = [0u8; 32];
+            if len < 32 + 8 {
+                return Err(bad(format!(
+                    "the chunk at byte {pos} is too short ({len} bytes)"
+                )));
+            }
+            src.read_exact(&mut fixed).map_err(bad)?;
+            let uncompressed = u64::from_le_bytes(fixed[16..24].try_into().expect("8 bytes"));
+            let name_len = u64::from(u32::from_le_bytes(fixed[28..32].try_into().expect("4")));
+            let compressed = len.checked_sub(32 + name_len + 8).ok_or_else(|| {
+                bad(format!(
+                    "the chunk at byte {pos} claims a {name_len}-byte compression name, longer \
+                     than the chunk"
+                ))
+            })?;
+            let bound = MAX_RECORD_BYTES.min(compressed.saturating_mul(MAX_CHUNK_RATIO).max(4096));
+            if uncompressed > bound {
+                return Err(bad(format!(
+                    "the chunk at byte {pos} claims {uncompressed} bytes uncompressed from \
+                     {compressed} compressed, above the limit of {bound} ({MAX_CHUNK_RATIO} times \
+                     the compressed size, at most {MAX_RECORD_BYTES}): the file is corrupt"
+                )));
+            }
+            largest = largest.max(uncompressed);
+        } else if len > MAX_RECORD_BYTES {
+            return Err(bad(format!(
+                "the record at byte {pos} (opcode {opcode:#04x}) claims {len} bytes, above the \
+                 limit of {MAX_RECORD_BYTES}: the file is corrupt"
+            )));
+        }
+        largest = largest.max(len);
+        if opcode == op::FOOTER {
+            break;
+        }
+        pos = body + len;
+    }
+    Ok(largest)
+}
+
 /// The summary section, read by seeking to it (mcap's sans-io summary reader).
 fn read_summary<R: Read + Seek>(src: &mut R, size: u64) -> Result<Option<mcap::Summary>, String> {
     use mcap::sans_io::{SummaryReadEvent, SummaryReader, SummaryReaderOptions};
-    let mut reader =
-        SummaryReader::new_with_options(SummaryReaderOptions::default().with_file_size(size));
+    let mut reader = SummaryReader::new_with_options(
+        SummaryReaderOptions::default()
+            .with_file_size(size)
+            .with_record_length_limit(MAX_RECORD_BYTES as usize),
+    );
     while let Some(event) = reader.next_event() {
         match event.map_err(bad)? {
             SummaryReadEvent::ReadRequest(n) => {
@@ -187,13 +265,30 @@ fn read_from<R: Read + Seek>(
     {
         return Err(bad("not an MCAP file"));
     }
+    let mut tail = [0u8; 8];
+    src.seek(SeekFrom::End(-(magic_len as i64))).map_err(bad)?;
+    if size < 2 * magic_len as u64
+        || src.read_exact(&mut tail[..magic_len]).is_err()
+        || &tail[..magic_len] != mcap::MAGIC
+    {
+        return Err(bad(format!(
+            "the file is truncated or not a complete MCAP recording: it starts as one but does \
+             not end with MCAP's closing magic bytes ({size} bytes; was the run that wrote it \
+             killed?)"
+        )));
+    }
+    let largest = check_lengths(&mut src, size)?;
     let summary =
         read_summary(&mut src, size)?.ok_or_else(|| bad("the file has no summary section"))?;
     let mut counts: BTreeMap<u16, u64> = BTreeMap::new();
     let (mut start, mut end) = (u64::MAX, 0u64);
     let (mut states, mut profiles, mut logs) = (Vec::new(), Vec::new(), Vec::new());
     src.seek(SeekFrom::Start(0)).map_err(bad)?;
-    let stream = mcap::io::MessageReader::new(std::io::BufReader::with_capacity(1 << 16, &mut src));
+    let stream = mcap::io::MessageReader::new_with_options(
+        std::io::BufReader::with_capacity(1 << 16, &mut src),
+        mcap::sans_io::LinearReaderOptions::default()
+            .with_record_length_limit(usize::try_from(largest).map_err(bad)?),
+    );
     for m in stream {
         let m = m.map_err(bad)?;
         *counts.entry(m.channel.id).or_default() += 1;

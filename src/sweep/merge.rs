@@ -62,7 +62,10 @@ pub fn merge(out: &Path, shards: &[PathBuf]) -> Result<Merged> {
     let mut header: Option<(Vec<String>, &Path)> = None;
     // (grid id, points total) of the first row, and where it came from
     let mut grid: Option<(String, usize, PathBuf)> = None;
-    let mut owner: Vec<Option<(PathBuf, usize)>> = Vec::new();
+    // the shard and line of each point present: a map, not a vector of points_total entries,
+    // since points_total is read from the file (a corrupt one must not size an allocation)
+    let mut owner: std::collections::BTreeMap<usize, (PathBuf, usize)> = Default::default();
+    let mut points_total = 0;
     let mut rows = Vec::new();
     let mut failed = Vec::new();
     for path in shards {
@@ -95,9 +98,7 @@ pub fn merge(out: &Path, shards: &[PathBuf]) -> Result<Merged> {
                 ),
                 Some(_) => {}
             }
-            if owner.len() != total {
-                owner.resize(total, None);
-            }
+            points_total = total;
             if point >= total {
                 bail!(
                     "{} line {}: point {point} is outside the grid of {total} points",
@@ -105,7 +106,7 @@ pub fn merge(out: &Path, shards: &[PathBuf]) -> Result<Merged> {
                     line + 2
                 );
             }
-            if let Some((other, other_line)) = &owner[point] {
+            if let Some((other, other_line)) = owner.get(&point) {
                 bail!(
                     "point {point} is present twice: {} line {} and {} line {}",
                     other.display(),
@@ -114,7 +115,7 @@ pub fn merge(out: &Path, shards: &[PathBuf]) -> Result<Merged> {
                     line + 2
                 );
             }
-            owner[point] = Some((path.clone(), line + 2));
+            owner.insert(point, (path.clone(), line + 2));
             if !row.is_ok() {
                 let axes: Vec<(String, String)> = axis_keys
                     .iter()
@@ -139,14 +140,21 @@ pub fn merge(out: &Path, shards: &[PathBuf]) -> Result<Merged> {
     if grid.is_none() {
         bail!("the shards hold no rows: did the sweeps run?");
     }
-    let missing: Vec<usize> = (0..owner.len()).filter(|&p| owner[p].is_none()).collect();
-    if !missing.is_empty() {
+    let absent = points_total - owner.len();
+    if absent > 0 {
+        let first: Vec<usize> = (0..points_total)
+            .filter(|p| !owner.contains_key(p))
+            .take(10)
+            .collect();
+        let more = if absent > 10 {
+            format!(", … ({} more)", absent - 10)
+        } else {
+            String::new()
+        };
         bail!(
-            "{} of {} grid points are missing from the shards: {}. Did every shard finish? \
-             (rerun the missing shards; a sweep resumes where it stopped)",
-            missing.len(),
-            owner.len(),
-            list(&missing)
+            "{absent} of {points_total} grid points are missing from the shards: {}{more}. Did \
+             every shard finish? (rerun the missing shards; a sweep resumes where it stopped)",
+            list(&first)
         );
     }
     let (grid_id, ..) = grid.as_ref().expect("checked above");

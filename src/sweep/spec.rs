@@ -126,8 +126,9 @@ fn axis_values(a: &AxisFile, what: &str) -> Result<Vec<String>> {
             let (Some(start), Some(stop), Some(count)) = (&a.start, &a.stop, a.count) else {
                 bail!("{what}: a range needs all of `start`, `stop` and `count`");
             };
-            if !(1..=1_000_000).contains(&count) {
-                bail!("{what}.count = {count} is out of range: expected 1 to 1000000");
+            let max = crate::limits::MAX_AXIS_VALUES;
+            if !(1..=max).contains(&count) {
+                bail!("{what}.count = {count} is out of range: expected 1 to {max}");
             }
             let start = override_text(start, &format!("{what}.start"))?;
             let stop = override_text(stop, &format!("{what}.stop"))?;
