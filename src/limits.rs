@@ -124,7 +124,10 @@ pub const MAX_STEPS: u64 = crate::scenario::validate::MAX_STEPS_RANGE.1;
 
 /// A relaxation time below this fraction of the period is warned about (docs/limits.md,
 /// "Stiff time constants"): the integrator resolves every phase switch's transient on the
-/// scale of tau, so the steps per cycle grow while the motion no longer changes.
+/// scale of tau, so the steps per cycle grow while the motion no longer changes (measured on
+/// the default 480 s period: the step is within 0.4 % of its tau -> 0 value below 0.01 s =
+/// 2e-5 periods; 1321 steps per cycle at 1e-3 s, 8454 at 1e-6 s, the whole 200 000 budget at
+/// 1e-7 s and below).
 pub const STIFF_TAU_FRACTION: f64 = 1e-6;
 
 /// Warnings for relaxation times below [`STIFF_TAU_FRACTION`] of the period \[s\].
@@ -140,9 +143,9 @@ pub fn stiff_time_constants(tau_swell: f64, tau_deswell: f64, period: f64) -> Ve
         format!(
             "{key} = {} s is {:.1e} of the {} s period, below {STIFF_TAU_FRACTION:e}: the \
              integrator resolves each phase switch on this time scale, so every cycle costs \
-             far more steps and time (measured at 1e-12 s: about 12 s per cycle, against \
-             0.01 s at the default 40 s) while the gel just follows its equilibrium; a tau of \
-             {} s gives the same motion",
+             far more steps (measured on the default scenario: 294 per cycle at 40 s, 8454 at \
+             1e-6 s, the whole budget of 200000, 11 s, at 1e-7 s and below) while the gel just \
+             follows its equilibrium; a tau of {} s gives the same motion (within 0.4 %)",
             fmt(tau),
             tau / period,
             fmt(period),
