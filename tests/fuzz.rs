@@ -348,7 +348,10 @@ fn mutated_sweep_csvs_parse_or_name_file_and_line() {
             }
         }
         let shard = std::panic::catch_unwind(|| {
-            gelcrawl::sweep::merge::merge(&dir.path().join("merged.csv"), &[path.clone()])
+            gelcrawl::sweep::merge::merge(
+                &dir.path().join("merged.csv"),
+                std::slice::from_ref(&path),
+            )
         });
         assert!(shard.is_ok(), "mutant {i} panicked merge: {bad:?}");
         let _ = std::fs::remove_file(dir.path().join("merged.csv"));
