@@ -324,3 +324,40 @@ fn merge_does_not_allocate_a_shards_claimed_grid() {
     );
     assert!(!d.join("m.csv").exists());
 }
+
+/// `plot heatmap` sized its cells by the CSV's distinct x and y values: 1100 rows of distinct
+/// values made 1.2 million cells, a 208 MB SVG after 44 s (5000 rows: 25 million). Refused
+/// above MAX_GRID_POINTS cells, naming the file and the counts.
+#[test]
+fn a_heatmap_is_not_sized_beyond_the_grid_limit() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let mut csv = String::from("point,a,b,status,speed_m_per_s,mean_step_m,steady_step_m\n");
+    for i in 0..1100 {
+        let x = i as f64;
+        csv += &format!(
+            "{i},{},{},ok,{},{},{}\n",
+            x * 1e-3,
+            x * 2e-3,
+            x * 1e-6,
+            x * 1e-5,
+            x * 1e-5
+        );
+    }
+    std::fs::write(d.join("h.csv"), csv).unwrap();
+    let (o, took) = gelcrawl(
+        d,
+        &[
+            "plot", "heatmap", "h.csv", "--x", "a", "--y", "b", "-o", "figs",
+        ],
+        MINUTE,
+    );
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("h.csv") && err.contains("1100 x 1100 = 1210000 cells"),
+        "{err}"
+    );
+    assert!(took < Duration::from_secs(5), "{took:?}");
+    assert!(!d.join("figs").exists());
+}

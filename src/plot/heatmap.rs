@@ -107,6 +107,23 @@ pub fn heat(sweep: &Sweep, a: &HeatmapOptions) -> Result<Heat> {
             a.value
         );
     }
+    // the cells are sized by the file's distinct values, not by a grid: 1100 rows of distinct
+    // x and y made 1.2 million cells, a 208 MB SVG in 44 s (docs/limits.md)
+    let max = crate::limits::MAX_GRID_POINTS;
+    if xs.len().saturating_mul(ys.len()) > max {
+        bail!(
+            "{}: the heatmap would have {} x {} = {} cells ({} distinct values of {} by {} of \
+             {}), above the limit of {max}: select a slice with --where COLUMN=VALUE",
+            sweep.path.display(),
+            xs.len(),
+            ys.len(),
+            xs.len().saturating_mul(ys.len()),
+            xs.len(),
+            a.x,
+            ys.len(),
+            a.y
+        );
+    }
     let mut cells = vec![vec![None; xs.len()]; ys.len()];
     let mut seen: Vec<Vec<Option<usize>>> = vec![vec![None; xs.len()]; ys.len()];
     for &(i, x, y, v) in &points {
