@@ -285,9 +285,9 @@ impl Stopper {
         Failure {
             code: 1,
             message: format!(
-                "stopped by --max-time {} s after {:.1} s of wall time: {}",
+                "stopped by --max-time {} s after {} s of wall time: {}",
                 gelcrawl::scenario::validate::fmt_num(limit),
-                self.start.elapsed().as_secs_f64(),
+                gelcrawl::scenario::validate::fmt_approx(self.start.elapsed().as_secs_f64()),
                 f.message.replacen("interrupted", "stopped", 1)
             ),
         }
