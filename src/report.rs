@@ -8,6 +8,27 @@ use std::fmt::Write;
 
 const CELSIUS: f64 = 273.15;
 
+/// `text` with every control character (terminal escape sequences, NUL) shown as an escape,
+/// so that a crafted name cannot drive the terminal; newlines are kept when `lines`. Every
+/// report that prints a user-supplied text (a scenario, sweep, calibration or observation name,
+/// a recording's metadata) passes it through here.
+pub fn printable_with(text: &str, lines: bool) -> String {
+    text.chars()
+        .map(|c| {
+            if c.is_control() && !(lines && c == '\n') {
+                c.escape_default().to_string()
+            } else {
+                c.to_string()
+            }
+        })
+        .collect()
+}
+
+/// [`printable_with`] on one line (newlines escaped too).
+pub fn printable(text: &str) -> String {
+    printable_with(text, false)
+}
+
 fn cm(x: f64) -> f64 {
     x * 100.0
 }
@@ -69,9 +90,9 @@ pub fn schedule_line(s: &Scenario) -> String {
 /// The derived quantities (`gelcrawl check`).
 pub fn derived_report(s: &Scenario, d: &Derived) -> String {
     let mut o = String::new();
-    let _ = writeln!(o, "scenario       {}", s.name);
+    let _ = writeln!(o, "scenario       {}", printable(&s.name));
     if !s.description.is_empty() {
-        let _ = writeln!(o, "               {}", s.description);
+        let _ = writeln!(o, "               {}", printable(&s.description));
     }
     let g = &s.geometry;
     let _ = writeln!(
@@ -201,7 +222,7 @@ pub fn run_report(s: &Scenario, r: &RunResult) -> String {
     let _ = writeln!(
         o,
         "{}: R = {:.3} cm (c = {:.3}), L0 = {:.3} cm, mu+ = {:.3}, mu- = {:.3}, eps_S = {:.3}",
-        s.name,
+        printable(&s.name),
         cm(d.channel_radius_m),
         d.confinement,
         cm(d.reference_length_m),
@@ -321,7 +342,7 @@ pub fn periodic_report(s: &Scenario, r: &PeriodicResult) -> String {
         "newton-krylov" => "Newton-Krylov shooting",
         _ => "shooting, then integration (fallback)",
     };
-    let _ = writeln!(o, "{}: periodic orbit by {by}", s.name);
+    let _ = writeln!(o, "{}: periodic orbit by {by}", printable(&s.name));
     let _ = writeln!(o, "schedule: {}", schedule_line(s));
     let _ = writeln!(o, "friction: {}", friction_line(s));
     let _ = writeln!(o);

@@ -4,6 +4,7 @@ use super::{Failure, emit_json_or, interrupt_flag};
 use clap::Args;
 use gelcrawl::compare::grid::format_number;
 use gelcrawl::fit::{self, Calibration, FitResult};
+use gelcrawl::report::printable;
 use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::sync::atomic::Ordering;
@@ -99,8 +100,12 @@ pub(super) fn fit(args: &FitArgs) -> Result<(), Failure> {
             for (j, p) in result.parameters.iter().enumerate() {
                 let _ = writeln!(
                     t,
-                    "  {:<28} max |forward - central| / max |central| = {:.2e}",
-                    p.key, c.relative_difference[j]
+                    "  {:<28} max |forward - central| / max |central| = {}",
+                    p.key,
+                    c.relative_difference[j].map_or_else(
+                        || "- (the parameter changes no residual)".to_string(),
+                        |d| format!("{d:.2e}")
+                    )
                 );
             }
             let _ = writeln!(
@@ -134,7 +139,7 @@ fn report(r: &FitResult) -> String {
     let _ = writeln!(
         o,
         "fit {}: {} parameter(s), {} observation(s), {} residual(s)",
-        r.name,
+        printable(&r.name),
         r.parameters.len(),
         r.observations.len(),
         n
@@ -184,7 +189,7 @@ fn report(r: &FitResult) -> String {
             let _ = writeln!(
                 o,
                 "{:<36} {:>10} {:>16} {:>16} {:>16} {:>10}",
-                ob.name,
+                printable(&ob.name),
                 "trajectory",
                 format!("{k} points"),
                 "",
@@ -195,7 +200,7 @@ fn report(r: &FitResult) -> String {
             let _ = writeln!(
                 o,
                 "{:<36} {:>10} {:>16} {:>16} {:>16} {:>+10.3}",
-                ob.name,
+                printable(&ob.name),
                 ob.kind,
                 shown(&ob.kind, ob.observed[0]),
                 shown(&ob.kind, ob.sigma[0]),

@@ -194,13 +194,18 @@ fn note_replaced(loaded: &Loaded) {
             .replaced
             .iter()
             .filter(|r| r.key == key)
-            .map(|r| format!("{} = {}", r.removed, r.removed_value))
+            .map(|r| match &r.removed_override {
+                // the value came from the command line, not from the scenario text
+                Some(o) => format!("{} = {} (set by --set {o})", r.removed, r.removed_value),
+                None => format!(
+                    "{} = {} of {}",
+                    r.removed,
+                    r.removed_value,
+                    loaded.source.name()
+                ),
+            })
             .collect();
-        warn!(
-            "note: --set {key} replaces {} of {}",
-            removed.join(", "),
-            loaded.source.name()
-        );
+        warn!("note: --set {key} replaces {}", removed.join(", "));
     }
 }
 

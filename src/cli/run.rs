@@ -86,6 +86,7 @@ pub(super) fn run(args: &RunArgs) -> Result<(), Failure> {
         s.output.time_scale = x;
     }
     if args.periodic {
+        gelcrawl::periodic::check_rtol(&s).map_err(|e| Failure::input(e.to_string()))?;
         let flag = interrupt_flag();
         let stop = || flag.load(Ordering::SeqCst);
         let opts = gelcrawl::periodic::PeriodicOptions::default();

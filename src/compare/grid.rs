@@ -145,6 +145,12 @@ fn parse_range(text: &str, max_points: usize) -> Result<Vec<String>> {
 /// Refuses axes that repeat a key (the later axis would silently replace the earlier one's
 /// values) or that combine keys excluding each other (the later would silently win).
 pub fn check_axis_keys(keys: &[&str]) -> Result<()> {
+    check_varied_keys(keys, "the axes")
+}
+
+/// [`check_axis_keys`] for any list of varied keys, `what` naming them in the message ("the
+/// axes" of compare and sweep, "--vary" of optimize).
+pub fn check_varied_keys(keys: &[&str], what: &str) -> Result<()> {
     let norm = |k: &str| k.split('.').map(str::trim).collect::<Vec<_>>().join(".");
     let excludes = |a: &str, b: &str| match a.split_once('.') {
         Some((section, key)) => crate::scenario::file::exclusive_with(section, key)
@@ -161,7 +167,7 @@ pub fn check_axis_keys(keys: &[&str]) -> Result<()> {
             }
             if excludes(&a, &b) {
                 bail!(
-                    "the axes {b} and {a} set the same thing and cannot be combined (a point's {a} \
+                    "{what} {b} and {a} set the same thing and cannot be combined (a point's {a} \
                      would replace its {b}): keep one of them"
                 );
             }

@@ -160,7 +160,17 @@ impl<'a> Problem<'a> {
                         s.schedule.cycles
                     )
                 })?;
-                Ok(vec![(model - value) / sigma])
+                let r = (model - value) / sigma;
+                if !r.is_finite() {
+                    anyhow::bail!(
+                        "{}: the residual (model - value) / sigma = ({} - {}) / {} is not finite",
+                        context(),
+                        crate::scenario::validate::fmt_num(model),
+                        crate::scenario::validate::fmt_num(*value),
+                        crate::scenario::validate::fmt_num(*sigma)
+                    );
+                }
+                Ok(vec![r])
             }
             Measured::Trajectory(t) => {
                 let points: Vec<_> = t.series.iter().map(|s| s.point).collect();
@@ -169,7 +179,18 @@ impl<'a> Problem<'a> {
                 let mut r = Vec::with_capacity(t.len());
                 for (k, ser) in t.series.iter().enumerate() {
                     for (j, x) in sim[k].iter().enumerate() {
-                        r.push((x - ser.values_m[j]) / ser.sigma_m[j]);
+                        let rj = (x - ser.values_m[j]) / ser.sigma_m[j];
+                        if !rj.is_finite() {
+                            anyhow::bail!(
+                                "{}: the residual of {} at line {} of {} is not finite ({})",
+                                context(),
+                                ser.point.name(),
+                                j + 2,
+                                t.file,
+                                rj
+                            );
+                        }
+                        r.push(rj);
                     }
                 }
                 Ok(r)
@@ -438,8 +459,9 @@ fn warnings(
 /// The forward-against-central comparison of a [`GradientCheck`], as reported.
 #[derive(Debug, Clone, Serialize)]
 pub struct GradientSummary {
-    /// Per parameter: max |forward − central| / max |central| over the residuals.
-    pub relative_difference: Vec<f64>,
+    /// Per parameter: max |forward − central| / max |central| over the residuals; None when
+    /// the parameter changes no residual (max |central| = 0: no ratio).
+    pub relative_difference: Vec<Option<f64>>,
     pub forward_calls: usize,
     pub central_calls: usize,
 }
@@ -486,8 +508,9 @@ pub fn fit_report(
 pub struct GradientCheck {
     pub forward: DMatrix<f64>,
     pub central: DMatrix<f64>,
-    /// Per parameter: max |forward − central| / max |central| over the residuals.
-    pub relative_difference: Vec<f64>,
+    /// Per parameter: max |forward − central| / max |central| over the residuals; None when
+    /// the parameter changes no residual (max |central| = 0: no ratio).
+    pub relative_difference: Vec<Option<f64>>,
     pub forward_calls: usize,
     pub central_calls: usize,
 }
@@ -521,7 +544,8 @@ pub fn check_gradient(
     let relative_difference = (0..theta.len())
         .map(|j| {
             let m = central.column(j).amax();
-            (forward.column(j) - central.column(j)).amax() / m
+            let d = (forward.column(j) - central.column(j)).amax() / m;
+            d.is_finite().then_some(d)
         })
         .collect();
     Ok(GradientCheck {

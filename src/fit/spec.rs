@@ -32,6 +32,7 @@
 
 use super::trajectory::Trajectory;
 use crate::compare::grid::format_number;
+use crate::scenario::validate::{fmt_approx, fmt_num};
 use crate::scenario::{Scenario, ScenarioSource};
 // a calibration file's `[set]` tables and values read as a sweep file's are (one reader)
 use crate::sweep::spec::{flatten, override_text as value_text};
@@ -84,6 +85,23 @@ struct ObservationFile {
     sigma: Option<toml::Value>,
     trajectory: Option<String>,
 }
+
+/// The finite-difference step (`fit.fd_step`, relative to the parameter's scale) must be at least
+/// this many times the loosest numerics.rtol of the observations' runs: a run's relative error is
+/// about rtol, so a difference of two runs a step h apart carries an error of about rtol / h of
+/// the derivative; at h = 100 rtol that is 1 %. Below it the Jacobian is integration noise (at
+/// fd_step = 1e-300 it is zero and the fit "converges" at its start).
+pub const FD_STEP_RTOL_FACTOR: f64 = 100.0;
+/// The largest finite-difference step: beyond a tenth of the scale the difference is no longer
+/// a derivative of a nonlinear model.
+pub const MAX_FD_STEP: f64 = 0.1;
+/// Accepted uncertainty of an observation (a scalar's `sigma`, a trajectory's sigma columns),
+/// as multiples of its scale: the reference length L0 for a step or a position, L0 per period for
+/// a speed. Above L0 an observation says nothing (every plausible model is within one sigma: at
+/// 1e300 m the fit stops at its start as "converged"); below 1e-9 L0 (40 nm for the paper's gel,
+/// far below what a video resolves or the simulation reproduces) the squared residuals overflow
+/// (at 1e-300 m, chi^2 = inf).
+pub const SIGMA_RANGE: (f64, f64) = (1e-9, 1.0);
 
 /// A fitted parameter: a scenario key, its start and bounds in SI units.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -335,6 +353,8 @@ impl Calibration {
             bail!("no [[observation]]: give at least one measured step, speed or trajectory");
         }
         let mut observations = Vec::new();
+        // the loosest solver tolerance of any observation: the floor of fit.fd_step
+        let mut rtol_max: f64 = 0.0;
         for (i, o) in file.observation.iter().enumerate() {
             let name = o
                 .name
@@ -368,10 +388,17 @@ impl Calibration {
                     })?;
                 }
             }
+            rtol_max = rtol_max.max(scenario.0.numerics.rtol);
+            // the scale an uncertainty is judged against: the gel's reference length L0
+            let l0 = crate::physics::Physics::new(&scenario.0)
+                .geom()
+                .reference_length;
             let measured = match (&o.trajectory, &o.quantity, &o.value, &o.sigma) {
                 (Some(t), None, None, None) => {
                     let path = dir.join(t);
                     let traj = Trajectory::from_file(&path).with_context(|| what.clone())?;
+                    traj.check_sigma(SIGMA_RANGE.0 * l0, SIGMA_RANGE.1 * l0)
+                        .with_context(|| what.clone())?;
                     let end = scenario.0.duration();
                     if let Some(last) = traj.times_s.last()
                         && *last > end * (1.0 + 1e-12)
@@ -400,8 +427,29 @@ impl Calibration {
                     })?;
                     let value = quantity_of(v, quantity.dim(), &format!("{what}.value"))?;
                     let sigma = quantity_of(s, quantity.dim(), &format!("{what}.sigma"))?;
-                    if sigma <= 0.0 {
-                        bail!("{what}: sigma must be positive");
+                    // L0 for a step, L0 per period for a speed (SIGMA_RANGE)
+                    let (scale, unit, scale_name) = match quantity {
+                        Quantity::Speed => {
+                            let v = l0 / scenario.0.schedule.period();
+                            (v, "m/s", format!("L0 per period = {} m/s", fmt_approx(v)))
+                        }
+                        Quantity::Step | Quantity::MeanStep => (
+                            l0,
+                            "m",
+                            format!("the reference length L0 = {} m", fmt_approx(l0)),
+                        ),
+                    };
+                    let (lo, hi) = (SIGMA_RANGE.0 * scale, SIGMA_RANGE.1 * scale);
+                    if !(lo..=hi).contains(&sigma) {
+                        bail!(
+                            "{what}: sigma = {} {unit} is out of range: must be in [{} {unit}, \
+                             {} {unit}] ({} to {} times {scale_name}; docs/fit.md)",
+                            fmt_num(sigma),
+                            fmt_num(lo),
+                            fmt_num(hi),
+                            fmt_num(SIGMA_RANGE.0),
+                            fmt_num(SIGMA_RANGE.1),
+                        );
                     }
                     Measured::Scalar {
                         quantity,
@@ -427,8 +475,17 @@ impl Calibration {
             lm.max_iterations = m as usize;
         }
         if let Some(h) = file.fit.fd_step {
-            if !(h > 0.0 && h <= 0.1) {
-                bail!("fit.fd_step = {h} is out of range: expected 0 < fd_step <= 0.1");
+            let lo = FD_STEP_RTOL_FACTOR * rtol_max;
+            if !(h.is_finite() && lo <= h && h <= MAX_FD_STEP) {
+                bail!(
+                    "fit.fd_step = {} is out of range: must be in [{}, {MAX_FD_STEP}] (at least \
+                     {FD_STEP_RTOL_FACTOR} times numerics.rtol = {} of the observations' runs, \
+                     so that a difference of two runs is not their integration error; docs/fit.md)",
+                    fmt_num(h),
+                    // to 4 digits (100 x 1e-6 is 9.999999999999999e-5 in binary)
+                    fmt_num(format!("{lo:.3e}").parse().unwrap_or(lo)),
+                    fmt_num(rtol_max)
+                );
             }
             lm.fd_step = h;
         }

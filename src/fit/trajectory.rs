@@ -55,6 +55,30 @@ pub struct Trajectory {
 }
 
 impl Trajectory {
+    /// Every uncertainty in `[lo, hi]` \[m\] (the range of `fit::spec::SIGMA_RANGE` for this
+    /// observation), or an error naming the file, line, column and value.
+    pub fn check_sigma(&self, lo: f64, hi: f64) -> Result<()> {
+        for s in &self.series {
+            for (j, &x) in s.sigma_m.iter().enumerate() {
+                if !(lo..=hi).contains(&x) {
+                    bail!(
+                        "trajectory {}: line {}: sigma_{}_cm = {} is out of range: must be in \
+                         [{}, {}] cm ({} to {} times the reference length L0; docs/fit.md)",
+                        self.file,
+                        j + 2,
+                        s.point.name(),
+                        crate::scenario::validate::fmt_num(x * 100.0),
+                        crate::scenario::validate::fmt_num(lo * 100.0),
+                        crate::scenario::validate::fmt_num(hi * 100.0),
+                        crate::scenario::validate::fmt_num(super::spec::SIGMA_RANGE.0),
+                        crate::scenario::validate::fmt_num(super::spec::SIGMA_RANGE.1)
+                    );
+                }
+            }
+        }
+        Ok(())
+    }
+
     /// The number of residuals: one per time and series.
     pub fn len(&self) -> usize {
         self.times_s.len() * self.series.len()
@@ -95,6 +119,17 @@ impl Trajectory {
                     "trajectory {file}: unknown column {h:?}; expected t_min, centre_cm, \
                      sigma_centre_cm and optionally front_cm, sigma_front_cm, back_cm, \
                      sigma_back_cm"
+                );
+            }
+        }
+        // a repeated column would be read from its first copy and the other ignored
+        for (j, h) in header.iter().enumerate() {
+            if let Some(k) = header[..j].iter().position(|g| g == h) {
+                bail!(
+                    "trajectory {file}: line 1: column {h:?} appears twice (columns {} and {}); \
+                     give each column once",
+                    k + 1,
+                    j + 1
                 );
             }
         }

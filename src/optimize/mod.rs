@@ -88,6 +88,10 @@ impl Steady {
     }
 }
 
+/// The fewest cycles of a design with the least-squares or settled steady state: the steady
+/// step is a least-squares slope over cycles 2..n (docs/model.md §8), which needs a second cycle.
+pub const MIN_CYCLES: u32 = 2;
+
 /// The objective of one design.
 #[derive(Debug, Clone)]
 pub struct Objective {
@@ -219,6 +223,10 @@ pub fn parse_variables(
             unit,
         });
     }
+    // two keys that set the same thing (geometry.confinement and geometry.channel_radius): the
+    // later would replace the earlier at every design, as compare and sweep refuse for axes
+    let keys: Vec<&str> = variables.iter().map(|v| v.key.as_str()).collect();
+    crate::compare::grid::check_varied_keys(&keys, "--vary")?;
     Ok(variables)
 }
 
@@ -369,7 +377,10 @@ pub fn optimize(o: &OptimizeOptions) -> Result<OptimizeResult> {
         bail!("no design variable: give at least one --vary KEY=MIN:MAX");
     }
     if !(o.xtol > 0.0 && o.xtol < 1.0) {
-        bail!("--xtol {} is out of range: expected 0 < xtol < 1", o.xtol);
+        bail!(
+            "--xtol {} is out of range: expected 0 < xtol < 1",
+            crate::scenario::validate::fmt_num(o.xtol)
+        );
     }
     if o.grid < 3 {
         bail!(
@@ -410,7 +421,23 @@ pub fn optimize(o: &OptimizeOptions) -> Result<OptimizeResult> {
             .collect();
     }
     for x in &xs {
-        ev.scenario(x)?;
+        let s = ev.scenario(x)?;
+        // the least-squares and settled steps use cycles 2..n: a 1-cycle run has none, and its
+        // objective would be a made-up 0 (as `run` reports a null steady step)
+        if o.steady != Steady::Periodic && s.schedule.cycles < MIN_CYCLES {
+            bail!(
+                "the design {} runs schedule.cycles = {}: the {} steady state needs at least \
+                 {MIN_CYCLES} cycles (the steady step uses cycles 2..n; the first starts from \
+                 the non-periodic reference state); raise schedule.cycles or use --steady periodic",
+                ev.describe(x),
+                s.schedule.cycles,
+                o.steady.name()
+            );
+        }
+        if o.steady == Steady::Periodic {
+            crate::periodic::check_rtol(&s)
+                .map_err(|e| anyhow!("the design {}: {e}", ev.describe(x)))?;
+        }
     }
     let mut evaluations = ev.eval_many(&xs, "grid")?;
     let grid_calls = ev.calls.load(Ordering::Relaxed);
@@ -504,7 +531,11 @@ pub fn optimize(o: &OptimizeOptions) -> Result<OptimizeResult> {
             fraction: *frac,
             x: x[*j],
             value: e.value,
-            relative: e.value.map(|v| v / value),
+            // a share of a zero optimum (every design locked) is no number: null
+            relative: e
+                .value
+                .map(|v| v / value)
+                .filter(|r| value != 0.0 && r.is_finite()),
         })
         .collect();
     evaluations.extend(falls);

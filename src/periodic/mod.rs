@@ -267,6 +267,32 @@ fn residual(u: &[f64], out: &PeriodOutcome) -> Vec<f64> {
     out.lambda.iter().zip(u).map(|(a, b)| a - b).collect()
 }
 
+/// The loosest numerics.rtol the periodic solver accepts (docs/periodic.md). Its tolerance on
+/// the cycle residual max |Phi(u) - u| is 100 rtol, and the reference state's own residual is
+/// about 0.25 (the paper's gel, eps_S): measured on the default scenario, rtol 1e-4 (tolerance
+/// 1e-2) gives the orbit step 0.32008 cm against 0.31990 cm at 1e-6; rtol 1e-3 stops after
+/// one iteration 3.4 % off; rtol 1e-2 and above "converge" at the reference state itself.
+pub const MAX_PERIODIC_RTOL: f64 = 1e-4;
+
+/// Refuses a scenario whose numerics.rtol is above [`MAX_PERIODIC_RTOL`] for the periodic
+/// solver (`run --periodic`, `optimize --steady periodic`), naming the key, value and range.
+pub fn check_rtol(s: &Scenario) -> Result<(), crate::scenario::ScenarioError> {
+    let rtol = s.numerics.rtol;
+    if rtol <= MAX_PERIODIC_RTOL {
+        return Ok(());
+    }
+    Err(crate::scenario::ScenarioError::Invalid {
+        field: "numerics.rtol".into(),
+        value: crate::scenario::validate::fmt_num(rtol),
+        range: format!(
+            "the periodic solver needs numerics.rtol <= {} (its tolerance on the cycle residual \
+             is 100 rtol, which must stay well below the reference state's own residual, about \
+             0.25; docs/periodic.md)",
+            crate::scenario::validate::fmt_num(MAX_PERIODIC_RTOL)
+        ),
+    })
+}
+
 /// Solve the periodic orbit of scenario `s` (its schedule's `cycles` and `settle_rtol` are
 /// ignored). Errors only for an integration failure or an interrupt; a Newton failure falls
 /// back to integration and says so in the result.
@@ -289,7 +315,10 @@ pub fn solve(
         stop,
         dx,
     };
-    let tol = opts.tol.unwrap_or((100.0 * s.numerics.rtol).max(1e-12));
+    // at most 100 MAX_PERIODIC_RTOL: a looser tolerance "converges" at the reference state
+    let tol = opts
+        .tol
+        .unwrap_or((100.0 * s.numerics.rtol).clamp(1e-12, 100.0 * MAX_PERIODIC_RTOL));
     let delta = opts
         .fd_delta
         .unwrap_or_else(|| (100.0 * s.numerics.rtol).sqrt().clamp(1e-7, 1e-2));

@@ -115,7 +115,7 @@ pub fn figures(r: &FitResult) -> Result<Vec<Rendered>> {
     let mut out = Vec::new();
     let subtitle = format!(
         "{}: {}; χ² = {:.3} for {} degrees of freedom",
-        r.name,
+        crate::report::printable(&r.name),
         r.parameters
             .iter()
             .map(|p| format!("{} = {:.5}", p.key, p.estimate))
@@ -181,7 +181,10 @@ pub fn figures(r: &FitResult) -> Result<Vec<Rendered>> {
         let tab = table(&series, "t_min", "cm");
         out.push(style::render(
             &FitFigure {
-                title: format!("Trajectory {} against the fitted model", o.name),
+                title: format!(
+                    "Trajectory {} against the fitted model",
+                    crate::report::printable(&o.name)
+                ),
                 subtitle: subtitle.clone(),
                 x_label: "time [min]".into(),
                 y_label: "displacement from t = 0 [cm]".into(),

@@ -48,9 +48,9 @@ fn index_of(values: &[f64], v: f64) -> usize {
 
 pub fn heat(sweep: &Sweep, a: &HeatmapOptions) -> Result<Heat> {
     let (xc, yc, vc) = (
-        sweep.column(&a.x)?,
-        sweep.column(&a.y)?,
-        sweep.column(&a.value)?,
+        sweep.numeric_column(&a.x, "--x")?,
+        sweep.numeric_column(&a.y, "--y")?,
+        sweep.numeric_column(&a.value, "--value")?,
     );
     if xc == yc {
         bail!("--x and --y are the same column {:?}", a.x);

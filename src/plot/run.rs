@@ -191,7 +191,12 @@ fn step_summary(samples: &[Sample]) -> String {
 fn describe(s: Option<&Scenario>, samples: &[Sample]) -> String {
     let summary = step_summary(samples);
     match s {
-        Some(s) => format!("{}: {}; {}", s.name, design(s), summary),
+        Some(s) => format!(
+            "{}: {}; {}",
+            crate::report::printable(&s.name),
+            design(s),
+            summary
+        ),
         None => summary,
     }
 }

@@ -263,7 +263,8 @@ pub fn data(sweep: &Sweep) -> Result<StepsData> {
 }
 
 fn cm(x: Option<f64>) -> String {
-    cell(x.map(|v| v * 100.0))
+    // m to cm without overflow (a 1e308 m step is a 1e310 cm cell, not an empty one)
+    style::cell_scaled(x, 2)
 }
 
 /// steps.csv: one row per grid point with at least one step.

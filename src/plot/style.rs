@@ -190,11 +190,34 @@ impl Table {
     }
 }
 
-/// A number cell: Rust's shortest round-trip form, empty when missing or not finite.
+/// A number cell: Rust's shortest round-trip form (in exponent form from 1e16 on, where the
+/// plain form would print up to 309 digits), empty when missing or not finite.
 pub fn cell(x: Option<f64>) -> String {
     match x {
+        Some(v) if v.is_finite() && v.abs() >= 1e16 => format!("{v:e}"),
         Some(v) if v.is_finite() => format!("{v}"),
         _ => String::new(),
+    }
+}
+
+/// The cell of `x` times 10^`exp10` (a unit conversion, e.g. 2 for m to cm): [`cell`] of the
+/// product, or, when the product overflows f64 (a 1e308 m step is 1e310 cm), the shortest form
+/// of `x` with its exponent shifted, so that a finite value never becomes an empty cell.
+pub fn cell_scaled(x: Option<f64>, exp10: i32) -> String {
+    let Some(v) = x.filter(|v| v.is_finite()) else {
+        return String::new();
+    };
+    let scaled = v * 10f64.powi(exp10);
+    if scaled.is_finite() && (scaled == 0.0) == (v == 0.0) {
+        return cell(Some(scaled));
+    }
+    let text = format!("{v:e}");
+    match text.split_once('e') {
+        Some((mantissa, exp)) => match exp.parse::<i32>() {
+            Ok(e) => format!("{mantissa}e{}", e + exp10),
+            Err(_) => text,
+        },
+        None => text,
     }
 }
 

@@ -17,6 +17,10 @@ const TRUSTED_WHEN_FAILED: [&str; 8] = [
     "quasistatic_step_m",
 ];
 
+/// Result columns of text, never numbers: a hex id such as grid_id "1e5f..." would read as
+/// 1e5 with a unit "f...".
+pub const TEXT_COLUMNS: [&str; 4] = ["status", "scenario_hash", "grid_id", "message"];
+
 /// A sweep CSV held as text cells, with its columns located by header name.
 #[derive(Debug, Clone)]
 pub struct Sweep {
@@ -114,6 +118,20 @@ impl Sweep {
                     self.headers.join(", ")
                 )
             })
+    }
+
+    /// [`Sweep::column`] for a column read as numbers (`what` names the option, e.g. "--y"):
+    /// a text column ([`TEXT_COLUMNS`]) is refused, naming it.
+    pub fn numeric_column(&self, name: &str, what: &str) -> Result<usize> {
+        let c = self.column(name)?;
+        if TEXT_COLUMNS.contains(&name) {
+            bail!(
+                "{}: {what} {name}: the column {name:?} holds text, not numbers; give a numeric \
+                 column (an axis, a result such as steady_step_m, or a solver statistic)",
+                self.path.display()
+            );
+        }
+        Ok(c)
     }
 
     /// Whether row `i` is a failed point.

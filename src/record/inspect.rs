@@ -157,23 +157,8 @@ pub fn inspect_file(path: &Path) -> Result<Inspection, String> {
     Ok(i)
 }
 
-/// `text` with every control character (terminal escape sequences included) shown as an
-/// escape, so that crafted metadata cannot drive the terminal; newlines are kept when `lines`.
-fn printable_with(text: &str, lines: bool) -> String {
-    text.chars()
-        .map(|c| {
-            if c.is_control() && !(lines && c == '\n') {
-                c.escape_default().to_string()
-            } else {
-                c.to_string()
-            }
-        })
-        .collect()
-}
-
-fn printable(text: &str) -> String {
-    printable_with(text, false)
-}
+// one escaping for every report that prints user-supplied text (crate::report)
+use crate::report::{printable, printable_with};
 
 /// The human-readable summary (`gelcrawl inspect`).
 pub fn report(path: &Path, i: &Inspection) -> String {

@@ -1073,6 +1073,9 @@ pub struct Replaced {
     /// The key it removed (`geometry.channel_radius`) and that key's value in the text.
     pub removed: String,
     pub removed_value: String,
+    /// The earlier override that had set the removed key (`geometry.channel_radius=0.3 cm`),
+    /// or None when the value was the scenario text's.
+    pub removed_override: Option<String>,
 }
 
 impl fmt::Display for Replaced {
@@ -1107,6 +1110,9 @@ pub fn apply_overrides_noting(
     overrides: &[String],
 ) -> Result<Vec<Replaced>, ScenarioError> {
     let mut replaced = Vec::new();
+    // the dotted key each override set so far, with its text: a key an earlier override set and
+    // a later one removes came from the command line, not from the scenario text
+    let mut set_by: Vec<(String, &String)> = Vec::new();
     for text in overrides {
         let fail = |message: String| ScenarioError::Override {
             text: text.clone(),
@@ -1151,10 +1157,17 @@ pub fn apply_overrides_noting(
             if let [section] = parents {
                 for other in exclusive_with(section, last) {
                     if let Some(v) = current.remove(*other) {
+                        let removed = format!("{section}.{other}");
+                        let removed_override = set_by
+                            .iter()
+                            .rev()
+                            .find(|(k, _)| *k == removed)
+                            .map(|(_, t)| t.trim().to_string());
                         replaced.push(Replaced {
                             key: path.join("."),
-                            removed: format!("{section}.{other}"),
+                            removed,
                             removed_value: v.to_string(),
+                            removed_override,
                         });
                     }
                 }
@@ -1175,6 +1188,7 @@ pub fn apply_overrides_noting(
                 parsed = toml::Value::String(value.to_string());
             }
             current.insert(last.to_string(), parsed);
+            set_by.push((path.join("."), text));
         }
     }
     Ok(replaced)

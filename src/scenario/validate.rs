@@ -19,6 +19,19 @@ pub const ELEMENTS_RANGE: (u64, u64) = (4, 25_000);
 /// Accepted step budget (the upper bound only guards against absurd values).
 pub const MAX_STEPS_RANGE: (u64, u64) = (1, 1_000_000_000_000);
 
+/// Accepted lubricating film viscosity eta_w [Pa s] (0 also, with the regularised stick law):
+/// from below any gas (air: 1.8e-5 Pa s) to a very viscous oil (1e3 Pa s, a thousand times
+/// glycerol). Beyond it the drag eta_w/h_lub v, not friction, sets the motion; at 1e300 Pa s the
+/// step is exactly 0 and the run reads "locked" for a reason that is not friction.
+pub const LUBRICATION_VISCOSITY_RANGE: (f64, f64) = (1e-6, 1e3);
+/// Accepted lubricating film thickness h_lub \[m\]: from a film a few molecules thick (1 nm,
+/// below which a continuum film is meaningless) to 1 mm, a third of the paper's channel radius.
+pub const LUBRICATION_GAP_RANGE: (f64, f64) = (1e-9, 1e-3);
+/// Largest accepted absolute tolerance on the stretches (numerics.atol): the stretches are of
+/// order 1, so an atol of 0.1 already allows errors of 10 % (as the largest rtol does); above
+/// it the error control is off.
+pub const MAX_ATOL: f64 = 0.1;
+
 /// Temperatures accepted anywhere (bath, LCST), in kelvin.
 pub const TEMPERATURE_RANGE: (f64, f64) = (250.0, 400.0);
 
@@ -185,30 +198,41 @@ pub const REFERENCE_LENGTH_RANGE: (f64, f64) = (1e-9, 1e3);
 /// Quantities derived from inputs that are each in range can still overflow or vanish
 /// (docs/model.md §1, §5, §10): the reference length L0, the swollen equilibrium phi_S and its
 /// strain eps_S, the stiffness K_ref and the friction coefficients zeta = tau K_ref. Each must
-/// be finite (and positive where it is a scale); the error names the input that set it.
+/// be finite (and positive where it is a scale); the error names the input that set it, found
+/// by [`culprit`] (the input whose default repairs the quantity), not a fixed key.
 fn derived(s: &Scenario) -> Result<(), ScenarioError> {
     let p = crate::physics::Physics::new(s);
     let l0 = p.geom().reference_length;
     let (lo, hi) = REFERENCE_LENGTH_RANGE;
-    if !(l0.is_finite() && (lo..=hi).contains(&l0)) {
+    let l0_bad = |s: &Scenario| {
+        let l0 = crate::physics::Physics::new(s).geom().reference_length;
+        !(l0.is_finite() && (lo..=hi).contains(&l0))
+    };
+    if l0_bad(s) {
+        let c = culprit(s, GEOMETRY_INPUTS, &l0_bad);
         return Err(invalid(
-            "geometry.dry_length",
-            s.geometry.dry_length,
-            "m",
+            c.key,
+            (c.value)(s).unwrap_or(f64::NAN),
+            c.unit,
             format!(
-                "it gives the reference length L0 = {} (eq. 3.9), which must be in [{}, {}]",
-                with_unit(l0, "m"),
+                "it gives the reference length L0 = {} m (eq. 3.9), which must be in [{}, {}]",
+                fmt_approx(l0),
                 with_unit(lo, "m"),
                 with_unit(hi, "m")
             ),
         ));
     }
     let eps_s = p.eps_swollen();
-    if !(p.phi_s > 0.0 && p.phi_s < 1.0 && eps_s.is_finite()) {
+    let swollen_bad = |s: &Scenario| {
+        let p = crate::physics::Physics::new(s);
+        !(p.phi_s > 0.0 && p.phi_s < 1.0 && p.eps_swollen().is_finite())
+    };
+    if swollen_bad(s) {
+        let c = culprit(s, MATERIAL_INPUTS, &swollen_bad);
         return Err(invalid(
-            "material.shear_modulus",
-            s.material.shear_modulus,
-            "Pa",
+            c.key,
+            (c.value)(s).unwrap_or(f64::NAN),
+            c.unit,
             format!(
                 "the material gives no finite swollen equilibrium (phi_S = {}, eps_S = {})",
                 fmt_num(p.phi_s),
@@ -216,11 +240,16 @@ fn derived(s: &Scenario) -> Result<(), ScenarioError> {
             ),
         ));
     }
-    if !(p.k_ref.is_finite() && p.k_ref > 0.0) {
+    let stiffness_bad = |s: &Scenario| {
+        let k = crate::physics::Physics::new(s).k_ref;
+        !(k.is_finite() && k > 0.0)
+    };
+    if stiffness_bad(s) {
+        let c = culprit(s, MATERIAL_INPUTS, &stiffness_bad);
         return Err(invalid(
-            "material.shear_modulus",
-            s.material.shear_modulus,
-            "Pa",
+            c.key,
+            (c.value)(s).unwrap_or(f64::NAN),
+            c.unit,
             format!(
                 "the material gives the reference stiffness K_ref = {} (docs/model.md §5), \
                  which must be finite and > 0",
@@ -264,6 +293,215 @@ fn derived(s: &Scenario) -> Result<(), ScenarioError> {
         }
     }
     Ok(())
+}
+
+/// A scenario input a derived quantity depends on: its dotted key, SI unit, value (None when the
+/// scenario does not use the key, e.g. a chi coefficient of the other law) and how to put back
+/// the value of a reference scenario.
+struct Input {
+    key: &'static str,
+    unit: &'static str,
+    value: fn(&Scenario) -> Option<f64>,
+    reset: fn(&mut Scenario, &Scenario),
+}
+
+/// The inputs of L0 = L_d R_0 (1+c)^3 / R_d (eq. 3.9), the key named when nothing decides first.
+const GEOMETRY_INPUTS: &[Input] = &[
+    Input {
+        key: "geometry.dry_length",
+        unit: "m",
+        value: |s| Some(s.geometry.dry_length),
+        reset: |s, r| s.geometry.dry_length = r.geometry.dry_length,
+    },
+    Input {
+        key: "geometry.dry_radius",
+        unit: "m",
+        value: |s| Some(s.geometry.dry_radius),
+        reset: |s, r| s.geometry.dry_radius = r.geometry.dry_radius,
+    },
+    Input {
+        key: "geometry.reference_radius",
+        unit: "m",
+        value: |s| Some(s.geometry.reference_radius),
+        reset: |s, r| s.geometry.reference_radius = r.geometry.reference_radius,
+    },
+    Input {
+        key: "geometry.confinement",
+        unit: "",
+        value: |s| match s.geometry.confinement {
+            Confinement::Ratio(c) => Some(c),
+            Confinement::ChannelRadius(_) => None,
+        },
+        reset: |s, r| s.geometry.confinement = r.geometry.confinement,
+    },
+    Input {
+        key: "geometry.channel_radius",
+        unit: "m",
+        value: |s| match s.geometry.confinement {
+            Confinement::ChannelRadius(r) => Some(r),
+            Confinement::Ratio(_) => None,
+        },
+        reset: |s, r| s.geometry.confinement = r.geometry.confinement,
+    },
+];
+
+/// The inputs of the swollen equilibrium phi_S and the stiffness K_ref (docs/model.md §3, §5).
+const MATERIAL_INPUTS: &[Input] = &[
+    Input {
+        key: "material.shear_modulus",
+        unit: "Pa",
+        value: |s| Some(s.material.shear_modulus),
+        reset: |s, r| s.material.shear_modulus = r.material.shear_modulus,
+    },
+    Input {
+        key: "material.solvent_volume",
+        unit: "m^3",
+        value: |s| Some(s.material.solvent_volume),
+        reset: |s, r| s.material.solvent_volume = r.material.solvent_volume,
+    },
+    Input {
+        key: "material.chi_cold",
+        unit: "",
+        value: |s| match s.material.chi_law {
+            ChiLaw::TwoState { chi_cold, .. } => Some(chi_cold),
+            ChiLaw::Afroze { .. } => None,
+        },
+        reset: |s, r| {
+            if let (ChiLaw::TwoState { chi_cold, .. }, ChiLaw::TwoState { chi_cold: d, .. }) =
+                (&mut s.material.chi_law, &r.material.chi_law)
+            {
+                *chi_cold = *d;
+            }
+        },
+    },
+    Input {
+        key: "material.chi_hot",
+        unit: "",
+        value: |s| match s.material.chi_law {
+            ChiLaw::TwoState { chi_hot, .. } => Some(chi_hot),
+            ChiLaw::Afroze { .. } => None,
+        },
+        reset: |s, r| {
+            if let (ChiLaw::TwoState { chi_hot, .. }, ChiLaw::TwoState { chi_hot: d, .. }) =
+                (&mut s.material.chi_law, &r.material.chi_law)
+            {
+                *chi_hot = *d;
+            }
+        },
+    },
+    Input {
+        key: "material.afroze_a0",
+        unit: "",
+        value: |s| match s.material.chi_law {
+            ChiLaw::Afroze { a0, .. } => Some(a0),
+            ChiLaw::TwoState { .. } => None,
+        },
+        reset: |s, r| {
+            if let (ChiLaw::Afroze { a0, .. }, ChiLaw::Afroze { a0: d, .. }) =
+                (&mut s.material.chi_law, &r.material.chi_law)
+            {
+                *a0 = *d;
+            }
+        },
+    },
+    Input {
+        key: "material.afroze_b0",
+        unit: "1/K",
+        value: |s| match s.material.chi_law {
+            ChiLaw::Afroze { b0, .. } => Some(b0),
+            ChiLaw::TwoState { .. } => None,
+        },
+        reset: |s, r| {
+            if let (ChiLaw::Afroze { b0, .. }, ChiLaw::Afroze { b0: d, .. }) =
+                (&mut s.material.chi_law, &r.material.chi_law)
+            {
+                *b0 = *d;
+            }
+        },
+    },
+    Input {
+        key: "material.afroze_a1",
+        unit: "",
+        value: |s| match s.material.chi_law {
+            ChiLaw::Afroze { a1, .. } => Some(a1),
+            ChiLaw::TwoState { .. } => None,
+        },
+        reset: |s, r| {
+            if let (ChiLaw::Afroze { a1, .. }, ChiLaw::Afroze { a1: d, .. }) =
+                (&mut s.material.chi_law, &r.material.chi_law)
+            {
+                *a1 = *d;
+            }
+        },
+    },
+    Input {
+        key: "material.afroze_b1",
+        unit: "1/K",
+        value: |s| match s.material.chi_law {
+            ChiLaw::Afroze { b1, .. } => Some(b1),
+            ChiLaw::TwoState { .. } => None,
+        },
+        reset: |s, r| {
+            if let (ChiLaw::Afroze { b1, .. }, ChiLaw::Afroze { b1: d, .. }) =
+                (&mut s.material.chi_law, &r.material.chi_law)
+            {
+                *b1 = *d;
+            }
+        },
+    },
+    Input {
+        key: "material.lcst",
+        unit: "K",
+        value: |s| Some(s.material.lcst),
+        reset: |s, r| s.material.lcst = r.material.lcst,
+    },
+    Input {
+        key: "material.transition_width",
+        unit: "K",
+        value: |s| Some(s.material.transition_width),
+        reset: |s, r| s.material.transition_width = r.material.transition_width,
+    },
+];
+
+/// The default scenario with the same chi law as `s` (so that every input of `s` has a default).
+fn reference_for(s: &Scenario) -> Option<Scenario> {
+    use super::file::{ChiLawName, MaterialFile, ScenarioFile};
+    let chi_law = match s.material.chi_law {
+        ChiLaw::TwoState { .. } => ChiLawName::TwoState,
+        ChiLaw::Afroze { .. } => ChiLawName::Afroze,
+    };
+    let file = ScenarioFile {
+        material: Some(MaterialFile {
+            chi_law: Some(chi_law),
+            ..MaterialFile::default()
+        }),
+        ..ScenarioFile::default()
+    };
+    file.resolve().ok()
+}
+
+/// The input to blame for a derived quantity that `bad` finds out of range: the first of
+/// `inputs` that, put back to its default with every other input kept, repairs the quantity.
+/// When no single input does (several are extreme together), the first input in use.
+fn culprit(
+    s: &Scenario,
+    inputs: &'static [Input],
+    bad: &dyn Fn(&Scenario) -> bool,
+) -> &'static Input {
+    let in_use = || inputs.iter().filter(|i| (i.value)(s).is_some());
+    if let Some(r) = reference_for(s) {
+        for input in in_use() {
+            if (input.value)(s) == (input.value)(&r) {
+                continue;
+            }
+            let mut t = s.clone();
+            (input.reset)(&mut t, &r);
+            if !bad(&t) {
+                return input;
+            }
+        }
+    }
+    in_use().next().unwrap_or(&inputs[0])
 }
 
 fn geometry(s: &Scenario) -> Result<(), ScenarioError> {
@@ -416,11 +654,21 @@ fn friction(s: &Scenario) -> Result<(), ScenarioError> {
              sliding speeds)",
         ));
     }
-    non_negative(
-        "friction.lubrication_viscosity",
-        f.lubrication_viscosity,
-        "Pa s",
-    )?;
+    let eta = f.lubrication_viscosity;
+    let (lo, hi) = LUBRICATION_VISCOSITY_RANGE;
+    if !(eta.is_finite() && (eta == 0.0 || (lo..=hi).contains(&eta))) {
+        return Err(invalid(
+            "friction.lubrication_viscosity",
+            eta,
+            "Pa s",
+            format!(
+                "must be in [{}, {}] (from a gas to a very viscous oil; 0 with friction.stick = \
+                 \"regularised\")",
+                with_unit(lo, "Pa s"),
+                with_unit(hi, "Pa s")
+            ),
+        ));
+    }
     if f.stick == super::StickLaw::Exact && f.lubrication_viscosity <= 0.0 {
         // without the drag a fully sliding chain has a singular Hessian (docs/friction.md)
         return Err(invalid(
@@ -431,7 +679,21 @@ fn friction(s: &Scenario) -> Result<(), ScenarioError> {
              velocity problem strictly convex), or set friction.stick = \"regularised\"",
         ));
     }
-    positive("friction.lubrication_gap", f.lubrication_gap, "m")
+    let (lo, hi) = LUBRICATION_GAP_RANGE;
+    if !(f.lubrication_gap.is_finite() && (lo..=hi).contains(&f.lubrication_gap)) {
+        return Err(invalid(
+            "friction.lubrication_gap",
+            f.lubrication_gap,
+            "m",
+            format!(
+                "must be in [{}, {}] (a film from a few molecules thick to a third of the paper's \
+                 channel radius)",
+                with_unit(lo, "m"),
+                with_unit(hi, "m")
+            ),
+        ));
+    }
+    Ok(())
 }
 
 /// mu_plus from eqs. (4.1)-(4.2) must be > 0; names the key to change and its admissible range.
@@ -594,7 +856,7 @@ fn numerics(s: &Scenario) -> Result<(), ScenarioError> {
     let (min, max) = ELEMENTS_RANGE;
     check_count("numerics.elements", n.elements as f64, min, max)?;
     positive_up_to("numerics.rtol", n.rtol, "", 0.1)?;
-    positive("numerics.atol", n.atol, "")?;
+    positive_up_to("numerics.atol", n.atol, "", MAX_ATOL)?;
     let (min, max) = MAX_STEPS_RANGE;
     check_count("numerics.max_steps", n.max_steps as f64, min, max)
 }
