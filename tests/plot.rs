@@ -650,7 +650,8 @@ fn bad_input_is_named_with_exit_code_2() {
             "--value",
             "message",
         ],
-        &["no row has a value in column message"],
+        // a text column is refused as such, before its cells are read (docs/plots.md)
+        &["--value message", "the column \"message\" holds text"],
     );
     let missing = dir.path().join("missing.csv");
     assert_bad(
