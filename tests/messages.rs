@@ -523,6 +523,21 @@ fn every_report_escapes_a_crafted_name() {
     let o = gelcrawl_in(dir.path(), &["run", "-q", "--periodic", "s.toml"]);
     ok(&o);
     assert_escaped(&o.stdout, "run --periodic");
+    // sweep: the sweep file's name, in the check and in the summary
+    std::fs::write(
+        dir.path().join("e.sweep.toml"),
+        format!("{name}base = \"s.toml\"\n[[axis]]\nkey = \"friction.s_over_w\"\nvalues = [0.5]\n"),
+    )
+    .unwrap();
+    let o = gelcrawl_in(
+        dir.path(),
+        &["sweep", "e.sweep.toml", "--check", "-o", "e.csv"],
+    );
+    ok(&o);
+    assert_escaped(&o.stdout, "sweep --check");
+    let o = gelcrawl_in(dir.path(), &["sweep", "e.sweep.toml", "-o", "e.csv"]);
+    ok(&o);
+    assert_escaped(&o.stdout, "sweep");
     // fit: the calibration's and the observation's names
     let cal = format!(
         "{name}base = \"s.toml\"\n[fit]\nmax_iterations = 1\n[[parameter]]\n\

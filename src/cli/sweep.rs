@@ -4,6 +4,7 @@
 use super::{Failure, emit_json_or, failure, interrupt_flag};
 use clap::Args;
 use gelcrawl::compare::grid::describe;
+use gelcrawl::report::printable;
 use gelcrawl::sweep::shard::Shard;
 use gelcrawl::sweep::{
     self, Check, Interrupted, Summary, SweepObserver, SweepOptions, summary_path,
@@ -206,8 +207,8 @@ fn check_report(c: &Check) -> String {
         .collect();
     format!(
         "sweep {}: base {}, {} grid points, grid_id {}\n{}\n{} points{shard}: {} recorded in {}, {} to run\n",
-        g.sweep,
-        g.base_scenario,
+        printable(&g.sweep),
+        printable(&g.base_scenario),
         g.grid_points,
         g.grid_id,
         axes.join("\n"),
@@ -227,7 +228,11 @@ fn report(s: &Summary) -> String {
     let _ = writeln!(
         o,
         "sweep {} ({} grid points{shard}): {} points, {} ok, {} failed",
-        g.sweep, g.grid_points, g.points, s.ok, s.failed
+        printable(&g.sweep),
+        g.grid_points,
+        g.points,
+        s.ok,
+        s.failed
     );
     let rate = s
         .points_per_second

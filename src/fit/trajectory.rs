@@ -189,8 +189,8 @@ impl Trajectory {
                 bail!(
                     "trajectory {file}: line {line}: t_min = {} does not come after the previous \
                      time {} (times must strictly increase)",
-                    t / 60.0,
-                    prev / 60.0
+                    crate::scenario::validate::fmt_num(t / 60.0),
+                    crate::scenario::validate::fmt_num(prev / 60.0)
                 );
             }
             times.push(t);
