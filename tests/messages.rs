@@ -98,6 +98,61 @@ fn optimize_refuses_a_one_cycle_scenario_before_running() {
 }
 
 #[test]
+fn optimize_periodic_on_one_cycle_says_the_run_has_no_steady_step_not_that_it_failed() {
+    // the periodic objective needs no cycles; the ordinary run at the optimum has no steady
+    // step, which the report called "failed"
+    let dir = tempfile::tempdir().unwrap();
+    let o = gelcrawl_in(
+        dir.path(),
+        &[
+            "optimize",
+            "--steady",
+            "periodic",
+            "--set",
+            "schedule.cycles=1",
+            "--set",
+            "numerics.elements=20",
+            "--vary",
+            "geometry.confinement=0.5:0.67",
+            "--grid",
+            "3",
+            "--max-local",
+            "2",
+        ],
+    );
+    ok(&o);
+    let text = stdout(&o);
+    let line = text
+        .lines()
+        .find(|l| l.contains("steady step") && l.contains("per cycle"))
+        .unwrap_or_else(|| panic!("no optimum line in: {text}"));
+    assert!(
+        line.contains("steady step none per cycle, speed none"),
+        "{line}"
+    );
+    assert!(!text.contains("failed"), "{text}");
+    assert!(!text.contains("NaN"), "{text}");
+    assert!(
+        text.contains("note: a 1-cycle run has no steady cycles"),
+        "{text}"
+    );
+}
+
+#[test]
+fn an_error_line_never_carries_raw_control_characters() {
+    // the message quotes a path as given: one with ESC in its name reached the terminal
+    let dir = tempfile::tempdir().unwrap();
+    let o = gelcrawl_in(dir.path(), &["check", "no\u{1b}[2Jfile.toml"]);
+    assert!(!o.status.success(), "{}", stderr(&o));
+    assert!(!o.stderr.contains(&0x1b), "{:?}", stderr(&o));
+    assert!(
+        stderr(&o).contains("cannot read scenario file no\\u{1b}[2Jfile.toml"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
 fn optimize_refuses_two_variables_that_set_the_same_thing() {
     // confinement and channel_radius set c: the later replaced the earlier at every design, so
     // the first "variable" had no effect; compare and sweep refuse the same pair as axes

@@ -237,7 +237,11 @@ pub fn main() -> ExitCode {
     match outcome {
         Ok(()) => ExitCode::SUCCESS,
         Err(f) => {
-            warn!("error: {}", f.message);
+            // a message quotes user input (names, paths, values): no raw control characters
+            warn!(
+                "error: {}",
+                gelcrawl::report::printable_with(&f.message, true)
+            );
             ExitCode::from(f.code)
         }
     }

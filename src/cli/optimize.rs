@@ -169,16 +169,25 @@ fn report(r: &OptimizeResult) -> String {
         );
     }
     let run = &r.run;
+    // a quantity the run at the optimum does not have (a 1-cycle run has no steady step) is
+    // "none", not "failed": that run did not fail
+    let have = |goal: Goal, v: Option<f64>| match v {
+        Some(_) => value_text(goal, v),
+        None => "none".to_string(),
+    };
     let _ = writeln!(
         o,
         "  {} = {}; steady step {} per cycle, speed {}, mean step (all cycles) {}; {}",
         r.goal.name(),
         value_text(r.goal, Some(r.value)),
-        value_text(Goal::Step, run.mean_step_steady_m),
-        value_text(Goal::Speed, run.speed_m_per_s),
-        value_text(Goal::Step, run.mean_step_m),
+        have(Goal::Step, run.mean_step_steady_m),
+        have(Goal::Speed, run.speed_m_per_s),
+        have(Goal::Step, run.mean_step_m),
         if run.locked { "locked" } else { "not locked" }
     );
+    if let Some(n) = &run.steady_note {
+        let _ = writeln!(o, "  note: {n}");
+    }
     if let Some(n) = &r.note {
         let _ = writeln!(o, "  note: {n}");
     }
