@@ -898,6 +898,49 @@ mod tests {
         assert!((p - (0.89 - 0.7265)).abs() < 1e-12 && (m - (0.89 + 0.7265)).abs() < 1e-12);
     }
 
+    /// Each input of the blame tables reads and resets its own key and no other: reset from the
+    /// reference, it takes the reference's value, and every other input in use keeps its own.
+    #[test]
+    fn every_blamed_input_resets_the_key_it_names() {
+        let two_state = "[geometry]\ndry_radius = \"0.3 cm\"\ndry_length = \"0.9 cm\"\n\
+            reference_radius = \"0.6 cm\"\nchannel_radius = \"0.35 cm\"\n[material]\n\
+            shear_modulus = \"150 kPa\"\nsolvent_volume = 3.1e-29\nchi_cold = 0.25\n\
+            chi_hot = 0.56\nlcst = \"33 degC\"\ntransition_width = \"0.6 K\"\n";
+        let afroze = "[geometry]\nconfinement = 0.5\n[material]\nchi_law = \"afroze\"\n\
+            afroze_a0 = -12.9\nafroze_b0 = 0.045\nafroze_a1 = 17.9\nafroze_b1 = -0.057\n";
+        let mut checked = 0;
+        for text in [two_state, afroze] {
+            let s = crate::scenario::parse_scenario_str(text, "test").unwrap();
+            let r = reference_for(&s).unwrap();
+            for table in [GEOMETRY_INPUTS, MATERIAL_INPUTS] {
+                for (i, input) in table.iter().enumerate() {
+                    let Some(v) = (input.value)(&s) else { continue };
+                    if Some(v) == (input.value)(&r) {
+                        continue;
+                    }
+                    let mut t = s.clone();
+                    (input.reset)(&mut t, &r);
+                    assert_eq!((input.value)(&t), (input.value)(&r), "{}", input.key);
+                    for (j, other) in table.iter().enumerate() {
+                        if j != i && (other.value)(&s).is_some() {
+                            assert_eq!(
+                                (other.value)(&t),
+                                (other.value)(&s),
+                                "resetting {} changed {}",
+                                input.key,
+                                other.key
+                            );
+                        }
+                    }
+                    checked += 1;
+                }
+            }
+        }
+        // every input of both tables, in one scenario or the other: 4 geometry and 6 material
+        // inputs of the two-state one, its confinement and 4 afroze coefficients
+        assert_eq!(checked, 15);
+    }
+
     #[test]
     fn counts() {
         assert!(check_count("x", 4.0, 4, 10).is_ok());
