@@ -150,6 +150,20 @@ fn an_error_line_never_carries_raw_control_characters() {
         "{}",
         stderr(&o)
     );
+    // a note on stderr quotes the file's path too
+    let name = "f\u{1b}[2J.toml";
+    std::fs::write(
+        dir.path().join(name),
+        "[geometry]\nchannel_radius = \"0.3 cm\"\n",
+    )
+    .unwrap();
+    let o = gelcrawl_in(
+        dir.path(),
+        &["check", name, "--set", "geometry.confinement=0.5"],
+    );
+    ok(&o);
+    assert!(!o.stderr.contains(&0x1b), "{:?}", stderr(&o));
+    assert!(stderr(&o).contains("of f\\u{1b}[2J.toml"), "{}", stderr(&o));
 }
 
 #[test]

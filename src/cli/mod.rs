@@ -5,10 +5,13 @@
 
 /// `eprintln!` that ignores a full or closed stderr (a note or progress line that cannot be
 /// written must not turn into a panic or change the exit status).
+/// One line on stderr; the text quotes user input (names, paths, values), so its control
+/// characters are shown as escapes (`gelcrawl::report::printable_with`), newlines kept.
 macro_rules! warn {
     ($($arg:tt)*) => {{
         use std::io::Write as _;
-        let _ = writeln!(std::io::stderr().lock(), $($arg)*);
+        let text = gelcrawl::report::printable_with(&format!($($arg)*), true);
+        let _ = writeln!(std::io::stderr().lock(), "{text}");
     }};
 }
 
@@ -237,11 +240,8 @@ pub fn main() -> ExitCode {
     match outcome {
         Ok(()) => ExitCode::SUCCESS,
         Err(f) => {
-            // a message quotes user input (names, paths, values): no raw control characters
-            warn!(
-                "error: {}",
-                gelcrawl::report::printable_with(&f.message, true)
-            );
+            // warn! escapes control characters (the message quotes user input)
+            warn!("error: {}", f.message);
             ExitCode::from(f.code)
         }
     }
