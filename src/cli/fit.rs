@@ -4,6 +4,7 @@ use super::{Failure, Stopper, TimeLimit, emit_json_or};
 use clap::Args;
 use gelcrawl::compare::grid::format_number;
 use gelcrawl::fit::{self, Calibration, FitResult};
+use gelcrawl::report::printable;
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
@@ -111,8 +112,12 @@ pub(super) fn fit(args: &FitArgs) -> Result<(), Failure> {
             for (j, p) in result.parameters.iter().enumerate() {
                 let _ = writeln!(
                     t,
-                    "  {:<28} max |forward - central| / max |central| = {:.2e}",
-                    p.key, c.relative_difference[j]
+                    "  {:<28} max |forward - central| / max |central| = {}",
+                    p.key,
+                    c.relative_difference[j].map_or_else(
+                        || "- (the parameter changes no residual)".to_string(),
+                        |d| format!("{d:.2e}")
+                    )
                 );
             }
             let _ = writeln!(
@@ -146,7 +151,7 @@ fn report(r: &FitResult) -> String {
     let _ = writeln!(
         o,
         "fit {}: {} parameter(s), {} observation(s), {} residual(s)",
-        r.name,
+        printable(&r.name),
         r.parameters.len(),
         r.observations.len(),
         n
@@ -196,7 +201,7 @@ fn report(r: &FitResult) -> String {
             let _ = writeln!(
                 o,
                 "{:<36} {:>10} {:>16} {:>16} {:>16} {:>10}",
-                ob.name,
+                printable(&ob.name),
                 "trajectory",
                 format!("{k} points"),
                 "",
@@ -207,7 +212,7 @@ fn report(r: &FitResult) -> String {
             let _ = writeln!(
                 o,
                 "{:<36} {:>10} {:>16} {:>16} {:>16} {:>+10.3}",
-                ob.name,
+                printable(&ob.name),
                 ob.kind,
                 shown(&ob.kind, ob.observed[0]),
                 shown(&ob.kind, ob.sigma[0]),

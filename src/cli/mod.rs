@@ -6,10 +6,13 @@
 
 /// `eprintln!` that ignores a full or closed stderr (a note or progress line that cannot be
 /// written must not turn into a panic or change the exit status).
+/// One line on stderr; the text quotes user input (names, paths, values), so its control
+/// characters are shown as escapes (`gelcrawl::report::printable_with`), newlines kept.
 macro_rules! warn {
     ($($arg:tt)*) => {{
         use std::io::Write as _;
-        let _ = writeln!(std::io::stderr().lock(), $($arg)*);
+        let text = gelcrawl::report::printable_with(&format!($($arg)*), true);
+        let _ = writeln!(std::io::stderr().lock(), "{text}");
     }};
 }
 
@@ -238,13 +241,18 @@ fn note_replaced(loaded: &Loaded) {
             .replaced
             .iter()
             .filter(|r| r.key == key)
-            .map(|r| format!("{} = {}", r.removed, r.removed_value))
+            .map(|r| match &r.removed_override {
+                // the value came from the command line, not from the scenario text
+                Some(o) => format!("{} = {} (set by --set {o})", r.removed, r.removed_value),
+                None => format!(
+                    "{} = {} of {}",
+                    r.removed,
+                    r.removed_value,
+                    loaded.source.name()
+                ),
+            })
             .collect();
-        warn!(
-            "note: --set {key} replaces {} of {}",
-            removed.join(", "),
-            loaded.source.name()
-        );
+        warn!("note: --set {key} replaces {}", removed.join(", "));
     }
 }
 
@@ -362,6 +370,7 @@ pub fn main() -> ExitCode {
     match outcome {
         Ok(()) => ExitCode::SUCCESS,
         Err(f) => {
+            // warn! escapes control characters (the message quotes user input)
             warn!("error: {}", f.message);
             ExitCode::from(f.code)
         }
