@@ -10,11 +10,11 @@ use crate::physics::Physics;
 use crate::quasistatic::{
     ClosedForm, Optimum, QuasiStatic, Regime, StepModel, Swelling, closed_form,
     critical_confinement, critical_friction_scale, critical_length, critical_s_over_w_of,
-    optimal_confinement,
+    optimal_confinement_until,
 };
 use crate::scenario::Scenario;
 use crate::scenario::ScenarioSource;
-use crate::simulate::{self, RunResult, StepEvent};
+use crate::simulate::{self, RunResult, SimError, StepEvent};
 use anyhow::Result;
 use grid::{Axis, Point, build_points_within, parse_axis_within};
 use serde::Serialize;
@@ -156,20 +156,39 @@ pub struct Row {
     pub warnings: Vec<String>,
 }
 
-fn run_dynamic(s: &Scenario, physics: &Physics) -> Result<RunResult, String> {
+fn run_dynamic(
+    s: &Scenario,
+    physics: &Physics,
+    stop: &dyn Fn() -> bool,
+) -> Option<Result<RunResult, String>> {
     let mut obs = |_: &StepEvent| -> Result<(), String> { Ok(()) };
-    simulate::run_physics(s, physics, &mut obs, &|| false).map_err(|e| e.to_string())
+    match simulate::run_physics(s, physics, &mut obs, stop) {
+        Err(SimError::Interrupted { .. }) => None,
+        r => Some(r.map_err(|e| e.to_string())),
+    }
 }
 
 /// Evaluates the three models (and the measurement) at one grid point.
 pub fn compare_point(point: &Point, dynamic: bool) -> Row {
+    compare_point_until(point, dynamic, &|| false).expect("a run that is never stopped finishes")
+}
+
+/// [`compare_point`] whose dynamic simulation polls `stop` between steps: None when it
+/// stopped the point (or was raised before the point started).
+pub fn compare_point_until(point: &Point, dynamic: bool, stop: &dyn Fn() -> bool) -> Option<Row> {
+    if stop() {
+        return None;
+    }
     let s = &point.scenario;
     // the point's physics, resolved once for every model below
     let physics = Physics::new(s);
     let sw = Swelling::from_physics(&physics);
     let cf: ClosedForm = closed_form(&sw);
     let qs = QuasiStatic::solve(&sw);
-    let dy = dynamic.then(|| run_dynamic(s, &physics));
+    let dy = match dynamic {
+        true => Some(run_dynamic(s, &physics, stop)?),
+        false => None,
+    };
     let dyn_ok = dy.as_ref().and_then(|r| r.as_ref().ok());
     let last = dyn_ok.and_then(|r| r.cycles.last());
     let qs_ok = qs.as_ref().ok();
@@ -179,7 +198,7 @@ pub fn compare_point(point: &Point, dynamic: bool) -> Row {
     let closed_step = cf.step_m.is_finite().then_some(cf.step_m);
     let s_over_w = s.friction.law.s_over_w();
     let wall = &physics.wall;
-    Row {
+    Some(Row {
         axes: point.labels.iter().cloned().collect(),
         scenario: s.name.clone(),
         confinement: cf.confinement,
@@ -215,7 +234,7 @@ pub fn compare_point(point: &Point, dynamic: bool) -> Row {
         dynamic_error: dy.and_then(|r| r.err()),
         quasistatic_error: qs.err().map(|e| e.to_string()),
         warnings: crate::derived::Derived::from_physics(&physics).warnings,
-    }
+    })
 }
 
 /// The optimal confinements of one group of grid points that differ only in confinement.
@@ -252,7 +271,7 @@ fn optimum_groups(points: &[Point]) -> Vec<&Point> {
     reps
 }
 
-fn group_optimum(p: &Point, dynamic: bool) -> GroupOptimum {
+fn group_optimum(p: &Point, dynamic: bool, stop: &(dyn Fn() -> bool + Sync)) -> GroupOptimum {
     let s = &p.scenario;
     GroupOptimum {
         axes: p
@@ -262,9 +281,9 @@ fn group_optimum(p: &Point, dynamic: bool) -> GroupOptimum {
             .cloned()
             .collect(),
         s_over_w: s.friction.law.s_over_w(),
-        closed_form: optimal_confinement(s, StepModel::ClosedForm),
-        quasistatic: optimal_confinement(s, StepModel::QuasiStatic),
-        dynamic: dynamic.then(|| optimal_confinement(s, StepModel::Dynamic)),
+        closed_form: optimal_confinement_until(s, StepModel::ClosedForm, stop),
+        quasistatic: optimal_confinement_until(s, StepModel::QuasiStatic, stop),
+        dynamic: dynamic.then(|| optimal_confinement_until(s, StepModel::Dynamic, stop)),
     }
 }
 
@@ -282,6 +301,24 @@ pub struct Comparison {
 
 /// Reads the scenario and the grid, then evaluates every point (and the optima) in parallel.
 pub fn run_comparison(args: &CompareOptions) -> Result<Comparison> {
+    run_comparison_until(args, &|| false)
+}
+
+/// A comparison stopped by its `stop` poll (Ctrl-C): `finished` holds the grid points that
+/// completed, in grid order, and no optima.
+#[derive(Debug, thiserror::Error)]
+#[error("interrupted: {} of {points} grid points finished", finished.points.len())]
+pub struct CompareInterrupted {
+    pub finished: Box<Comparison>,
+    pub points: usize,
+}
+
+/// [`run_comparison`] with `stop` polled between points and between the solver's steps (on
+/// every worker thread); once it returns true the comparison ends with [`CompareInterrupted`].
+pub fn run_comparison_until(
+    args: &CompareOptions,
+    stop: &(dyn Fn() -> bool + Sync),
+) -> Result<Comparison> {
     let axes: Vec<Axis> = args
         .axes
         .iter()
@@ -291,23 +328,37 @@ pub fn run_comparison(args: &CompareOptions) -> Result<Comparison> {
     let points = build_points_within(&source, &args.overrides, &axes, args.max_points)?;
     let dynamic = !args.no_dynamic;
     let work = || {
-        let rows: Vec<Row> = map(&points, |p| compare_point(p, dynamic));
-        let optimum = args
-            .optimum
-            .then(|| map(&optimum_groups(&points), |p| group_optimum(p, dynamic)));
+        let rows: Vec<Option<Row>> = map(&points, |p| compare_point_until(p, dynamic, stop));
+        let optimum = args.optimum.then(|| {
+            map(&optimum_groups(&points), |p| {
+                group_optimum(p, dynamic, stop)
+            })
+        });
         (rows, optimum)
     };
-    let (points_out, optimum) = with_jobs(args.jobs, work)?;
-    Ok(Comparison {
+    let (rows, optimum) = with_jobs(args.jobs, work)?;
+    let interrupted = stop() || rows.iter().any(Option::is_none);
+    let cmp = Comparison {
         scenario: points
             .first()
             .map(|p| p.scenario.name.clone())
             .unwrap_or_default(),
         overrides: args.overrides.clone(),
         axes: axes.into_iter().map(|a| (a.key, a.values)).collect(),
-        points: points_out,
+        points: rows.into_iter().flatten().collect(),
         optimum,
-    })
+    };
+    if interrupted {
+        return Err(CompareInterrupted {
+            finished: Box::new(Comparison {
+                optimum: None,
+                ..cmp
+            }),
+            points: points.len(),
+        }
+        .into());
+    }
+    Ok(cmp)
 }
 
 /// The grid points whose dynamic simulation failed, described by their axis values (every row

@@ -120,3 +120,28 @@ fn bad_grids_are_reported_with_the_offending_text() {
     let e = err(&[], &["geometry.confinement=-0.5"]);
     assert!(e.contains("confinement"), "{e}");
 }
+
+#[test]
+fn a_stopped_comparison_returns_the_points_that_finished() {
+    use gelcrawl::compare::{CompareInterrupted, run_comparison_until};
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    // one thread, so the points run in grid order: the 2-cycle point (~400 solver steps, each
+    // polling `stop` once) finishes before the 20 000th poll, the 1000-cycle one does not
+    let sets = ["numerics.elements=20"];
+    let mut opts = args(&["schedule.cycles=2,1000"], &sets, true);
+    opts.jobs = Some(1);
+    let polls = AtomicUsize::new(0);
+    let stop = || polls.fetch_add(1, Ordering::Relaxed) >= 20_000;
+    let err = run_comparison_until(&opts, &stop).unwrap_err();
+    let stopped = err.downcast_ref::<CompareInterrupted>().unwrap();
+    assert_eq!(stopped.points, 2);
+    assert_eq!(err.to_string(), "interrupted: 1 of 2 grid points finished");
+    // the finished row is the one an uninterrupted comparison computes, to the bit
+    let full = run_comparison(&args(&["schedule.cycles=2"], &sets, true)).unwrap();
+    assert_eq!(stopped.finished.points, full.points);
+    assert!(stopped.finished.points[0].dynamic_step_m.is_some());
+    // a stop raised from the start finishes nothing
+    let none = run_comparison_until(&opts, &|| true).unwrap_err();
+    let none = none.downcast_ref::<CompareInterrupted>().unwrap();
+    assert!(none.finished.points.is_empty());
+}

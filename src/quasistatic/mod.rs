@@ -26,7 +26,7 @@ pub use design::{
     CriticalLength, critical_confinement, critical_friction_scale, critical_length,
     critical_s_over_w, critical_s_over_w_of, locking_margin,
 };
-pub use optimum::{Optimum, StepModel, optimal_confinement};
+pub use optimum::{Optimum, StepModel, optimal_confinement, optimal_confinement_until};
 pub use profile::{QuasiStatic, Regime};
 
 use crate::geometry::Confined;

@@ -59,6 +59,12 @@ impl StepModel {
     /// Step per cycle \[m\] of a scenario under this model; NaN if it cannot be computed. The
     /// dynamic step is the steady mean (cycles 2..n).
     pub fn step(self, s: &Scenario) -> f64 {
+        self.step_until(s, &|| false)
+    }
+
+    /// [`StepModel::step`] whose dynamic simulation polls `stop` between steps (NaN once it
+    /// returns true).
+    pub fn step_until(self, s: &Scenario, stop: &dyn Fn() -> bool) -> f64 {
         match self {
             StepModel::ClosedForm => closed_form(&Swelling::new(s)).step_m,
             StepModel::QuasiStatic => QuasiStatic::solve(&Swelling::new(s))
@@ -67,7 +73,7 @@ impl StepModel {
                 .unwrap_or(f64::NAN),
             StepModel::Dynamic => {
                 let mut obs = |_: &StepEvent| -> Result<(), String> { Ok(()) };
-                simulate::run(s, &mut obs, &|| false)
+                simulate::run(s, &mut obs, stop)
                     .ok()
                     .and_then(|r| r.mean_step_steady_m)
                     .unwrap_or(f64::NAN)
@@ -92,12 +98,22 @@ pub struct Optimum {
 
 /// c* of `model` for the scenario `s` (everything but the confinement is kept).
 pub fn optimal_confinement(s: &Scenario, model: StepModel) -> Optimum {
+    optimal_confinement_until(s, model, &|| false)
+}
+
+/// [`optimal_confinement`] whose dynamic simulations poll `stop` (the caller discards the
+/// optimum once `stop` returned true: the steps after it are NaN).
+pub fn optimal_confinement_until(
+    s: &Scenario,
+    model: StepModel,
+    stop: &(dyn Fn() -> bool + Sync),
+) -> Optimum {
     let (lo, hi) = SEARCH_INTERVAL;
     let n = model.scan_points();
     let grid: Vec<f64> = (0..n)
         .map(|i| lo + (hi - lo) * i as f64 / (n - 1) as f64)
         .collect();
-    let step_at = |c: f64| model.step(&with_confinement(s, c));
+    let step_at = |c: f64| model.step_until(&with_confinement(s, c), stop);
     let scan: Vec<f64> = crate::parallel::map(&grid, |&c| step_at(c));
     let best = (0..n)
         .filter(|&i| scan[i].is_finite())
