@@ -16,14 +16,20 @@ Example::
 
 Entry points: :class:`Scenario`, :func:`run`, :func:`read_recording`, :func:`sweep`,
 :func:`compare`, :func:`periodic`, :func:`fit`, :func:`optimize`; errors: ``ValueError`` (bad input, the CLI's message naming the field) and
-:class:`SolverError` (the integration failed; where: ``t_min``, ``cycle``, ``phase``).
+:class:`SolverError` (the integration failed; where: ``t_min``, ``cycle``, ``phase``); failed
+points of a sweep or comparison are rows with their error and a :class:`PointsFailedWarning`.
+Ctrl-C raises ``KeyboardInterrupt`` within a second in every call that simulates; for
+:func:`sweep` and :func:`compare` its ``partial`` attribute is the table of the points that
+finished.
 """
 
 from __future__ import annotations
 
 import json
+import math
 import os
 import tempfile
+import warnings
 from dataclasses import dataclass, field
 from typing import Any, Callable, Dict, Iterable, List, Mapping, Optional, Sequence, Union
 
@@ -36,6 +42,7 @@ __all__ = [
     "Scenario",
     "RunResult",
     "SolverError",
+    "PointsFailedWarning",
     "run",
     "read_recording",
     "sweep",
@@ -58,6 +65,42 @@ except ImportError:  # pragma: no cover - exercised without pandas
     _pd = None
 
 
+class PointsFailedWarning(UserWarning):
+    """Some points of a :func:`sweep` or :func:`compare` failed. The call still returns every
+    row: a failed point's row carries its error (the sweep's ``status`` "failed" and
+    ``message``; the comparison's ``dynamic_error``). The message is the CLI's (the failed
+    points with their axis values and errors). ``warnings.simplefilter("error",
+    gelcrawl.PointsFailedWarning)`` turns it into an exception."""
+
+
+def _plain(v: Any, key: str) -> Any:
+    """The Python value of the dict entry ``key``: a numpy scalar (int64, float32, bool_...) or
+    0-d array as its Python number or bool; None, NaN and infinities are refused with a
+    ValueError naming the key and the value."""
+    if isinstance(v, np.ndarray) and v.ndim == 0:
+        v = v.item()
+    if isinstance(v, np.generic):
+        v = v.item()
+    if v is None:
+        raise ValueError(
+            f"{key} = None: expected a number, a bool or a string (a quantity may carry its unit, "
+            'e.g. "3 min"); leave the key out for its default'
+        )
+    if isinstance(v, float) and not math.isfinite(v):
+        raise ValueError(f"{key} = {v!r}: expected a finite number")
+    return v
+
+
+def _plain_tree(d: Any, key: str) -> Any:
+    """A scenario dict (sections of keys, any depth) with every value made :func:`_plain`, for
+    ``json.dumps``; ``key`` is the dotted path so far (for messages)."""
+    if isinstance(d, Mapping):
+        return {k: _plain_tree(v, f"{key}.{k}" if key else str(k)) for k, v in d.items()}
+    if isinstance(d, (list, tuple)) or (isinstance(d, np.ndarray) and d.ndim > 0):
+        return [_plain_tree(v, f"{key}[{i}]") for i, v in enumerate(d)]
+    return _plain(d, key or "the scenario")
+
+
 def _override_value(v: Any) -> str:
     if isinstance(v, bool):
         return "true" if v else "false"
@@ -74,8 +117,30 @@ def _overrides(overrides: Overrides) -> List[str]:
     if isinstance(overrides, str):
         return [overrides]
     if isinstance(overrides, Mapping):
-        return [f"{k}={_override_value(v)}" for k, v in overrides.items()]
+        return [f"{k}={_override_value(_plain(v, k))}" for k, v in overrides.items()]
     return [str(o) for o in overrides]
+
+
+def _axes(axes: Union[Mapping[str, Any], Sequence[str], None]) -> List[str]:
+    """``{"geometry.confinement": [0.25, 0.5]}`` (a list, tuple or array of values; or the
+    CLI's value text such as ``"0.25,0.5"`` or ``"0.1:1:10"``) or ``["KEY=VALUES", ...]`` into
+    the CLI's ``--axis KEY=VALUES`` strings."""
+    if axes is None:
+        return []
+    if isinstance(axes, str):
+        return [axes]
+    if isinstance(axes, Mapping):
+        out = []
+        for k, v in axes.items():
+            if isinstance(v, (list, tuple)) or (isinstance(v, np.ndarray) and v.ndim > 0):
+                if len(v) == 0:
+                    raise ValueError(f"axes[{k!r}] is empty: expected at least one value")
+                text = ",".join(_override_value(_plain(x, f"axes[{k!r}][{i}]")) for i, x in enumerate(v))
+            else:
+                text = _override_value(_plain(v, f"axes[{k!r}]"))
+            out.append(f"{k}={text}")
+        return out
+    return [str(a) for a in axes]
 
 
 def _table(columns: Dict[str, Any]) -> Any:
@@ -120,7 +185,8 @@ class Scenario:
         if isinstance(source, _gelcrawl.Scenario):
             self._s = source.with_overrides(_overrides(overrides))
         elif isinstance(source, Mapping):
-            self._s = _gelcrawl.Scenario.from_json(json.dumps(source), _overrides(overrides))
+            text = json.dumps(_plain_tree(source, ""), allow_nan=False)
+            self._s = _gelcrawl.Scenario.from_json(text, _overrides(overrides))
         else:
             path = None if source is None else os.fspath(source)
             self._s = _gelcrawl.Scenario(path, _overrides(overrides))
@@ -351,6 +417,32 @@ def _read_csv(path: str) -> Any:
     return cols
 
 
+def _by_point(table: Any) -> Any:
+    """The rows of a sweep CSV in grid order (an interrupted sweep's CSV is in the order the
+    points finished)."""
+    if _pd is not None:
+        return table.sort_values("point", ignore_index=True) if "point" in table else table
+    if "point" not in table:
+        return table
+    order = np.argsort(table["point"], kind="stable")
+    return {k: v[order] for k, v in table.items()}
+
+
+def _partial_csv(path: str) -> Any:
+    """The rows an interrupted sweep recorded in its CSV, in grid order (an empty table when
+    it stopped before writing the CSV's header)."""
+    try:
+        return _by_point(_read_csv(path))
+    except Exception:  # no CSV yet, or not even its header: nothing finished
+        return _table({})
+
+
+def _warn_failed(message: Optional[str]) -> None:
+    if message is not None:
+        # stacklevel 3: the user's call of sweep() / compare()
+        warnings.warn(PointsFailedWarning(message), stacklevel=3)
+
+
 def sweep(
     spec: PathLike,
     output: Optional[PathLike] = None,
@@ -364,9 +456,15 @@ def sweep(
     scenarios/paper-fig8b.sweep.toml) on ``jobs`` threads (None: all cores), exactly as
     ``gelcrawl sweep SPEC -o OUTPUT``; returns the CSV as a DataFrame (dict of arrays
     without pandas), and with ``summary=True`` also the summary dict. Without ``output`` the
-    CSV goes to a temporary directory; with it, an existing CSV is resumed. A point that
-    fails is a row with status "failed"; the call then raises :class:`SolverError` (its
-    ``summary`` attribute lists the failures)."""
+    CSV goes to a temporary directory; with it, an existing CSV is resumed.
+
+    A point that fails is a row like the others, with status "failed" and its error in
+    ``message``: the call returns every row and warns with :class:`PointsFailedWarning` (the
+    CLI's message: the failed points, their axis values and errors; the summary's
+    ``failures`` list them too). Ctrl-C raises ``KeyboardInterrupt`` within a second (the
+    running points stop at their next solver step), its ``partial`` attribute the table of the
+    points recorded so far in grid order (the rows of the CSV, which a rerun with the same
+    ``output`` resumes)."""
     with tempfile.TemporaryDirectory() as tmp:
         csv_path = os.fspath(output) if output is not None else os.path.join(tmp, "sweep.csv")
         user, close = None, lambda: None
@@ -390,9 +488,15 @@ def sweep(
                 pass
         elif callable(progress):
             user = progress
-        text = _gelcrawl._sweep(os.fspath(spec), csv_path, jobs, retry_failed, user)
-        close()
+        try:
+            text, failed = _gelcrawl._sweep(os.fspath(spec), csv_path, jobs, retry_failed, user)
+        except KeyboardInterrupt as e:
+            e.partial = _partial_csv(csv_path)
+            raise
+        finally:
+            close()
         table = _read_csv(csv_path)
+    _warn_failed(failed)
     return (table, json.loads(text)) if summary else table
 
 
@@ -418,9 +522,15 @@ def compare(
     jobs: Optional[int] = None,
 ) -> Comparison:
     """Compare the dynamic step with the paper's quasi-static theory and measurements, as
-    ``gelcrawl compare``: ``axes`` as ``{"geometry.confinement": "0.25,0.5", ...}`` or
-    ``["KEY=VALUES", ...]`` (the CLI's --grid syntax), ``overrides`` at every point. The
-    scenario is a file or the default (a :class:`Scenario` brings its file and overrides)."""
+    ``gelcrawl compare``: ``axes`` as ``{"geometry.confinement": [0.25, 0.5], ...}`` (a list,
+    tuple or numpy array of values, or the CLI's value text: ``"0.25,0.5"``, ``"0.1:1:10"``)
+    or ``["KEY=VALUES", ...]`` (the CLI's --axis syntax), ``overrides`` at every point. The
+    scenario is a file or the default (a :class:`Scenario` brings its file and overrides).
+
+    A point whose simulation fails is a row with its error in ``dynamic_error``: the call
+    returns every row and warns with :class:`PointsFailedWarning` (the CLI's message). Ctrl-C
+    raises ``KeyboardInterrupt`` within a second, its ``partial`` attribute the table of the
+    points that finished (the columns of ``points``, grid order)."""
     file = None
     base: List[str] = []
     if isinstance(scenario, Scenario):
@@ -429,14 +539,26 @@ def compare(
         file, base = scenario.path, scenario.overrides
     elif scenario is not None:
         file = os.fspath(scenario)
-    text = _gelcrawl._compare(file, base + _overrides(overrides), _overrides(axes), optimum, dynamic, jobs)
+    try:
+        text, failed = _gelcrawl._compare(file, base + _overrides(overrides), _axes(axes), optimum, dynamic, jobs)
+    except KeyboardInterrupt as e:
+        partial = getattr(e, "partial_json", None)
+        e.partial = _points_table(json.loads(partial)) if partial is not None else _table({})
+        raise
     doc = json.loads(text)
+    _warn_failed(failed)
+    return Comparison(points=_points_table(doc), optimum=doc.get("optimum"), summary=doc)
+
+
+def _points_table(doc: Mapping[str, Any]) -> Any:
+    """The table of a ``gelcrawl compare --json`` document's points: the axis values, then the
+    scalar fields of each row."""
     rows = []
     for p in doc["points"]:
         row = dict(p.get("axes", {}))
         row.update({k: v for k, v in p.items() if k != "axes" and not isinstance(v, (dict, list))})
         rows.append(row)
-    return Comparison(points=_table(_columns(rows)), optimum=doc.get("optimum"), summary=doc)
+    return _table(_columns(rows))
 
 
 def periodic(
@@ -492,7 +614,8 @@ def _vary(vary: Union[Mapping[str, Any], Sequence[str], str]) -> List[str]:
         for k, v in vary.items():
             if isinstance(v, str) or len(v) != 2:
                 raise ValueError(f"vary[{k!r}] = {v!r}: expected the bounds (min, max)")
-            out.append(f"{k}={_override_value(v[0])}:{_override_value(v[1])}")
+            lo, hi = (_override_value(_plain(b, f"vary[{k!r}][{i}]")) for i, b in enumerate(v))
+            out.append(f"{k}={lo}:{hi}")
         return out
     return [str(v) for v in vary]
 

@@ -8,6 +8,8 @@ import numpy.typing as npt
 
 from ._gelcrawl import SolverError as SolverError
 
+class PointsFailedWarning(UserWarning): ...
+
 __version__: str
 _Path = Union[str, PathLike[str]]
 Overrides = Union[Mapping[str, Any], Sequence[str], None]

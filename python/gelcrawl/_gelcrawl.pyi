@@ -54,7 +54,7 @@ def _sweep(
     jobs: Optional[int] = None,
     retry_failed: bool = False,
     progress: Optional[Callable[[int, Optional[int]], Any]] = None,
-) -> str: ...
+) -> Tuple[str, Optional[str]]: ...
 def _compare(
     file: Optional[_Path] = None,
     overrides: Sequence[str] = (),
@@ -62,7 +62,7 @@ def _compare(
     optimum: bool = False,
     dynamic: bool = True,
     jobs: Optional[int] = None,
-) -> str: ...
+) -> Tuple[str, Optional[str]]: ...
 def _periodic(scenario: Scenario) -> str: ...
 def _fit(
     file: _Path,

@@ -589,40 +589,43 @@ fn _read_recording(py: Python<'_>, path: PathBuf) -> PyResult<Bound<'_, PyDict>>
 }
 
 /// Tells the sweep's progress callback of every point recorded (from the worker threads, each
-/// call under the GIL) and polls the Python interrupt.
+/// call under the GIL); an exception of the callback stops the sweep and is raised.
 struct SweepProgress {
     callback: Option<Py<PyAny>>,
     done: AtomicUsize,
     stop: AtomicBool,
+    error: std::sync::Mutex<Option<PyErr>>,
+}
+
+impl SweepProgress {
+    fn call(&self, args: (usize, Option<usize>)) {
+        if let Some(cb) = &self.callback
+            && let Err(e) = Python::attach(|py| cb.call1(py, args).map(drop))
+        {
+            self.stop.store(true, Ordering::SeqCst);
+            let mut first = self.error.lock().unwrap_or_else(|e| e.into_inner());
+            first.get_or_insert(e);
+        }
+    }
 }
 
 impl gelcrawl::sweep::SweepObserver for SweepProgress {
     fn started(&self, points: usize) {
-        if let Some(cb) = &self.callback {
-            Python::attach(|py| {
-                if cb.call1(py, (0usize, points)).is_err() {
-                    self.stop.store(true, Ordering::SeqCst);
-                }
-            });
-        }
+        self.call((0, Some(points)));
     }
     fn point_done(&self, _point: usize, _failed: bool) {
         let done = self.done.fetch_add(1, Ordering::SeqCst) + 1;
-        Python::attach(|py| {
-            let mut ok = py.check_signals().is_ok();
-            if let Some(cb) = &self.callback {
-                ok &= cb.call1(py, (done, py.None())).is_ok();
-            }
-            if !ok {
-                self.stop.store(true, Ordering::SeqCst);
-            }
-        });
+        self.call((done, None));
     }
 }
 
 /// _sweep(file, output, jobs=None, retry_failed=False, progress=None) -> str: runs (or resumes)
 /// the sweep file `file` into the CSV `output` on `jobs` threads (None: all cores), as
-/// `gelcrawl sweep FILE -o OUTPUT` does; returns the summary JSON written beside the CSV.
+/// `gelcrawl sweep FILE -o OUTPUT` does; returns (the summary JSON written beside the CSV, the
+/// CLI's message listing the failed points or None): a failed point is a row of the CSV with its
+/// error, as in the CLI, and an entry of the summary's `failures`. Ctrl-C raises
+/// KeyboardInterrupt with the library's message (how many points the CSV holds) within
+/// PROGRESS_EVERY plus one solver step of every running point.
 #[pyfunction]
 #[pyo3(signature = (file, output, jobs=None, retry_failed=false, progress=None))]
 fn _sweep(
@@ -632,7 +635,7 @@ fn _sweep(
     jobs: Option<usize>,
     retry_failed: bool,
     progress: Option<Py<PyAny>>,
-) -> PyResult<String> {
+) -> PyResult<(String, Option<String>)> {
     let opts = gelcrawl::sweep::SweepOptions {
         file,
         output: Some(output),
@@ -644,23 +647,39 @@ fn _sweep(
         callback: progress,
         done: AtomicUsize::new(0),
         stop: AtomicBool::new(false),
+        error: std::sync::Mutex::new(None),
     };
-    let summary = py
-        .detach(|| {
-            gelcrawl::sweep::run_sweep(&opts, &observer, &|| observer.stop.load(Ordering::SeqCst))
-        })
-        .map_err(|e| anyhow_error(&e))?;
-    let json = to_json(&summary)?;
-    if let Some(e) = gelcrawl::sweep::points_failed(&summary) {
-        let err = SolverError::new_err(e.to_string());
-        let _ = err.value(py).setattr("summary", json_loads(py, &json)?);
-        return Err(err);
+    let (result, interrupt) = watched(py, |stop| {
+        let halt = || stop() || observer.stop.load(Ordering::SeqCst);
+        gelcrawl::sweep::run_sweep(&opts, &observer, &halt)
+    });
+    if let Some(e) = observer
+        .error
+        .into_inner()
+        .unwrap_or_else(|e| e.into_inner())
+    {
+        return Err(e);
     }
-    Ok(json)
+    if let Some(e) = interrupt {
+        return Err(match &result {
+            Err(r) => match r.downcast_ref::<gelcrawl::sweep::Interrupted>() {
+                Some(i) => PyKeyboardInterrupt::new_err(i.to_string()),
+                None => e,
+            },
+            Ok(_) => e,
+        });
+    }
+    let summary = result.map_err(|e| anyhow_error(&e))?;
+    let failed = gelcrawl::sweep::points_failed(&summary).map(|f| f.to_string());
+    Ok((to_json(&summary)?, failed))
 }
 
-/// _compare(file, overrides, axes, optimum, dynamic, jobs) -> str: `gelcrawl compare --json`'s
-/// document (the dynamic step against the paper's quasi-static theory and measurements).
+/// _compare(file, overrides, axes, optimum, dynamic, jobs) -> (str, str | None): `gelcrawl
+/// compare --json`'s document (the dynamic step against the paper's quasi-static theory and
+/// measurements; a point whose simulation failed is a row with its `dynamic_error`) and the
+/// CLI's message listing the failed points (None when none failed). Ctrl-C raises KeyboardInterrupt
+/// within PROGRESS_EVERY plus one solver step of every running point, its attribute
+/// `partial_json` the document of the points that finished (in grid order, no optima).
 #[pyfunction]
 #[pyo3(signature = (file=None, overrides=Vec::new(), axes=Vec::new(), optimum=false, dynamic=true, jobs=None))]
 fn _compare(
@@ -671,7 +690,7 @@ fn _compare(
     optimum: bool,
     dynamic: bool,
     jobs: Option<usize>,
-) -> PyResult<String> {
+) -> PyResult<(String, Option<String>)> {
     let opts = gelcrawl::compare::CompareOptions {
         file,
         axes,
@@ -681,10 +700,28 @@ fn _compare(
         jobs,
         ..Default::default()
     };
-    let cmp = py
-        .detach(|| gelcrawl::compare::run_comparison(&opts))
-        .map_err(|e| anyhow_error(&e))?;
-    to_json(&cmp)
+    let (result, interrupt) = watched(py, |stop| {
+        gelcrawl::compare::run_comparison_until(&opts, stop)
+    });
+    let finished = match &result {
+        Ok(cmp) => Some(cmp),
+        Err(e) => e
+            .downcast_ref::<gelcrawl::compare::CompareInterrupted>()
+            .map(|i| &*i.finished),
+    };
+    if let Some(err) = interrupt {
+        let err = match &result {
+            Err(e) => PyKeyboardInterrupt::new_err(e.to_string()),
+            Ok(_) => err,
+        };
+        if let Some(cmp) = finished {
+            err.value(py).setattr("partial_json", to_json(cmp)?)?;
+        }
+        return Err(err);
+    }
+    let cmp = result.map_err(|e| anyhow_error(&e))?;
+    let failed = gelcrawl::compare::points_failed(&cmp).map(|f| f.to_string());
+    Ok((to_json(&cmp)?, failed))
 }
 
 /// _periodic(scenario) -> str: `gelcrawl run --periodic --json`'s document: the periodic
@@ -724,15 +761,16 @@ fn _periodic(py: Python<'_>, scenario: &PyScenario) -> PyResult<String> {
 
 /// Runs `work` on a thread of its own with the GIL released, this thread looking at Python's
 /// signals every PROGRESS_EVERY of wall time meanwhile: a KeyboardInterrupt (Ctrl-C) raises the
-/// stop flag `work` polls and is returned instead of `work`'s result. (The library's fit and
-/// optimisation run their simulations on worker threads, where Python's signals cannot be
-/// looked at.)
-fn interruptible<T: Send>(
+/// stop flag `work` polls (the library polls it between steps on every worker thread) and is
+/// returned beside `work`'s result, which then holds what finished. (The library runs its
+/// simulations on worker threads, where Python's signals cannot be looked at: CPython handles
+/// them on the main thread only.)
+fn watched<T: Send>(
     py: Python<'_>,
     work: impl FnOnce(&(dyn Fn() -> bool + Sync)) -> T + Send,
-) -> PyResult<T> {
+) -> (T, Option<PyErr>) {
     let flag = AtomicBool::new(false);
-    let (out, pending) = py.detach(|| {
+    py.detach(|| {
         std::thread::scope(|s| {
             let flag = &flag;
             let worker = s.spawn(move || work(&|| flag.load(Ordering::SeqCst)));
@@ -753,10 +791,17 @@ fn interruptible<T: Send>(
                 .unwrap_or_else(|p| std::panic::resume_unwind(p));
             (out, pending)
         })
-    });
-    match pending {
-        Some(e) => Err(e),
-        None => Ok(out),
+    })
+}
+
+/// [`watched`], the interrupt as the error.
+fn interruptible<T: Send>(
+    py: Python<'_>,
+    work: impl FnOnce(&(dyn Fn() -> bool + Sync)) -> T + Send,
+) -> PyResult<T> {
+    match watched(py, work) {
+        (_, Some(e)) => Err(e),
+        (out, None) => Ok(out),
     }
 }
 
