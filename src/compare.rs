@@ -168,14 +168,10 @@ fn run_dynamic(
     }
 }
 
-/// Evaluates the three models (and the measurement) at one grid point.
-pub fn compare_point(point: &Point, dynamic: bool) -> Row {
-    compare_point_until(point, dynamic, &|| false).expect("a run that is never stopped finishes")
-}
-
-/// [`compare_point`] whose dynamic simulation polls `stop` between steps: None when it
-/// stopped the point (or was raised before the point started).
-pub fn compare_point_until(point: &Point, dynamic: bool, stop: &dyn Fn() -> bool) -> Option<Row> {
+/// Evaluates the three models (and the measurement) at one grid point, the dynamic simulation
+/// polling `stop` between steps: None when it stopped the point (or was raised before the
+/// point started).
+pub fn compare_point(point: &Point, dynamic: bool, stop: &dyn Fn() -> bool) -> Option<Row> {
     if stop() {
         return None;
     }
@@ -328,7 +324,7 @@ pub fn run_comparison_until(
     let points = build_points_within(&source, &args.overrides, &axes, args.max_points)?;
     let dynamic = !args.no_dynamic;
     let work = || {
-        let rows: Vec<Option<Row>> = map(&points, |p| compare_point_until(p, dynamic, stop));
+        let rows: Vec<Option<Row>> = map(&points, |p| compare_point(p, dynamic, stop));
         let optimum = args.optimum.then(|| {
             map(&optimum_groups(&points), |p| {
                 group_optimum(p, dynamic, stop)

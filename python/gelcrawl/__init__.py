@@ -492,6 +492,10 @@ def sweep(
             text, failed = _gelcrawl._sweep(os.fspath(spec), csv_path, jobs, retry_failed, user)
         except KeyboardInterrupt as e:
             e.partial = _partial_csv(csv_path)
+            head, sep, _ = str(e).partition(" are recorded in ")
+            if output is None and sep:
+                # the temporary CSV the library's message names is removed
+                e.args = (f"{head} finished: they are in e.partial (with output= a rerun resumes)",)
             raise
         finally:
             close()

@@ -703,16 +703,19 @@ fn _compare(
     let (result, interrupt) = watched(py, |stop| {
         gelcrawl::compare::run_comparison_until(&opts, stop)
     });
-    let finished = match &result {
-        Ok(cmp) => Some(cmp),
-        Err(e) => e
-            .downcast_ref::<gelcrawl::compare::CompareInterrupted>()
-            .map(|i| &*i.finished),
-    };
     if let Some(err) = interrupt {
-        let err = match &result {
-            Err(e) => PyKeyboardInterrupt::new_err(e.to_string()),
-            Ok(_) => err,
+        let stopped = result
+            .as_ref()
+            .err()
+            .and_then(|e| e.downcast_ref::<gelcrawl::compare::CompareInterrupted>());
+        // the points that finished: all of them when the interrupt came as the last one ended
+        let (err, finished) = match (stopped, &result) {
+            (Some(i), _) => (
+                PyKeyboardInterrupt::new_err(i.to_string()),
+                Some(&*i.finished),
+            ),
+            (None, Ok(cmp)) => (err, Some(cmp)),
+            (None, Err(_)) => (err, None),
         };
         if let Some(cmp) = finished {
             err.value(py).setattr("partial_json", to_json(cmp)?)?;

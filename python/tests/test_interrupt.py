@@ -89,7 +89,8 @@ def sweep_spec(tmp_path, cycles):
     return spec
 
 
-def test_ctrl_c_stops_a_sweep_within_a_second_with_the_finished_rows(tmp_path):
+def interrupted_sweep(tmp_path, output):
+    """A sweep in a child Python, interrupted once its two fast points are recorded."""
     # points 0 and 1 (2 and 3 cycles) finish in well under a second; points 2 and 3 run for
     # over a minute on the two worker threads when SIGINT arrives (today: only a point's end was
     # looked at, so the call ran on until a slow point ended)
@@ -100,7 +101,7 @@ def test_ctrl_c_stops_a_sweep_within_a_second_with_the_finished_rows(tmp_path):
 def progress(done, total):
     print(f"done {{done}}", flush=True)
 try:
-    gelcrawl.sweep({str(spec)!r}, {str(tmp_path / "out.csv")!r}, jobs=2, progress=progress)
+    gelcrawl.sweep({str(spec)!r}, {None if output is None else str(output)!r}, jobs=2, progress=progress)
     print(json.dumps({{"type": "returned"}}), flush=True)
 except BaseException as e:
     report(e)
@@ -110,18 +111,27 @@ except BaseException as e:
     assert child.line(timeout=60) == "done 1"
     assert child.line(timeout=60) == "done 2"
     time.sleep(0.5)  # the slow points are running
-    elapsed, r = child.interrupt()
+    return child.interrupt()
+
+
+@pytest.mark.parametrize("output", [True, False], ids=["output", "no output"])
+def test_ctrl_c_stops_a_sweep_within_a_second_with_the_finished_rows(tmp_path, output):
+    elapsed, r = interrupted_sweep(tmp_path, tmp_path / "out.csv" if output else None)
     assert r["type"] == "KeyboardInterrupt", r
     assert elapsed < WITHIN_S, f"KeyboardInterrupt {elapsed:.2f} s after SIGINT"
-    assert "2 of 4 points are recorded" in r["message"]
     rows = r["partial"]
     assert [row["point"] for row in rows] == [0, 1]
     assert [row["schedule.cycles"] for row in rows] == [2, 3]
     assert all(row["status"] == "ok" for row in rows)
-    # the partial rows are the CSV's, which a rerun resumes
-    csv = pd.read_csv(tmp_path / "out.csv").sort_values("point")
-    assert list(csv["point"]) == [0, 1]
-    assert list(csv["steady_step_m"]) == [row["steady_step_m"] for row in rows]
+    if output:
+        assert "2 of 4 points are recorded in" in r["message"]
+        # the partial rows are the CSV's, which a rerun resumes
+        csv = pd.read_csv(tmp_path / "out.csv").sort_values("point")
+        assert list(csv["point"]) == [0, 1]
+        assert list(csv["steady_step_m"]) == [row["steady_step_m"] for row in rows]
+    else:
+        # no CSV is kept: the message does not name the removed temporary one
+        assert r["message"] == "interrupted: 2 of 4 points finished: they are in e.partial (with output= a rerun resumes)"
 
 
 def test_ctrl_c_stops_a_comparison_within_a_second_with_the_finished_rows():
