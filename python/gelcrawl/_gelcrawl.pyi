@@ -16,7 +16,6 @@ class SolverError(RuntimeError):
     method: str
     reason: str
     hint: str
-    summary: Dict[str, Any]
 
 class Scenario:
     def __init__(self, path: Optional[_Path] = None, overrides: Sequence[str] = ()) -> None: ...
