@@ -89,7 +89,13 @@ impl Snapshot<'_> {
         let next = (e + 1).min(n - 1);
         (1.0 - f) * self.lambda[e] + f * self.lambda[next] - 1.0
     }
-    fn stuck(&self, i: usize) -> bool {
+    /// Whether node i sticks: |v_i| <= STICK_FACTOR x the snapshot's stick scale `v_eps`, i.e.
+    /// exactly at rest (v_i = 0) under the exact stick law. The one stuck test of the crate:
+    /// the locking verdict ([`CycleTracker::observe`]), the anchor points and every recorded
+    /// `stuck` field (MCAP, VTK, Python, through `record::messages::ProfileMessage::fill`) use
+    /// it (docs/model.md §8).
+    #[inline]
+    pub fn stuck(&self, i: usize) -> bool {
         self.v[i].abs() <= STICK_FACTOR * self.v_eps
     }
     /// Anchor points: sign changes between consecutive sliding nodes (stuck nodes, |v| below
@@ -263,7 +269,7 @@ impl CycleTracker {
             acc.weight += rate;
         }
         for (i, st) in acc.stuck_throughout.iter_mut().enumerate() {
-            *st &= s.v[i].abs() <= STICK_FACTOR * s.v_eps;
+            *st &= s.stuck(i);
         }
         if phase == Phase::Swell {
             // strain at the mean swelling AP, refreshed until the phase ends

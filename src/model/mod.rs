@@ -354,6 +354,32 @@ impl Crawler {
         }
     }
 
+    /// Wall shear stress on the gel at node i, along +x \[Pa\] (the wall's force on the gel per
+    /// unit wall area), from the law that ran, at converged velocities v (docs/model.md §6-7):
+    /// under the regularised law, and at a sliding node under the exact law, tau_w(p_i, v_i);
+    /// at a node at rest under the exact law, the static reaction that balances the node,
+    /// tau_i = (F_(i-1) - F_i) / a_i (the drag vanishes at v = 0): minus the active-set
+    /// multiplier of the stick constraint ([`coulomb`]), inside [-mu+ p_i, mu- p_i] at a
+    /// solution. Computed on demand from the coefficients, no allocation.
+    pub fn wall_shear(&self, c: &Coefficients, v: &[f64], i: usize) -> f64 {
+        let n = self.n;
+        if self.wall.exact && v[i] == 0.0 {
+            let right = if i < n {
+                Self::element_force(c, i, v)
+            } else {
+                0.0
+            };
+            let left = if i > 0 {
+                Self::element_force(c, i - 1, v)
+            } else {
+                0.0
+            };
+            (left - right) / c.wall_area[i]
+        } else {
+            self.wall.shear(c.node_pn[i], v[i])
+        }
+    }
+
     /// Force scale for relative force-balance checks: the largest |A s_eq| of any element.
     pub fn force_scale(c: &Coefficients) -> f64 {
         c.area

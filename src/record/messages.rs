@@ -6,7 +6,7 @@
 //! JSON-schema parser accepts one type per field, so the schema says "number, not required".
 
 use crate::model::Crawler;
-use crate::observe::{AnchorPoint, STICK_FACTOR};
+use crate::observe::AnchorPoint;
 use crate::schedule::Phase;
 use crate::simulate::StepEvent;
 use schemars::JsonSchema;
@@ -200,9 +200,11 @@ pub struct ProfileMessage {
     pub x_m: Vec<f64>,
     /// Node sliding velocities v [m/s]
     pub velocity_m_s: Vec<f64>,
-    /// Wall shear stress on the gel at each node, along +x [Pa]
+    /// Wall shear stress on the gel at each node: the wall's force on the gel per unit wall area,
+    /// along +x [Pa], from the law that ran (exact stick: the static reaction at nodes at rest)
     pub wall_shear_pa: Vec<f64>,
-    /// 1 where the node sticks (|v| < STICK_FACTOR v_eps), 0 where it slides
+    /// 1 where the node sticks (exact stick law: v = 0; regularised: |v| <= 10 x the stick
+    /// scale), the test of the locking verdict; 0 where it slides
     #[schemars(inner(range(min = 0, max = 1)))]
     pub stuck: Vec<u8>,
     /// Element centre reference positions [m]
@@ -233,12 +235,9 @@ impl ProfileMessage {
         self.velocity_m_s.extend_from_slice(s.v);
         self.wall_shear_pa.clear();
         self.wall_shear_pa
-            .extend((0..=n).map(|i| e.crawler.wall.shear(c.node_pn[i], s.v[i])));
+            .extend((0..=n).map(|i| e.crawler.wall_shear(c, s.v, i)));
         self.stuck.clear();
-        self.stuck.extend(
-            s.v.iter()
-                .map(|v| u8::from(v.abs() < STICK_FACTOR * s.v_eps)),
-        );
+        self.stuck.extend((0..=n).map(|i| u8::from(s.stuck(i))));
         self.element_X_m.clear();
         self.element_X_m
             .extend((0..n).map(|e| (e as f64 + 0.5) * s.dx));

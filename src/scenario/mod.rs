@@ -118,8 +118,8 @@ pub enum FrictionLaw {
     Explicit { mu_plus: f64, mu_minus: f64 },
 }
 
-/// `friction.stick`: the exact set-valued Coulomb stick (at rest the wall shear takes any value
-/// in [-p_n mu-, p_n mu+]), or the regularised law p_n mu v / sqrt(v^2 + v_eps^2) of docs/model.md §6.
+/// `friction.stick`: the exact set-valued Coulomb stick (at rest the wall shear along +x takes
+/// any value in [-p_n mu+, p_n mu-]), or the regularised law p_n mu v / sqrt(v^2 + v_eps^2) of docs/model.md §6.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum StickLaw {
