@@ -199,7 +199,9 @@ class RunResult:
     ``locked`` and ``locking`` (the evidence), ``solver`` (statistics), ``derived``.
     Sampled every ``output.sample_interval`` (arrays; S samples, N elements, N + 1 nodes):
     ``time_s`` (S) [s], ``x_m`` node positions (S x N+1) [m], ``velocity_m_s`` (S x N+1)
-    [m/s], ``stuck`` (S x N+1, bool), ``wall_shear_pa`` (S x N+1) [Pa], ``strain`` lambda - 1
+    [m/s], ``stuck`` (S x N+1, bool: the locking verdict's test, ``velocity_m_s == 0`` under
+    the exact stick law), ``wall_shear_pa`` (S x N+1) [Pa] (the wall's stress on the gel along
+    +x; at a node at rest, the static reaction that balances it), ``strain`` lambda - 1
     (S x N), ``phi`` polymer fraction (S x N), ``axial_stress_pa`` and ``normal_pressure_pa``
     (S x N) [Pa], ``centre_m``, ``length_m``, ``bath_temperature_k``, ``gel_temperature_k``,
     ``cycle`` (1-based), ``phase`` (S), ``reference_x_m`` (N+1) and ``element_x_m`` (N) [m],

@@ -358,9 +358,9 @@ impl Crawler {
     /// unit wall area), from the law that ran, at converged velocities v (docs/model.md §6-7):
     /// under the regularised law, and at a sliding node under the exact law, tau_w(p_i, v_i);
     /// at a node at rest under the exact law, the static reaction that balances the node,
-    /// tau_i = (F_(i-1) - F_i) / a_i (the drag vanishes at v = 0): minus the active-set
-    /// multiplier of the stick constraint ([`coulomb`]), inside [-mu+ p_i, mu- p_i] at a
-    /// solution. Computed on demand from the coefficients, no allocation.
+    /// tau_i = (F_(i-1) - F_i) / a_i (the drag vanishes at v = 0), i.e. -lambda_i / a_i with
+    /// lambda_i the active-set multiplier of the stick constraint ([`coulomb`]), inside
+    /// [-mu+ p_i, mu- p_i] at a solution. Computed on demand from the coefficients, no allocation.
     pub fn wall_shear(&self, c: &Coefficients, v: &[f64], i: usize) -> f64 {
         let n = self.n;
         if self.wall.exact && v[i] == 0.0 {
