@@ -68,8 +68,6 @@ fn record(sets: &[&str]) -> Recording {
 /// The model's inputs, from the resolved scenario of the recording (SI, every key given).
 struct Model {
     rd: f64,
-    ld: f64,
-    r0: f64,
     r: f64,
     g: f64,
     nu: f64,
@@ -135,8 +133,6 @@ impl Model {
         let mu = |m_inf: f64| m_inf + (mu_bar - m_inf) * e;
         let mut m = Model {
             rd,
-            ld,
-            r0,
             r,
             g: f("material", "shear_modulus"),
             nu: f("material", "solvent_volume"),
@@ -370,7 +366,7 @@ fn check_profile(m: &Model, p: &ProfileMessage, st: &StateMessage, w: &mut Worst
         );
     }
     // per element: phi from the stretch (§2), p_n (3.4), S from the relaxation law (§5)
-    let mut force = vec![0.0; ne];
+    let mut force = Vec::with_capacity(ne);
     for e in 0..ne {
         let lambda = p.strain[e] + 1.0;
         let phi = p.phi[e];
@@ -398,7 +394,7 @@ fn check_profile(m: &Model, p: &ProfileMessage, st: &StateMessage, w: &mut Worst
             1e-12 * terms,
             at(e),
         );
-        force[e] = p.axial_stress_pa[e] * m.area(phi);
+        force.push(p.axial_stress_pa[e] * m.area(phi));
     }
     // per node: wall area, pressure, shear law, stuck test, force balance (§6-§8)
     let x = &p.x_m;
