@@ -66,10 +66,12 @@ pub fn check_grid_size(sizes: &[(String, usize)], max: usize) -> Result<usize, S
 /// that cycle is resolved (about 250 B per cycle) as a run of as many cycles would.
 pub const MAX_SHOOTING_CYCLE: u32 = crate::scenario::validate::CYCLES_RANGE.1 as u32;
 
-/// Checks that the thermal lag's start-up transient decays within [`MAX_SHOOTING_CYCLE`]
-/// cycles (docs/periodic.md): a lag of thousands of periods keeps the gel near its start
-/// temperature for every practical number of cycles, so no periodic state is reached.
+/// Checks a scenario for the periodic solver (docs/periodic.md): its numerics.rtol
+/// ([`crate::periodic::check_rtol`]) and that the thermal lag's start-up transient decays
+/// within [`MAX_SHOOTING_CYCLE`] cycles (a lag of thousands of periods keeps the gel near its
+/// start temperature for every practical number of cycles, so no periodic state is reached).
 pub fn check_periodic(s: &Scenario) -> Result<(), String> {
+    crate::periodic::check_rtol(s).map_err(|e| e.to_string())?;
     let need = crate::periodic::warm_up_cycles(s);
     if need <= f64::from(MAX_SHOOTING_CYCLE) {
         return Ok(());

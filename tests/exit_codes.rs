@@ -76,10 +76,35 @@ fn every_exit_code_of_the_table() {
     let (c, e) = code(d, &["run", "-q", "-o", "r.mcap", "--max-output", "1k"]);
     assert_eq!(c, Some(2), "{e}");
     assert!(e.contains("above the limit"), "{e}");
-    // 130: interrupted, by SIGINT and by SIGTERM, within 2 s
-    for signal in ["INT", "TERM"] {
+    // 130: interrupted, by SIGINT and by SIGTERM, within 2 s, for every long command
+    let calibration = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/scenarios/paper-calibration.fit.toml"
+    );
+    let long: [&[&str]; 4] = [
+        &["run", "-q", "--set", "schedule.cycles=10000"],
+        &[
+            "compare",
+            "--axis",
+            "geometry.confinement=0.5,0.67",
+            "--set",
+            "schedule.cycles=10000",
+        ],
+        &[
+            "optimize",
+            "--vary",
+            "geometry.confinement=0.5:0.7",
+            "--set",
+            "schedule.cycles=10000",
+        ],
+        &["fit", calibration, "--set", "schedule.cycles=10000"],
+    ];
+    for (signal, args) in ["INT", "TERM"]
+        .into_iter()
+        .flat_map(|s| long.iter().map(move |a| (s, *a)))
+    {
         let mut child = Command::new(bin())
-            .args(["run", "-q", "--set", "schedule.cycles=10000"])
+            .args(args)
             .current_dir(d)
             .stdin(Stdio::null())
             .stdout(Stdio::null())
@@ -100,11 +125,11 @@ fn every_exit_code_of_the_table() {
             if sent.elapsed() > Duration::from_secs(2) {
                 child.kill().unwrap();
                 let _ = child.wait();
-                panic!("SIG{signal} did not stop the run within 2 s");
+                panic!("SIG{signal} did not stop {args:?} within 2 s");
             }
             std::thread::sleep(Duration::from_millis(20));
         };
-        assert_eq!(status.code(), Some(130), "SIG{signal}");
+        assert_eq!(status.code(), Some(130), "SIG{signal} {args:?}");
     }
     // a closed stdout (`| head`) is not an error: the status is the command's own
     let o = Command::new("bash")

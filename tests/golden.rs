@@ -82,6 +82,15 @@ fn text_numbers(text: &str) -> Vec<f64> {
             continue; // a sweep's throughput line
         }
         let mut line = line.to_string();
+        // inspect's "file PATH (7053.5 kB, 55 zstd chunks)": the size counts the recorded
+        // command line and paths, whose lengths depend on the machine's folders (a path a few
+        // bytes longer moves the last digit), so it is masked; the chunk count stays
+        if line.starts_with("file ")
+            && let (Some(a), Some(b)) = (line.rfind('('), line.rfind(" kB, "))
+            && a < b
+        {
+            line.replace_range(a + 1..b + 5, "");
+        }
         // the solver line ends with the wall-clock time ", 0.055 s"
         if line.trim_start().starts_with("solver")
             && let Some(k) = line.rfind(", ")

@@ -170,7 +170,7 @@ fn max_time_stops_long_commands_naming_how_far_they_got() {
         env!("CARGO_MANIFEST_DIR"),
         "/scenarios/paper-calibration.fit.toml"
     );
-    let runs: [&[&str]; 4] = [
+    let runs: [&[&str]; 5] = [
         &[
             "sweep",
             "-q",
@@ -191,6 +191,17 @@ fn max_time_stops_long_commands_naming_how_far_they_got() {
             "schedule.cycles=10000",
         ],
         &["run", "--periodic", "--max-time", "0.001 s"],
+        &[
+            "compare",
+            "--axis",
+            "geometry.confinement=0.5,0.67",
+            "--set",
+            "schedule.cycles=10000",
+            "--csv",
+            "c.csv",
+            "--max-time",
+            "1",
+        ],
     ];
     for args in runs {
         let (o, took) = gelcrawl(d, args, MINUTE);
@@ -202,6 +213,8 @@ fn max_time_stops_long_commands_naming_how_far_they_got() {
         );
         assert!(took < Duration::from_secs(10), "{args:?}: {took:?}");
     }
+    // a stopped comparison writes nothing
+    assert!(!d.join("c.csv").exists());
     for bad in ["0", "-1", "1e9 h", "soon"] {
         let (o, _) = gelcrawl(d, &["run", &format!("--max-time={bad}")], MINUTE);
         assert_eq!(o.status.code(), Some(2), "{bad}: {}", stderr(&o));

@@ -1,8 +1,10 @@
 //! `gelcrawl compare`: the dynamic step beside the quasi-static theory and the measurements.
 
-use super::{Failure, emit_json_or, failure};
+use super::{Failure, Stopper, TimeLimit, emit_json_or, failure};
 use clap::Args;
-use gelcrawl::compare::{CompareOptions, output, points_failed, run_comparison};
+use gelcrawl::compare::{
+    CompareInterrupted, CompareOptions, output, points_failed, run_comparison_until,
+};
 use std::path::PathBuf;
 
 /// Arguments of `gelcrawl compare`.
@@ -41,6 +43,8 @@ pub(super) struct CompareArgs {
     /// Refuse a grid of more than N points (checked before anything is built).
     #[arg(long, value_name = "N", default_value_t = gelcrawl::limits::MAX_GRID_POINTS)]
     pub max_points: usize,
+    #[command(flatten)]
+    pub time: TimeLimit,
 }
 
 /// Tables on stdout (or JSON with `--json`), CSV with `--csv` (written atomically, never over
@@ -59,7 +63,20 @@ pub(super) fn compare(args: &CompareArgs) -> Result<(), Failure> {
     if let (Some(out), Some(input)) = (&args.csv, &args.file) {
         gelcrawl::atomic::check_outputs(&[("the CSV", out)], &[("the scenario file", input)])?;
     }
-    let cmp = run_comparison(&options).map_err(failure)?;
+    // Ctrl-C (exit 130) or --max-time (exit 1) stop every worker between solver steps; nothing
+    // is written or printed for a stopped comparison
+    let stopper = Stopper::new(args.time);
+    let stop = || stopper.stop();
+    let cmp = run_comparison_until(&options, &stop).map_err(|e| {
+        if e.downcast_ref::<CompareInterrupted>().is_some() {
+            stopper.failure(Failure {
+                code: 130,
+                message: format!("{e:#}"),
+            })
+        } else {
+            failure(e)
+        }
+    })?;
     if let Some(path) = &args.csv {
         gelcrawl::atomic::write_file(path, output::csv(&cmp).as_bytes())?;
     }

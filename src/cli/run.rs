@@ -109,7 +109,6 @@ pub(super) fn run(args: &RunArgs) -> Result<(), Failure> {
     }
     if args.periodic {
         gelcrawl::limits::check_periodic(&s).map_err(Failure::input)?;
-        gelcrawl::periodic::check_rtol(&s).map_err(|e| Failure::input(e.to_string()))?;
         let opts = gelcrawl::periodic::PeriodicOptions::default();
         let r = gelcrawl::periodic::solve(&s, &opts, &stop).map_err(|e| {
             stopper.failure(Failure {

@@ -448,7 +448,7 @@ pub fn optimize(o: &OptimizeOptions) -> Result<OptimizeResult> {
             );
         }
         if o.steady == Steady::Periodic {
-            crate::periodic::check_rtol(&s)
+            crate::limits::check_periodic(&s)
                 .map_err(|e| anyhow!("the design {}: {e}", ev.describe(x)))?;
         }
     }
