@@ -754,7 +754,7 @@ fn summarise(
         criterion: match s.friction.stick {
             crate::scenario::StickLaw::Regularised if stick_scale(physics) < physics.wall.v_eps => {
                 format!(
-                    "locked when a core of at least {:.0} % of L0 keeps |v| < {} x {:.1e} m/s \
+                    "locked when a core of at least {:.0} % of L0 keeps |v| <= {} x {:.1e} m/s \
                      ({} of L0 eps_S / tau_swell: v_eps is larger) through the whole swelling \
                      phase of the last cycle",
                     LOCKED_CORE_FRACTION * 100.0,
@@ -764,7 +764,7 @@ fn summarise(
                 )
             }
             crate::scenario::StickLaw::Regularised => format!(
-                "locked when a core of at least {:.0} % of L0 keeps |v| < {} v_eps through the \
+                "locked when a core of at least {:.0} % of L0 keeps |v| <= {} v_eps through the \
                  whole swelling phase of the last cycle",
                 LOCKED_CORE_FRACTION * 100.0,
                 crate::observe::STICK_FACTOR

@@ -2,23 +2,12 @@
 //! temporary directory: 0 success, 1 a simulation failure and an I/O failure, 2 bad input and
 //! a refused output, 130 interrupted (SIGINT and SIGTERM), and a closed stdout.
 
+mod common;
+use common::*;
+
 use std::path::Path;
-use std::process::{Command, Output, Stdio};
+use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
-
-/// The binary under test; GELCRAWL_TEST_BIN runs these tests against another build.
-fn bin() -> String {
-    std::env::var("GELCRAWL_TEST_BIN").unwrap_or_else(|_| env!("CARGO_BIN_EXE_gelcrawl").into())
-}
-
-fn gelcrawl_in(dir: &Path, args: &[&str]) -> Output {
-    Command::new(bin())
-        .args(args)
-        .current_dir(dir)
-        .stdin(Stdio::null())
-        .output()
-        .expect("the binary runs")
-}
 
 /// The exit code and stderr of `args`.
 fn code(dir: &Path, args: &[&str]) -> (Option<i32>, String) {

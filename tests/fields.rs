@@ -21,7 +21,11 @@
 //!   the velocity signs (§8), the last step against the cycle-end centres.
 //!
 //! The strain (lambda - 1 from the same positions) and alpha = 1 - 2 X_AP / L0 are identities
-//! of the recorder and not tested as physics.
+//! of the recorder and not tested as physics. At a node at rest under the exact law the
+//! recorded reaction is defined by its node's balance (the active-set multiplier over the wall
+//! area), so there the balance checks only the recorded wall area and sign convention against
+//! the formulas above; the physics at rest is the friction cone, which a wrong active set (a
+//! node held at rest beyond its static friction) violates.
 //!
 //! GELCRAWL_TEST_BIN runs the tests against another build (e.g. the one before the fix).
 

@@ -3,41 +3,12 @@
 //! and a full disk is an I/O failure (exit 1) with the OS error everywhere. Each test runs the
 //! issue's reproduction as a command in a temporary directory (as tests/reliability.rs does).
 
+mod common;
+use common::*;
+
 use std::path::Path;
 use std::process::{Child, Command, Output, Stdio};
 use std::time::{Duration, Instant};
-
-/// The binary under test; GELCRAWL_TEST_BIN runs these tests against another build (e.g. the
-/// one before the fix, to see them fail).
-fn bin() -> String {
-    std::env::var("GELCRAWL_TEST_BIN").unwrap_or_else(|_| env!("CARGO_BIN_EXE_gelcrawl").into())
-}
-
-fn gelcrawl_in(dir: &Path, args: &[&str]) -> Output {
-    Command::new(bin())
-        .args(args)
-        .current_dir(dir)
-        .stdin(Stdio::null())
-        .output()
-        .expect("the binary runs")
-}
-
-fn sh(dir: &Path, script: &str) -> Output {
-    Command::new("sh")
-        .arg("-c")
-        .arg(script)
-        .current_dir(dir)
-        .output()
-        .expect("sh runs")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn ok(o: &Output) {
-    assert!(o.status.success(), "failed: {}", stderr(o));
-}
 
 /// Exit 2 with `needle` in the one-line message.
 fn refused(o: &Output, needle: &str) {

@@ -6,27 +6,11 @@
 //! SIGABRT, not an OOM of the machine). A mutated sweep CSV never panics its reader: it parses or
 //! the error names the file and the line.
 
+mod common;
+use common::*;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
-
-/// The binary under test; GELCRAWL_TEST_BIN runs these tests against another build (e.g. the
-/// one before the fix, to see them fail).
-fn bin() -> String {
-    std::env::var("GELCRAWL_TEST_BIN").unwrap_or_else(|_| env!("CARGO_BIN_EXE_gelcrawl").into())
-}
-
-fn gelcrawl_in(dir: &Path, args: &[&str]) -> Output {
-    Command::new(bin())
-        .args(args)
-        .current_dir(dir)
-        .stdin(Stdio::null())
-        .output()
-        .expect("the binary runs")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
 
 /// splitmix64: a fixed seed gives the same mutations on every machine.
 struct Rng(u64);

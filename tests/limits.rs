@@ -4,23 +4,12 @@
 //! machine on a build without the fix run under `prlimit --as` (1 GB), so that they fail
 //! there with a signal instead of taking the machine down.
 
+mod common;
+use common::*;
+
 use std::path::Path;
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
-
-/// The binary under test; GELCRAWL_TEST_BIN runs these tests against another build (e.g. the
-/// one before the fix, to see them fail).
-fn bin() -> String {
-    std::env::var("GELCRAWL_TEST_BIN").unwrap_or_else(|_| env!("CARGO_BIN_EXE_gelcrawl").into())
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
 
 /// `gelcrawl ARGS` in `dir` under a 1 GB address-space limit, killed after `wait` (a run that
 /// would not end is a failure, not a hung test).

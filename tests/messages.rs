@@ -5,35 +5,11 @@
 //! number, and CSV inputs checked for what would be misread. Each test runs the issue's
 //! reproduction as a command in a temporary directory, as tests/reliability.rs does.
 
+mod common;
+use common::*;
+
 use std::path::Path;
-use std::process::{Command, Output, Stdio};
-
-/// The binary under test; GELCRAWL_TEST_BIN runs these tests against another build (e.g. the
-/// one before the fix, to see them fail).
-fn bin() -> String {
-    std::env::var("GELCRAWL_TEST_BIN").unwrap_or_else(|_| env!("CARGO_BIN_EXE_gelcrawl").into())
-}
-
-fn gelcrawl_in(dir: &Path, args: &[&str]) -> Output {
-    Command::new(bin())
-        .args(args)
-        .current_dir(dir)
-        .stdin(Stdio::null())
-        .output()
-        .expect("the binary runs")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-fn ok(o: &Output) {
-    assert!(o.status.success(), "failed: {}", stderr(o));
-}
+use std::process::Output;
 
 /// The command was refused as bad input (exit 2) with one `error:` line containing every one
 /// of `words`; returns that line.

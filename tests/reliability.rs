@@ -2,45 +2,12 @@
 //! before anything is allocated. Each test runs the reproduction as a command in a
 //! temporary directory (device nodes made there with mknod, never /dev/null itself).
 
+mod common;
+use common::*;
+
 use std::os::unix::fs::{FileTypeExt, PermissionsExt};
 use std::path::Path;
 use std::process::{Command, Output, Stdio};
-
-/// The binary under test; GELCRAWL_TEST_BIN runs these tests against another build (e.g. the
-/// one before the fix, to see them fail).
-fn bin() -> String {
-    std::env::var("GELCRAWL_TEST_BIN").unwrap_or_else(|_| env!("CARGO_BIN_EXE_gelcrawl").into())
-}
-
-fn gelcrawl_in(dir: &Path, args: &[&str]) -> Output {
-    Command::new(bin())
-        .args(args)
-        .current_dir(dir)
-        .stdin(Stdio::null())
-        .output()
-        .expect("the binary runs")
-}
-
-fn sh(dir: &Path, script: &str) -> Output {
-    Command::new("sh")
-        .arg("-c")
-        .arg(script)
-        .current_dir(dir)
-        .output()
-        .expect("sh runs")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-fn ok(o: &Output) {
-    assert!(o.status.success(), "failed: {}", stderr(o));
-}
 
 /// Whether this process may make device nodes (root in most CI containers).
 fn can_mknod(dir: &Path) -> bool {

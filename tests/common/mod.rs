@@ -1,0 +1,45 @@
+//! Helpers shared by the CLI tests (`mod common;` in each test file): the binary under test and
+//! running it in a temporary directory. Each test file uses only some of them.
+#![allow(dead_code)]
+
+use std::path::Path;
+use std::process::{Command, Output, Stdio};
+
+/// The binary under test; GELCRAWL_TEST_BIN runs the tests against another build (e.g. the
+/// one before a fix, to see them fail).
+pub fn bin() -> String {
+    std::env::var("GELCRAWL_TEST_BIN").unwrap_or_else(|_| env!("CARGO_BIN_EXE_gelcrawl").into())
+}
+
+/// Runs the binary in `dir` with no stdin and captures its output.
+pub fn gelcrawl_in(dir: &Path, args: &[&str]) -> Output {
+    Command::new(bin())
+        .args(args)
+        .current_dir(dir)
+        .stdin(Stdio::null())
+        .output()
+        .expect("the binary runs")
+}
+
+/// Runs a shell script in `dir`.
+pub fn sh(dir: &Path, script: &str) -> Output {
+    Command::new("sh")
+        .arg("-c")
+        .arg(script)
+        .current_dir(dir)
+        .output()
+        .expect("sh runs")
+}
+
+pub fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+pub fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+/// Asserts the command succeeded, showing its stderr otherwise.
+pub fn ok(o: &Output) {
+    assert!(o.status.success(), "failed: {}", stderr(o));
+}
