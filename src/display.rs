@@ -1,12 +1,18 @@
 //! What a picture of the crawler shows, shared by every view of a run (the Foxglove scene of
-//! `record::scene` and the browser explorer in web/): the strain colour scale and the ratchet
-//! ridges as drawn. One place, so that the two views colour the same strain the same way.
+//! `record::scene` and the browser explorer in web/): the strain colour scale, the ratchet
+//! ridges as drawn and the length scale of the wall-shear arrows. One place, so that the two
+//! views colour the same strain the same way and draw the same shear as the same arrow.
 
 /// Spacing of the ratchet ridges along the channel w \[m\] (docs/model.md §10: 3 mm).
 pub const RIDGE_SPACING_M: f64 = 3e-3;
 /// Height of the ratchet ridges \[m\] (docs/model.md §10: 0.8 mm); the wall is drawn at
 /// R + RIDGE_HEIGHT_M, the ridge tips at the channel radius R.
 pub const RIDGE_HEIGHT_M: f64 = 0.8e-3;
+
+/// Length of a wall-shear arrow per unit wall shear stress \[m/Pa\]: 1 mm per 100 kPa
+/// (docs/foxglove.md, docs/web.md). The arrows of the Foxglove scene and of the browser
+/// explorer point along +x where the wall pushes the gel forward (`wall_shear_pa` > 0).
+pub const SHEAR_ARROW_M_PER_PA: f64 = 1e-8;
 
 /// The strain colour scale: blue at `lo` (the hot, collapsed equilibrium strain), white at zero
 /// strain (the reference state), red at `hi` (the cold, swollen equilibrium strain); linear in

@@ -377,7 +377,11 @@ fn scene_has_the_gel_channel_anchor_points_and_label() {
     let mid = scenes[scenes.len() / 3];
     let ents = mid["entities"].as_array().unwrap();
     let ids: Vec<&str> = ents.iter().map(|e| e["id"].as_str().unwrap()).collect();
-    assert_eq!(ids, ["gel", "channel", "anchor_points", "label"]);
+    assert_eq!(
+        ids,
+        ["gel", "channel", "anchor_points", "label", "stuck", "wall_shear"]
+    );
+    assert_eq!(ids, gelcrawl::record::scene::ENTITY_IDS);
     // the gel cylinders add up to the crawler's length; 100 elements in 50 cylinders
     let cyl = ents[0]["cylinders"].as_array().unwrap();
     assert_eq!(cyl.len(), 50);
@@ -403,6 +407,142 @@ fn scene_has_the_gel_channel_anchor_points_and_label() {
     );
     let text = ents[3]["texts"][0]["text"].as_str().unwrap();
     assert!(text.contains("cycle"), "{text}");
+}
+
+/// The inclusive node ranges of the scene's `stuck` entity (metadata `stuck_nodes`).
+fn stuck_ranges(ent: &serde_json::Value) -> Vec<(usize, usize)> {
+    let meta = ent["metadata"].as_array().unwrap();
+    let text = meta
+        .iter()
+        .find(|kv| kv["key"] == "stuck_nodes")
+        .expect("stuck_nodes metadata")["value"]
+        .as_str()
+        .unwrap();
+    text.split(',')
+        .filter(|r| !r.is_empty())
+        .map(|r| {
+            let (a, b) = r.split_once('-').unwrap();
+            (a.parse().unwrap(), b.parse().unwrap())
+        })
+        .collect()
+}
+
+fn meta_num(ent: &serde_json::Value, key: &str) -> f64 {
+    ent["metadata"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|kv| kv["key"] == key)
+        .unwrap_or_else(|| panic!("{key} metadata"))["value"]
+        .as_str()
+        .unwrap()
+        .parse()
+        .unwrap()
+}
+
+/// In the friction-locked case, every sample's scene marks as stuck exactly the nodes its
+/// profile flags (a pair of dark bands per run of stuck nodes, spanning their positions), and
+/// its wall-shear arrows point along the sign of the profile's `wall_shear_pa` (mean over each
+/// arrow's nodes) with length |shear| x SHEAR_ARROW_M_PER_PA (docs/foxglove.md).
+#[test]
+fn locked_scene_marks_the_profiles_stuck_nodes_and_wall_shear() {
+    use gelcrawl::record::scene::{
+        ENTITY_IDS, MAX_SHEAR_ARROWS, SHEAR_ARROW_M_PER_PA, STUCK_MARK_M,
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("locked.mcap");
+    let scenario = gelcrawl::scenario::load(None, &["friction.s_over_w=0.3".to_string()])
+        .unwrap()
+        .scenario;
+    let (result, _) =
+        record::record_run(&scenario, &config(), &path, &mut no_progress(), &|| false).unwrap();
+    assert!(result.locked);
+    let msgs = messages(&std::fs::read(&path).unwrap());
+    let profiles: Vec<&Msg> = msgs.iter().filter(|m| m.topic == TOPIC_PROFILE).collect();
+    let scenes: Vec<&Msg> = msgs.iter().filter(|m| m.topic == TOPIC_SCENE).collect();
+    assert_eq!(profiles.len(), scenes.len());
+    let (mut stuck_total, mut forward, mut backward) = (0, 0, 0);
+    for (p, sc) in profiles.iter().zip(&scenes) {
+        assert_eq!(p.log_time, sc.log_time);
+        let ents = sc.json["entities"].as_array().unwrap();
+        let ids: Vec<&str> = ents.iter().map(|e| e["id"].as_str().unwrap()).collect();
+        assert_eq!(ids, ENTITY_IDS);
+        let p = &p.json;
+        let flags: Vec<u64> = p["stuck"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|f| f.as_u64().unwrap())
+            .collect();
+        let x: Vec<f64> = p["x_m"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_f64().unwrap())
+            .collect();
+        let tau: Vec<f64> = p["wall_shear_pa"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_f64().unwrap())
+            .collect();
+        // stuck: the marked nodes are exactly the flagged ones
+        let stuck = &ents[4];
+        let ranges = stuck_ranges(stuck);
+        let mut marked = vec![0u64; flags.len()];
+        for w in ranges.windows(2) {
+            assert!(w[0].1 + 1 < w[1].0, "maximal, ordered runs: {ranges:?}");
+        }
+        for &(a, b) in &ranges {
+            assert!(a <= b && b < flags.len(), "{a}-{b}");
+            for m in &mut marked[a..=b] {
+                *m = 1;
+            }
+        }
+        assert_eq!(marked, flags, "t = {}", p["t_s"]);
+        let count = flags.iter().sum::<u64>();
+        assert_eq!(meta_num(stuck, "stuck_count"), count as f64);
+        stuck_total += count;
+        // two bands (top and bottom) per run, from x_a - mark/2 to x_b + mark/2
+        let cubes = stuck["cubes"].as_array().unwrap();
+        assert_eq!(cubes.len(), 2 * ranges.len());
+        for (k, &(a, b)) in ranges.iter().enumerate() {
+            for c in &cubes[2 * k..2 * k + 2] {
+                let cx = c["pose"]["position"]["x"].as_f64().unwrap();
+                let len = c["size"]["x"].as_f64().unwrap();
+                assert!((cx - 0.5 * len - (x[a] - 0.5 * STUCK_MARK_M)).abs() < 1e-12);
+                assert!((cx + 0.5 * len - (x[b] + 0.5 * STUCK_MARK_M)).abs() < 1e-12);
+            }
+        }
+        // wall shear: one arrow per group of nodes, sign and length from wall_shear_pa
+        let shear = &ents[5];
+        let per = meta_num(shear, "nodes_per_arrow") as usize;
+        assert_eq!(per, tau.len().div_ceil(MAX_SHEAR_ARROWS));
+        assert_eq!(meta_num(shear, "arrow_m_per_pa"), SHEAR_ARROW_M_PER_PA);
+        let arrows = shear["arrows"].as_array().unwrap();
+        assert_eq!(arrows.len(), tau.len().div_ceil(per));
+        for (k, a) in arrows.iter().enumerate() {
+            let g = k * per..((k + 1) * per).min(tau.len());
+            let mean = tau[g.clone()].iter().sum::<f64>() / g.len() as f64;
+            let xm = x[g.clone()].iter().sum::<f64>() / g.len() as f64;
+            let len =
+                a["shaft_length"].as_f64().unwrap() + a["head_length"].as_f64().unwrap();
+            let want = mean.abs() * SHEAR_ARROW_M_PER_PA;
+            assert!((len - want).abs() <= 1e-12 * want.max(1e-9), "{len} vs {want}");
+            // +x: identity orientation; -x: a half turn about z
+            let q = &a["pose"]["orientation"];
+            let backwards = q["z"].as_f64().unwrap() == 1.0 && q["w"].as_f64().unwrap() == 0.0;
+            assert_eq!(backwards, mean < 0.0, "arrow {k}: shear {mean}");
+            if mean > 0.0 {
+                forward += 1;
+            } else if mean < 0.0 {
+                backward += 1;
+            }
+            assert!((a["pose"]["position"]["x"].as_f64().unwrap() - xm).abs() < 1e-12);
+        }
+    }
+    assert!(stuck_total > 0, "the locked crawler sticks");
+    assert!(forward > 0 && backward > 0, "{forward} {backward}");
 }
 
 #[test]

@@ -1,11 +1,12 @@
 //! The foxglove.SceneUpdate of one sample: the gel as a chain of cylinders coloured by strain,
-//! the channel wall as a translucent tube with its ratchet ridges, the anchor points as arrows
-//! and a text label. Frame "channel": x along the channel axis (x = 0 is the gel's initial back
+//! the channel wall as a translucent tube with its ratchet ridges, the anchor points as arrows,
+//! a text label, the stuck nodes as dark bands on the gel surface and the wall shear as arrows
+//! along x below the wall (docs/foxglove.md). Frame "channel": x along the channel axis (x = 0 is the gel's initial back
 //! end), z up; metres.
 
 pub use super::messages::Time;
 /// The colour scale and ridges, shared with the browser explorer (web/).
-pub use crate::display::{RIDGE_HEIGHT_M, RIDGE_SPACING_M, StrainScale};
+pub use crate::display::{RIDGE_HEIGHT_M, RIDGE_SPACING_M, SHEAR_ARROW_M_PER_PA, StrainScale};
 use crate::simulate::StepEvent;
 use serde::Serialize;
 
@@ -13,6 +14,25 @@ use serde::Serialize;
 pub const FRAME_ID: &str = "channel";
 /// At most this many cylinders draw the gel: consecutive elements are merged beyond it.
 pub const MAX_GEL_CYLINDERS: usize = 50;
+/// At most this many arrows draw the wall shear: beyond it, each arrow shows the mean of
+/// `nodes_per_arrow` consecutive nodes.
+pub const MAX_SHEAR_ARROWS: usize = 50;
+/// Extra length of a stuck band along x \[m\]: a run of stuck nodes from x_a to x_b is drawn
+/// from x_a - STUCK_MARK_M / 2 to x_b + STUCK_MARK_M / 2, so one stuck node is a 0.3 mm tick.
+pub const STUCK_MARK_M: f64 = 0.3e-3;
+/// Thickness of a stuck band \[m\]; its inner face touches the channel radius R.
+pub const STUCK_BAND_THICKNESS_M: f64 = 0.3e-3;
+/// The wall-shear arrows' tails lie this far below the wall (z = -(R + h) - this) \[m\].
+pub const SHEAR_ARROW_OFFSET_M: f64 = 1e-3;
+/// Entity ids in the order of every scene.
+pub const ENTITY_IDS: [&str; 6] = [
+    "gel",
+    "channel",
+    "anchor_points",
+    "label",
+    "stuck",
+    "wall_shear",
+];
 
 /// Quaternion turning +z (the cylinder axis) into +x (the channel axis), and +x (an arrow's
 /// direction) into -z.
@@ -74,6 +94,8 @@ fn pose(x: f64, y: f64, z: f64, q: [f64; 4]) -> Pose {
 }
 
 const IDENTITY: [f64; 4] = [0.0, 0.0, 0.0, 1.0];
+/// Half turn about z: an arrow along -x.
+const X_TO_MINUS_X: [f64; 4] = [0.0, 0.0, 1.0, 0.0];
 
 #[derive(Debug, Clone, Serialize)]
 pub struct KeyValuePair {
@@ -179,7 +201,8 @@ impl SceneEntity {
     }
 }
 
-/// foxglove.SceneUpdate (never with deletions: every sample replaces the same four entities).
+/// foxglove.SceneUpdate (never with deletions: every sample replaces the same six entities,
+/// [`ENTITY_IDS`]).
 #[derive(Debug, Clone, Serialize)]
 pub struct SceneUpdate {
     pub deletions: [(); 0],
@@ -341,8 +364,131 @@ pub fn scene_update(e: &StepEvent, ns: u64, scale: &StrainScale, label: &str) ->
         text: label.to_string(),
     });
 
+    let stuck = stuck_entity(e, ns);
+    let shear = shear_entity(e, ns);
     SceneUpdate {
         deletions: [],
-        entities: vec![gel, channel, anchors, text],
+        entities: vec![gel, channel, anchors, text, stuck, shear],
     }
+}
+
+/// The stuck nodes ([`crate::observe::Snapshot::stuck`], the test of the locking verdict and of
+/// the recorded `stuck` field): one dark band on the top and one on the bottom of the gel
+/// surface (z = +-(R + STUCK_BAND_THICKNESS_M / 2)) per run of consecutive stuck nodes; the
+/// runs as inclusive node ranges (0 = back end) in the metadata key `stuck_nodes`.
+fn stuck_entity(e: &StepEvent, ns: u64) -> SceneEntity {
+    use std::fmt::Write;
+    let s = &e.snapshot;
+    let n = s.n();
+    let r = e.crawler.geom().channel_radius;
+    let mut ent = SceneEntity::new(ns, "stuck");
+    let mut ranges = String::new();
+    let mut count = 0usize;
+    let band = |ent: &mut SceneEntity, xa: f64, xb: f64| {
+        for z in [
+            r + 0.5 * STUCK_BAND_THICKNESS_M,
+            -(r + 0.5 * STUCK_BAND_THICKNESS_M),
+        ] {
+            ent.cubes.push(BoxPrimitive {
+                pose: pose(0.5 * (xa + xb), 0.0, z, IDENTITY),
+                size: Vector3 {
+                    x: xb - xa + STUCK_MARK_M,
+                    y: 0.8 * r,
+                    z: STUCK_BAND_THICKNESS_M,
+                },
+                color: colour([0.05, 0.05, 0.08, 0.95]),
+            });
+        }
+    };
+    let mut x = s.x0;
+    let mut x_prev = x;
+    let mut start: Option<(usize, f64)> = None;
+    for i in 0..=n {
+        if i > 0 {
+            x += s.lambda[i - 1] * s.dx;
+        }
+        let stuck = s.stuck(i);
+        count += usize::from(stuck);
+        if stuck && start.is_none() {
+            start = Some((i, x));
+        }
+        if let Some((i0, x0)) = start
+            && (!stuck || i == n)
+        {
+            let (i1, x1) = if stuck { (i, x) } else { (i - 1, x_prev) };
+            band(&mut ent, x0, x1);
+            if !ranges.is_empty() {
+                ranges.push(',');
+            }
+            let _ = write!(ranges, "{i0}-{i1}");
+            start = None;
+        }
+        x_prev = x;
+    }
+    ent.metadata = vec![
+        kv("stuck_nodes", ranges),
+        kv("stuck_count", count),
+        kv(
+            "meaning",
+            "dark bands: nodes at rest on the wall (the profile's stuck = 1)",
+        ),
+    ];
+    ent
+}
+
+/// The wall shear ([`crate::model::Crawler::wall_shear`], the recorded `wall_shear_pa`, the
+/// wall's stress on the gel along +x): one arrow per `nodes_per_arrow` consecutive nodes (the
+/// last group may be shorter), its tail at their mean position below the wall, pointing +x
+/// where the wall pushes the gel forward, of total length |mean shear| x SHEAR_ARROW_M_PER_PA.
+fn shear_entity(e: &StepEvent, ns: u64) -> SceneEntity {
+    let s = &e.snapshot;
+    let c = e.coefficients;
+    let n = s.n();
+    let z = -(e.crawler.geom().channel_radius + RIDGE_HEIGHT_M + SHEAR_ARROW_OFFSET_M);
+    let per = (n + 1).div_ceil(MAX_SHEAR_ARROWS).max(1);
+    let mut ent = SceneEntity::new(ns, "wall_shear");
+    let mut x = s.x0;
+    let mut i = 0;
+    while i <= n {
+        let i1 = (i + per).min(n + 1);
+        let (mut sx, mut st) = (0.0, 0.0);
+        for j in i..i1 {
+            if j > 0 {
+                x += s.lambda[j - 1] * s.dx;
+            }
+            sx += x;
+            st += e.crawler.wall_shear(c, s.v, j);
+        }
+        let k = (i1 - i) as f64;
+        let tau = st / k;
+        let len = tau.abs() * SHEAR_ARROW_M_PER_PA;
+        let head = (0.35 * len).min(0.5e-3);
+        ent.arrows.push(ArrowPrimitive {
+            pose: pose(
+                sx / k,
+                0.0,
+                z,
+                if tau < 0.0 { X_TO_MINUS_X } else { IDENTITY },
+            ),
+            shaft_length: len - head,
+            shaft_diameter: 0.25e-3,
+            head_length: head,
+            head_diameter: 0.6e-3,
+            color: colour(if tau < 0.0 {
+                [0.85, 0.3, 0.75, 1.0]
+            } else {
+                [0.2, 0.8, 0.9, 1.0]
+            }),
+        });
+        i = i1;
+    }
+    ent.metadata = vec![
+        kv("nodes_per_arrow", per),
+        kv("arrow_m_per_pa", SHEAR_ARROW_M_PER_PA),
+        kv(
+            "meaning",
+            "wall shear on the gel: +x (cyan) = the wall pushes the gel forward, -x (magenta) = backward; 1 mm per 100 kPa",
+        ),
+    ];
+    ent
 }
