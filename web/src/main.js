@@ -299,6 +299,8 @@ function drawFrame(run, k) {
   const x = f.subarray(3, 3 + n + 1);
   const radius = f.subarray(4 + n, 4 + 2 * n);
   const colour = f.subarray(4 + 2 * n, 4 + 5 * n);
+  const stuck = f.subarray(4 + 5 * n, 5 + 6 * n);
+  const shear = f.subarray(5 + 6 * n, 6 + 7 * n);
   // the view: the whole run's travel, true aspect ratio
   const tr = run.trajectory;
   const x0 = Math.min(...tr.back) - 0.1 * sc.channel_radius_m * 10;
@@ -345,6 +347,47 @@ function drawFrame(run, k) {
   ctx.moveTo(px(x[n]), cy - radius[n - 1] * s);
   ctx.lineTo(px(x[n]), cy + radius[n - 1] * s);
   ctx.stroke();
+  // stuck nodes: a dark band on the gel's top and bottom edge over each run of stuck nodes
+  // (0.3 mm wide for a single node), as the Foxglove scene's "stuck" entity
+  ctx.fillStyle = "rgb(13,13,20)";
+  const mark = 0.3e-3 * s;
+  for (let i = 0; i <= n; i++) {
+    if (stuck[i] !== 1) continue;
+    let j = i;
+    while (j < n && stuck[j + 1] === 1) j++;
+    const xa = px(x[i]) - mark / 2;
+    const xb = px(x[j]) + mark / 2;
+    ctx.fillRect(xa, cy - R - 1, xb - xa, 3);
+    ctx.fillRect(xa, cy + R - 2, xb - xa, 3);
+    i = j;
+  }
+  // wall shear (the wall's stress on the gel along +x): arrows below the channel, one per group
+  // of nodes (their mean), cyan +x (the wall pushes the gel forward), magenta -x; length
+  // |shear| x scene.shear_arrow_m_per_pa (1 mm per 100 kPa), as the Foxglove scene's "wall_shear"
+  const per = Math.max(1, Math.ceil((n + 1) / 50));
+  const ya = cy + R + h + 14;
+  for (let i = 0; i <= n; i += per) {
+    const j = Math.min(i + per, n + 1);
+    let sx = 0, st = 0;
+    for (let q = i; q < j; q++) { sx += x[q]; st += shear[q]; }
+    const tail = px(sx / (j - i));
+    const len = (st / (j - i)) * sc.shear_arrow_m_per_pa * s;
+    if (Math.abs(len) < 0.5) continue;
+    const dir = Math.sign(len);
+    const head = Math.min(0.35 * Math.abs(len), 6) * dir;
+    ctx.strokeStyle = ctx.fillStyle = dir > 0 ? "rgb(51,204,230)" : "rgb(217,77,191)";
+    ctx.lineWidth = 1.5;
+    ctx.beginPath();
+    ctx.moveTo(tail, ya);
+    ctx.lineTo(tail + len - head, ya);
+    ctx.stroke();
+    ctx.beginPath();
+    ctx.moveTo(tail + len, ya);
+    ctx.lineTo(tail + len - head, ya - 3);
+    ctx.lineTo(tail + len - head, ya + 3);
+    ctx.closePath();
+    ctx.fill();
+  }
   // anchor points: a marker above the channel, green extending, orange contracting
   for (const [xa, extending] of run.anchors[k]) {
     const p = px(xa);
@@ -360,7 +403,7 @@ function drawFrame(run, k) {
   // centre mark and label
   ctx.fillStyle = "#f2cc40";
   const xc = px(0.5 * (x[0] + x[n]));
-  ctx.fillRect(xc - 1, cy + R + h + 8, 2, 10);
+  ctx.fillRect(xc - 1, cy + R + h + 20, 2, 10);
   ctx.font = "14px sans-serif";
   ctx.fillText(
     `t = ${(t / 60).toFixed(2)} min · cycle ${Math.min(run.result.cycles.length, Math.floor(t / run.result.period_s) + 1)} · ` +

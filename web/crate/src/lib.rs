@@ -7,7 +7,7 @@
 //! run FILE --set ...` reads them, so a bad value is refused with the CLI's message and a run
 //! gives the CLI's numbers. Everything here returns data; the page draws it.
 
-use gelcrawl::display::{RIDGE_HEIGHT_M, RIDGE_SPACING_M, StrainScale};
+use gelcrawl::display::{RIDGE_HEIGHT_M, RIDGE_SPACING_M, SHEAR_ARROW_M_PER_PA, StrainScale};
 use gelcrawl::physics::Physics;
 use gelcrawl::quasistatic::{self, Swelling};
 use gelcrawl::scenario::{Confinement, Scenario, ScenarioSource, Waveform};
@@ -121,9 +121,15 @@ pub struct Scene {
     /// COLOUR_BAR_SAMPLES colours (r, g, b in 0..1) of strains evenly from lo to hi: the
     /// page's colour bar.
     pub colour_bar: Vec<[f64; 3]>,
+    /// Length of a wall-shear arrow per unit wall shear stress \[m/Pa\] (the Foxglove
+    /// scene's scale, [`SHEAR_ARROW_M_PER_PA`]).
+    pub shear_arrow_m_per_pa: f64,
     pub elements: usize,
     /// Numbers per frame in [`Run::frames`]: t, bath temperature, phase (0 swell, 1 deswell),
-    /// the N + 1 node positions, the N element radii, the N element colours (r, g, b in 0..1).
+    /// the N + 1 node positions, the N element radii, the N element colours (r, g, b in 0..1),
+    /// the N + 1 stuck flags (1 stuck, 0 sliding: `Snapshot::stuck`, the profile's `stuck`),
+    /// the N + 1 wall shear stresses \[Pa\] (`Crawler::wall_shear`, the profile's
+    /// `wall_shear_pa`: the wall's stress on the gel along +x).
     pub frame_stride: usize,
     pub frame_count: usize,
 }
@@ -213,6 +219,12 @@ impl StepObserver for Collector<'_> {
                 let [r, g, b, _] = self.scale.colour(l - 1.0);
                 self.frames.extend_from_slice(&[r, g, b]);
             }
+            let n = s.n();
+            self.frames
+                .extend((0..=n).map(|i| if s.stuck(i) { 1.0 } else { 0.0 }));
+            self.frames.extend(
+                (0..=n).map(|i| e.crawler.wall_shear(e.coefficients, s.v, i)),
+            );
             self.anchors.push(
                 e.anchor_points
                     .iter()
@@ -227,6 +239,11 @@ impl StepObserver for Collector<'_> {
         }
         Ok(())
     }
+}
+
+/// Numbers per frame with `n` elements ([`Scene::frame_stride`]).
+pub fn frame_stride(n: usize) -> usize {
+    3 + (n + 1) + n + 3 * n + 2 * (n + 1)
 }
 
 /// Runs a scenario (text named `file`, with `overrides`), calling `progress(fraction)` as the
@@ -248,7 +265,7 @@ pub fn run_scenario(
         .sample_interval
         .max(end / MAX_FRAMES as f64)
         .max(f64::MIN_POSITIVE);
-    let stride = 3 + (n + 1) + n + 3 * n;
+    let stride = frame_stride(n);
     let mut c = Collector {
         scale,
         end,
@@ -277,6 +294,7 @@ pub fn run_scenario(
                 [r, g, b]
             })
             .collect(),
+        shear_arrow_m_per_pa: SHEAR_ARROW_M_PER_PA,
         elements: n,
         frame_stride: stride,
         frame_count: c.anchors.len(),
@@ -359,7 +377,7 @@ mod tests {
         let scene = &v["scene"];
         let stride = scene["frame_stride"].as_u64().unwrap() as usize;
         let count = scene["frame_count"].as_u64().unwrap() as usize;
-        assert_eq!(stride, 3 + 21 + 20 + 60);
+        assert_eq!(stride, 3 + 21 + 20 + 60 + 2 * 21);
         assert_eq!(frames.len(), stride * count);
         // at most one frame per 5 s sample interval (the first accepted step in it) over two
         // 8 min cycles, the last one at the end; accepted steps are shorter than 5 s at least
@@ -383,5 +401,62 @@ mod tests {
         }
         assert_eq!(j["locked"].as_bool().unwrap(), direct.locked);
         assert!(last > 0.99, "{last}");
+    }
+
+    /// In the friction-locked case, each frame's stuck flags and wall shears are the library's
+    /// (`Snapshot::stuck`, `Crawler::wall_shear`: what the recorded profile's `stuck` and
+    /// `wall_shear_pa` hold) at that frame's step: stuck exactly where v = 0 under the exact
+    /// stick law, and some nodes stuck.
+    #[test]
+    fn locked_frames_carry_the_profiles_stuck_flags_and_wall_shear() {
+        let text = preset("paper-c0.67-sw0.5.toml");
+        let file = "paper-c0.67-sw0.5.toml";
+        let ov = ["numerics.elements=20", "friction.s_over_w=0.3"].map(String::from);
+        let (summary, frames) = run_scenario(text, file, &ov, &mut |_| {}).unwrap();
+        let v: serde_json::Value = serde_json::from_str(&summary).unwrap();
+        let j: serde_json::Value = serde_json::from_str(v["run_json"].as_str().unwrap()).unwrap();
+        assert!(j["locked"].as_bool().unwrap());
+        let scene = &v["scene"];
+        assert_eq!(
+            scene["shear_arrow_m_per_pa"].as_f64().unwrap(),
+            SHEAR_ARROW_M_PER_PA
+        );
+        let n = 20;
+        let stride = frame_stride(n);
+        assert_eq!(scene["frame_stride"].as_u64().unwrap() as usize, stride);
+        let count = scene["frame_count"].as_u64().unwrap() as usize;
+        // the library's values at every accepted step, by time
+        let s = load(text, file, &ov).unwrap();
+        let mut by_time: Vec<(f64, Vec<f64>, Vec<f64>, Vec<f64>)> = Vec::new();
+        let mut obs = |e: &StepEvent| -> Result<(), String> {
+            let sn = &e.snapshot;
+            by_time.push((
+                sn.t,
+                (0..=n).map(|i| f64::from(u8::from(sn.stuck(i)))).collect(),
+                (0..=n)
+                    .map(|i| e.crawler.wall_shear(e.coefficients, sn.v, i))
+                    .collect(),
+                sn.v.to_vec(),
+            ));
+            Ok(())
+        };
+        simulate::run(&s, &mut obs, &|| false).unwrap();
+        let mut stuck_total = 0.0;
+        for k in 0..count {
+            let f = &frames[k * stride..(k + 1) * stride];
+            let flags = &f[4 + 5 * n..5 + 6 * n];
+            let shear = &f[5 + 6 * n..6 + 7 * n];
+            let (_, st, tau, vel) = by_time
+                .iter()
+                .find(|r| r.0 == f[0])
+                .expect("a frame is an accepted step");
+            assert_eq!(flags, &st[..], "t = {}", f[0]);
+            assert_eq!(shear, &tau[..], "t = {}", f[0]);
+            for i in 0..=n {
+                assert_eq!(flags[i] == 1.0, vel[i] == 0.0, "exact law: stuck iff v = 0");
+            }
+            stuck_total += flags.iter().sum::<f64>();
+        }
+        assert!(stuck_total > 0.0);
     }
 }
