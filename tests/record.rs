@@ -379,7 +379,14 @@ fn scene_has_the_gel_channel_anchor_points_and_label() {
     let ids: Vec<&str> = ents.iter().map(|e| e["id"].as_str().unwrap()).collect();
     assert_eq!(
         ids,
-        ["gel", "channel", "anchor_points", "label", "stuck", "wall_shear"]
+        [
+            "gel",
+            "channel",
+            "anchor_points",
+            "label",
+            "stuck",
+            "wall_shear"
+        ]
     );
     assert_eq!(ids, gelcrawl::record::scene::ENTITY_IDS);
     // the gel cylinders add up to the crawler's length; 100 elements in 50 cylinders
@@ -525,10 +532,12 @@ fn locked_scene_marks_the_profiles_stuck_nodes_and_wall_shear() {
             let g = k * per..((k + 1) * per).min(tau.len());
             let mean = tau[g.clone()].iter().sum::<f64>() / g.len() as f64;
             let xm = x[g.clone()].iter().sum::<f64>() / g.len() as f64;
-            let len =
-                a["shaft_length"].as_f64().unwrap() + a["head_length"].as_f64().unwrap();
+            let len = a["shaft_length"].as_f64().unwrap() + a["head_length"].as_f64().unwrap();
             let want = mean.abs() * SHEAR_ARROW_M_PER_PA;
-            assert!((len - want).abs() <= 1e-12 * want.max(1e-9), "{len} vs {want}");
+            assert!(
+                (len - want).abs() <= 1e-12 * want.max(1e-9),
+                "{len} vs {want}"
+            );
             // +x: identity orientation; -x: a half turn about z
             let q = &a["pose"]["orientation"];
             let backwards = q["z"].as_f64().unwrap() == 1.0 && q["w"].as_f64().unwrap() == 0.0;

@@ -222,9 +222,8 @@ impl StepObserver for Collector<'_> {
             let n = s.n();
             self.frames
                 .extend((0..=n).map(|i| if s.stuck(i) { 1.0 } else { 0.0 }));
-            self.frames.extend(
-                (0..=n).map(|i| e.crawler.wall_shear(e.coefficients, s.v, i)),
-            );
+            self.frames
+                .extend((0..=n).map(|i| e.crawler.wall_shear(e.coefficients, s.v, i)));
             self.anchors.push(
                 e.anchor_points
                     .iter()
