@@ -426,7 +426,9 @@ mod tests {
         let count = scene["frame_count"].as_u64().unwrap() as usize;
         // the library's values at every accepted step, by time
         let s = load(text, file, &ov).unwrap();
-        let mut by_time: Vec<(f64, Vec<f64>, Vec<f64>, Vec<f64>)> = Vec::new();
+        // (t, stuck flags, wall shears, velocities) of each accepted step
+        type Step = (f64, Vec<f64>, Vec<f64>, Vec<f64>);
+        let mut by_time: Vec<Step> = Vec::new();
         let mut obs = |e: &StepEvent| -> Result<(), String> {
             let sn = &e.snapshot;
             by_time.push((
