@@ -1,6 +1,6 @@
 //! `gelcrawl compare`: the dynamic step beside the quasi-static theory and the measurements.
 
-use super::{Failure, Stopper, TimeLimit, emit_json_or, failure};
+use super::{Failure, Stopper, TimeLimit, emit_json_or};
 use clap::Args;
 use gelcrawl::compare::{
     CompareInterrupted, CompareOptions, output, points_failed, run_comparison_until,
@@ -67,16 +67,8 @@ pub(super) fn compare(args: &CompareArgs) -> Result<(), Failure> {
     // is written or printed for a stopped comparison
     let stopper = Stopper::new(args.time);
     let stop = || stopper.stop();
-    let cmp = run_comparison_until(&options, &stop).map_err(|e| {
-        if e.downcast_ref::<CompareInterrupted>().is_some() {
-            stopper.failure(Failure {
-                code: 130,
-                message: format!("{e:#}"),
-            })
-        } else {
-            failure(e)
-        }
-    })?;
+    let cmp = run_comparison_until(&options, &stop)
+        .map_err(|e| stopper.failure_of::<CompareInterrupted>(e))?;
     if let Some(path) = &args.csv {
         gelcrawl::atomic::write_file(path, output::csv(&cmp).as_bytes())?;
     }

@@ -333,6 +333,23 @@ impl Stopper {
         }
     }
 
+    /// The failure of a library call that ends with the error type `I` when stopped: exit 130
+    /// (or the `--max-time` failure, [`Stopper::failure`]) for `I`, else by its chain
+    /// ([`failure`]).
+    fn failure_of<I>(&self, e: anyhow::Error) -> Failure
+    where
+        I: std::fmt::Display + std::fmt::Debug + Send + Sync + 'static,
+    {
+        if e.is::<I>() {
+            self.failure(Failure {
+                code: 130,
+                message: format!("{e:#}"),
+            })
+        } else {
+            failure(e)
+        }
+    }
+
     /// A failure of the stopped command: unchanged (exit 130) after Ctrl-C; after the deadline,
     /// exit 1 with `message` (how far it got) prefixed by the limit.
     fn failure(&self, f: Failure) -> Failure {

@@ -169,16 +169,8 @@ pub(super) fn sweep(args: &SweepArgs) -> Result<(), Failure> {
     let stopper = Stopper::new(args.time);
     let stop = || stopper.stop();
     let progress = Reporter::new(args.quiet);
-    let summary = sweep::run_sweep(&options, &progress, &stop).map_err(|e| {
-        if e.is::<Interrupted>() {
-            stopper.failure(Failure {
-                code: 130,
-                message: format!("{e:#}"),
-            })
-        } else {
-            failure(e)
-        }
-    })?;
+    let summary = sweep::run_sweep(&options, &progress, &stop)
+        .map_err(|e| stopper.failure_of::<Interrupted>(e))?;
     emit_json_or(args.json, &summary, || report(&summary))?;
     // every row is written; failed points make the exit status 1
     match sweep::points_failed(&summary) {
