@@ -92,6 +92,17 @@ fn progress_bar(quiet: bool) -> Option<indicatif::ProgressBar> {
     })
 }
 
+/// Names an output's estimated size when it is above `limits::NOTE_OUTPUT_BYTES`.
+fn note_size(what: &str, path: &std::path::Path, estimate: f64, quiet: bool) {
+    if !quiet && estimate > gelcrawl::limits::NOTE_OUTPUT_BYTES as f64 {
+        warn!(
+            "note: {what} {} will be about {}",
+            path.display(),
+            gelcrawl::limits::human_bytes(estimate)
+        );
+    }
+}
+
 pub(super) fn run(args: &RunArgs) -> Result<(), Failure> {
     // before anything is read: Ctrl-C must end a wait for a FIFO scenario file's writer
     let stopper = Stopper::new(args.time);
@@ -169,13 +180,7 @@ pub(super) fn run(args: &RunArgs) -> Result<(), Failure> {
         }
         gelcrawl::atomic::check_output_dir(("the --vtk directory", dir), &files)?;
         let estimate = gelcrawl::limits::check_vtk(&s, max).map_err(Failure::input)?;
-        if !args.quiet && estimate > gelcrawl::limits::NOTE_OUTPUT_BYTES as f64 {
-            warn!(
-                "note: the --vtk series {} will be about {}",
-                dir.display(),
-                gelcrawl::limits::human_bytes(estimate)
-            );
-        }
+        note_size("the --vtk series", dir, estimate, args.quiet);
         note_leftovers(dir);
     }
     // how far an interrupted run got, against the whole run
@@ -212,13 +217,7 @@ pub(super) fn run(args: &RunArgs) -> Result<(), Failure> {
             }
             let estimate = gelcrawl::limits::check_recording(&s, max).map_err(Failure::input)?;
             gelcrawl::limits::check_time_scale(&s).map_err(Failure::input)?;
-            if !args.quiet && estimate > gelcrawl::limits::NOTE_OUTPUT_BYTES as f64 {
-                warn!(
-                    "note: the recording {} will be about {}",
-                    path.display(),
-                    gelcrawl::limits::human_bytes(estimate)
-                );
-            }
+            note_size("the recording", path, estimate, args.quiet);
             note_leftovers(path);
             let existed = path.is_file();
             let cfg = RecordConfig {
