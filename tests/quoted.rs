@@ -429,7 +429,7 @@ fn blank_code(line: &str) -> String {
     out
 }
 
-/// The tags of one line: (byte offset, kind, body).
+/// The tags of one line, outside inline code: (start, end, kind, body).
 fn tags_in(line: &str) -> Vec<(usize, usize, String, String)> {
     let mut out = Vec::new();
     let mut from = 0;
@@ -438,6 +438,10 @@ fn tags_in(line: &str) -> Vec<(usize, usize, String, String)> {
         let Some(e) = line[start..].find("-->") else {
             break;
         };
+        if line[..start].matches('`').count() % 2 == 1 {
+            from = start + 6; // inside inline code: shown, not a tag
+            continue;
+        }
         let inner = line[start + 6..start + e].trim();
         let (kind, body) = inner.split_once(' ').unwrap_or((inner, ""));
         out.push((
