@@ -14,6 +14,8 @@
 //!   on the first line containing "steady step"), or a CSV cell (`[s_over_w=0.3;confinement=
 //!   0.67]step_cm`, `[3]step_cm` for the 3rd data row); an optional `*K` scales the value
 //!   (m to cm: `*100`, a fraction to %: `*100`).
+//! - `<!--q:diff SRC_A SRC_B SEL-->`: |A - B| of the value SEL picks from each (an error
+//!   against a reference run); `<!--q:reldiff SRC_A SRC_B SEL-->`: |A - B| / |B|.
 //! - `<!--q:input WHY-->`: a scenario parameter or a literature value, not simulated.
 //! - `<!--q:timing YYYY-MM-DD MACHINE-->`: a wall-clock measurement (exempt, dated).
 //! - `<!--q:block SRC [timing DATE MACHINE]-->` on the line before a fenced block of output:
@@ -670,6 +672,10 @@ fn every_quoted_number_is_produced_by_a_checked_output() {
                     ));
                 }
             }
+            "diff" | "reldiff" => {
+                let w: Vec<&str> = t.body.split_whitespace().collect();
+                used.extend(w.iter().take(2).map(|x| x.to_string()));
+            }
             _ => {
                 let src = if t.kind == "block" {
                     t.body.split_whitespace().next().unwrap_or("").to_string()
@@ -681,7 +687,7 @@ fn every_quoted_number_is_produced_by_a_checked_output() {
         }
     }
     let sources = load_sources(&used);
-    let mut parsed: HashMap<&str, Source> = HashMap::new();
+    let mut parsed: HashMap<String, Source> = HashMap::new();
     let mut checked = 0;
     for t in &tags {
         if t.kind == "input" || t.kind == "timing" {
@@ -704,6 +710,44 @@ fn every_quoted_number_is_produced_by_a_checked_output() {
             checked += 1;
             continue;
         }
+        if t.kind == "diff" || t.kind == "reldiff" {
+            let Some(num) = &t.number else { continue };
+            let mut w = t.body.splitn(3, ' ');
+            let (a, b, sel) = (
+                w.next().unwrap_or(""),
+                w.next().unwrap_or(""),
+                w.next().unwrap_or(""),
+            );
+            let mut pick = |name: &str| -> Result<f64, String> {
+                let text = sources
+                    .get(name)
+                    .cloned()
+                    .unwrap_or(Err("no source".into()))?;
+                let src = parsed
+                    .entry(name.to_string())
+                    .or_insert_with(|| parse_source(name, text));
+                select(src, sel).map_err(|e| format!("{name} {sel}: {e}"))
+            };
+            match (pick(a), pick(b)) {
+                (Ok(x), Ok(y)) => {
+                    let v = if t.kind == "diff" {
+                        (x - y).abs()
+                    } else {
+                        (x - y).abs() / y.abs()
+                    };
+                    if within_digits(num, v) {
+                        checked += 1;
+                    } else {
+                        errs.push(format!(
+                            "{at}: {num} printed, {} {} gives {v:.6e}",
+                            t.kind, t.body
+                        ));
+                    }
+                }
+                (Err(e), _) | (_, Err(e)) => errs.push(format!("{at}: {e}")),
+            }
+            continue;
+        }
         let text = match &sources[&t.kind] {
             Ok(x) => x,
             Err(e) => {
@@ -712,7 +756,7 @@ fn every_quoted_number_is_produced_by_a_checked_output() {
             }
         };
         let src = parsed
-            .entry(t.kind.as_str())
+            .entry(t.kind.clone())
             .or_insert_with(|| parse_source(&t.kind, text.clone()));
         let Some(num) = &t.number else { continue };
         match select(src, &t.body) {
