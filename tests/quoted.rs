@@ -18,6 +18,8 @@
 //!   against a reference run); `<!--q:reldiff SRC_A SRC_B SEL-->`: |A - B| / |B|.
 //! - `<!--q:input WHY-->`: a scenario parameter or a literature value, not simulated.
 //! - `<!--q:timing YYYY-MM-DD MACHINE-->`: a wall-clock measurement (exempt, dated).
+//! - `<!--q:history YYYY-MM-DD WHAT-->`: a measurement of an older build kept in a history
+//!   (docs/performance.md): dated, not re-checked.
 //! - `<!--q:block SRC [timing DATE MACHINE]-->` on the line before a fenced block of output:
 //!   every line of the block (bar `$ ...` command lines and `...` elisions; a trailing `...`
 //!   cuts a line short) must be a line of SRC with the same text, every number within its
@@ -489,7 +491,7 @@ fn scan(file: &str, text: &str) -> Scan {
             let prev = if i > 0 { lines[i - 1] } else { "" };
             let tag = tags_in(prev)
                 .into_iter()
-                .find(|t| t.2 == "block" || t.2 == "input" || t.2 == "timing");
+                .find(|t| matches!(t.2.as_str(), "block" | "input" | "timing" | "history"));
             match tag {
                 Some((_, _, kind, b)) if kind == "block" => sc.tags.push(Tag {
                     file: file.into(),
@@ -533,7 +535,7 @@ fn scan(file: &str, text: &str) -> Scan {
                 .last()
                 .filter(|n| n.end == trimmed.len())
                 .map(|n| n.text.clone());
-            if num.is_none() && kind != "input" && kind != "timing" {
+            if num.is_none() && !matches!(kind.as_str(), "input" | "timing" | "history") {
                 sc.errors.push(format!(
                     "{file}:{}: tag <!--q:{kind} {body}--> follows no number",
                     i + 1
@@ -663,12 +665,12 @@ fn every_quoted_number_is_produced_by_a_checked_output() {
                     ));
                 }
             }
-            "timing" => {
+            "timing" | "history" => {
                 let mut w = t.body.split_whitespace();
                 if !w.next().is_some_and(is_date) || w.next().is_none() {
                     errs.push(format!(
-                        "{}:{}: a timing tag needs YYYY-MM-DD and the machine",
-                        t.file, t.line
+                        "{}:{}: a {} tag needs YYYY-MM-DD and the machine or build",
+                        t.file, t.line, t.kind
                     ));
                 }
             }
@@ -690,7 +692,7 @@ fn every_quoted_number_is_produced_by_a_checked_output() {
     let mut parsed: HashMap<String, Source> = HashMap::new();
     let mut checked = 0;
     for t in &tags {
-        if t.kind == "input" || t.kind == "timing" {
+        if matches!(t.kind.as_str(), "input" | "timing" | "history") {
             continue;
         }
         let at = format!("{}:{}", t.file, t.line);
