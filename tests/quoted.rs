@@ -23,7 +23,8 @@
 //! - `<!--q:block SRC [timing DATE MACHINE]-->` on the line before a fenced block of output:
 //!   every line of the block (bar `$ ...` command lines and `...` elisions; a trailing `...`
 //!   cuts a line short) must be a line of SRC with the same text, every number within its
-//!   printed digits. With `timing`, the solver line's closing wall time (`, 0.049 s`) is exempt.
+//!   printed digits. With `timing`, wall times (the solver line's closing `, 0.049 s`, any
+//!   number in seconds) and throughputs (`points/s`) are exempt.
 //!
 //! The lint: a number followed by cm, mm, µm, um, %, min, s, kPa, steps or cycles in prose
 //! (outside fenced blocks, inline code and comments) must carry one of these tags, and a block
@@ -354,7 +355,8 @@ fn select(src: &Source, sel: &str) -> Result<f64, String> {
                 rows.get(i.wrapping_sub(1))
                     .ok_or_else(|| format!("no row {i}"))?
             } else {
-                let conds: Vec<(usize, f64)> = filter
+                // COL=VALUE: numerically when VALUE is a number, else the exact text
+                let conds: Vec<(usize, &str)> = filter
                     .split(';')
                     .map(|c| {
                         let (k, v) = c.split_once('=').ok_or(format!("{c:?}: no ="))?;
@@ -362,17 +364,19 @@ fn select(src: &Source, sel: &str) -> Result<f64, String> {
                             .iter()
                             .position(|h| h == k.trim())
                             .ok_or(format!("no column {k:?}"))?;
-                        Ok((i, v.trim().parse::<f64>().map_err(|e| format!("{v}: {e}"))?))
+                        Ok((i, v.trim()))
                     })
                     .collect::<Result<_, String>>()?;
+                let matches = |cell: &str, v: &str| match (cell_value(cell), cell_value(v)) {
+                    (Some(x), Some(y)) => (x - y).abs() <= 1e-9 * y.abs().max(1e-300),
+                    _ => cell.trim() == v,
+                };
                 let hits: Vec<&Vec<String>> = rows
                     .iter()
                     .filter(|r| {
-                        conds.iter().all(|(i, v)| {
-                            r.get(*i)
-                                .and_then(|c| cell_value(c))
-                                .is_some_and(|x| (x - v).abs() <= 1e-9 * v.abs().max(1e-300))
-                        })
+                        conds
+                            .iter()
+                            .all(|(i, v)| r.get(*i).is_some_and(|c| matches(c, v)))
                     })
                     .collect();
                 match hits.as_slice() {
@@ -618,8 +622,11 @@ fn check_block(tag: &Tag, src: &str, errs: &mut Vec<String>) {
         from += pos + 1;
         let wall = timing && sline.trim_start().starts_with("solver") && sline.ends_with(" s");
         for (i, n) in nums.iter().enumerate() {
-            if wall && i + 1 == snums.len() {
-                continue; // the solver's wall time, exempt (dated in the tag)
+            let unit = t[n.end..].trim_start();
+            let timed = unit.starts_with("points/s")
+                || (unit.starts_with('s') && !unit[1..].starts_with(char::is_alphanumeric));
+            if (wall && i + 1 == snums.len()) || (timing && timed) {
+                continue; // a wall time or throughput, exempt (dated in the tag)
             }
             let v: f64 = snums[i].text.parse().unwrap();
             if !within_digits(&n.text, v) {
