@@ -15,7 +15,8 @@
 //!   0.67]step_cm`, `[3]step_cm` for the 3rd data row); an optional `*K` scales the value
 //!   (m to cm: `*100`, a fraction to %: `*100`).
 //! - `<!--q:diff SRC_A SRC_B SEL-->`: |A - B| of the value SEL picks from each (an error
-//!   against a reference run); `<!--q:reldiff SRC_A SRC_B SEL-->`: |A - B| / |B|.
+//!   against a reference run); `<!--q:reldiff SRC_A SRC_B SEL-->`: (A - B) / |B|, signed, its
+//!   `*K` scaling the ratio (`*100`: in %).
 //! - `<!--q:input WHY-->`: a scenario parameter or a literature value, not simulated.
 //! - `<!--q:timing YYYY-MM-DD MACHINE-->`: a wall-clock measurement (exempt, dated).
 //! - `<!--q:history YYYY-MM-DD WHAT-->`: a measurement of an older build kept in a history
@@ -727,6 +728,12 @@ fn every_quoted_number_is_produced_by_a_checked_output() {
                 w.next().unwrap_or(""),
                 w.next().unwrap_or(""),
             );
+            // reldiff scales the ratio, not the values
+            let (sel, k) = if t.kind == "reldiff" {
+                scale_of(sel)
+            } else {
+                (sel, 1.0)
+            };
             let mut pick = |name: &str| -> Result<f64, String> {
                 let text = sources
                     .get(name)
@@ -742,7 +749,7 @@ fn every_quoted_number_is_produced_by_a_checked_output() {
                     let v = if t.kind == "diff" {
                         (x - y).abs()
                     } else {
-                        (x - y).abs() / y.abs()
+                        k * (x - y) / y.abs()
                     };
                     if within_digits(num, v) {
                         checked += 1;
