@@ -10,7 +10,7 @@
 //!   committed file; `run/NAME SEL` the stdout of a run of tests/quoted/runs.txt, executed here;
 //!   `file/PATH SEL` a committed result file of a long study, listed with its producing script
 //!   in tests/quoted/files.txt.
-//! - SEL: a JSON pointer (`/cycles/0/step_m`), a text line (`@steady step#2`: the 2nd number
+//! - SEL: a JSON pointer (`/cycles/0/step_m`; `/cycles/*/step_m` sums over the array), a text line (`@steady step#2`: the 2nd number
 //!   on the first line containing "steady step"), or a CSV cell (`[s_over_w=0.3;confinement=
 //!   0.67]step_cm`, `[3]step_cm` for the 3rd data row); an optional `*K` scales the value
 //!   (m to cm: `*100`, a fraction to %: `*100`).
@@ -315,6 +315,22 @@ fn cell_value(s: &str) -> Option<f64> {
 fn select(src: &Source, sel: &str) -> Result<f64, String> {
     let (sel, scale) = scale_of(sel.trim());
     let v = match src {
+        Source::Json(v) if sel.contains("/*/") => {
+            // the sum over an array: /cycles/*/step_m (the distance travelled)
+            let (head, tail) = sel.split_once("/*").unwrap();
+            let items = v
+                .pointer(head)
+                .and_then(|a| a.as_array())
+                .ok_or_else(|| format!("no array {head} in the JSON"))?;
+            let mut sum = 0.0;
+            for it in items {
+                sum += it
+                    .pointer(tail)
+                    .and_then(serde_json::Value::as_f64)
+                    .ok_or_else(|| format!("no number {tail} in an item of {head}"))?;
+            }
+            sum
+        }
         Source::Json(v) => {
             let x = v
                 .pointer(sel)
