@@ -549,7 +549,7 @@ fn scan(file: &str, text: &str) -> Scan {
             let trimmed = before
                 .trim_end()
                 .trim_end_matches(|c: char| {
-                    c.is_alphabetic() || "%/°²³·µ^-)".contains(c) || c == '\u{a0}'
+                    c.is_alphabetic() || "%/°²³·µ^-)$".contains(c) || c == '\u{a0}'
                 })
                 .trim_end_matches([' ', '\u{a0}']);
             let num = numbers(trimmed)
