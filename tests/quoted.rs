@@ -16,7 +16,7 @@
 //!   (m to cm: `*100`, a fraction to %: `*100`).
 //! - `<!--q:diff SRC_A SRC_B SEL-->`: |A - B| of the value SEL picks from each (an error
 //!   against a reference run); `<!--q:reldiff SRC_A SRC_B SEL-->`: (A - B) / |B|, signed, its
-//!   `*K` scaling the ratio (`*100`: in %).
+//!   `*K` scaling the ratio (`*100`: in %); `SEL_A vs SEL_B` picks a different value from each.
 //! - `<!--q:input WHY-->`: a scenario parameter or a literature value, not simulated.
 //! - `<!--q:timing YYYY-MM-DD MACHINE-->`: a wall-clock measurement (exempt, dated).
 //! - `<!--q:history YYYY-MM-DD WHAT-->`: a measurement of an older build kept in a history
@@ -750,7 +750,9 @@ fn every_quoted_number_is_produced_by_a_checked_output() {
             } else {
                 (sel, 1.0)
             };
-            let mut pick = |name: &str| -> Result<f64, String> {
+            // `SEL_A vs SEL_B`: a different selector for each source
+            let (sel_a, sel_b) = sel.split_once(" vs ").unwrap_or((sel, sel));
+            let mut pick = |name: &str, sel: &str| -> Result<f64, String> {
                 let text = sources
                     .get(name)
                     .cloned()
@@ -760,7 +762,7 @@ fn every_quoted_number_is_produced_by_a_checked_output() {
                     .or_insert_with(|| parse_source(name, text));
                 select(src, sel).map_err(|e| format!("{name} {sel}: {e}"))
             };
-            match (pick(a), pick(b)) {
+            match (pick(a, sel_a), pick(b, sel_b)) {
                 (Ok(x), Ok(y)) => {
                     let v = if t.kind == "diff" {
                         (x - y).abs()
