@@ -109,6 +109,36 @@ impl Gel {
         }
     }
 
+    /// The model's free energy per unit reference length of a slice at polymer fraction `phi`
+    /// [J/m], elastic (neo-Hookean, (A 2)) plus Flory–Huggins mixing ((A 1), in the form of
+    /// [`Mixing`]), whose derivative in the stretch is the axial equilibrium force:
+    /// dw/d lambda = A s_eq (docs/model.md §5, "Free energy and dissipation"). With the dry
+    /// volume per reference length c_p = phi A lambda and J = 1/phi,
+    ///   W_el = (G/2) (I_1 - 3 - 2 ln J),  W_mix = (kT/nu) [(J-1) ln(1-phi) + a (1-phi) - b phi^2 / 2];
+    /// in contact w = c_p (W_el + W_mix) with F = diag(phi_c^(-1/3), phi_c^(-1/3), phi_c^(2/3)/phi);
+    /// off the wall the isotropic free energy enters with weight 1/3 (only the axial force
+    /// works there), continuous at phi_c. Used by the thermodynamic check of tests/physics.rs.
+    pub fn free_energy(&self, mix: &Mixing, phi: f64) -> f64 {
+        let (g, geom) = (self.material_g, &self.geom);
+        let c_p = geom.polymer_per_length(1.0);
+        let mixing = |phi: f64| {
+            let j = 1.0 / phi;
+            mix.kt_nu
+                * ((j - 1.0) * (1.0 - phi).ln() + mix.a * (1.0 - phi) - 0.5 * mix.b * phi * phi)
+        };
+        // isotropic: I_1 = 3 J^(2/3) = 3 phi^(-2/3), ln J = -ln phi
+        let isotropic =
+            |phi: f64| 0.5 * g * (3.0 * phi.powf(-2.0 / 3.0) - 3.0 + 2.0 * phi.ln()) + mixing(phi);
+        if geom.in_contact(phi) {
+            // I_1 = 2 phi_c^(-2/3) + (phi_c^(2/3) / phi)^2
+            let i1 = 2.0 / geom.phi_c_cbrt.powi(2) + geom.phi_c_4_3 / (phi * phi);
+            c_p * (0.5 * g * (i1 - 3.0 + 2.0 * phi.ln()) + mixing(phi))
+        } else {
+            let at_contact = isotropic(geom.phi_c);
+            c_p * (at_contact + (isotropic(phi) - at_contact) / 3.0)
+        }
+    }
+
     /// Wall normal pressure p_n and d p_n / d phi, eq. (3.4); zero off the wall.
     #[inline]
     pub fn normal_pressure(&self, phi: f64) -> (f64, f64) {
@@ -203,6 +233,49 @@ mod tests {
             assert!((hot - expected).abs() < 0.015, "c = {c}: hot strain {hot}");
             let cold = g.geom.lambda(g.free_equilibrium(295.15)) - 1.0;
             assert!(cold > 0.1, "c = {c}: cold strain {cold}");
+        }
+    }
+
+    /// The free energy's stretch derivative is the axial equilibrium force, dw/d lambda =
+    /// A s_eq, on both branches and for both chi laws (central differences, 1e-6 relative of
+    /// the force scale), and w is continuous where the slice leaves the wall.
+    #[test]
+    fn free_energy_derivative_is_the_axial_equilibrium_force() {
+        for c in [0.25, 0.67] {
+            let two_state = gel(c);
+            let afroze = Gel {
+                law: ChiLaw::Afroze {
+                    a0: -12.947,
+                    b0: 0.04496,
+                    a1: 17.92,
+                    b1: -0.0569,
+                },
+                ..two_state
+            };
+            for g in [two_state, afroze] {
+                for t in [295.15, 315.15] {
+                    let mix = g.mixing(t);
+                    let geom = g.geom;
+                    let w = |lambda: f64| g.free_energy(&mix, geom.phi(lambda).0);
+                    let lc = geom.lambda_contact();
+                    for lambda in [0.6 * lc, 0.9 * lc, 1.1 * lc, 0.8, 1.0, 1.3, 1.8] {
+                        let phi = geom.phi(lambda).0;
+                        if phi >= 0.95 {
+                            continue;
+                        }
+                        let h = 1e-6 * lambda;
+                        let fd = (w(lambda + h) - w(lambda - h)) / (2.0 * h);
+                        let force = geom.area(phi).0 * g.stress(&mix, phi).0;
+                        let scale = geom.area(phi).0 * (g.material_g + mix.kt_nu.abs() * 1e-3);
+                        assert!(
+                            (fd - force).abs() < 1e-6 * scale.max(force.abs()),
+                            "c = {c}, T = {t}, lambda = {lambda}: dw/dlambda {fd:e}, A s_eq {force:e}"
+                        );
+                    }
+                    let (below, above) = (w(lc * (1.0 - 1e-12)), w(lc * (1.0 + 1e-12)));
+                    assert!((below - above).abs() <= 1e-9 * below.abs().max(1e-30));
+                }
+            }
         }
     }
 }

@@ -2,6 +2,9 @@
 //! single element and of a uniform chain, the optimality conditions at every accepted step of a
 //! locked run, the symmetric ratchet, against the regularised law where they differ.
 
+mod common;
+use common::zip_eq;
+
 use gelcrawl::model::{Crawler, Workspace};
 use gelcrawl::scenario::{DEFAULT_SCENARIO_TOML, Scenario, load_scenario};
 use gelcrawl::simulate::{RunResult, StepEvent, run};
@@ -421,10 +424,7 @@ fn the_exact_solution_does_not_depend_on_the_knobs_of_its_solve() {
                 crawler
                     .solve_velocity(lambda, &crawler.forcing(*t), &mut v, &mut ws)
                     .unwrap_or_else(|e| panic!("{name}, t {t}: {e}"));
-                let dev = v
-                    .iter()
-                    .zip(v_run)
-                    .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+                let dev = zip_eq(&v, v_run).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
                 assert!(
                     dev.is_finite() && dev <= 1e-9 * vmax,
                     "{name}, t {t}, cold {cold}: |dv| {dev:e} of max |v| {vmax:e}"
@@ -457,7 +457,7 @@ fn the_exact_steps_do_not_depend_on_v_eps() {
     let base = steps("1e-8");
     assert_eq!(base.len(), 4);
     for v_eps in ["1e-6", "1e-10"] {
-        for (a, b) in steps(v_eps).iter().zip(&base) {
+        for (a, b) in zip_eq(&steps(v_eps), &base) {
             assert!(a.is_finite() && b.is_finite());
             let tol = (0.02 * b.abs()).max(1e-7);
             assert!((a - b).abs() <= tol, "v_eps {v_eps}: step {a:e} vs {b:e}");

@@ -8,6 +8,9 @@
 //! tolerance: with the default rtol = 1e-6 the weakly determined tau_swell is recovered only
 //! to 1.5e-4, so these tests integrate with rtol = 1e-9 (runs of a few milliseconds).
 
+mod common;
+use common::zip_eq;
+
 use gelcrawl::fit::{self, Calibration, FitOptions, Measured};
 use std::path::Path;
 use std::process::Command;
@@ -41,7 +44,7 @@ fn calibration_text(steps: &[f64], f: f64) -> String {
          [[parameter]]\nkey = \"friction.mu_bar\"\nstart = 1.25\nmin = 0.5\nmax = 2.0\n\
          [[parameter]]\nkey = \"kinetics.tau_swell\"\nstart = \"50 s\"\nmin = \"20 s\"\nmax = \"80 s\"\n",
     );
-    for (c, v) in CONFINEMENTS.iter().zip(steps) {
+    for (c, v) in zip_eq(&CONFINEMENTS, steps) {
         t += &format!(
             "[[observation]]\nname = \"c = {c}\"\nset = {{ \"geometry.confinement\" = {c} }}\n\
              quantity = \"step\"\nvalue = {v:e}\nsigma = {:e}\n",
@@ -132,7 +135,7 @@ fn recovers_three_parameters_without_and_with_noise() {
     // noise-free: the truth is an exact zero of the residuals; the fit must find it to 1e-5
     let r = fit_with(dir.path(), &steps, &traj, 1.0);
     assert!(r.converged, "{:?}", r.stop);
-    for (p, t) in r.parameters.iter().zip(TRUTH) {
+    for (p, t) in zip_eq(&r.parameters, TRUTH) {
         let rel = (p.estimate - t).abs() / t;
         assert!(
             rel < 1e-5,
@@ -151,7 +154,7 @@ fn recovers_three_parameters_without_and_with_noise() {
     let (s2, t2) = noisy(&steps, &traj, &mut rng, 1.0);
     let r = fit_with(dir.path(), &s2, &t2, 1.0);
     assert!(r.converged, "{:?}", r.stop);
-    for (p, t) in r.parameters.iter().zip(TRUTH) {
+    for (p, t) in zip_eq(&r.parameters, TRUTH) {
         let se = p.standard_error.expect("identifiable");
         assert!(se.is_finite() && se > 0.0);
         assert!(

@@ -216,6 +216,9 @@ fn compare_csv(want: &str, got: &str, errs: &mut Vec<String>) {
             errs.push(format!("column {name} missing"));
             continue;
         };
+        if wr.len() != gr.len() {
+            errs.push(format!("{} rows, was {}", gr.len(), wr.len()));
+        }
         for (i, (w, g)) in wr.iter().zip(&gr).enumerate() {
             let (w, g) = (w.get(c).map_or("", |s| s), g.get(gc).map_or("", |s| s));
             compare_cell(w, g, &format!("row {i} {name}"), errs);

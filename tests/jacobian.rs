@@ -2,6 +2,9 @@
 //! solve) against central finite differences of the right-hand side, in contact and off the
 //! wall, and the O(N) linear solver against a dense LU of the same Newton matrix.
 
+mod common;
+use common::zip_eq;
+
 use diffsol::{
     NalgebraContext, NalgebraVec, NonLinearOp, NonLinearOpJacobian, OdeEquations, Vector,
     VectorCommon,
@@ -70,11 +73,7 @@ fn check_jacobian(eq: &CrawlerEquations, y: &[f64], t: f64) {
             "the right-hand side is non-finite at column {col}: {:?}",
             eq.take_failure()
         );
-        let fd: Vec<f64> = fp
-            .iter()
-            .zip(&fm)
-            .map(|(a, b)| (a - b) / (2.0 * h))
-            .collect();
+        let fd: Vec<f64> = zip_eq(&fp, &fm).map(|(a, b)| (a - b) / (2.0 * h)).collect();
         // the x_0 column is zero (translation invariance): measure it against the matrix scale
         let scale = fd
             .iter()

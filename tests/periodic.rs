@@ -2,6 +2,9 @@
 //! holds the cheap checks (N = 25 or short runs); the long brute-force comparisons are
 //! ignored tests (`cargo test --release --test periodic -- --ignored --nocapture`).
 
+mod common;
+use common::zip_eq;
+
 use gelcrawl::periodic::{self, PeriodicOptions, Reading};
 use gelcrawl::scenario::{self, Scenario};
 use gelcrawl::simulate::{self, RunResult, StepEvent};
@@ -107,12 +110,13 @@ fn the_orbit_is_a_fixed_point_of_one_more_period() {
     let out = map
         .apply(&r.orbit_lambda, r.shooting_cycle, &|| false)
         .unwrap();
-    let worst = out
-        .lambda
-        .iter()
-        .zip(&r.orbit_lambda)
+    let worst = zip_eq(&out.lambda, &r.orbit_lambda)
         .map(|(a, b)| (a - b).abs())
-        .fold(0.0, f64::max);
+        // f64::max drops NaN: a NaN difference must fail the test below, not vanish
+        .fold(
+            0.0,
+            |m: f64, d| if d.is_nan() { f64::INFINITY } else { m.max(d) },
+        );
     assert!(worst.is_finite() && worst <= r.tol, "{worst}");
     // the step over it: the back end's advance (the length returns)
     assert!(
@@ -543,7 +547,7 @@ fn krylov_lower_bound_from_the_dense_monodromy() {
             above(1e-3)
         );
         let e0: Vec<f64> = r.orbit_lambda.iter().map(|x| 1.0 - x).collect();
-        let step_err = |e: &[f64]| g.iter().zip(e).map(|(a, b)| a * b).sum::<f64>().abs() / step0;
+        let step_err = |e: &[f64]| zip_eq(&g, e).map(|(a, b)| a * b).sum::<f64>().abs() / step0;
         // brute force: M^k e0
         let mut e = nalgebra::DVector::from_column_slice(&e0);
         let mut picard = vec![];

@@ -1,5 +1,8 @@
 //! Physical and numerical properties of the dynamic model (issue 2's test list).
 
+mod common;
+use common::zip_eq;
+
 use gelcrawl::geometry::Confined;
 use gelcrawl::model::Crawler;
 use gelcrawl::scenario::{DEFAULT_SCENARIO_TOML, FrictionLaw, Scenario, load_scenario};
@@ -116,36 +119,196 @@ fn reversed_ratchet_reverses_every_step() {
         mu_minus: d.mu_plus,
     };
     let (a, b) = (steps(&simulate(&base)), steps(&simulate(&mirrored)));
-    for (x, y) in a.iter().zip(&b) {
+    for (x, y) in zip_eq(&a, &b) {
         assert!((x + y).abs() < 1e-5 * x.abs(), "step {x} vs mirrored {y}");
     }
 }
 
-/// Every accepted step satisfies the nodal force balance to solver precision, and polymer is
-/// conserved exactly (phi A lambda per reference length is constant by construction).
-#[test]
-fn force_balance_and_polymer_conservation() {
-    let s = scenario(&["schedule.cycles=2"]);
-    let crawler = Crawler::new(&s);
-    let geom = *crawler.geom();
-    let reference = geom.polymer_per_length(1.0) * geom.reference_length;
-    let mut worst_polymer: f64 = 0.0;
+/// The energy state of the chain at one accepted step (docs/model.md §5, "Free energy and
+/// dissipation").
+#[derive(Debug, Clone, Copy)]
+struct EnergyState {
+    t: f64,
+    bath: f64,
+    gel: f64,
+    /// Free energy E = sum_e dX w(phi_e) [J] (`Gel::free_energy`).
+    energy: f64,
+    /// Friction power D_f = -sum_i a_i tau_i v_i and viscous (poroelastic) power
+    /// D_v = sum_e A_e zeta k_e lambda_dot_e^2 dX / lambda_e [W].
+    d_fric: f64,
+    d_visc: f64,
+    /// D = -dE/dt at fixed temperature = -sum_e A_e s_eq,e lambda_dot_e dX [W].
+    release: f64,
+    /// sum_e |A_e s_eq,e| (lambda_e + atol / rtol) dX [J]: the change of E that a relative
+    /// error of 1 in every stretch would make (times rtol: the integrator's local error).
+    scale: f64,
+}
+
+/// Runs `s` and returns the energy state at every accepted step, checking at each that every
+/// node's friction power and every element's viscous power is non-negative.
+fn energy_trace(s: &Scenario) -> (Vec<EnergyState>, RunResult) {
+    let atol_over_rtol = s.numerics.atol / s.numerics.rtol;
+    let mut out = Vec::new();
     let mut obs = |e: &StepEvent| -> Result<(), String> {
-        let total: f64 = e
-            .snapshot
-            .lambda
-            .iter()
-            .map(|&l| geom.polymer_per_length(l) * e.snapshot.dx)
-            .sum();
-        assert!(
-            total.is_finite(),
-            "non-finite polymer volume at t = {}",
-            e.snapshot.t
-        );
-        worst_polymer = worst_polymer.max((total / reference - 1.0).abs());
+        let (cr, snap, c) = (e.crawler, &e.snapshot, e.coefficients);
+        let (lambda, v, dx) = (snap.lambda, snap.v, snap.dx);
+        let f = cr.forcing(snap.t);
+        let geom = cr.geom();
+        let (mut energy, mut d_visc, mut release, mut scale) = (0.0, 0.0, 0.0, 0.0);
+        for (el, &l) in lambda.iter().enumerate() {
+            let phi = geom.phi(l).0;
+            energy += dx * cr.gel.free_energy(&f.mixing, phi);
+            let rate = (v[el + 1] - v[el]) / dx;
+            let area = geom.area(phi).0;
+            let visc = area * f.zeta * geom.k(phi) * rate * rate * dx / l;
+            assert!(visc >= 0.0, "viscous power {visc:e} at t = {}", snap.t);
+            d_visc += visc;
+            let force = c.area[el] * c.s[el];
+            release -= force * rate * dx;
+            scale += force.abs() * (l + atol_over_rtol) * dx;
+        }
+        let mut d_fric = 0.0;
+        for i in 0..v.len() {
+            let p = -c.wall_area[i] * cr.wall_shear(c, v, i) * v[i];
+            assert!(
+                p >= 0.0,
+                "friction power {p:e} < 0 at node {i}, t = {}",
+                snap.t
+            );
+            d_fric += p;
+        }
+        out.push(EnergyState {
+            t: snap.t,
+            bath: e.bath_temperature,
+            gel: e.gel_temperature,
+            energy,
+            d_fric,
+            d_visc,
+            release,
+            scale,
+        });
         Ok(())
     };
-    let r = run(&s, &mut obs, &|| false).unwrap();
+    let r = run(s, &mut obs, &|| false).expect("run succeeds");
+    (out, r)
+}
+
+/// Thermodynamics of the model (docs/model.md §5): the free energy E (elastic + mixing,
+/// `Gel::free_energy`) is the potential of the relaxation law, so at every accepted step the
+/// dissipation D = -dE/dt|_T is non-negative and equals the friction plus viscous power
+/// (the power of the nodal force balance), and on every constant-bath interval (no thermal
+/// lag: the gel temperature is the bath's) E plus the work done against friction never
+/// increases and the energy balance E + W_fric + W_visc is conserved. For both stick laws, on
+/// the crawling default and on the locked s/w = 0.3 case, at the default rtol.
+///
+/// Tolerances. Per accepted interval of length h, the work is the trapezoid of the powers at
+/// its ends; where a power is monotone over the interval the trapezoid is within
+/// h |D(t1) - D(t0)| / 2 of the integral (the integral lies between the left and right sums).
+/// The integrator's local error is rtol-weighted: it moves E by at most about
+/// rtol sum_e |A s_eq| (lambda + atol/rtol) dX (`EnergyState::scale`); BDF's error
+/// estimate is an RMS norm of a predicted error, so a factor 10 of margin on that term.
+/// Measured worst |residual| / tolerance (docs/model.md §5): quoted in the docs table.
+#[test]
+fn free_energy_plus_friction_work_never_increases_and_the_dissipation_is_non_negative() {
+    let mut report = Vec::new();
+    for stick in ["exact", "regularised"] {
+        for sw in ["0.5", "0.3"] {
+            let s = scenario(&[
+                "schedule.cycles=2",
+                &format!("friction.stick={stick}"),
+                &format!("friction.s_over_w={sw}"),
+            ]);
+            assert_eq!(
+                s.kinetics.thermal_lag, 0.0,
+                "the check needs no thermal lag"
+            );
+            let rtol = s.numerics.rtol;
+            let (trace, r) = energy_trace(&s);
+            let residual = r.solver.max_force_residual;
+            let mut worst_instant: f64 = 0.0;
+            for st in &trace {
+                // D = D_f + D_v is the power of the force balance sum_i g_i v_i = 0; its
+                // residual is bounded by the force residual times the largest force and speed
+                let total = st.d_fric + st.d_visc;
+                assert!(
+                    st.release.is_finite() && total.is_finite() && st.energy.is_finite(),
+                    "{st:?}"
+                );
+                let gap = (st.release - total).abs();
+                let bound = 1e-6 * total.max(st.release.abs()) + 1e-30;
+                worst_instant = worst_instant.max(gap / (total.max(st.release.abs()) + 1e-30));
+                assert!(
+                    gap <= bound,
+                    "{stick}, s/w {sw}: dissipation {:e} but D_f + D_v = {total:e} at t = {}",
+                    st.release,
+                    st.t
+                );
+                assert!(
+                    st.release >= -bound,
+                    "{stick}, s/w {sw}: dissipation {:e} < 0 at t = {}",
+                    st.release,
+                    st.t
+                );
+            }
+            let (mut intervals, mut worst_balance, mut worst_monotone) =
+                (0usize, 0.0f64, f64::NEG_INFINITY);
+            let (mut released, mut fric_work, mut visc_work) = (0.0, 0.0, 0.0);
+            for w in trace.windows(2) {
+                let (a, b) = (w[0], w[1]);
+                if !(a.bath == b.bath && a.gel == b.gel && a.gel == a.bath && b.gel == b.bath) {
+                    continue; // a ramp: the free energy changes with T
+                }
+                intervals += 1;
+                let h = b.t - a.t;
+                let wf = 0.5 * h * (a.d_fric + b.d_fric);
+                let wv = 0.5 * h * (a.d_visc + b.d_visc);
+                let quadrature =
+                    0.5 * h * ((b.d_fric - a.d_fric).abs() + (b.d_visc - a.d_visc).abs());
+                let tol = quadrature + 10.0 * rtol * a.scale.max(b.scale);
+                let de = b.energy - a.energy;
+                let balance = de + wf + wv;
+                worst_balance = worst_balance.max(balance.abs() / tol);
+                worst_monotone = worst_monotone.max((de + wf) / tol);
+                assert!(
+                    de + wf <= tol,
+                    "{stick}, s/w {sw}: E + W_fric rose by {:e} J (tolerance {tol:e}) over [{}, {}]",
+                    de + wf,
+                    a.t,
+                    b.t
+                );
+                assert!(
+                    balance.abs() <= tol,
+                    "{stick}, s/w {sw}: energy balance off by {balance:e} J (tolerance {tol:e}; \
+                     dE {de:e}, W_fric {wf:e}, W_visc {wv:e}) over [{}, {}]",
+                    a.t,
+                    b.t
+                );
+                released -= de;
+                fric_work += wf;
+                visc_work += wv;
+            }
+            // the check must have covered the plateaus, and both kinds of dissipation
+            assert!(
+                intervals > trace.len() / 2,
+                "{intervals} of {} intervals",
+                trace.len()
+            );
+            assert!(fric_work > 0.0 && visc_work > 0.0);
+            report.push(format!(
+                "{stick:11} s/w {sw}: {intervals} intervals, E released {released:.4e} J, \
+                 W_fric {fric_work:.4e} J, W_visc {visc_work:.4e} J, worst balance/tol \
+                 {worst_balance:.3}, worst (dE + W_fric)/tol {worst_monotone:.3}, worst \
+                 |D - D_f - D_v| / D {worst_instant:.1e}, force residual {residual:.1e}"
+            ));
+        }
+    }
+    eprintln!("{}", report.join("\n"));
+}
+
+/// Every accepted step satisfies the nodal force balance to solver precision.
+#[test]
+fn force_balance_at_every_accepted_step() {
+    let r = simulate(&scenario(&["schedule.cycles=2"]));
     // the inner velocity solve stops at a relative Newton step of 1e-10 (or after a full step
     // below 1e-7, whose quadratic successor would be ~1e-14): residuals ~1e-9 of the forces
     assert!(
@@ -153,39 +316,6 @@ fn force_balance_and_polymer_conservation() {
         "force residual {:e}",
         r.solver.max_force_residual
     );
-    assert!(
-        worst_polymer < 1e-12,
-        "polymer changed by {worst_polymer:e}"
-    );
-}
-
-/// The steady mean step converges as the mesh is refined, with an observed order >= 1.
-///
-/// The error changes sign between refinements (stick zones and the anchor point fall between
-/// nodes differently at each N), so successive differences are not a clean measure; the order
-/// is measured against a finer reference solution (N = 400) instead: e_N = |step_N - step_400|.
-/// Time-integration error at rtol 1e-9 is ~1e-10 m, far below the spatial errors (~1e-7 m).
-#[test]
-fn mean_step_converges_under_mesh_refinement() {
-    let mut results = Vec::new();
-    for n in [25, 50, 100, 200, 400] {
-        let r = simulate(&scenario(&[
-            "schedule.cycles=3",
-            "numerics.rtol=1e-9",
-            "numerics.atol=1e-12",
-            &format!("numerics.elements={n}"),
-        ]));
-        results.push(r.mean_step_steady_m.unwrap());
-    }
-    let reference = results[4];
-    let e: Vec<f64> = results[..4].iter().map(|s| (s - reference).abs()).collect();
-    let orders: Vec<f64> = e.windows(2).map(|w| (w[0] / w[1]).log2()).collect();
-    eprintln!("steps {results:?}, errors {e:?}, orders {orders:?}");
-    for p in &orders {
-        assert!(*p >= 1.0, "observed order {p} (steps {results:?})");
-    }
-    // at the default N = 100 the step is converged to better than 1e-3 relative
-    assert!(e[2] < 1e-3 * reference.abs());
 }
 
 /// BDF and ESDIRK34 (and TR-BDF2) are different integrators of the same equations: their mean

@@ -2,6 +2,9 @@
 //! data are the inputs' (run, recording, sweep CSV), and bad input fails with exit code 2 and a
 //! message naming it.
 
+mod common;
+use common::zip_eq;
+
 use gelcrawl::scenario::{DEFAULT_SCENARIO_NAME, DEFAULT_SCENARIO_TOML, load_scenario};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -194,12 +197,7 @@ fn run_figures_show_the_simulated_run() {
     // samples every 5 s over 24 min, front ahead of the back
     assert_eq!(t.rows.len(), 24 * 12 + 1);
     let (front, back) = (t.numbers("front_cm"), t.numbers("back_cm"));
-    assert!(
-        front
-            .iter()
-            .zip(&back)
-            .all(|(f, b)| f.unwrap() > b.unwrap())
-    );
+    assert!(zip_eq(&front, &back).all(|(f, b)| f.unwrap() > b.unwrap()));
 
     // anchor points: within [-1, 1], the swelling AP only while swelling, the predictions
     let a = Csv::read(&out.join("anchor-point.csv"));
@@ -248,7 +246,7 @@ fn a_recording_plots_the_same_trajectory_as_its_simulation() {
         assert_eq!(m.header, s.header);
         assert_eq!(m.rows.len(), s.rows.len());
         for (rm, rs) in m.rows.iter().zip(&s.rows) {
-            for (a, b) in rm.iter().zip(rs) {
+            for (a, b) in zip_eq(rm, rs) {
                 match (a.parse::<f64>(), b.parse::<f64>()) {
                     (Ok(x), Ok(y)) => assert!(close(x, y, 1e-12), "{stem}: {x} vs {y}"),
                     _ => assert_eq!(a, b, "{stem}"),
@@ -306,7 +304,7 @@ fn profiles_draw_one_curve_per_grid_point() {
         close(p.t_s, 60.0 * (8.0 + 2.0), 1e-9),
         "end of the cold phase"
     );
-    for (a, b) in t.numbers("eps (friction.s_over_w=0.5)").iter().zip(&p.eps) {
+    for (a, b) in zip_eq(&t.numbers("eps (friction.s_over_w=0.5)"), &p.eps) {
         assert!(close(a.unwrap(), *b, 1e-12));
     }
     // the ends swell, the middle of a ratcheted particle is compressed
@@ -440,10 +438,7 @@ fn steps_plot_the_sweep_values_and_the_optimum() {
             m => panic!("model {m}"),
         };
         let sw_i = t.col("s_over_w");
-        let pts: Vec<(f64, f64)> = t
-            .rows
-            .iter()
-            .zip(t.numbers(column))
+        let pts: Vec<(f64, f64)> = zip_eq(&t.rows, t.numbers(column))
             .filter(|(r, _)| r[sw_i] == row[sw])
             .filter_map(|(r, v)| Some((r[t.col("confinement")].parse().unwrap(), v?)))
             .collect();
@@ -551,7 +546,7 @@ fn heatmap_colours_the_chosen_column() {
     );
     assert_eq!(t.rows.len(), 11, "the failed point is left out");
     let v = t.numbers("speed_cm_per_min");
-    for (row, v) in t.rows.iter().zip(v) {
+    for (row, v) in zip_eq(&t.rows, v) {
         let src = rows
             .iter()
             .find(|r| r["geometry.confinement"] == row[0] && r["friction.s_over_w"] == row[1])
@@ -779,7 +774,7 @@ fn optimize_figures_show_every_evaluation_and_the_optimum() {
         assert_eq!(csv.rows.len(), with_value.len());
         let step = csv.numbers("step_cm");
         let c = csv.numbers("geometry.confinement");
-        for ((e, s), c) in with_value.iter().zip(&step).zip(&c) {
+        for ((e, s), c) in zip_eq(zip_eq(&with_value, &step), &c) {
             let v = e["value"].as_f64().unwrap() * 100.0;
             assert!(close(s.unwrap(), v, 1e-12), "{s:?} vs {v}");
             assert!(close(c.unwrap(), e["x"][0].as_f64().unwrap(), 1e-12));

@@ -263,6 +263,7 @@ mod tests {
         assert!(r.norm() < 1e-10, "{}", r.norm());
         let mut eig: Vec<f64> = k.ritz().iter().map(|r| r.re).collect();
         eig.sort_by(f64::total_cmp);
+        assert_eq!(eig.len(), 3, "{eig:?}");
         for (e, want) in eig.iter().zip([-1.0, -0.5, -0.1]) {
             assert!((e - want).abs() < 1e-10, "{e} vs {want}");
         }

@@ -43,3 +43,23 @@ pub fn stdout(o: &Output) -> String {
 pub fn ok(o: &Output) {
     assert!(o.status.success(), "failed: {}", stderr(o));
 }
+
+/// `a.zip(b)` that first asserts both have the same length: a zip of result lists of unequal
+/// length would silently compare only their common prefix.
+pub fn zip_eq<A, B>(a: A, b: B) -> std::iter::Zip<A::IntoIter, B::IntoIter>
+where
+    A: IntoIterator,
+    B: IntoIterator,
+    A::IntoIter: ExactSizeIterator,
+    B::IntoIter: ExactSizeIterator,
+{
+    let (a, b) = (a.into_iter(), b.into_iter());
+    assert_eq!(
+        a.len(),
+        b.len(),
+        "zipped lists of unequal length ({} and {})",
+        a.len(),
+        b.len()
+    );
+    a.zip(b)
+}
