@@ -359,3 +359,38 @@ proptest! {
             "Psi {:e} at the solve, {:e} at the enumeration", p_solve, p_ref);
     }
 }
+
+/// The random chains of the KKT property are not vacuous: over 256 deterministic draws of the
+/// same strategy a good share has nodes at rest and sliding nodes at once (the case the
+/// active-set logic decides), besides all-stuck and all-sliding chains.
+#[test]
+fn random_chains_mix_stick_and_slip() {
+    use proptest::strategy::ValueTree;
+    let mut runner = proptest::test_runner::TestRunner::deterministic();
+    let strategy = chain();
+    let (mut mixed, mut all_rest, mut all_sliding) = (0usize, 0usize, 0usize);
+    let cases = 256;
+    for _ in 0..cases {
+        let (lambda, t, log_mu, ratio, start) = strategy.new_tree(&mut runner).unwrap().current();
+        let mu_minus = 10f64.powf(log_mu);
+        let mut s = chain_scenario((mu_minus * ratio).max(1e-3), mu_minus);
+        s.numerics.elements = lambda.len();
+        let crawler = Crawler::new(&s);
+        let mut ws = Workspace::new(crawler.n);
+        let mut v = start;
+        crawler
+            .solve_velocity(&lambda, &crawler.forcing(t), &mut v, &mut ws)
+            .expect("velocity solve");
+        let rest = v.iter().filter(|&&x| x == 0.0).count();
+        match rest {
+            0 => all_sliding += 1,
+            r if r == v.len() => all_rest += 1,
+            _ => mixed += 1,
+        }
+    }
+    eprintln!("{mixed} mixed, {all_rest} all at rest, {all_sliding} all sliding of {cases}");
+    assert!(
+        mixed >= cases / 5 && all_rest > 0 && all_sliding > 0,
+        "{mixed} mixed, {all_rest} at rest, {all_sliding} sliding"
+    );
+}
