@@ -3,6 +3,9 @@
 //! stick/slip patterns (src/model/coulomb.rs, docs/friction.md). Each property runs its
 //! default 256 cases in well under 10 s; a failure prints the shrunk case.
 
+// node-indexed loops mirror the nodal equations (i, i - 1, i + 1) of docs/friction.md
+#![allow(clippy::needless_range_loop)]
+
 use gelcrawl::model::{Coefficients, Crawler, Workspace};
 use gelcrawl::scenario::{DEFAULT_SCENARIO_TOML, Scenario, load_scenario};
 use gelcrawl::units::{Dim, accepted_units, parse_quantity};
