@@ -207,7 +207,8 @@ fn energy_trace(s: &Scenario) -> (Vec<EnergyState>, RunResult) {
 /// The integrator's local error is rtol-weighted: it moves E by at most about
 /// rtol sum_e |A s_eq| (lambda + atol/rtol) dX (`EnergyState::scale`); BDF's error
 /// estimate is an RMS norm of a predicted error, so a factor 10 of margin on that term.
-/// Measured worst |residual| / tolerance (docs/model.md §5): quoted in the docs table.
+/// Measured (docs/model.md §11, "Energy balance"): the worst per-interval balance is 0.025 to
+/// 0.046 of its tolerance, and E + W_fric falls on every interval.
 #[test]
 fn free_energy_plus_friction_work_never_increases_and_the_dissipation_is_non_negative() {
     let mut report = Vec::new();
@@ -227,8 +228,9 @@ fn free_energy_plus_friction_work_never_increases_and_the_dissipation_is_non_neg
             let residual = r.solver.max_force_residual;
             let mut worst_instant: f64 = 0.0;
             for st in &trace {
-                // D = D_f + D_v is the power of the force balance sum_i g_i v_i = 0; its
-                // residual is bounded by the force residual times the largest force and speed
+                // D - D_f - D_v = sum_i g_i v_i, the power of the nodal residuals: at most
+                // (N + 1) x the relative force residual (< 1e-9, the test below) of D, so
+                // 1e-6 relative leaves a factor 10 at N = 100 (measured: < 2e-13)
                 let total = st.d_fric + st.d_visc;
                 assert!(
                     st.release.is_finite() && total.is_finite() && st.energy.is_finite(),
