@@ -22,7 +22,7 @@ fn scenario(n: usize, cycles: u32) -> Scenario {
 }
 
 fn simulate(s: &Scenario) -> f64 {
-    let mut obs = |_: &StepEvent| -> Result<(), String> { Ok(()) };
+    let mut obs = |_: &StepEvent| -> gelcrawl::Result<()> { Ok(()) };
     run(s, &mut obs, &|| false).unwrap().mean_step_m.unwrap()
 }
 
@@ -90,13 +90,13 @@ fn python_overhead(c: &mut Criterion) {
         kept: Vec<(ProfileMessage, StateMessage)>,
     }
     impl StepObserver for Sampler {
-        fn step(&mut self, _: &StepEvent) -> Result<(), String> {
+        fn step(&mut self, _: &StepEvent) -> gelcrawl::Result<()> {
             Ok(())
         }
         fn sample_interval(&self) -> Option<f64> {
             Some(self.interval)
         }
-        fn sample(&mut self, e: &StepEvent) -> Result<(), String> {
+        fn sample(&mut self, e: &StepEvent) -> gelcrawl::Result<()> {
             self.profile.fill(e);
             self.kept.push((
                 self.profile.clone(),

@@ -24,7 +24,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     for s_over_w in [0.2, 0.3, 0.4, 0.5] {
         let s = scenario_with(s_over_w);
         // no progress to follow and no interruption: a no-op observer and a stop that never fires
-        let mut observer = |_: &StepEvent| -> Result<(), String> { Ok(()) };
+        let mut observer = |_: &StepEvent| -> gelcrawl::Result<()> { Ok(()) };
         let run = simulate::run(&s, &mut observer, &|| false)?;
         // SI inside; reported in cm and minutes
         let show =

@@ -5,6 +5,7 @@
 pub mod grid;
 pub mod output;
 
+use crate::error::Result;
 use crate::parallel::{map, with_jobs};
 use crate::physics::Physics;
 use crate::quasistatic::{
@@ -15,7 +16,6 @@ use crate::quasistatic::{
 use crate::scenario::Scenario;
 use crate::scenario::ScenarioSource;
 use crate::simulate::{self, RunResult, SimError, StepEvent};
-use anyhow::Result;
 use grid::{Axis, Point, build_points_within, parse_axis_within};
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -161,7 +161,7 @@ fn run_dynamic(
     physics: &Physics,
     stop: &dyn Fn() -> bool,
 ) -> Option<Result<RunResult, String>> {
-    let mut obs = |_: &StepEvent| -> Result<(), String> { Ok(()) };
+    let mut obs = |_: &StepEvent| -> crate::Result<()> { Ok(()) };
     match simulate::run_physics(s, physics, &mut obs, stop) {
         Err(SimError::Interrupted { .. }) => None,
         r => Some(r.map_err(|e| e.to_string())),

@@ -20,7 +20,7 @@
 //!
 //! // an observer sees every accepted step (a progress bar, a recorder); `stop` is polled
 //! // between steps (Ctrl-C)
-//! let mut observer = |_: &StepEvent| -> Result<(), String> { Ok(()) };
+//! let mut observer = |_: &StepEvent| -> crate::Result<()> { Ok(()) };
 //! let run = simulate::run(&s, &mut observer, &|| false)?;
 //!
 //! assert_eq!(run.cycles.len(), 2);
@@ -75,6 +75,8 @@ pub mod atomic;
 pub mod counters;
 pub mod derived;
 pub mod display;
+pub mod error;
+pub use error::{Error, ErrorKind, Result};
 pub mod friction;
 pub mod geometry;
 pub mod limits;

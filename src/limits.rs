@@ -28,12 +28,12 @@ pub fn max_jobs() -> usize {
 }
 
 /// Checks a `--jobs` value: 1 to [`max_jobs`].
-pub fn check_jobs(n: usize) -> Result<usize, String> {
+pub fn check_jobs(n: usize) -> crate::Result<usize> {
     let max = max_jobs();
     if (1..=max).contains(&n) {
         Ok(n)
     } else {
-        Err(format!(
+        Err(crate::error::input!(
             "--jobs {n} is out of range: expected 1 to {max} ({JOBS_PER_CORE} × the {} cores \
              here)",
             cores()
@@ -43,7 +43,7 @@ pub fn check_jobs(n: usize) -> Result<usize, String> {
 
 /// The number of points of a product grid with these axis sizes, or an error naming them when
 /// it exceeds `max` (the product is computed without overflow, nothing is allocated).
-pub fn check_grid_size(sizes: &[(String, usize)], max: usize) -> Result<usize, String> {
+pub fn check_grid_size(sizes: &[(String, usize)], max: usize) -> crate::Result<usize> {
     let total = sizes
         .iter()
         .try_fold(1usize, |acc, (_, n)| acc.checked_mul(*n));
@@ -52,7 +52,7 @@ pub fn check_grid_size(sizes: &[(String, usize)], max: usize) -> Result<usize, S
         _ => {
             let shown: Vec<String> = sizes.iter().map(|(k, n)| format!("{k}: {n}")).collect();
             let total = total.map_or_else(|| "more than 2^64".to_string(), |t| t.to_string());
-            Err(format!(
+            Err(crate::error::input!(
                 "the grid has {total} points ({}), above the limit of {max}: use fewer values, \
                  or raise the limit with --max-points",
                 shown.join(" × ")
@@ -70,8 +70,8 @@ pub const MAX_SHOOTING_CYCLE: u32 = crate::scenario::validate::CYCLES_RANGE.1 as
 /// ([`crate::periodic::check_rtol`]) and that the thermal lag's start-up transient decays
 /// within [`MAX_SHOOTING_CYCLE`] cycles (a lag of thousands of periods keeps the gel near its
 /// start temperature for every practical number of cycles, so no periodic state is reached).
-pub fn check_periodic(s: &Scenario) -> Result<(), String> {
-    crate::periodic::check_rtol(s).map_err(|e| e.to_string())?;
+pub fn check_periodic(s: &Scenario) -> crate::Result<()> {
+    crate::periodic::check_rtol(s)?;
     let need = crate::periodic::warm_up_cycles(s);
     if need <= f64::from(MAX_SHOOTING_CYCLE) {
         return Ok(());
@@ -79,7 +79,7 @@ pub fn check_periodic(s: &Scenario) -> Result<(), String> {
     let fmt = crate::scenario::validate::fmt_approx;
     let period = s.schedule.period();
     let max_lag = f64::from(MAX_SHOOTING_CYCLE) * period / (14.0 * std::f64::consts::LN_10);
-    Err(format!(
+    Err(crate::error::input!(
         "kinetics.thermal_lag = {} s is out of range for the periodic solver: expected 0 to {} \
          s ({MAX_SHOOTING_CYCLE} cycles of {} s / (14 ln 10)). The gel's start-up transient \
          exp(-t / thermal_lag) falls below 1e-14 of the swing only after {} cycles, beyond the \
@@ -218,13 +218,13 @@ pub fn read_results(path: &std::path::Path) -> std::io::Result<Vec<u8>> {
 /// Checks output.time_scale against the recording's nanosecond log times: the whole run must
 /// fit (2^64 ns) and one sample interval must be at least 1 ns of playback, or every time
 /// saturates or collapses to the same value.
-pub fn check_time_scale(s: &Scenario) -> Result<(), String> {
+pub fn check_time_scale(s: &Scenario) -> crate::Result<()> {
     let x = s.output.time_scale;
     let shown = crate::scenario::validate::fmt_num(x);
     let end_ns = s.duration() / x * 1e9;
     let step_ns = s.output.sample_interval / x * 1e9;
     if end_ns.is_nan() || end_ns >= 1.8e19 {
-        return Err(format!(
+        return Err(crate::error::input!(
             "output.time_scale = {shown} is too small: the {} s run would last {end_ns:.3e} ns of \
              playback, beyond the 2^64 ns of MCAP log times; use a time scale of at least {:.3e}",
             s.duration(),
@@ -232,7 +232,7 @@ pub fn check_time_scale(s: &Scenario) -> Result<(), String> {
         ));
     }
     if step_ns.is_nan() || step_ns < 1.0 {
-        return Err(format!(
+        return Err(crate::error::input!(
             "output.time_scale = {shown} is too large: one output.sample_interval ({} s) would be \
              {step_ns:.3e} ns of playback, below the 1 ns resolution of MCAP log times; use a \
              time scale of at most {:.3e}",
@@ -272,20 +272,20 @@ pub fn vtk_bytes_estimate(s: &Scenario) -> f64 {
 
 /// Checks the estimated recording against `max` bytes; Ok(estimate) or an error with the
 /// numbers and what to change.
-pub fn check_recording(s: &Scenario, max: u64) -> Result<f64, String> {
+pub fn check_recording(s: &Scenario, max: u64) -> crate::Result<f64> {
     check_estimate("the recording", recording_bytes_estimate(s), s, max)
 }
 
 /// Checks the estimated `--vtk` series against `max` bytes, as [`check_recording`].
-pub fn check_vtk(s: &Scenario, max: u64) -> Result<f64, String> {
+pub fn check_vtk(s: &Scenario, max: u64) -> crate::Result<f64> {
     check_estimate("the --vtk series", vtk_bytes_estimate(s), s, max)
 }
 
-fn check_estimate(what: &str, est: f64, s: &Scenario, max: u64) -> Result<f64, String> {
+fn check_estimate(what: &str, est: f64, s: &Scenario, max: u64) -> crate::Result<f64> {
     if est.is_finite() && est <= max as f64 {
         return Ok(est);
     }
-    Err(format!(
+    Err(crate::error::input!(
         "{what} would be about {} ({:.3e} samples every output.sample_interval = {} s \
          over {} s), above the limit of {}: raise output.sample_interval, or the limit with \
          --max-output",
@@ -318,7 +318,7 @@ pub fn human_bytes(b: f64) -> String {
 }
 
 /// Parses a size: a whole number of bytes with an optional k, M, G or T suffix (decimal).
-pub fn parse_size(text: &str) -> Result<u64, String> {
+pub fn parse_size(text: &str) -> crate::Result<u64> {
     let t = text.trim();
     let (num, scale) = match t.char_indices().last() {
         Some((i, 'k' | 'K')) => (&t[..i], 1e3),
@@ -329,7 +329,7 @@ pub fn parse_size(text: &str) -> Result<u64, String> {
     };
     match num.trim().parse::<f64>() {
         Ok(x) if x.is_finite() && x > 0.0 && x * scale < 1.8e19 => Ok((x * scale) as u64),
-        _ => Err(format!(
+        _ => Err(crate::error::input!(
             "{text:?} is not a size: expected a positive number of bytes, optionally with k, M, \
              G or T (e.g. 10G)"
         )),
@@ -343,17 +343,21 @@ mod tests {
     #[test]
     fn grid_size_without_overflow() {
         let a = |n| ("a".to_string(), n);
-        assert_eq!(check_grid_size(&[a(10), a(20)], 1000), Ok(200));
-        let e = check_grid_size(&[a(1_000_000), a(1_000_000)], MAX_GRID_POINTS).unwrap_err();
+        assert_eq!(check_grid_size(&[a(10), a(20)], 1000).unwrap(), 200);
+        let e = check_grid_size(&[a(1_000_000), a(1_000_000)], MAX_GRID_POINTS)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("1000000000000 points"), "{e}");
-        let e = check_grid_size(&[a(usize::MAX), a(3)], MAX_GRID_POINTS).unwrap_err();
+        let e = check_grid_size(&[a(usize::MAX), a(3)], MAX_GRID_POINTS)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("more than 2^64"), "{e}");
     }
 
     #[test]
     fn sizes() {
-        assert_eq!(parse_size("10G"), Ok(10_000_000_000));
-        assert_eq!(parse_size("512"), Ok(512));
+        assert_eq!(parse_size("10G").unwrap(), 10_000_000_000);
+        assert_eq!(parse_size("512").unwrap(), 512);
         assert!(parse_size("-1").is_err() && parse_size("x").is_err());
     }
 }

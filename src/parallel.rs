@@ -43,13 +43,13 @@ pub fn threads(jobs: Option<usize>) -> usize {
 pub fn with_jobs<T: Send>(
     jobs: Option<usize>,
     work: impl FnOnce() -> T + Send,
-) -> anyhow::Result<T> {
+) -> crate::Result<T> {
     #[cfg(feature = "parallel")]
     {
-        use anyhow::Context;
+        use crate::error::Context;
         Ok(match jobs {
             Some(n) => rayon::ThreadPoolBuilder::new()
-                .num_threads(crate::limits::check_jobs(n.max(1)).map_err(anyhow::Error::msg)?)
+                .num_threads(crate::limits::check_jobs(n.max(1))?)
                 .build()
                 .context("cannot start the worker threads")?
                 .install(work),

@@ -44,19 +44,19 @@ pub struct StepEvent<'a> {
 /// Receives every accepted step (e.g. a progress bar) and, if it asks for them, samples at a
 /// fixed simulated interval interpolated from the solver's dense output (e.g. the MCAP recorder).
 pub trait StepObserver {
-    fn step(&mut self, event: &StepEvent) -> Result<(), String>;
+    fn step(&mut self, event: &StepEvent) -> crate::Result<()>;
     /// Interval between samples \[s\]; None for no samples.
     fn sample_interval(&self) -> Option<f64> {
         None
     }
     /// A sample at t = k * interval (k = 0, 1, ...), interpolated between accepted steps.
-    fn sample(&mut self, _event: &StepEvent) -> Result<(), String> {
+    fn sample(&mut self, _event: &StepEvent) -> crate::Result<()> {
         Ok(())
     }
 }
 
-impl<F: FnMut(&StepEvent) -> Result<(), String>> StepObserver for F {
-    fn step(&mut self, event: &StepEvent) -> Result<(), String> {
+impl<F: FnMut(&StepEvent) -> crate::Result<()>> StepObserver for F {
+    fn step(&mut self, event: &StepEvent) -> crate::Result<()> {
         self(event)
     }
 }
@@ -529,12 +529,10 @@ fn integrate<'a, S: OdeSolverMethod<'a, CrawlerEquations>>(
             finished_cycle: None,
             last_cycle: tracker.cycles.last(),
         };
-        observer
-            .sample(&event)
-            .map_err(|message| SimError::Observer {
-                t_min: ts / 60.0,
-                message,
-            })
+        observer.sample(&event).map_err(|e| SimError::Observer {
+            t_min: ts / 60.0,
+            message: e.to_string(),
+        })
     };
     if let Some(dt) = sample_dt {
         eqn.solve_sample(&y, 0.0, &mut sample_solve)
@@ -668,12 +666,10 @@ fn integrate<'a, S: OdeSolverMethod<'a, CrawlerEquations>>(
                     },
                     last_cycle: tracker.cycles.last(),
                 };
-                observer
-                    .step(&event)
-                    .map_err(|message| SimError::Observer {
-                        t_min: t / 60.0,
-                        message,
-                    })?;
+                observer.step(&event).map_err(|e| SimError::Observer {
+                    t_min: t / 60.0,
+                    message: e.to_string(),
+                })?;
                 Ok(if settled_stop {
                     Flow::Finish
                 } else {

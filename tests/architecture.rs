@@ -1,6 +1,7 @@
 //! The library/CLI split, checked on the source: no module of the library (everything under
 //! src/ except src/main.rs and src/cli/) prints to stdout or stderr or uses the CLI's crates
-//! (clap, indicatif, ctrlc). Printing, argument parsing, progress bars and exit codes belong to
+//! (clap, indicatif, ctrlc), nor anyhow (the library returns `gelcrawl::Error`, docs/layout.md
+//! "Errors"; anyhow is no dependency of the library's package). Printing, argument parsing, progress bars and exit codes belong to
 //! the CLI; the library returns data and reports progress through observer traits.
 //!
 //! The rule read from the source: comments (`//`, `/* */`) and string literals are blanked out
@@ -11,7 +12,7 @@
 use std::path::{Path, PathBuf};
 
 const FORBIDDEN_MACROS: [&str; 5] = ["println", "eprintln", "print", "eprint", "dbg"];
-const FORBIDDEN_CRATES: [&str; 3] = ["clap", "indicatif", "ctrlc"];
+const FORBIDDEN_CRATES: [&str; 4] = ["clap", "indicatif", "ctrlc", "anyhow"];
 
 fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
     for entry in std::fs::read_dir(dir).unwrap() {
@@ -245,6 +246,8 @@ fn the_check_finds_what_it_looks_for() {
         "#[derive(clap::Args)] struct A;",
         "fn f() { let b = indicatif::ProgressBar::new(1); }",
         "fn f() { ctrlc::set_handler(|| ()); }",
+        "fn f() -> anyhow::Result<()> { Ok(()) }",
+        "use anyhow::Context;",
         "#[cfg(test)] mod t {}\nfn f() { println!(\"after the test module\"); }",
     ];
     for code in caught {
@@ -268,4 +271,18 @@ fn the_check_finds_what_it_looks_for() {
         let v = violations(Path::new("x.rs"), code);
         assert!(v.is_empty(), "wrongly caught in {code}: {v:?}");
     }
+}
+
+/// anyhow is not a dependency of the library's package (the CLI needs none either: it maps
+/// `gelcrawl::Error` by its kind).
+#[test]
+fn anyhow_is_no_dependency_of_the_library() {
+    let manifest =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/Cargo.toml")).unwrap();
+    let deps: Vec<&str> = manifest
+        .lines()
+        .filter(|l| !l.trim_start().starts_with('#'))
+        .filter(|l| l.split(['=', ' ']).next() == Some("anyhow"))
+        .collect();
+    assert!(deps.is_empty(), "anyhow in Cargo.toml: {deps:?}");
 }

@@ -123,7 +123,8 @@ fn bad_grids_are_reported_with_the_offending_text() {
 
 #[test]
 fn a_stopped_comparison_returns_the_points_that_finished() {
-    use gelcrawl::compare::{CompareInterrupted, run_comparison_until};
+    use gelcrawl::compare::run_comparison_until;
+    use gelcrawl::error::Interruption;
     use std::sync::atomic::{AtomicUsize, Ordering};
     // one thread, so the points run in grid order: the 2-cycle point (~400 solver steps, each
     // polling `stop` once) finishes before the 20 000th poll, the 1000-cycle one does not
@@ -133,7 +134,9 @@ fn a_stopped_comparison_returns_the_points_that_finished() {
     let polls = AtomicUsize::new(0);
     let stop = || polls.fetch_add(1, Ordering::Relaxed) >= 20_000;
     let err = run_comparison_until(&opts, &stop).unwrap_err();
-    let stopped = err.downcast_ref::<CompareInterrupted>().unwrap();
+    let Some(Interruption::Compare(stopped)) = err.interruption() else {
+        panic!("not a comparison's interruption: {err}")
+    };
     assert_eq!(stopped.points, 2);
     assert_eq!(err.to_string(), "interrupted: 1 of 2 grid points finished");
     // the finished row is the one an uninterrupted comparison computes, to the bit
@@ -142,6 +145,8 @@ fn a_stopped_comparison_returns_the_points_that_finished() {
     assert!(stopped.finished.points[0].dynamic_step_m.is_some());
     // a stop raised from the start finishes nothing
     let none = run_comparison_until(&opts, &|| true).unwrap_err();
-    let none = none.downcast_ref::<CompareInterrupted>().unwrap();
+    let Some(Interruption::Compare(none)) = none.interruption() else {
+        panic!("not a comparison's interruption: {none}")
+    };
     assert!(none.finished.points.is_empty());
 }

@@ -112,7 +112,7 @@ fn above_capacity_a_single_element_slides_at_the_force_balance_speed() {
 }
 
 fn run_checked(s: &Scenario, mut each: impl FnMut(&StepEvent)) -> RunResult {
-    let mut obs = |e: &StepEvent| -> Result<(), String> {
+    let mut obs = |e: &StepEvent| -> gelcrawl::Result<()> {
         each(e);
         Ok(())
     };

@@ -1,6 +1,8 @@
 //! The exit-code table of the README ("Exit status"), each code through a real command in a
-//! temporary directory: 0 success, 1 a simulation failure and an I/O failure, 2 bad input and
-//! a refused output, 130 interrupted (SIGINT and SIGTERM), and a closed stdout.
+//! temporary directory: 0 success, 1 a simulation failure (a run's and a comparison's points:
+//! `gelcrawl::Error::Simulation`) and an I/O failure (a full stdout and a full disk:
+//! `Error::Io`), 2 bad input (a scenario, a sweep file: `Error::Input`) and a refused output,
+//! 130 interrupted (SIGINT and SIGTERM: `Error::Interrupted`), and a closed stdout.
 
 mod common;
 use common::*;
@@ -38,6 +40,21 @@ fn every_exit_code_of_the_table() {
     );
     assert_eq!(c, Some(1), "{e}");
     assert!(e.contains("reached the budget"), "{e}");
+    // 1: a library driver's simulations failed (Error::Simulation: the comparison's point)
+    let (c, e) = code(
+        d,
+        &[
+            "compare",
+            "--axis",
+            "geometry.confinement=0.67",
+            "--set",
+            "numerics.max_steps=100",
+            "--set",
+            "schedule.cycles=2",
+        ],
+    );
+    assert_eq!(c, Some(1), "{e}");
+    assert!(e.contains("1 of 1 grid points failed"), "{e}");
     // 1: an I/O failure writing an output (a full stdout)
     let o = Command::new("sh")
         .arg("-c")
@@ -56,6 +73,15 @@ fn every_exit_code_of_the_table() {
     let (c, e) = code(d, &["check", "--set", "friction.s_over_w=2"]);
     assert_eq!(c, Some(2), "{e}");
     assert!(e.contains("friction.s_over_w"), "{e}");
+    // 2: bad input to a library driver (Error::Input): a sweep file that does not exist, one
+    // that is not TOML
+    let (c, e) = code(d, &["sweep", "none.toml"]);
+    assert_eq!(c, Some(2), "{e}");
+    assert!(e.contains("cannot read sweep file none.toml"), "{e}");
+    std::fs::write(d.join("bad.sweep.toml"), "[[axis]\n").unwrap();
+    let (c, e) = code(d, &["sweep", "bad.sweep.toml"]);
+    assert_eq!(c, Some(2), "{e}");
+    assert!(e.contains("in sweep file bad.sweep.toml"), "{e}");
     // 2: a refused output (the scenario file itself)
     std::fs::write(d.join("s.toml"), "name = \"s\"\n").unwrap();
     let (c, e) = code(d, &["run", "-q", "s.toml", "-o", "s.toml"]);

@@ -12,7 +12,7 @@ fn scenario(overrides: &[&str]) -> Scenario {
 }
 
 fn run(s: &Scenario) -> RunResult {
-    let mut quiet = |_: &StepEvent| -> Result<(), String> { Ok(()) };
+    let mut quiet = |_: &StepEvent| -> gelcrawl::Result<()> { Ok(()) };
     simulate::run(s, &mut quiet, &|| false).expect("the run succeeds")
 }
 

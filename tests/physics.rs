@@ -11,7 +11,7 @@ fn scenario(overrides: &[&str]) -> Scenario {
 }
 
 fn simulate(s: &Scenario) -> RunResult {
-    let mut obs = |_: &StepEvent| -> Result<(), String> { Ok(()) };
+    let mut obs = |_: &StepEvent| -> gelcrawl::Result<()> { Ok(()) };
     run(s, &mut obs, &|| false).expect("run succeeds")
 }
 
@@ -38,7 +38,7 @@ fn frictionless_gel_relaxes_uniformly_like_a_single_slice() {
     let crawler = Crawler::new(&s);
     let geom: Confined = *crawler.geom();
     let mut samples: Vec<(f64, f64, f64, f64)> = Vec::new(); // t, mean lambda, spread, centre
-    let mut obs = |e: &StepEvent| -> Result<(), String> {
+    let mut obs = |e: &StepEvent| -> gelcrawl::Result<()> {
         let l = e.snapshot.lambda;
         let mean = l.iter().sum::<f64>() / l.len() as f64;
         let spread = l.iter().fold(0.0f64, |m, x| m.max((x - mean).abs()));
@@ -130,7 +130,7 @@ fn force_balance_and_polymer_conservation() {
     let geom = *crawler.geom();
     let reference = geom.polymer_per_length(1.0) * geom.reference_length;
     let mut worst_polymer: f64 = 0.0;
-    let mut obs = |e: &StepEvent| -> Result<(), String> {
+    let mut obs = |e: &StepEvent| -> gelcrawl::Result<()> {
         let total: f64 = e
             .snapshot
             .lambda

@@ -155,7 +155,7 @@ fn run_figures_show_the_simulated_run() {
         .map(String::from)
         .to_vec();
     let s = load_scenario(DEFAULT_SCENARIO_TOML, DEFAULT_SCENARIO_NAME, &overrides).unwrap();
-    let mut obs = |_: &gelcrawl::simulate::StepEvent| -> Result<(), String> { Ok(()) };
+    let mut obs = |_: &gelcrawl::simulate::StepEvent| -> gelcrawl::Result<()> { Ok(()) };
     let r = gelcrawl::simulate::run(&s, &mut obs, &|| false).unwrap();
     let t = Csv::read(&out.join("trajectory.csv"));
     assert_eq!(

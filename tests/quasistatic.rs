@@ -162,7 +162,7 @@ fn slow_stroke(c: f64, s_over_w: f64) -> SlowStroke {
     ]);
     let t_cold = 2400.0;
     let mut captured: Option<(Vec<f64>, f64)> = None;
-    let mut obs = |e: &StepEvent| -> Result<(), String> {
+    let mut obs = |e: &StepEvent| -> gelcrawl::Result<()> {
         // the end of the first cold phase is a schedule breakpoint: a step ends exactly there
         if captured.is_none() && (e.snapshot.t - t_cold).abs() < 1e-9 * t_cold {
             let strain = e.snapshot.lambda.iter().map(|l| l - 1.0).collect();

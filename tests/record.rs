@@ -22,7 +22,7 @@ fn config() -> RecordConfig {
     }
 }
 
-fn no_progress() -> impl FnMut(&StepEvent) -> Result<(), String> {
+fn no_progress() -> impl FnMut(&StepEvent) -> gelcrawl::Result<()> {
     |_e: &StepEvent| Ok(())
 }
 
@@ -634,7 +634,7 @@ fn an_interrupted_recording_leaves_no_file_and_keeps_an_existing_one() {
     // an observer failure is also a failed recording
     let mut failing = |e: &StepEvent| {
         if e.snapshot.t > 600.0 {
-            Err("boom".to_string())
+            Err(gelcrawl::Error::failed("boom"))
         } else {
             Ok(())
         }
@@ -649,9 +649,11 @@ fn inspect_rejects_a_file_that_is_not_a_recording() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("junk.mcap");
     std::fs::write(&path, b"not an mcap file").unwrap();
-    let err = inspect_file(&path).unwrap_err();
+    let err = inspect_file(&path).unwrap_err().to_string();
     assert!(err.contains("junk.mcap"), "{err}");
-    let err = inspect_file(&dir.path().join("none.mcap")).unwrap_err();
+    let err = inspect_file(&dir.path().join("none.mcap"))
+        .unwrap_err()
+        .to_string();
     assert!(err.contains("none.mcap"), "{err}");
     // a truncated recording is refused too
     let r = recorded();

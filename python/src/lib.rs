@@ -10,6 +10,7 @@
 //! The pure-Python layer (python/gelcrawl/__init__.py) wraps these functions in the public
 //! API (DataFrames, progress bars); see python/gelcrawl/_gelcrawl.pyi for the signatures.
 
+use gelcrawl::error::Interruption;
 use gelcrawl::record::messages::{ProfileMessage, RecordKind};
 use gelcrawl::scenario::{self, ScenarioError};
 use gelcrawl::simulate::{self, SimError, StepEvent, StepObserver};
@@ -37,29 +38,35 @@ fn value_error(e: impl std::fmt::Display) -> PyErr {
     PyValueError::new_err(e.to_string())
 }
 
-/// The exception of a library error chain: SolverError when a simulation failed (a sweep's or
-/// comparison's points), else ValueError (bad input), as the CLI's exit codes 1 and 2.
-fn anyhow_error(e: &anyhow::Error) -> PyErr {
-    let message = format!("{e:#}");
-    let solver = e.chain().any(|c| {
-        c.downcast_ref::<SimError>().is_some()
-            || c.downcast_ref::<gelcrawl::compare::PointsFailed>()
-                .is_some()
-            || c.downcast_ref::<gelcrawl::optimize::GridFailed>().is_some()
-    });
-    if e.chain()
-        .any(|c| c.downcast_ref::<gelcrawl::sweep::Interrupted>().is_some())
-    {
-        PyKeyboardInterrupt::new_err(message)
-    } else if solver {
-        SolverError::new_err(message)
-    } else {
-        PyValueError::new_err(message)
+/// The Python exception of a library error, from its variant, as the CLI's exit codes: bad
+/// input ValueError (2), a failed simulation SolverError (1; a run's with where it failed,
+/// [`sim_error`]), an I/O failure OSError (1), an interruption KeyboardInterrupt (130; a
+/// comparison's with `partial_json`, the document of the points that finished). The one place
+/// library errors become exceptions.
+fn py_error(py: Python<'_>, e: &gelcrawl::Error) -> PyErr {
+    use gelcrawl::error::{Error, SimulationError};
+    let message = e.to_string();
+    match e.root() {
+        Error::Input(_) => PyValueError::new_err(message),
+        Error::Simulation(SimulationError::Run(s)) => sim_error(py, s, message),
+        Error::Simulation(_) => SolverError::new_err(message),
+        Error::Io { .. } => PyOSError::new_err(message),
+        Error::Interrupted(i) => {
+            let err = PyKeyboardInterrupt::new_err(message);
+            if let Interruption::Compare(c) = i
+                && let Ok(json) = to_json(&*c.finished)
+            {
+                let _ = err.value(py).setattr("partial_json", json);
+            }
+            err
+        }
+        Error::Context { .. } => unreachable!("root() is not a context"),
     }
 }
 
-/// The SolverError (or KeyboardInterrupt, RuntimeError) of a failed run.
-fn sim_error(py: Python<'_>, e: &SimError) -> PyErr {
+/// The SolverError (or KeyboardInterrupt, OSError) of a failed run, with `message` (the
+/// error's, with any context).
+fn sim_error(py: Python<'_>, e: &SimError, message: String) -> PyErr {
     match e {
         SimError::Solver {
             method,
@@ -69,7 +76,7 @@ fn sim_error(py: Python<'_>, e: &SimError) -> PyErr {
             reason,
             hint,
         } => {
-            let err = SolverError::new_err(e.to_string());
+            let err = SolverError::new_err(message);
             let v = err.value(py);
             let _ = v.setattr("t_min", *t_min);
             let _ = v.setattr("t_s", *t_min * 60.0);
@@ -80,8 +87,8 @@ fn sim_error(py: Python<'_>, e: &SimError) -> PyErr {
             let _ = v.setattr("hint", hint.as_str());
             err
         }
-        SimError::Interrupted { .. } => PyKeyboardInterrupt::new_err(e.to_string()),
-        SimError::Observer { .. } => PyOSError::new_err(e.to_string()),
+        SimError::Interrupted { .. } => PyKeyboardInterrupt::new_err(message),
+        SimError::Observer { .. } => PyOSError::new_err(message),
     }
 }
 
@@ -417,7 +424,7 @@ struct Collector {
 }
 
 impl StepObserver for Collector {
-    fn step(&mut self, e: &StepEvent) -> Result<(), String> {
+    fn step(&mut self, e: &StepEvent) -> gelcrawl::Result<()> {
         self.progress.tick(e.snapshot.t, false);
         // a sample exactly at a cycle end belongs to the cycle that ends there, as the
         // recording labels it (record::Recorder::flush): its phase and cycle are the
@@ -436,7 +443,7 @@ impl StepObserver for Collector {
     fn sample_interval(&self) -> Option<f64> {
         self.samples.as_ref().map(|_| self.interval)
     }
-    fn sample(&mut self, e: &StepEvent) -> Result<(), String> {
+    fn sample(&mut self, e: &StepEvent) -> gelcrawl::Result<()> {
         if let Some(s) = &mut self.samples {
             s.sample(e);
         }
@@ -468,11 +475,10 @@ fn _run<'py>(
         let stop = || stop.get();
         let (result, vtk_stats) = match &vtk {
             Some(dir) => {
-                let mut series = gelcrawl::record::vtk::VtkSeries::new(s, dir, &mut collector)
-                    .map_err(Failure::Input)?;
+                let mut series = gelcrawl::record::vtk::VtkSeries::new(s, dir, &mut collector)?;
                 let result = simulate::run_physics(s, &physics, &mut series, &stop);
                 let stats = match &result {
-                    Ok(_) => Some(series.finish().map_err(Failure::Output)?),
+                    Ok(_) => Some(series.finish()?),
                     Err(_) => None,
                 };
                 (result, stats)
@@ -483,17 +489,16 @@ fn _run<'py>(
             ),
         };
         collector.progress.tick(s.duration(), true);
-        Ok::<_, Failure>((result, vtk_stats))
+        Ok::<_, gelcrawl::Error>((result, vtk_stats))
     });
     let (result, vtk_stats) = match outcome {
         Ok(x) => x,
-        Err(Failure::Input(m)) => return Err(PyValueError::new_err(m)),
-        Err(Failure::Output(m)) => return Err(PyOSError::new_err(m)),
+        Err(e) => return Err(py_error(py, &e)),
     };
     if let Some(e) = collector.progress.error.take() {
         return Err(e);
     }
-    let r = result.map_err(|e| sim_error(py, &e))?;
+    let r = result.map_err(|e| py_error(py, &e.into()))?;
     let json = to_json(&r)?;
     let d = PyDict::new(py);
     d.set_item("summary", json_loads(py, &json)?)?;
@@ -513,11 +518,6 @@ fn _run<'py>(
         None => d.set_item("vtk", py.None())?,
     }
     Ok(d)
-}
-
-enum Failure {
-    Input(String),
-    Output(String),
 }
 
 /// A stop flag shared between the observer (which raises it) and the solver's poll.
@@ -541,8 +541,8 @@ fn _read_recording(py: Python<'_>, path: PathBuf) -> PyResult<Bound<'_, PyDict>>
     use gelcrawl::record::{inspect, read};
     let rec = py
         .detach(|| read::read_file(&path, read::ReadOptions { profiles: true }))
-        .map_err(value_error)?;
-    let ins = inspect::inspect_recording(&rec).map_err(value_error)?;
+        .map_err(|e| py_error(py, &e))?;
+    let ins = inspect::inspect_recording(&rec).map_err(|e| py_error(py, &e))?;
     let sample_states: Vec<_> = rec
         .states
         .iter()
@@ -661,15 +661,13 @@ fn _sweep(
         return Err(e);
     }
     if let Some(e) = interrupt {
+        // the sweep's own message (what is recorded, how to resume) when it stopped
         return Err(match &result {
-            Err(r) => match r.downcast_ref::<gelcrawl::sweep::Interrupted>() {
-                Some(i) => PyKeyboardInterrupt::new_err(i.to_string()),
-                None => e,
-            },
-            Ok(_) => e,
+            Err(r) if matches!(r.interruption(), Some(Interruption::Sweep(_))) => py_error(py, r),
+            _ => e,
         });
     }
-    let summary = result.map_err(|e| anyhow_error(&e))?;
+    let summary = result.map_err(|e| py_error(py, &e))?;
     let failed = gelcrawl::sweep::points_failed(&summary).map(|f| f.to_string());
     Ok((to_json(&summary)?, failed))
 }
@@ -704,25 +702,18 @@ fn _compare(
         gelcrawl::compare::run_comparison_until(&opts, stop)
     });
     if let Some(err) = interrupt {
-        let stopped = result
-            .as_ref()
-            .err()
-            .and_then(|e| e.downcast_ref::<gelcrawl::compare::CompareInterrupted>());
-        // the points that finished: all of them when the interrupt came as the last one ended
-        let (err, finished) = match (stopped, &result) {
-            (Some(i), _) => (
-                PyKeyboardInterrupt::new_err(i.to_string()),
-                Some(&*i.finished),
-            ),
-            (None, Ok(cmp)) => (err, Some(cmp)),
-            (None, Err(_)) => (err, None),
-        };
-        if let Some(cmp) = finished {
-            err.value(py).setattr("partial_json", to_json(cmp)?)?;
-        }
-        return Err(err);
+        return Err(match &result {
+            // the points that finished, as `partial_json` (py_error)
+            Err(e) if matches!(e.interruption(), Some(Interruption::Compare(_))) => py_error(py, e),
+            // every point finished as the interrupt came
+            Ok(cmp) => {
+                err.value(py).setattr("partial_json", to_json(cmp)?)?;
+                err
+            }
+            Err(_) => err,
+        });
     }
-    let cmp = result.map_err(|e| anyhow_error(&e))?;
+    let cmp = result.map_err(|e| py_error(py, &e))?;
     let failed = gelcrawl::compare::points_failed(&cmp).map(|f| f.to_string());
     Ok((to_json(&cmp)?, failed))
 }
@@ -733,7 +724,7 @@ fn _compare(
 #[pyfunction]
 fn _periodic(py: Python<'_>, scenario: &PyScenario) -> PyResult<String> {
     let s = &scenario.scenario;
-    gelcrawl::limits::check_periodic(s).map_err(PyValueError::new_err)?;
+    gelcrawl::limits::check_periodic(s).map_err(|e| py_error(py, &e))?;
     let outcome = py.detach(|| {
         // Ctrl-C: the signal is looked at every PROGRESS_EVERY of wall time, as in _run
         let last = std::cell::Cell::new(Instant::now());
@@ -758,7 +749,7 @@ fn _periodic(py: Python<'_>, scenario: &PyScenario) -> PyResult<String> {
     });
     match outcome {
         (_, Some(e)) => Err(e),
-        (Err(e), None) => Err(sim_error(py, &e)),
+        (Err(e), None) => Err(py_error(py, &e.into())),
         (Ok(r), None) => to_json(&r),
     }
 }
@@ -822,15 +813,15 @@ fn _fit(
     check_gradient: bool,
     jobs: Option<usize>,
 ) -> PyResult<String> {
-    let cal = gelcrawl::fit::Calibration::from_file(&file, &overrides)
-        .map_err(|e| value_error(format!("{e:#}")))?;
+    let cal =
+        gelcrawl::fit::Calibration::from_file(&file, &overrides).map_err(|e| py_error(py, &e))?;
     let r = interruptible(py, |stop| {
         gelcrawl::parallel::with_jobs(jobs, || {
             gelcrawl::fit::fit_report(&cal, check_gradient, stop)
         })
     })?
-    .map_err(|e| value_error(format!("{e:#}")))?
-    .map_err(|e| anyhow_error(&e))?;
+    .map_err(|e| py_error(py, &e))?
+    .map_err(|e| py_error(py, &e))?;
     to_json(&r)
 }
 
@@ -869,7 +860,7 @@ fn _optimize(
     };
     let overrides = scenario.overrides.clone();
     let variables = gelcrawl::optimize::parse_variables(&base, &overrides, &vary)
-        .map_err(|e| value_error(format!("{e:#}")))?;
+        .map_err(|e| py_error(py, &e))?;
     let r = interruptible(py, |stop| {
         let opts = OptimizeOptions {
             base,
@@ -884,8 +875,8 @@ fn _optimize(
         };
         gelcrawl::parallel::with_jobs(jobs, || gelcrawl::optimize::optimize(&opts))
     })?
-    .map_err(|e| value_error(format!("{e:#}")))?
-    .map_err(|e| anyhow_error(&e))?;
+    .map_err(|e| py_error(py, &e))?
+    .map_err(|e| py_error(py, &e))?;
     to_json(&r)
 }
 

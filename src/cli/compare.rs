@@ -2,9 +2,7 @@
 
 use super::{Failure, Stopper, TimeLimit, emit_json_or};
 use clap::Args;
-use gelcrawl::compare::{
-    CompareInterrupted, CompareOptions, output, points_failed, run_comparison_until,
-};
+use gelcrawl::compare::{CompareOptions, output, points_failed, run_comparison_until};
 use std::path::PathBuf;
 
 /// Arguments of `gelcrawl compare`.
@@ -67,8 +65,7 @@ pub(super) fn compare(args: &CompareArgs) -> Result<(), Failure> {
     // is written or printed for a stopped comparison
     let stopper = Stopper::new(args.time);
     let stop = || stopper.stop();
-    let cmp = run_comparison_until(&options, &stop)
-        .map_err(|e| stopper.failure_of::<CompareInterrupted>(e))?;
+    let cmp = run_comparison_until(&options, &stop).map_err(|e| stopper.failure_of(e))?;
     if let Some(path) = &args.csv {
         gelcrawl::atomic::write_file(path, output::csv(&cmp).as_bytes())?;
     }

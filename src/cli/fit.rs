@@ -35,27 +35,8 @@ pub(super) struct FitArgs {
     time: TimeLimit,
 }
 
-/// Exit 130 when interrupted, 1 when a simulation failed, 2 for bad input.
-pub(super) fn code_of(e: &anyhow::Error) -> Failure {
-    let sim = e.chain().any(|c| {
-        c.downcast_ref::<gelcrawl::simulate::SimError>().is_some()
-            || c.downcast_ref::<gelcrawl::optimize::GridFailed>().is_some()
-    });
-    Failure {
-        code: if fit::interrupted(e) {
-            130
-        } else if sim {
-            1
-        } else {
-            2
-        },
-        message: format!("{e:#}"),
-    }
-}
-
 pub(super) fn fit(args: &FitArgs) -> Result<(), Failure> {
-    let cal = Calibration::from_file(&args.file, &args.overrides)
-        .map_err(|e| Failure::input(format!("{e:#}")))?;
+    let cal = Calibration::from_file(&args.file, &args.overrides).map_err(Failure::from)?;
     // every file read: the calibration, its base scenario and its trajectories
     let mut inputs = vec![("the calibration file", args.file.as_path())];
     if let Some(b) = &cal.base.path {
@@ -75,14 +56,12 @@ pub(super) fn fit(args: &FitArgs) -> Result<(), Failure> {
     let report_doc = gelcrawl::parallel::with_jobs(args.jobs, || {
         fit::fit_report(&cal, args.check_gradient, &stop)
     })
-    .map_err(|e| Failure::input(format!("{e:#}")))?
-    .map_err(|e| stopper.failure(code_of(&e)))?;
+    .map_err(Failure::from)?
+    .map_err(|e| stopper.failure_of(e))?;
     let result = &report_doc.fit;
     let theta: Vec<f64> = result.parameters.iter().map(|p| p.estimate).collect();
     if let Some(out) = &args.output {
-        let s = cal
-            .scenario_at(&theta)
-            .map_err(|e| Failure::input(format!("{e:#}")))?;
+        let s = cal.scenario_at(&theta).map_err(Failure::from)?;
         let text = format!(
             "# fitted by `gelcrawl fit {}` ({}): {}\n{}",
             args.file.display(),

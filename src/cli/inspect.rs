@@ -12,6 +12,6 @@ pub(super) struct InspectArgs {
 }
 
 pub(super) fn inspect(args: &InspectArgs) -> Result<(), Failure> {
-    let i = record::inspect::inspect_file(&args.file).map_err(Failure::input)?;
+    let i = record::inspect::inspect_file(&args.file)?;
     emit(&record::inspect::report(&args.file, &i))
 }

@@ -28,9 +28,9 @@ mod scenario;
 mod sweep;
 
 use clap::{Args, Parser, Subcommand};
-use gelcrawl::atomic::{FileError, FileErrorKind};
+use gelcrawl::ErrorKind;
+use gelcrawl::atomic::FileError;
 use gelcrawl::scenario::{Loaded, ScenarioError};
-use gelcrawl::simulate::SimError;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::Arc;
@@ -132,11 +132,15 @@ impl Failure {
     }
 }
 
-impl From<ScenarioError> for Failure {
-    fn from(e: ScenarioError) -> Self {
-        let code = match &e {
-            ScenarioError::Io { source, .. } if gelcrawl::atomic::is_interruption(source) => 130,
-            _ => 2,
+/// The exit code of a library error, from its kind: 2 bad input (a refused output included),
+/// 1 a failed simulation or I/O (a full disk), 130 interrupted (README "Exit status"). The one
+/// place exit codes come from; the message is the error's whole chain.
+impl From<gelcrawl::Error> for Failure {
+    fn from(e: gelcrawl::Error) -> Self {
+        let code = match e.kind() {
+            ErrorKind::Input => 2,
+            ErrorKind::Simulation | ErrorKind::Io => 1,
+            ErrorKind::Interrupted => 130,
         };
         Failure {
             code,
@@ -145,52 +149,21 @@ impl From<ScenarioError> for Failure {
     }
 }
 
-/// The exit code of a file error: 2 refused, 1 an I/O failure, 130 interrupted.
-fn file_code(kind: FileErrorKind) -> u8 {
-    match kind {
-        FileErrorKind::Refused => 2,
-        FileErrorKind::Io => 1,
-        FileErrorKind::Interrupted => 130,
+impl From<ScenarioError> for Failure {
+    fn from(e: ScenarioError) -> Self {
+        gelcrawl::Error::from(e).into()
     }
 }
 
 impl From<FileError> for Failure {
     fn from(e: FileError) -> Self {
-        Failure {
-            code: file_code(e.kind),
-            message: e.message,
-        }
+        gelcrawl::Error::from(e).into()
     }
 }
 
-/// Exit code of a library error: 130 when interrupted waiting for a FIFO, 1 when a simulation
-/// failed or an output could not be written ([`FileError`]), 2 for bad input (refused outputs
-/// included).
-fn failure(e: anyhow::Error) -> Failure {
-    let mut code = 2;
-    for c in e.chain() {
-        if let Some(f) = c.downcast_ref::<FileError>() {
-            code = file_code(f.kind);
-            break;
-        }
-        if c.downcast_ref::<std::io::Error>()
-            .is_some_and(gelcrawl::atomic::is_interruption)
-        {
-            code = 130;
-            break;
-        }
-        if c.downcast_ref::<SimError>().is_some()
-            || c.downcast_ref::<gelcrawl::compare::PointsFailed>()
-                .is_some()
-        {
-            code = 1;
-            break;
-        }
-    }
-    Failure {
-        code,
-        message: format!("{e:#}"),
-    }
+/// [`Failure`] of a library error, for `map_err`.
+fn failure(e: gelcrawl::Error) -> Failure {
+    e.into()
 }
 
 /// Writes to stdout: the one path every report takes. A closed pipe (e.g. `gelcrawl run |
@@ -333,21 +306,10 @@ impl Stopper {
         }
     }
 
-    /// The failure of a library call that ends with the error type `I` when stopped: exit 130
-    /// (or the `--max-time` failure, [`Stopper::failure`]) for `I`, else by its chain
-    /// ([`failure`]).
-    fn failure_of<I>(&self, e: anyhow::Error) -> Failure
-    where
-        I: std::fmt::Display + std::fmt::Debug + Send + Sync + 'static,
-    {
-        if e.is::<I>() {
-            self.failure(Failure {
-                code: 130,
-                message: format!("{e:#}"),
-            })
-        } else {
-            failure(e)
-        }
+    /// The failure of a stopped library call: exit 130 when interrupted (or the `--max-time`
+    /// failure, [`Stopper::failure`]), else by its kind ([`failure`]).
+    fn failure_of(&self, e: gelcrawl::Error) -> Failure {
+        self.failure(e.into())
     }
 
     /// A failure of the stopped command: unchanged (exit 130) after Ctrl-C; after the deadline,

@@ -55,8 +55,8 @@ pub(super) fn optimize(args: &OptimizeArgs) -> Result<(), Failure> {
     let loaded = super::load(&args.scenario)?;
     let source: ScenarioSource = loaded.source;
     let overrides = args.scenario.overrides.clone();
-    let variables = optimize::parse_variables(&source, &overrides, &args.vary)
-        .map_err(|e| Failure::input(format!("{e:#}")))?;
+    let variables =
+        optimize::parse_variables(&source, &overrides, &args.vary).map_err(Failure::from)?;
     if let Some(out) = &args.output
         && let Some(input) = &args.scenario.file
     {
@@ -81,8 +81,8 @@ pub(super) fn optimize(args: &OptimizeArgs) -> Result<(), Failure> {
         stop: &stop,
     };
     let r = gelcrawl::parallel::with_jobs(args.jobs, || optimize::optimize(&opts))
-        .map_err(|e| Failure::input(format!("{e:#}")))?
-        .map_err(|e| stopper.failure(super::fit::code_of(&e)))?;
+        .map_err(Failure::from)?
+        .map_err(|e| stopper.failure_of(e))?;
     if let Some(out) = &args.output {
         let mut ov = opts.overrides.clone();
         for (v, x) in r.variables.iter().zip(&r.optimum) {

@@ -119,18 +119,10 @@ pub(super) fn run(args: &RunArgs) -> Result<(), Failure> {
         s.output.time_scale = x;
     }
     if args.periodic {
-        gelcrawl::limits::check_periodic(&s).map_err(Failure::input)?;
+        gelcrawl::limits::check_periodic(&s)?;
         let opts = gelcrawl::periodic::PeriodicOptions::default();
-        let r = gelcrawl::periodic::solve(&s, &opts, &stop).map_err(|e| {
-            stopper.failure(Failure {
-                code: if matches!(e, SimError::Interrupted { .. }) {
-                    130
-                } else {
-                    1
-                },
-                message: e.to_string(),
-            })
-        })?;
+        let r = gelcrawl::periodic::solve(&s, &opts, &stop)
+            .map_err(|e| stopper.failure(gelcrawl::Error::from(e).into()))?;
         return emit_json_or(args.json, &r, || gelcrawl::report::periodic_report(&s, &r));
     }
     if !args.quiet {
@@ -148,7 +140,7 @@ pub(super) fn run(args: &RunArgs) -> Result<(), Failure> {
     let lines = !args.quiet && progress.is_none();
     let started = Instant::now();
     let mut last_line = started;
-    let mut observer = |e: &StepEvent| -> Result<(), String> {
+    let mut observer = |e: &StepEvent| -> gelcrawl::Result<()> {
         if let Some(bar) = &progress {
             bar.set_position((1000.0 * e.snapshot.t / end) as u64);
             bar.set_message(format!("cycle {}/{}", e.cycle + 1, s.schedule.cycles));
@@ -179,7 +171,7 @@ pub(super) fn run(args: &RunArgs) -> Result<(), Failure> {
             files.push(("the scenario file", p.as_path()));
         }
         gelcrawl::atomic::check_output_dir(("the --vtk directory", dir), &files)?;
-        let estimate = gelcrawl::limits::check_vtk(&s, max).map_err(Failure::input)?;
+        let estimate = gelcrawl::limits::check_vtk(&s, max)?;
         note_size("the --vtk series", dir, estimate, args.quiet);
         note_leftovers(dir);
     }
@@ -203,9 +195,10 @@ pub(super) fn run(args: &RunArgs) -> Result<(), Failure> {
     };
     let result = match &args.output {
         None => simulate::run(&s, observer, &stop).map_err(|e| {
+            let message = how_far(&e);
             stopper.failure(Failure {
-                code: if interrupted(&e) { 130 } else { 1 },
-                message: how_far(&e),
+                message,
+                ..gelcrawl::Error::from(e).into()
             })
         }),
         Some(path) => {
@@ -215,8 +208,8 @@ pub(super) fn run(args: &RunArgs) -> Result<(), Failure> {
                     &[("the scenario file", input)],
                 )?;
             }
-            let estimate = gelcrawl::limits::check_recording(&s, max).map_err(Failure::input)?;
-            gelcrawl::limits::check_time_scale(&s).map_err(Failure::input)?;
+            let estimate = gelcrawl::limits::check_recording(&s, max)?;
+            gelcrawl::limits::check_time_scale(&s)?;
             note_size("the recording", path, estimate, args.quiet);
             note_leftovers(path);
             let existed = path.is_file();
@@ -242,17 +235,13 @@ pub(super) fn run(args: &RunArgs) -> Result<(), Failure> {
                     Ok(r)
                 }
                 Err(e) => {
-                    let code = match &e {
-                        RecordError::Run { source, .. } if interrupted(source) => 130,
-                        RecordError::Run { .. } => 1,
-                        RecordError::Output { kind, .. } => super::file_code(*kind),
-                    };
                     let mut message = match &e {
                         RecordError::Run { source, .. } if interrupted(source) => {
                             e.to_string().replace(&source.to_string(), &how_far(source))
                         }
                         _ => e.to_string(),
                     };
+                    let code = Failure::from(gelcrawl::Error::from(e)).code;
                     if existed {
                         message
                             .push_str(&format!(" (the existing {} is unchanged)", path.display()));

@@ -6,9 +6,7 @@ use clap::Args;
 use gelcrawl::compare::grid::describe;
 use gelcrawl::report::printable;
 use gelcrawl::sweep::shard::Shard;
-use gelcrawl::sweep::{
-    self, Check, Interrupted, Summary, SweepObserver, SweepOptions, summary_path,
-};
+use gelcrawl::sweep::{self, Check, Summary, SweepObserver, SweepOptions, summary_path};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
@@ -169,8 +167,8 @@ pub(super) fn sweep(args: &SweepArgs) -> Result<(), Failure> {
     let stopper = Stopper::new(args.time);
     let stop = || stopper.stop();
     let progress = Reporter::new(args.quiet);
-    let summary = sweep::run_sweep(&options, &progress, &stop)
-        .map_err(|e| stopper.failure_of::<Interrupted>(e))?;
+    let summary =
+        sweep::run_sweep(&options, &progress, &stop).map_err(|e| stopper.failure_of(e))?;
     emit_json_or(args.json, &summary, || report(&summary))?;
     // every row is written; failed points make the exit status 1
     match sweep::points_failed(&summary) {

@@ -1,7 +1,7 @@
 //! Grid axes (`--axis KEY=VALUES`) and the scenario of every grid point.
 
+use crate::error::{Context, Result, bail};
 use crate::scenario::{Scenario, ScenarioSource};
-use anyhow::{Context, Result, bail};
 
 /// One axis of the grid: a scenario key and the values it takes (as override texts).
 #[derive(Debug, Clone, PartialEq)]
@@ -256,7 +256,7 @@ pub fn build_points_within(
         .iter()
         .map(|a| (a.key.clone(), a.values.len()))
         .collect();
-    crate::limits::check_grid_size(&sizes, max_points).map_err(anyhow::Error::msg)?;
+    crate::limits::check_grid_size(&sizes, max_points)?;
     let dims: Vec<Dimension> = axes
         .iter()
         .map(|a| {

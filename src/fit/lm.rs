@@ -15,7 +15,7 @@
 //!   it is not rescaled by χ²/dof), from the SVD of J; the condition number of J with its
 //!   columns scaled to unit length, which is independent of the parameters' units.
 
-use anyhow::{Result, bail};
+use crate::error::{Result, bail};
 use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 

@@ -10,9 +10,9 @@ pub mod lm;
 pub mod spec;
 pub mod trajectory;
 
+use crate::error::{Context, Result, input};
 use crate::scenario::Scenario;
-use crate::simulate::{self, SimError};
-use anyhow::{Context, Result, anyhow};
+use crate::simulate::{self};
 use lm::{Differences, LmOptions, Residuals, Stop};
 use nalgebra::DMatrix;
 use serde::Serialize;
@@ -120,7 +120,7 @@ impl<'a> Problem<'a> {
         let c = self.calibration;
         let o = c.overrides_at(i, theta);
         c.base.scenario(&o).map(|(s, _)| s).map_err(|e| {
-            anyhow!(
+            input!(
                 "observation {} ({}) at {}: invalid scenario: {e}",
                 i + 1,
                 c.observations[i].name,
@@ -153,7 +153,7 @@ impl<'a> Problem<'a> {
                 let run = simulate::run(&s, &mut |_: &simulate::StepEvent| Ok(()), &stop)
                     .with_context(context)?;
                 let model = quantity.of(&run).ok_or_else(|| {
-                    anyhow!(
+                    input!(
                         "{}: the run has no {} (too few cycles: schedule.cycles = {})",
                         context(),
                         quantity.name(),
@@ -162,7 +162,7 @@ impl<'a> Problem<'a> {
                 })?;
                 let r = (model - value) / sigma;
                 if !r.is_finite() {
-                    anyhow::bail!(
+                    crate::error::bail!(
                         "{}: the residual (model - value) / sigma = ({} - {}) / {} is not finite",
                         context(),
                         crate::scenario::validate::fmt_num(model),
@@ -181,7 +181,7 @@ impl<'a> Problem<'a> {
                     for (j, x) in sim[k].iter().enumerate() {
                         let rj = (x - ser.values_m[j]) / ser.sigma_m[j];
                         if !rj.is_finite() {
-                            anyhow::bail!(
+                            crate::error::bail!(
                                 "{}: the residual of {} at line {} of {} is not finite ({})",
                                 context(),
                                 ser.point.name(),
@@ -213,7 +213,7 @@ impl Residuals for Problem<'_> {
         }
         for (p, r) in out.iter().enumerate() {
             if let Some(x) = r.iter().find(|x| !x.is_finite()) {
-                anyhow::bail!(
+                crate::error::bail!(
                     "a residual is not finite ({x}) at {}",
                     describe(self.calibration, &points[p])
                 );
@@ -249,14 +249,9 @@ pub fn scales(c: &Calibration) -> Vec<f64> {
         .collect()
 }
 
-/// Whether the SimError in a chain is an interruption.
-pub fn interrupted(e: &anyhow::Error) -> bool {
-    e.chain().any(|c| {
-        matches!(
-            c.downcast_ref::<SimError>(),
-            Some(SimError::Interrupted { .. })
-        )
-    })
+/// Whether `e` is an interruption (Ctrl-C during a run of the fit).
+pub fn interrupted(e: &crate::Error) -> bool {
+    e.kind() == crate::ErrorKind::Interrupted
 }
 
 /// Fits the calibration's parameters to its observations.

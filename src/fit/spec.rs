@@ -35,9 +35,9 @@ use crate::compare::grid::format_number;
 use crate::scenario::validate::{fmt_approx, fmt_num};
 use crate::scenario::{Scenario, ScenarioSource};
 // a calibration file's `[set]` tables and values read as a sweep file's are (one reader)
+use crate::error::{Context, Result, bail, input};
 use crate::sweep::spec::{flatten, override_text as value_text};
 use crate::units::{Dim, parse_quantity};
-use anyhow::{Context, Result, anyhow, bail};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -264,7 +264,7 @@ fn same_scenario(
 
 fn quantity_of(v: &toml::Value, dim: Dim, what: &str) -> Result<f64> {
     let text = value_text(v, what)?;
-    let x = parse_quantity(&text, dim).map_err(|e| anyhow!("{what} = {text:?}: {e}"))?;
+    let x = parse_quantity(&text, dim).map_err(|e| input!("{what} = {text:?}: {e}"))?;
     if !x.is_finite() {
         bail!("{what} = {text:?} is not finite");
     }
@@ -301,14 +301,14 @@ impl Calibration {
             None | Some("default") => ScenarioSource::embedded(),
             Some(b) => {
                 let p = dir.join(b);
-                ScenarioSource::file(&p).map_err(|e| anyhow!("base = {b:?}: {e}"))?
+                ScenarioSource::file(&p).map_err(|e| input!("base = {b:?}: {e}"))?
             }
         };
         let mut overrides = Vec::new();
         flatten("", &file.set, &mut overrides)?;
         overrides.extend(extra.iter().cloned());
         base.scenario(&overrides)
-            .map_err(|e| anyhow!("the base scenario with [set]: {e}"))?;
+            .map_err(|e| input!("the base scenario with [set]: {e}"))?;
         if file.parameter.is_empty() {
             bail!("no [[parameter]]: name at least one scenario key to fit");
         }
@@ -377,14 +377,14 @@ impl Calibration {
             all.extend(own.iter().cloned());
             let scenario = base
                 .scenario(&all)
-                .map_err(|e| anyhow!("{what}: invalid scenario: {e}"))?;
+                .map_err(|e| input!("{what}: invalid scenario: {e}"))?;
             // the scenario must be valid over the parameter box too: its corners' centre
             for p in &parameters {
                 for x in [p.start, p.lower, p.upper] {
                     let mut a = all.clone();
                     a.push(format!("{}={}", p.key, format_number(x)));
                     base.scenario(&a).map_err(|e| {
-                        anyhow!(
+                        input!(
                             "{what}: invalid scenario at {} = {}: {e}",
                             p.key,
                             format_number(x)
@@ -425,7 +425,7 @@ impl Calibration {
                 (None, q, Some(v), Some(s)) => {
                     let qt = q.as_deref().unwrap_or("step");
                     let quantity = Quantity::parse(qt).ok_or_else(|| {
-                        anyhow!(
+                        input!(
                             "{what}: quantity = {qt:?} is not known: expected \"step\", \
                              \"mean_step\" or \"speed\""
                         )

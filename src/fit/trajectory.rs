@@ -7,10 +7,10 @@
 //! state of docs/model.md §1): a video's positions minus the first frame's. Times strictly
 //! increase; every cell is present and finite; uncertainties are positive.
 
+use crate::error::{Context, Result, bail, input};
 use crate::observe::Snapshot;
 use crate::scenario::Scenario;
 use crate::simulate::{self, RunResult, SimError, StepEvent, StepObserver};
-use anyhow::{Context, Result, anyhow, bail};
 use std::path::Path;
 
 /// Which point of the particle a series follows.
@@ -134,7 +134,7 @@ impl Trajectory {
             }
         }
         let col = |name: &str| header.iter().position(|h| h == name);
-        let t_col = col("t_min").ok_or_else(|| anyhow!("trajectory {file}: no t_min column"))?;
+        let t_col = col("t_min").ok_or_else(|| input!("trajectory {file}: no t_min column"))?;
         let mut pairs = Vec::new();
         for point in [Point::Centre, Point::Front, Point::Back] {
             let v = col(&format!("{}_cm", point.name()));
@@ -172,7 +172,7 @@ impl Trajectory {
                     bail!("trajectory {file}: line {line}: {name} is missing");
                 }
                 let x: f64 = text.parse().map_err(|_| {
-                    anyhow!("trajectory {file}: line {line}: {name} = {text:?} is not a number")
+                    input!("trajectory {file}: line {line}: {name} = {text:?} is not a number")
                 })?;
                 if !x.is_finite() {
                     bail!("trajectory {file}: line {line}: {name} = {text} is not finite");
@@ -226,13 +226,13 @@ struct Sampler {
 }
 
 impl StepObserver for Sampler {
-    fn step(&mut self, _: &StepEvent) -> Result<(), String> {
+    fn step(&mut self, _: &StepEvent) -> crate::Result<()> {
         Ok(())
     }
     fn sample_interval(&self) -> Option<f64> {
         Some(self.dt)
     }
-    fn sample(&mut self, e: &StepEvent) -> Result<(), String> {
+    fn sample(&mut self, e: &StepEvent) -> crate::Result<()> {
         self.t.push(e.snapshot.t);
         for (k, p) in [Point::Centre, Point::Front, Point::Back]
             .iter()

@@ -14,9 +14,9 @@
 //! run stopped by the settle criterion, or the step of the periodic orbit (docs/periodic.md).
 
 use crate::compare::grid::format_number;
+use crate::error::{Result, bail, input};
 use crate::scenario::{Scenario, ScenarioSource};
 use crate::simulate::{self, RunResult};
-use anyhow::{Result, anyhow, bail};
 use serde::Serialize;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
@@ -194,15 +194,15 @@ pub fn parse_variables(
     let mut variables: Vec<Variable> = Vec::new();
     for v in texts {
         let (key, range) = v.split_once('=').ok_or_else(|| {
-            anyhow!("--vary {v:?}: expected KEY=MIN:MAX, e.g. geometry.confinement=0.05:1")
+            input!("--vary {v:?}: expected KEY=MIN:MAX, e.g. geometry.confinement=0.05:1")
         })?;
         let key = key.trim();
         let (lo, hi) = range
             .split_once(':')
-            .ok_or_else(|| anyhow!("--vary {v:?}: expected MIN:MAX after the ="))?;
+            .ok_or_else(|| input!("--vary {v:?}: expected MIN:MAX after the ="))?;
         let value = |t: &str| {
             crate::fit::spec::resolve_value(base, overrides, key, t.trim())
-                .map_err(|e| anyhow!("--vary {v:?}: {e:#}"))
+                .map_err(|e| input!("--vary {v:?}: {e:#}"))
         };
         let (lower, unit) = value(lo)?;
         let (upper, _) = value(hi)?;
@@ -308,11 +308,11 @@ impl Evaluator<'_> {
         self.o
             .base
             .scenario(&ov)
-            .map_err(|e| anyhow!("the design {}: invalid scenario: {e}", self.describe(x)))
+            .map_err(|e| input!("the design {}: invalid scenario: {e}", self.describe(x)))
             .and_then(|(s, _)| {
                 if self.o.steady == Steady::Periodic {
                     crate::limits::check_periodic(&s)
-                        .map_err(|e| anyhow!("the design {}: {e}", self.describe(x)))?;
+                        .map_err(|e| input!("the design {}: {e}", self.describe(x)))?;
                 }
                 Ok(s)
             })
@@ -449,7 +449,7 @@ pub fn optimize(o: &OptimizeOptions) -> Result<OptimizeResult> {
         }
         if o.steady == Steady::Periodic {
             crate::limits::check_periodic(&s)
-                .map_err(|e| anyhow!("the design {}: {e}", ev.describe(x)))?;
+                .map_err(|e| input!("the design {}: {e}", ev.describe(x)))?;
         }
     }
     let mut evaluations = ev.eval_many(&xs, "grid")?;

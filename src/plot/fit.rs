@@ -5,8 +5,8 @@
 //! chart: observed displacements with ±σ bars against time, the model through them.
 
 use super::style::{self, Dash, Figure, INK, Look, Marker, OrMsg, Rendered, Scale, Table, palette};
+use crate::error::Result;
 use crate::fit::{FitResult, ObservationFit};
-use anyhow::Result;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 

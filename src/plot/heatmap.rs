@@ -4,7 +4,7 @@
 
 use super::style::{self, Figure, Look, MISSING, OrMsg, Rendered, Scale, Table, cell, viridis};
 use super::sweep::{Quantity, Sweep, quantity};
-use anyhow::{Result, bail};
+use crate::error::{Result, bail};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::PathBuf;

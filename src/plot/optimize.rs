@@ -15,8 +15,8 @@
 use super::style::{
     self, Dash, Figure, INK, Look, Marker, OrMsg, Rendered, Scale, Table, palette, viridis,
 };
+use crate::error::{Result, bail};
 use crate::optimize::{Goal, OptimizeResult, Variable};
-use anyhow::{Result, bail};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 

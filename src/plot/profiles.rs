@@ -6,11 +6,11 @@ use super::style::{
     self, Dash, Figure, Look, Marker, OrMsg, Rendered, Scale, Table, cell, palette,
 };
 use crate::compare::grid::{Axis, Point, build_points, parse_axis};
+use crate::error::{Context, Result, bail};
 use crate::parallel::{map, with_jobs};
 use crate::scenario::ScenarioSource;
 use crate::schedule::Phase;
 use crate::simulate::{self, StepEvent};
-use anyhow::{Context, Result, bail};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::PathBuf;
@@ -79,7 +79,7 @@ pub fn profile(p: &Point) -> Result<Profile> {
     let last = s.schedule.cycles.saturating_sub(1) as usize;
     let mut lambda: Vec<f64> = Vec::new();
     let mut t_s = f64::NAN;
-    let mut obs = |e: &StepEvent| -> Result<(), String> {
+    let mut obs = |e: &StepEvent| -> crate::Result<()> {
         if e.phase == Phase::Swell && e.cycle == last {
             lambda.clear();
             lambda.extend_from_slice(e.snapshot.lambda);
@@ -88,7 +88,7 @@ pub fn profile(p: &Point) -> Result<Profile> {
         Ok(())
     };
     let r = simulate::run(s, &mut obs, &|| false)
-        .map_err(anyhow::Error::new)
+        .map_err(crate::Error::from)
         .with_context(|| format!("at grid point {}", p.describe()))?;
     if lambda.is_empty() {
         bail!(

@@ -5,6 +5,7 @@ use super::style::{
     self, BAND_ALPHA, COLD_BAND, Dash, Figure, INK, Look, Marker, OrMsg, Rendered, Scale, Table,
     cell, palette,
 };
+use crate::error::{Result, bail};
 use crate::observe::{AnchorPoint, Snapshot, least_squares_slope, phase_anchor};
 use crate::physics::Physics;
 use crate::quasistatic::{QuasiStatic, Swelling, closed_form};
@@ -15,7 +16,6 @@ use crate::record::schemas::TOPIC_STATE;
 use crate::scenario::{self, FrictionLaw, Scenario};
 use crate::schedule::Phase;
 use crate::simulate::{self, RunResult, StepEvent, StepObserver};
-use anyhow::{Result, bail};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::collections::HashMap;
@@ -109,7 +109,7 @@ struct Collector {
 }
 
 impl StepObserver for Collector {
-    fn step(&mut self, e: &StepEvent) -> Result<(), String> {
+    fn step(&mut self, e: &StepEvent) -> crate::Result<()> {
         if let Some(c) = e.finished_cycle {
             // the sample at a cycle end belongs to the cycle that ends, with its phase, as in a
             // recording (record/mod.rs): the schedule already says the next phase at that instant
@@ -129,7 +129,7 @@ impl StepObserver for Collector {
     fn sample_interval(&self) -> Option<f64> {
         Some(self.interval)
     }
-    fn sample(&mut self, e: &StepEvent) -> Result<(), String> {
+    fn sample(&mut self, e: &StepEvent) -> crate::Result<()> {
         let other = match e.phase {
             Phase::Swell => Phase::Deswell,
             Phase::Deswell => Phase::Swell,
@@ -211,7 +211,7 @@ pub fn simulate(s: &Scenario) -> Result<(RunSeries, RunResult)> {
     };
     // the physics resolved once, for the run and the predicted anchor points
     let physics = Physics::new(s);
-    let r = simulate::run_physics(s, &physics, &mut c, &|| false).map_err(anyhow::Error::new)?;
+    let r = simulate::run_physics(s, &physics, &mut c, &|| false).map_err(crate::Error::from)?;
     let samples = merge(c.samples, c.ends);
     let (cf, qs) = predicted_alpha(&physics);
     Ok((
@@ -237,9 +237,8 @@ pub fn from_mcap(path: &Path) -> Result<RunSeries> {
             profiles.insert(m.t_s.to_bits(), (b - a, m.velocity_m_s));
         }
         Ok(())
-    })
-    .map_err(anyhow::Error::msg)?;
-    let info = inspect_recording(&rec).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+    })?;
+    let info = inspect_recording(&rec).map_err(|e| e.context(path.display()))?;
     let (mut samples, mut ends) = (Vec::new(), Vec::new());
     for st in rec.states.iter().map(|s| &s.message) {
         let phase: Phase = st.phase.into();

@@ -15,9 +15,9 @@ use super::style::{
 };
 use super::sweep::Sweep;
 use crate::compare::{MEASURED, paper_reference_length_m};
+use crate::error::{Result, bail};
 use crate::quasistatic::StepModel;
 use crate::quasistatic::optimum::MIN_STEP_M;
-use anyhow::{Result, bail};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;

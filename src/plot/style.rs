@@ -1,7 +1,7 @@
 //! What every figure shares: the embedded font, sizes and colours, the two backends (SVG and
 //! PNG from the same drawing code), the legend strip, the data CSV, and the atomic writes.
 
-use anyhow::{Context, Result, bail};
+use crate::error::{Context, Result, bail, foreign};
 use plotters::coord::Shift;
 use plotters::coord::types::RangedCoordf64;
 use plotters::element::DashedPathElement;
@@ -103,10 +103,10 @@ pub fn render_svg(fig: &impl Figure) -> Result<String> {
     let mut text = String::new();
     {
         let root = SVGBackend::with_string(&mut text, (WIDTH, HEIGHT)).into_drawing_area();
-        root.fill(&WHITE).m().map_err(anyhow::Error::msg)?;
+        root.fill(&WHITE).m().map_err(crate::Error::input)?;
         fig.draw(&root, Scale(1.0))
-            .map_err(|e| anyhow::anyhow!("drawing the SVG failed: {e}"))?;
-        root.present().m().map_err(anyhow::Error::msg)?;
+            .map_err(|e| crate::error::input!("drawing the SVG failed: {e}"))?;
+        root.present().m().map_err(crate::Error::input)?;
     }
     Ok(text)
 }
@@ -126,10 +126,10 @@ pub fn render_png(fig: &impl Figure) -> Result<Vec<u8>> {
     let mut big = vec![0u8; bw * bh * 3];
     {
         let root = BitMapBackend::with_buffer(&mut big, (bw as u32, bh as u32)).into_drawing_area();
-        root.fill(&WHITE).m().map_err(anyhow::Error::msg)?;
+        root.fill(&WHITE).m().map_err(crate::Error::input)?;
         fig.draw(&root, Scale(PNG_SCALE * n as f64))
-            .map_err(|e| anyhow::anyhow!("drawing the PNG failed: {e}"))?;
-        root.present().m().map_err(anyhow::Error::msg)?;
+            .map_err(|e| crate::error::input!("drawing the PNG failed: {e}"))?;
+        root.present().m().map_err(crate::Error::input)?;
     }
     let mut rgb = vec![0u8; w * h * 3];
     for y in 0..h {
@@ -182,11 +182,11 @@ impl Table {
     }
     pub fn to_csv(&self) -> Result<Vec<u8>> {
         let mut w = csv::Writer::from_writer(Vec::new());
-        w.write_record(&self.header)?;
+        w.write_record(&self.header).map_err(foreign)?;
         for r in &self.rows {
-            w.write_record(r)?;
+            w.write_record(r).map_err(foreign)?;
         }
-        w.into_inner().map_err(|e| anyhow::anyhow!("CSV: {e}"))
+        w.into_inner().map_err(|e| crate::error::input!("CSV: {e}"))
     }
 }
 

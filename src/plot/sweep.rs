@@ -1,7 +1,7 @@
 //! Reading the CSV that `gelcrawl sweep` writes (one row per grid point, SI values, an empty
 //! cell for a missing value; see docs/plots.md for the columns used here).
 
-use anyhow::{Context, Result, bail};
+use crate::error::{Context, Result, bail};
 use std::path::{Path, PathBuf};
 
 /// Columns that stay meaningful in a `failed` row (besides the axis columns): the point's
@@ -144,8 +144,8 @@ impl Sweep {
         &self.rows[i][col]
     }
 
-    fn bad(&self, i: usize, col: usize, what: &str) -> anyhow::Error {
-        anyhow::anyhow!(
+    fn bad(&self, i: usize, col: usize, what: &str) -> crate::Error {
+        crate::error::input!(
             "{}: line {} (point {}), column {}: {:?} is not {what}",
             self.path.display(),
             i + 2,

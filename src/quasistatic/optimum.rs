@@ -72,7 +72,7 @@ impl StepModel {
                 .and_then(|q| q.step_m)
                 .unwrap_or(f64::NAN),
             StepModel::Dynamic => {
-                let mut obs = |_: &StepEvent| -> Result<(), String> { Ok(()) };
+                let mut obs = |_: &StepEvent| -> crate::Result<()> { Ok(()) };
                 simulate::run(s, &mut obs, stop)
                     .ok()
                     .and_then(|r| r.mean_step_steady_m)

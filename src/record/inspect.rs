@@ -56,7 +56,11 @@ fn bad(msg: impl std::fmt::Display) -> String {
 }
 
 /// Summarises a recording read by [`read`](super::read).
-pub fn inspect_recording(r: &Recording) -> Result<Inspection, String> {
+pub fn inspect_recording(r: &Recording) -> crate::Result<Inspection> {
+    inspect(r).map_err(crate::Error::input)
+}
+
+fn inspect(r: &Recording) -> Result<Inspection, String> {
     let (mut t0, mut t1) = (f64::INFINITY, f64::NEG_INFINITY);
     let mut initial_centre: Option<f64> = None;
     let mut ends: Vec<(usize, f64, f64)> = Vec::new();
@@ -138,17 +142,17 @@ pub fn inspect_recording(r: &Recording) -> Result<Inspection, String> {
 }
 
 /// Reads a recording from its bytes.
-pub fn inspect_bytes(data: &[u8]) -> Result<Inspection, String> {
+pub fn inspect_bytes(data: &[u8]) -> crate::Result<Inspection> {
     inspect_recording(&read_bytes(data, ReadOptions::default())?)
 }
 
 /// Reads a recording from a file.
-pub fn inspect_file(path: &Path) -> Result<Inspection, String> {
+pub fn inspect_file(path: &Path) -> crate::Result<Inspection> {
     // streamed: the file is never held in memory (read::read_file)
     let i = inspect_recording(&super::read::read_file(path, ReadOptions::default())?)
-        .map_err(|e| format!("{}: {e}", path.display()))?;
+        .map_err(|e| e.context(path.display()))?;
     if !i.metadata.contains_key("gelcrawl_version") {
-        return Err(format!(
+        return Err(crate::error::input!(
             "{} is an MCAP file but not a gelcrawl recording (it has no `{METADATA_NAME}` \
              metadata record with a gelcrawl_version); inspect it with a general MCAP tool",
             printable(&path.display().to_string())

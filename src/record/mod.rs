@@ -293,15 +293,16 @@ impl<'a, W: Write + std::io::Seek> Recorder<'a, W> {
 }
 
 impl<W: Write + std::io::Seek> StepObserver for Recorder<'_, W> {
-    fn step(&mut self, e: &StepEvent) -> Result<(), String> {
+    fn step(&mut self, e: &StepEvent) -> crate::Result<()> {
         self.inner.step(e)?;
         let t = e.snapshot.t;
         let end = e
             .finished_cycle
             .map(|_| StateMessage::new(e, RecordKind::CycleEnd));
-        self.flush(end.as_ref().map(|m| (t, m)))?;
+        self.flush(end.as_ref().map(|m| (t, m)))
+            .map_err(write_failed)?;
         if let (Some(c), Some(state)) = (e.finished_cycle, &end) {
-            self.write_json(STATE, t, state)?;
+            self.write_json(STATE, t, state).map_err(write_failed)?;
             self.log(
                 t,
                 format!(
@@ -313,7 +314,7 @@ impl<W: Write + std::io::Seek> StepObserver for Recorder<'_, W> {
                     c.centre_m * 100.0,
                     c.length_m * 100.0
                 ),
-            )?;
+            ).map_err(write_failed)?;
         }
         // the phase just after this step: a switch is logged at the step that reaches it
         if t < self.end * (1.0 - 1e-12) {
@@ -330,7 +331,8 @@ impl<W: Write + std::io::Seek> StepObserver for Recorder<'_, W> {
                         t / 60.0,
                         self.cycles
                     ),
-                )?;
+                )
+                .map_err(write_failed)?;
             }
         }
         Ok(())
@@ -340,7 +342,7 @@ impl<W: Write + std::io::Seek> StepObserver for Recorder<'_, W> {
         Some(self.interval)
     }
 
-    fn sample(&mut self, e: &StepEvent) -> Result<(), String> {
+    fn sample(&mut self, e: &StepEvent) -> crate::Result<()> {
         // an inner observer that samples (the ParaView series) gets the recording's samples
         if self.inner.sample_interval().is_some() {
             self.inner.sample(e)?;
@@ -357,12 +359,14 @@ impl<W: Write + std::io::Seek> StepObserver for Recorder<'_, W> {
                     self.cycles,
                     e.bath_temperature - 273.15
                 ),
-            )?;
+            )
+            .map_err(write_failed)?;
         }
         let state = StateMessage::new(e, RecordKind::Sample);
         self.profile.fill(e);
-        let profile =
-            serde_json::to_vec(&self.profile).map_err(|e| format!("JSON encoding: {e}"))?;
+        let profile = serde_json::to_vec(&self.profile)
+            .map_err(|e| format!("JSON encoding: {e}"))
+            .map_err(write_failed)?;
         let label = Label {
             cycle: e.cycle + 1,
             phase: e.phase,
@@ -378,6 +382,14 @@ impl<W: Write + std::io::Seek> StepObserver for Recorder<'_, W> {
             label,
         });
         Ok(())
+    }
+}
+
+/// A recorder's failed write (the mcap writer's message, with the OS error): an I/O failure.
+fn write_failed(message: String) -> crate::Error {
+    crate::Error::Io {
+        path: None,
+        message,
     }
 }
 

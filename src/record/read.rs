@@ -83,27 +83,27 @@ fn decode<T: serde::de::DeserializeOwned>(topic: &str, data: &[u8]) -> Result<T,
 
 /// Receives every /crawler/profile message while the file is read (so that a caller keeps what
 /// it needs of each instead of every profile).
-pub type ProfileVisitor<'a> = &'a mut dyn FnMut(Stamped<ProfileMessage>) -> Result<(), String>;
+pub type ProfileVisitor<'a> = &'a mut dyn FnMut(Stamped<ProfileMessage>) -> crate::Result<()>;
 
 /// Reads a recording from its bytes. Every message on a gelcrawl topic must decode to its type.
-pub fn read_bytes(data: &[u8], opts: ReadOptions) -> Result<Recording, String> {
-    read_from(std::io::Cursor::new(data), opts, None)
+pub fn read_bytes(data: &[u8], opts: ReadOptions) -> crate::Result<Recording> {
+    read_from(std::io::Cursor::new(data), opts, None).map_err(crate::Error::input)
 }
 
 /// Reads a recording from a file, streaming it: the messages are decoded chunk by chunk through
 /// a small buffer and the index, metadata and attachment records read where the summary puts
 /// them, so memory holds the decoded states and logs (and the profiles, if asked for), never
 /// the file (README, "Recording").
-pub fn read_file(path: &std::path::Path, opts: ReadOptions) -> Result<Recording, String> {
-    read_path(path, opts, None)
+pub fn read_file(path: &std::path::Path, opts: ReadOptions) -> crate::Result<Recording> {
+    read_path(path, opts, None).map_err(crate::Error::input)
 }
 
 /// [`read_file`] handing every profile to `on_profile` instead of keeping them.
 pub fn read_file_visiting(
     path: &std::path::Path,
     on_profile: ProfileVisitor,
-) -> Result<Recording, String> {
-    read_path(path, ReadOptions { profiles: true }, Some(on_profile))
+) -> crate::Result<Recording> {
+    read_path(path, ReadOptions { profiles: true }, Some(on_profile)).map_err(crate::Error::input)
 }
 
 fn read_path(
@@ -306,7 +306,7 @@ fn read_from<R: Read + Seek>(
                     message: decode(TOPIC_PROFILE, &m.data)?,
                 };
                 match on_profile.as_mut() {
-                    Some(visit) => visit(p)?,
+                    Some(visit) => visit(p).map_err(|e| e.to_string())?,
                     None => profiles.push(p),
                 }
             }

@@ -306,8 +306,8 @@ impl<'a> VtkSeries<'a> {
         s: &crate::scenario::Scenario,
         dir: &Path,
         inner: &'a mut dyn StepObserver,
-    ) -> Result<VtkSeries<'a>, String> {
-        Self::create(s, dir, inner).map_err(|e| e.message)
+    ) -> crate::Result<VtkSeries<'a>> {
+        Ok(Self::create(s, dir, inner)?)
     }
 
     /// [`VtkSeries::new`] with the kind of failure (refused, or an I/O error).
@@ -339,8 +339,8 @@ impl<'a> VtkSeries<'a> {
     }
 
     /// Writes the wall and the collection and puts the directory in place.
-    pub fn finish(self) -> Result<VtkStats, String> {
-        self.complete().map_err(|e| e.message)
+    pub fn finish(self) -> crate::Result<VtkStats> {
+        Ok(self.complete()?)
     }
 
     /// [`VtkSeries::finish`] with the kind of failure (refused, or an I/O error).
@@ -403,7 +403,7 @@ fn xml_escape(s: &str) -> String {
 }
 
 impl StepObserver for VtkSeries<'_> {
-    fn step(&mut self, e: &StepEvent) -> Result<(), String> {
+    fn step(&mut self, e: &StepEvent) -> crate::Result<()> {
         self.inner.step(e)
     }
 
@@ -411,15 +411,13 @@ impl StepObserver for VtkSeries<'_> {
         Some(self.interval)
     }
 
-    fn sample(&mut self, e: &StepEvent) -> Result<(), String> {
+    fn sample(&mut self, e: &StepEvent) -> crate::Result<()> {
         self.inner.sample(e)?;
         self.profile.fill(e);
         let s = &e.snapshot;
         self.x_range = (self.x_range.0.min(s.back()), self.x_range.1.max(s.front()));
         let bytes = gel_vtu(e, &self.profile);
-        self.out
-            .write(&gel_file_name(self.times.len()), &bytes)
-            .map_err(|e| e.message)?;
+        self.out.write(&gel_file_name(self.times.len()), &bytes)?;
         self.bytes += bytes.len() as u64;
         self.times.push(s.t);
         Ok(())

@@ -3,7 +3,7 @@
 //! once and that all shards come from the same grid.
 
 use super::table::{self, Table};
-use anyhow::{Result, bail};
+use crate::error::{Result, bail};
 use std::path::{Path, PathBuf};
 
 /// What a merge combined.
@@ -32,7 +32,7 @@ fn replaceable(out: &Path, header: &[String], grid_id: &str) -> Result<()> {
         return Ok(());
     }
     let refuse = |why: String| {
-        anyhow::anyhow!(
+        crate::error::input!(
             "{} exists and {why}: refusing to replace it (usage `gelcrawl merge OUT.csv \
              SHARD.csv...`); move it away or choose another OUT",
             out.display()

@@ -14,7 +14,7 @@ pub mod spec;
 pub mod table;
 
 use crate::compare::grid::{Point, describe};
-use anyhow::{Context, Result, bail};
+use crate::error::{Context, Result, bail};
 use row::{SweepRow, grid_id, header, scenario_hash};
 use serde::Serialize;
 use shard::Shard;
@@ -267,7 +267,7 @@ fn resumable_rows(
     shard: Option<Shard>,
 ) -> Result<Vec<SweepRow>> {
     let other = |why: String| {
-        anyhow::anyhow!(
+        crate::error::input!(
             "{} holds results of a different sweep ({why}); delete it or choose another --output",
             path.display()
         )
@@ -483,7 +483,7 @@ pub fn run_sweep(
 ) -> Result<Summary> {
     let start = Instant::now();
     let jobs = match args.jobs {
-        Some(n) => Some(crate::limits::check_jobs(n).map_err(anyhow::Error::msg)?),
+        Some(n) => Some(crate::limits::check_jobs(n)?),
         None => None,
     };
     let jobs = crate::parallel::threads(jobs);
@@ -516,7 +516,7 @@ pub fn run_sweep(
     observer.started(pending.len());
     let appender = Mutex::new((table::Appender::open(&csv)?, kept));
     let write_failed = AtomicBool::new(false);
-    let first_error: Mutex<Option<anyhow::Error>> = Mutex::new(None);
+    let first_error: Mutex<Option<crate::Error>> = Mutex::new(None);
     let halt = || stop() || write_failed.load(Ordering::Relaxed);
     let work = |&i: &usize| {
         if halt() {
@@ -578,7 +578,7 @@ pub fn run_sweep(
         fastest,
         failures,
     };
-    let json = serde_json::to_string_pretty(&summary)? + "\n";
+    let json = serde_json::to_string_pretty(&summary).map_err(crate::error::foreign)? + "\n";
     crate::atomic::write_file(&summary_path(&csv), json.as_bytes())?;
     Ok(summary)
 }

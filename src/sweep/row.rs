@@ -262,7 +262,7 @@ pub fn evaluate(
     stop: &dyn Fn() -> bool,
 ) -> Option<(Result<RunResult, SimError>, SweepRow)> {
     let physics = Physics::new(&point.scenario);
-    let mut quiet = |_: &StepEvent| -> Result<(), String> { Ok(()) };
+    let mut quiet = |_: &StepEvent| -> crate::Result<()> { Ok(()) };
     let run = simulate::run_physics(&point.scenario, &physics, &mut quiet, stop);
     if matches!(run, Err(SimError::Interrupted { .. })) {
         return None;

@@ -26,20 +26,22 @@ impl fmt::Display for Shard {
 }
 
 impl FromStr for Shard {
-    type Err = String;
+    type Err = crate::Error;
 
-    fn from_str(text: &str) -> Result<Shard, String> {
+    fn from_str(text: &str) -> crate::Result<Shard> {
         let usage = "expected K/N with 1 <= K <= N, e.g. 2/8 for the second of eight shards";
         let (k, n) = text
             .split_once('/')
-            .ok_or_else(|| format!("--shard {text:?}: no '/' ({usage})"))?;
+            .ok_or_else(|| crate::error::input!("--shard {text:?}: no '/' ({usage})"))?;
         let parse = |s: &str| s.trim().parse::<usize>().ok();
         match (parse(k), parse(n)) {
             (Some(index), Some(count)) if index >= 1 && index <= count => {
                 Ok(Shard { index, count })
             }
-            (Some(_), Some(_)) => Err(format!("--shard {text:?} is out of range ({usage})")),
-            _ => Err(format!(
+            (Some(_), Some(_)) => Err(crate::error::input!(
+                "--shard {text:?} is out of range ({usage})"
+            )),
+            _ => Err(crate::error::input!(
                 "--shard {text:?}: K and N must be whole numbers ({usage})"
             )),
         }
@@ -64,7 +66,7 @@ mod tests {
             Shard { index: 2, count: 3 }
         );
         for bad in ["0/3", "4/3", "3", "a/b", "1/0", "-1/2"] {
-            let e = bad.parse::<Shard>().unwrap_err();
+            let e = bad.parse::<Shard>().unwrap_err().to_string();
             assert!(e.contains(bad), "{e}");
         }
     }

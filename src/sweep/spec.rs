@@ -25,8 +25,8 @@
 //! the first of them in the product.
 
 use crate::compare::grid::{Dimension, Point, Spacing, format_number, load_points, range_values};
+use crate::error::{Context, Result, bail};
 use crate::scenario::ScenarioSource;
-use anyhow::{Context, Result, bail};
 use serde::Deserialize;
 use std::path::Path;
 
@@ -194,7 +194,7 @@ impl Sweep {
         }
         if sizes.iter().all(|(_, n)| *n > 0) {
             crate::limits::check_grid_size(&sizes, max_points)
-                .map_err(|e| anyhow::anyhow!("in sweep file {source}: {e}"))?;
+                .map_err(|e| crate::error::input!("in sweep file {source}: {e}"))?;
         }
         let base = match file.base.as_deref() {
             None | Some("default") => ScenarioSource::embedded(),
@@ -336,7 +336,7 @@ impl Sweep {
             .zip(self.dimension_names())
             .map(|(d, k)| (k, d.len()))
             .collect();
-        crate::limits::check_grid_size(&sizes, max_points).map_err(anyhow::Error::msg)?;
+        crate::limits::check_grid_size(&sizes, max_points)?;
         let combos = crate::compare::grid::cartesian(&dims);
         load_points(&self.base, &self.overrides, combos)
     }

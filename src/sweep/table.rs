@@ -2,7 +2,7 @@
 //! finish, and rewriting it in grid order once complete.
 
 use super::row::{PointResult, RESULT_COLUMNS, SweepRow};
-use anyhow::{Context, Result, bail};
+use crate::error::{Context, Result, bail, foreign};
 use std::fs::File;
 use std::path::Path;
 
@@ -132,11 +132,11 @@ fn writer<W: std::io::Write>(w: W) -> csv::Writer<W> {
 /// The CSV text of a header and rows (written through serde: [`SweepRow`]).
 pub fn to_bytes(header: &[String], rows: &[SweepRow]) -> Result<Vec<u8>> {
     let mut w = writer(Vec::new());
-    w.write_record(header)?;
+    w.write_record(header).map_err(foreign)?;
     for r in rows {
-        w.serialize(r)?;
+        w.serialize(r).map_err(foreign)?;
     }
-    Ok(w.into_inner().map_err(|e| e.into_error())?)
+    w.into_inner().map_err(|e| foreign(e.into_error()))
 }
 
 /// Writes the table sorted by grid index, atomically.

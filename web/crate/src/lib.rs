@@ -195,7 +195,7 @@ struct Collector<'a> {
 }
 
 impl StepObserver for Collector<'_> {
-    fn step(&mut self, e: &StepEvent) -> Result<(), String> {
+    fn step(&mut self, e: &StepEvent) -> gelcrawl::Result<()> {
         let s = &e.snapshot;
         let t = s.t;
         self.trajectory.t.push(t);
@@ -390,7 +390,7 @@ mod tests {
         assert!(frames.iter().all(|x| x.is_finite()));
         // the run is the library's: same steps as simulate::run on the same scenario
         let s = load(text, "paper-c0.67-sw0.5.toml", &ov).unwrap();
-        let mut obs = |_: &StepEvent| -> Result<(), String> { Ok(()) };
+        let mut obs = |_: &StepEvent| -> gelcrawl::Result<()> { Ok(()) };
         let direct = simulate::run(&s, &mut obs, &|| false).unwrap();
         let j: serde_json::Value = serde_json::from_str(v["run_json"].as_str().unwrap()).unwrap();
         let cycles = j["cycles"].as_array().unwrap();
@@ -429,7 +429,7 @@ mod tests {
         // (t, stuck flags, wall shears, velocities) of each accepted step
         type Step = (f64, Vec<f64>, Vec<f64>, Vec<f64>);
         let mut by_time: Vec<Step> = Vec::new();
-        let mut obs = |e: &StepEvent| -> Result<(), String> {
+        let mut obs = |e: &StepEvent| -> gelcrawl::Result<()> {
             let sn = &e.snapshot;
             by_time.push((
                 sn.t,
