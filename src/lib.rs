@@ -48,6 +48,10 @@
 //! [`display`] is what every picture of a run shares (the strain colour scale, the ridges), for
 //! the Foxglove scene and the browser explorer (web/).
 //!
+//! Every public function returns [`Result`], i.e. `Result<T, `[`Error`]`>` ([`error`]: bad
+//! input, a failed simulation, an I/O failure or an interruption, each a variant), or a narrower
+//! error that converts into [`Error`].
+//!
 //! The library prints nothing and parses no command line: entry points take plain option
 //! structs ([`compare::CompareOptions`], [`sweep::SweepOptions`], `plot::*Options`) and return
 //! data; progress goes through observer traits ([`simulate::StepObserver`],

@@ -249,11 +249,6 @@ pub fn scales(c: &Calibration) -> Vec<f64> {
         .collect()
 }
 
-/// Whether `e` is an interruption (Ctrl-C during a run of the fit).
-pub fn interrupted(e: &crate::Error) -> bool {
-    e.kind() == crate::ErrorKind::Interrupted
-}
-
 /// Fits the calibration's parameters to its observations.
 pub fn fit(o: &FitOptions) -> Result<FitResult> {
     let c = o.calibration;

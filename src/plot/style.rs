@@ -289,8 +289,14 @@ pub fn write_all(
     figures: &[Rendered],
     inputs: &[&Path],
 ) -> Result<Vec<PathBuf>> {
-    std::fs::create_dir_all(dir)
-        .with_context(|| format!("cannot create the output directory {}", dir.display()))?;
+    // an OS failure (no permission, a full disk) is an I/O failure, not bad input
+    std::fs::create_dir_all(dir).map_err(|e| {
+        crate::Error::io(
+            dir,
+            format!("cannot create the output directory {}", dir.display()),
+            &e,
+        )
+    })?;
     // encode every CSV first: nothing is written unless everything is ready
     let mut files: Vec<(PathBuf, std::borrow::Cow<[u8]>)> = Vec::new();
     for f in figures {
