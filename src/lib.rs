@@ -20,7 +20,7 @@
 //!
 //! // an observer sees every accepted step (a progress bar, a recorder); `stop` is polled
 //! // between steps (Ctrl-C)
-//! let mut observer = |_: &StepEvent| -> crate::Result<()> { Ok(()) };
+//! let mut observer = |_: &StepEvent| -> gelcrawl::Result<()> { Ok(()) };
 //! let run = simulate::run(&s, &mut observer, &|| false)?;
 //!
 //! assert_eq!(run.cycles.len(), 2);
