@@ -20,7 +20,7 @@
 //!
 //! // an observer sees every accepted step (a progress bar, a recorder); `stop` is polled
 //! // between steps (Ctrl-C)
-//! let mut observer = |_: &StepEvent| -> Result<(), String> { Ok(()) };
+//! let mut observer = |_: &StepEvent| -> gelcrawl::Result<()> { Ok(()) };
 //! let run = simulate::run(&s, &mut observer, &|| false)?;
 //!
 //! assert_eq!(run.cycles.len(), 2);
@@ -47,6 +47,10 @@
 //! recordings for Foxglove) and `plot` (SVG/PNG figures), [`atomic`] (whole-file writes);
 //! [`display`] is what every picture of a run shares (the strain colour scale, the ridges), for
 //! the Foxglove scene and the browser explorer (web/).
+//!
+//! Every public function returns [`Result`], i.e. `Result<T, `[`Error`]`>` ([`error`]: bad
+//! input, a failed simulation, an I/O failure or an interruption, each a variant), or a narrower
+//! error that converts into [`Error`].
 //!
 //! The library prints nothing and parses no command line: entry points take plain option
 //! structs ([`compare::CompareOptions`], [`sweep::SweepOptions`], `plot::*Options`) and return
@@ -75,6 +79,8 @@ pub mod atomic;
 pub mod counters;
 pub mod derived;
 pub mod display;
+pub mod error;
+pub use error::{Error, ErrorKind, Result};
 pub mod friction;
 pub mod geometry;
 pub mod limits;

@@ -22,7 +22,7 @@ fn scenario(overrides: &[&str]) -> Scenario {
 }
 
 fn simulate(s: &Scenario) -> RunResult {
-    let mut obs = |_: &StepEvent| -> Result<(), String> { Ok(()) };
+    let mut obs = |_: &StepEvent| -> gelcrawl::Result<()> { Ok(()) };
     run(s, &mut obs, &|| false).expect("run succeeds")
 }
 

@@ -14,7 +14,7 @@ fn scenario(overrides: &[&str]) -> Scenario {
 }
 
 fn simulate(s: &Scenario) -> RunResult {
-    let mut obs = |_: &StepEvent| -> Result<(), String> { Ok(()) };
+    let mut obs = |_: &StepEvent| -> gelcrawl::Result<()> { Ok(()) };
     run(s, &mut obs, &|| false).expect("run succeeds")
 }
 
@@ -41,7 +41,7 @@ fn frictionless_gel_relaxes_uniformly_like_a_single_slice() {
     let crawler = Crawler::new(&s);
     let geom: Confined = *crawler.geom();
     let mut samples: Vec<(f64, f64, f64, f64)> = Vec::new(); // t, mean lambda, spread, centre
-    let mut obs = |e: &StepEvent| -> Result<(), String> {
+    let mut obs = |e: &StepEvent| -> gelcrawl::Result<()> {
         let l = e.snapshot.lambda;
         let mean = l.iter().sum::<f64>() / l.len() as f64;
         let spread = l.iter().fold(0.0f64, |m, x| m.max((x - mean).abs()));
@@ -149,7 +149,7 @@ struct EnergyState {
 fn energy_trace(s: &Scenario) -> (Vec<EnergyState>, RunResult) {
     let atol_over_rtol = s.numerics.atol / s.numerics.rtol;
     let mut out = Vec::new();
-    let mut obs = |e: &StepEvent| -> Result<(), String> {
+    let mut obs = |e: &StepEvent| -> gelcrawl::Result<()> {
         let (cr, snap, c) = (e.crawler, &e.snapshot, e.coefficients);
         let (lambda, v, dx) = (snap.lambda, snap.v, snap.dx);
         let f = cr.forcing(snap.t);
