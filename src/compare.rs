@@ -156,13 +156,9 @@ pub struct Row {
     pub warnings: Vec<String>,
 }
 
-fn run_dynamic(
-    s: &Scenario,
-    physics: &Physics,
-    stop: &dyn Fn() -> bool,
-) -> Option<Result<RunResult, String>> {
+fn run_dynamic(physics: &Physics, stop: &dyn Fn() -> bool) -> Option<Result<RunResult, String>> {
     let mut obs = |_: &StepEvent| -> Result<(), String> { Ok(()) };
-    match simulate::run_physics(s, physics, &mut obs, stop) {
+    match simulate::run_physics(physics, &mut obs, stop) {
         Err(SimError::Interrupted { .. }) => None,
         r => Some(r.map_err(|e| e.to_string())),
     }
@@ -182,7 +178,7 @@ pub fn compare_point(point: &Point, dynamic: bool, stop: &dyn Fn() -> bool) -> O
     let cf: ClosedForm = closed_form(&sw);
     let qs = QuasiStatic::solve(&sw);
     let dy = match dynamic {
-        true => Some(run_dynamic(s, &physics, stop)?),
+        true => Some(run_dynamic(&physics, stop)?),
         false => None,
     };
     let dyn_ok = dy.as_ref().and_then(|r| r.as_ref().ok());

@@ -107,8 +107,8 @@ impl Derived {
         // the regularised law creeps at ~ v_eps under loads below capacity: against the
         // characteristic sliding speed L0 eps_S / tau_swell (docs/friction.md)
         let v_char = characteristic_sliding_speed(p);
-        let v_eps = p.wall.v_eps;
-        if !p.wall.exact && v_eps > V_EPS_WARN_FRACTION * v_char {
+        let v_eps = p.wall.v_eps();
+        if !p.wall.exact() && v_eps > V_EPS_WARN_FRACTION * v_char {
             warnings.push(format!(
                 "friction.v_eps = {:.1e} m/s is {:.1e} of the characteristic sliding speed \
                  L0 eps_S / tau_swell = {:.1e} m/s: a regularisation this large changes the step and \

@@ -53,44 +53,88 @@ pub fn ratchet_max_s_over_w(mu_inf: f64, mu_bar: f64, b: f64, c0: f64, c: f64) -
     (mu_inf * (1.0 - decay) + mu_bar * decay) / (b * (1.0 - decay))
 }
 
+/// The stick law of the wall (docs/friction.md): how the wall holds a node at rest.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Stick {
+    /// Exact set-valued Coulomb stick: psi(v) = p_n mu(v) |v| + drag v^2 / 2, solved by the
+    /// active-set method of `model::coulomb`.
+    Exact,
+    /// Coulomb friction regularised over the velocity `v_eps` [m/s]:
+    /// psi(v) = p_n mu(v) (sqrt(v^2 + v_eps^2) - v_eps) + drag v^2 / 2.
+    Regularised { v_eps: f64 },
+}
+
+impl Stick {
+    /// The law's name in scenario files and results: "exact" or "regularised".
+    pub fn name(self) -> &'static str {
+        match self {
+            Stick::Exact => "exact",
+            Stick::Regularised { .. } => "regularised",
+        }
+    }
+
+    #[inline]
+    pub fn is_exact(self) -> bool {
+        matches!(self, Stick::Exact)
+    }
+}
+
+impl std::fmt::Display for Stick {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// Serialised as its name (the results' `"stick": "exact"`), v_eps is in the scenario.
+impl serde::Serialize for Stick {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.serialize_str(self.name())
+    }
+}
+
 /// The wall law, with everything resolved to numbers.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WallLaw {
     pub mu_plus: f64,
     pub mu_minus: f64,
-    /// True for the exact set-valued Coulomb stick (docs/friction.md): psi(v) = p_n mu(v) |v| +
-    /// drag v^2 / 2, solved by the active-set method of `model::coulomb`; false for the
-    /// regularised law below (v_eps unused when true).
-    pub exact: bool,
-    pub v_eps: f64,
+    /// Exact or regularised stick.
+    pub stick: Stick,
     /// Lubrication drag coefficient eta_w / h_lub [Pa s / m].
     pub drag: f64,
 }
 
 impl WallLaw {
-    /// The wall law of friction coefficients mu_plus (forward), mu_minus (backward), stick
-    /// regularisation v_eps [m/s] and a lubricating film of viscosity eta_w [Pa s] and
-    /// thickness h_lub [m].
+    /// The wall law of friction coefficients mu_plus (forward), mu_minus (backward), stick law
+    /// `stick` and a lubricating film of viscosity eta_w [Pa s] and thickness h_lub [m].
     pub fn new(
         mu_plus: f64,
         mu_minus: f64,
-        v_eps: f64,
+        stick: Stick,
         lubrication_viscosity: f64,
         lubrication_gap: f64,
     ) -> WallLaw {
         WallLaw {
             mu_plus,
             mu_minus,
-            exact: false,
-            v_eps,
+            stick,
             drag: lubrication_viscosity / lubrication_gap,
         }
     }
 
-    /// The same law with exact set-valued Coulomb stick (`exact`, docs/friction.md) or the
-    /// regularised stick of v_eps.
-    pub fn with_exact_stick(self, exact: bool) -> WallLaw {
-        WallLaw { exact, ..self }
+    /// True under the exact stick law.
+    #[inline]
+    pub fn exact(&self) -> bool {
+        self.stick.is_exact()
+    }
+
+    /// The regularisation velocity v_eps [m/s] of the regularised law, 0 for the exact law
+    /// (whose potential has no regularisation).
+    #[inline]
+    pub fn v_eps(&self) -> f64 {
+        match self.stick {
+            Stick::Exact => 0.0,
+            Stick::Regularised { v_eps } => v_eps,
+        }
     }
 
     #[inline]
@@ -107,15 +151,14 @@ impl WallLaw {
     /// subgradient 0 and the curvature the drag's (the friction part is piecewise linear).
     #[inline]
     pub fn potential(&self, p_n: f64, v: f64) -> (f64, f64, f64) {
-        if self.exact {
+        let Stick::Regularised { v_eps: e } = self.stick else {
             let m = p_n * self.mu(v);
             return (
                 m * v.abs() + 0.5 * self.drag * v * v,
                 m * sign(v) + self.drag * v,
                 self.drag,
             );
-        }
-        let e = self.v_eps;
+        };
         let r = (v * v + e * e).sqrt();
         let m = p_n * self.mu(v);
         (
@@ -130,9 +173,10 @@ impl WallLaw {
     /// drag is added by the caller): the potential a p_n mu (sqrt(v^2 + v_eps^2) - v_eps), its
     /// slope, its curvature and the majoriser excess a p_n mu / sqrt(v^2 + v_eps^2) - curvature,
     /// sharing one square root and one division (the inner loop of the velocity solve).
+    /// The caller passes the regularised law's [`Self::v_eps`], read once outside its loop.
     #[inline]
-    pub fn node_terms(&self, cap_plus: f64, cap_minus: f64, v: f64) -> (f64, f64, f64, f64) {
-        let e = self.v_eps;
+    pub fn node_terms(v_eps: f64, cap_plus: f64, cap_minus: f64, v: f64) -> (f64, f64, f64, f64) {
+        let e = v_eps;
         let r = (v * v + e * e).sqrt();
         let cap = if v > 0.0 { cap_plus } else { cap_minus };
         let inv_r = 1.0 / r;
@@ -145,10 +189,9 @@ impl WallLaw {
     /// the normal pressure.
     #[inline]
     pub fn slope_per_pressure(&self, v: f64) -> f64 {
-        if self.exact {
+        let Stick::Regularised { v_eps: e } = self.stick else {
             return self.mu(v) * sign(v);
-        }
-        let e = self.v_eps;
+        };
         self.mu(v) * v / (v * v + e * e).sqrt()
     }
 
@@ -179,8 +222,7 @@ mod tests {
         let w = WallLaw {
             mu_plus: 0.2,
             mu_minus: 1.6,
-            exact: false,
-            v_eps: 1e-8,
+            stick: Stick::Regularised { v_eps: 1e-8 },
             drag: 1e3,
         };
         for v in [-3e-6f64, -2e-8, 1e-9, 5e-8, 4e-6] {
@@ -191,7 +233,8 @@ mod tests {
             let fd2 = (w.potential(1e4, v + h).1 - w.potential(1e4, v - h).1) / (2.0 * h);
             assert!((fd2 / c - 1.0).abs() < 1e-5);
             // the velocity solve's fused terms (drag added separately)
-            let (psi, slope, curv, excess) = w.node_terms(1e4 * w.mu_plus, 1e4 * w.mu_minus, v);
+            let (psi, slope, curv, excess) =
+                WallLaw::node_terms(w.v_eps(), 1e4 * w.mu_plus, 1e4 * w.mu_minus, v);
             let (psi0, ..) = w.potential(1e4, v);
             let psi = psi + 0.5 * w.drag * v * v;
             let (slope, curv) = (slope + w.drag * v, curv + w.drag);

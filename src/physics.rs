@@ -7,6 +7,7 @@
 //! ([`crate::quasistatic::Swelling`]), the derived report ([`crate::derived::Derived`]) and the
 //! sweep row all take their coefficients from one bundle instead of recomputing them.
 
+pub use crate::friction::Stick;
 use crate::friction::{WallLaw, ratchet_coefficients};
 use crate::geometry::Confined;
 use crate::material::Gel;
@@ -25,8 +26,8 @@ pub fn builds_on_this_thread() -> u64 {
     BUILDS.with(Cell::get)
 }
 
-/// The relaxation time of the poroelastic friction, tau(T) = tau_swell + (tau_deswell -
-/// tau_swell) w(T) (docs/model.md §5), with w(T) the gel's switch [`Gel::hotness`].
+/// The two relaxation times of the poroelastic friction; [`Physics::tau`] blends them with the
+/// gel's switch w(T) (docs/model.md §5).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Relaxation {
     /// Relaxation time when cold (swelling) [s].
@@ -42,17 +43,14 @@ impl Relaxation {
             tau_deswell: k.tau_deswell,
         }
     }
-
-    /// tau at hotness w = w(T) [s].
-    #[inline]
-    pub fn tau(&self, hotness: f64) -> f64 {
-        self.tau_swell + (self.tau_deswell - self.tau_swell) * hotness
-    }
 }
 
-/// A scenario's physics with every derived coefficient resolved (SI units).
+/// A scenario's physics with every derived coefficient resolved (SI units), and the scenario it
+/// was resolved from (so that nothing can pair a bundle with another scenario).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Physics {
+    /// The validated scenario these numbers come from (private: the numbers follow from it).
+    scenario: Scenario,
     /// The gel in its channel (the geometry is `gel.geom`).
     pub gel: Gel,
     /// The wall law with mu_plus and mu_minus of eqs. (4.1)-(4.2) (or as given).
@@ -94,18 +92,22 @@ impl Physics {
             } => ratchet_coefficients(mu_inf, mu_bar, b, c0, s_over_w, geom.c),
             FrictionLaw::Explicit { mu_plus, mu_minus } => (mu_plus, mu_minus),
         };
+        let stick = match f.stick {
+            StickLaw::Exact => Stick::Exact,
+            StickLaw::Regularised => Stick::Regularised { v_eps: f.v_eps },
+        };
         let wall = WallLaw::new(
             mu_plus,
             mu_minus,
-            f.v_eps,
+            stick,
             f.lubrication_viscosity,
             f.lubrication_gap,
-        )
-        .with_exact_stick(f.stick == StickLaw::Exact);
+        );
         let temp_cold = s.schedule.coldest();
         let temp_hot = s.schedule.hottest();
         let phi_s = gel.free_equilibrium(temp_cold);
         Physics {
+            scenario: s.clone(),
             gel,
             wall,
             relaxation: Relaxation::new(&s.kinetics),
@@ -118,15 +120,23 @@ impl Physics {
         }
     }
 
+    /// The scenario the bundle was resolved from.
+    pub fn scenario(&self) -> &Scenario {
+        &self.scenario
+    }
+
     /// The confined geometry.
     pub fn geom(&self) -> &Confined {
         &self.gel.geom
     }
 
-    /// Relaxation time tau(T) at gel temperature `temperature` [s].
+    /// Relaxation time of the poroelastic friction at gel temperature `temperature` [s]:
+    /// tau(T) = tau_swell + (tau_deswell - tau_swell) w(T) (docs/model.md §5), with w(T) the
+    /// gel's switch [`Gel::hotness`].
     #[inline]
     pub fn tau(&self, temperature: f64) -> f64 {
-        self.relaxation.tau(self.gel.hotness(temperature))
+        let r = &self.relaxation;
+        r.tau_swell + (r.tau_deswell - r.tau_swell) * self.gel.hotness(temperature)
     }
 
     /// Strain of the free swollen state, lambda(phi_S) - 1.

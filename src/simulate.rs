@@ -6,12 +6,12 @@ use crate::counters::Counters;
 use crate::derived::Derived;
 use crate::linsolve::{ReducedJacobian, ReducedLu};
 use crate::model::equations::CrawlerEquations;
-use crate::model::{Crawler, VelocityError};
+use crate::model::{Crawler, SolverParameters, VelocityError};
 use crate::observe::{
     AnchorPoint, CycleRecord, CycleTracker, DEFAULT_SETTLE_RTOL, LOCKED_CORE_FRACTION,
     SettleEvidence, Snapshot, least_squares_slope,
 };
-use crate::physics::Physics;
+use crate::physics::{Physics, Stick};
 use crate::scenario::{Scenario, SolverKind};
 use crate::schedule::Phase;
 use diffsol::{OdeBuilder, OdeSolverMethod, OdeSolverStopReason, Vector, VectorCommon};
@@ -101,8 +101,8 @@ pub struct RunResult {
     pub locked: bool,
     pub locking: LockingEvidence,
     pub elements: usize,
-    /// The stick law that ran: "exact" or "regularised" (docs/friction.md).
-    pub stick: String,
+    /// The stick law that ran (docs/friction.md), serialised as "exact" or "regularised".
+    pub stick: Stick,
 }
 
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -124,20 +124,21 @@ pub enum SimError {
     Interrupted { t_min: f64, cycle: usize },
 }
 
-/// Build the diffsol problem of a scenario.
+/// Build the diffsol problem of a scenario, with the default [`SolverParameters`].
 pub fn problem(
     s: &Scenario,
 ) -> Result<diffsol::OdeSolverProblem<CrawlerEquations>, diffsol::DiffsolError> {
-    problem_of(s, &Physics::new(s))
+    problem_of(&Physics::new(s), SolverParameters::default())
 }
 
-/// Build the diffsol problem of a scenario whose physics is resolved (`physics` is
-/// `Physics::new(s)`).
+/// Build the diffsol problem of resolved physics (its scenario's numerics) with the velocity
+/// solve's and integrator's knobs `params`.
 pub fn problem_of(
-    s: &Scenario,
     physics: &Physics,
+    params: SolverParameters,
 ) -> Result<diffsol::OdeSolverProblem<CrawlerEquations>, diffsol::DiffsolError> {
-    let crawler = Crawler::from_physics(physics, s.numerics.elements);
+    let s = physics.scenario();
+    let crawler = Crawler::from_physics(physics, params);
     let n = crawler.nstates();
     let l0 = crawler.geom().reference_length;
     // lambda is dimensionless; x_0 gets the same tolerance relative to L0
@@ -374,18 +375,29 @@ pub fn run(
     observer: &mut dyn StepObserver,
     stop: &dyn Fn() -> bool,
 ) -> Result<RunResult, SimError> {
-    run_physics(s, &Physics::new(s), observer, stop)
+    run_physics(&Physics::new(s), observer, stop)
 }
 
-/// [`run`] with the scenario's physics already resolved (`physics` is `Physics::new(s)`), so
-/// that a caller that also needs the bundle (a sweep row, a comparison) resolves it once.
+/// [`run`] of a scenario whose physics is already resolved (the bundle carries its scenario),
+/// so that a caller that also needs the bundle (a sweep row, a comparison) resolves it once.
 pub fn run_physics(
-    s: &Scenario,
     physics: &Physics,
     observer: &mut dyn StepObserver,
     stop: &dyn Fn() -> bool,
 ) -> Result<RunResult, SimError> {
-    let problem = problem_of(s, physics).map_err(|e| SimError::Solver {
+    run_with_parameters(physics, SolverParameters::default(), observer, stop)
+}
+
+/// [`run_physics`] with the velocity solve's and the integrator's knobs `params` instead of
+/// the defaults (docs/model.md §11).
+pub fn run_with_parameters(
+    physics: &Physics,
+    params: SolverParameters,
+    observer: &mut dyn StepObserver,
+    stop: &dyn Fn() -> bool,
+) -> Result<RunResult, SimError> {
+    let s = physics.scenario();
+    let problem = problem_of(physics, params).map_err(|e| SimError::Solver {
         method: s.numerics.solver.name().into(),
         t_min: 0.0,
         cycle: 1,
@@ -456,15 +468,15 @@ fn integrate<'a, S: OdeSolverMethod<'a, CrawlerEquations>>(
 ) -> Result<RunResult, SimError> {
     let eqn = &problem.eqn;
     let crawler = &eqn.crawler;
-    let schedule = &crawler.schedule;
-    let n = crawler.n;
+    let schedule = crawler.schedule();
+    let n = crawler.n();
     let method = s.numerics.solver.name().to_string();
     let mut y = crawler.initial_state();
     // the observers' stick threshold STICK_FACTOR v_eps, v_eps capped by the characteristic
     // sliding speed (crate::observe::STICK_FACTOR); the exact law's stuck nodes are exactly at
     // rest (v = 0, from the active set of model::coulomb)
     let v_eps = stick_scale(physics);
-    let dx = crawler.dx;
+    let dx = crawler.mesh.dx;
     let params = crawler.params;
 
     // consistent initial velocities from the convex solve at t = 0
@@ -703,13 +715,12 @@ fn integrate<'a, S: OdeSolverMethod<'a, CrawlerEquations>>(
 /// The velocity scale of the stuck test (crate::observe::STICK_FACTOR): 0 for the exact law,
 /// else v_eps capped at V_EPS_WARN_FRACTION L0 eps_S / tau_swell.
 fn stick_scale(physics: &Physics) -> f64 {
-    if physics.wall.exact {
-        0.0
-    } else {
-        physics.wall.v_eps.min(
+    match physics.wall.stick {
+        Stick::Exact => 0.0,
+        Stick::Regularised { v_eps } => v_eps.min(
             crate::derived::V_EPS_WARN_FRACTION
                 * crate::derived::characteristic_sliding_speed(physics),
-        )
+        ),
     }
 }
 
@@ -751,8 +762,8 @@ fn summarise(
             }
             _ => None,
         },
-        criterion: match s.friction.stick {
-            crate::scenario::StickLaw::Regularised if stick_scale(physics) < physics.wall.v_eps => {
+        criterion: match physics.wall.stick {
+            Stick::Regularised { v_eps } if stick_scale(physics) < v_eps => {
                 format!(
                     "locked when a core of at least {:.0} % of L0 keeps |v| <= {} x {:.1e} m/s \
                      ({} of L0 eps_S / tau_swell: v_eps is larger) through the whole swelling \
@@ -763,13 +774,13 @@ fn summarise(
                     crate::derived::V_EPS_WARN_FRACTION
                 )
             }
-            crate::scenario::StickLaw::Regularised => format!(
+            Stick::Regularised { .. } => format!(
                 "locked when a core of at least {:.0} % of L0 keeps |v| <= {} v_eps through the \
                  whole swelling phase of the last cycle",
                 LOCKED_CORE_FRACTION * 100.0,
                 crate::observe::STICK_FACTOR
             ),
-            crate::scenario::StickLaw::Exact => format!(
+            Stick::Exact => format!(
                 "locked when a core of at least {:.0} % of L0 stays exactly at rest (exact stick) \
                  through the whole swelling phase of the last cycle",
                 LOCKED_CORE_FRACTION * 100.0
@@ -797,6 +808,6 @@ fn summarise(
         derived,
         solver,
         elements: s.numerics.elements,
-        stick: s.friction.stick.name().to_string(),
+        stick: physics.wall.stick,
     }
 }

@@ -2,6 +2,7 @@
 //! single element and of a uniform chain, the optimality conditions at every accepted step of a
 //! locked run, the symmetric ratchet, against the regularised law where they differ.
 
+use gelcrawl::model::coulomb::NodeState;
 use gelcrawl::model::{Crawler, Workspace};
 use gelcrawl::scenario::{DEFAULT_SCENARIO_TOML, Scenario, load_scenario};
 use gelcrawl::simulate::{RunResult, StepEvent, run};
@@ -19,7 +20,7 @@ fn uniform_chain(elements: usize, overrides: &[&str]) -> (Crawler, Vec<f64>, Wor
     let mut s = scenario(overrides);
     s.numerics.elements = elements;
     let crawler = Crawler::new(&s);
-    let n = crawler.n;
+    let n = crawler.n();
     let lambda = vec![1.0; n];
     let mut ws = Workspace::new(n);
     let mut v = vec![0.0; n + 1];
@@ -40,7 +41,7 @@ fn below_capacity_the_exact_law_stays_at_rest_while_the_regularised_law_creeps()
     let n = 1;
     let (crawler, v, ws) = uniform_chain(n, &["friction.s_over_w=0", "friction.stick=exact"]);
     let c = &ws.coef;
-    let last = crawler.n;
+    let last = crawler.n();
     // the precondition that makes the test meaningful: the end loads below capacity
     let load = c.force0[0].abs();
     assert!(load > 0.0, "the chain must be loaded");
@@ -55,7 +56,7 @@ fn below_capacity_the_exact_law_stays_at_rest_while_the_regularised_law_creeps()
 
     let (crawler, v, _) = uniform_chain(n, &["friction.s_over_w=0", "friction.stick=regularised"]);
     let vmax = v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-    let v_eps = crawler.wall.v_eps;
+    let v_eps = crawler.wall().v_eps();
     assert!(
         vmax > 0.0 && vmax < v_eps,
         "{n}: regularised creep {vmax:e} should be in (0, v_eps = {v_eps:e})"
@@ -133,8 +134,11 @@ fn optimality_conditions_hold_at_every_accepted_step_of_a_locked_run() {
         "numerics.elements=60",
     ]);
     let n = s.numerics.elements;
-    let (mut active, mut scratch, mut wall) =
-        (vec![0i8; n + 1], vec![0.0; n + 1], vec![0.0; n + 1]);
+    let (mut active, mut scratch, mut wall) = (
+        vec![NodeState::Stuck; n + 1],
+        vec![0.0; n + 1],
+        vec![0.0; n + 1],
+    );
     let (mut worst, mut steps, mut at_rest) = (0.0f64, 0usize, 0usize);
     let r = run_checked(&s, |e| {
         let res = Crawler::coulomb_residual(
@@ -153,7 +157,8 @@ fn optimality_conditions_hold_at_every_accepted_step_of_a_locked_run() {
     assert!(worst < 1e-9, "optimality residual {worst:e}");
     assert!(at_rest > n / 4, "largest stuck set {at_rest} nodes");
     assert!(r.locked, "s/w = 0.3 at c = 0.67 locks");
-    assert_eq!(r.stick, "exact");
+    assert_eq!(r.stick, gelcrawl::physics::Stick::Exact);
+    assert_eq!(r.stick.to_string(), "exact");
 }
 
 /// Symmetric ratchet (s/w = 0, mu+ = mu-): the exact law gives no net motion and a mirror
@@ -226,10 +231,13 @@ fn the_globalised_solve_converges_from_a_cold_start() {
         ]);
         s.numerics.elements = 400;
         let crawler = Crawler::new(&s);
-        let n = crawler.n;
+        let n = crawler.n();
         let mut ws = Workspace::new(n);
-        let (mut active, mut scratch, mut wall) =
-            (vec![0i8; n + 1], vec![0.0; n + 1], vec![0.0; n + 1]);
+        let (mut active, mut scratch, mut wall) = (
+            vec![NodeState::Stuck; n + 1],
+            vec![0.0; n + 1],
+            vec![0.0; n + 1],
+        );
         for t in [60.0, 150.0, 400.0, 900.0] {
             for (base, amp) in [(1.05, 0.02), (0.9, 0.05), (1.3, 0.1)] {
                 let y = crawler.perturbed_state(base, amp);
@@ -407,7 +415,7 @@ fn the_exact_solution_does_not_depend_on_the_knobs_of_its_solve() {
     for (name, knobs) in variants {
         let mut crawler = Crawler::new(&s);
         crawler.params.coulomb = knobs;
-        let n = crawler.n;
+        let n = crawler.n();
         let mut ws = Workspace::new(n);
         for (t, lambda, v_run) in &states {
             let vmax = v_run.iter().fold(0.0f64, |m, x| m.max(x.abs()));

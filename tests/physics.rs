@@ -52,7 +52,7 @@ fn frictionless_gel_relaxes_uniformly_like_a_single_slice() {
     let slice = |t: f64, lambda: f64| {
         let f = crawler.forcing(t);
         let (phi, _) = geom.phi(lambda);
-        let (seq, _) = crawler.gel.stress(&f.mixing, phi);
+        let (seq, _) = crawler.gel().stress(&f.mixing, phi);
         -lambda * seq / (f.zeta * geom.k(phi))
     };
     let (mut t, mut lambda, dt) = (0.0, 1.0, 0.01);

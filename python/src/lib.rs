@@ -470,17 +470,14 @@ fn _run<'py>(
             Some(dir) => {
                 let mut series = gelcrawl::record::vtk::VtkSeries::new(s, dir, &mut collector)
                     .map_err(Failure::Input)?;
-                let result = simulate::run_physics(s, &physics, &mut series, &stop);
+                let result = simulate::run_physics(&physics, &mut series, &stop);
                 let stats = match &result {
                     Ok(_) => Some(series.finish().map_err(Failure::Output)?),
                     Err(_) => None,
                 };
                 (result, stats)
             }
-            None => (
-                simulate::run_physics(s, &physics, &mut collector, &stop),
-                None,
-            ),
+            None => (simulate::run_physics(&physics, &mut collector, &stop), None),
         };
         collector.progress.tick(s.duration(), true);
         Ok::<_, Failure>((result, vtk_stats))

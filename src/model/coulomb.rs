@@ -113,10 +113,25 @@ enum Release {
 /// the front walk to release it: a tie left to the plain iteration.
 const WALK_MARGIN: f64 = 1e-9;
 
-/// Node classification codes stored in `Workspace::active`.
-pub const STUCK: i8 = 0;
-pub const FORWARD: i8 = 1;
-pub const BACKWARD: i8 = -1;
+/// A node's classification in the active-set iteration, stored in `Workspace::active`: held at
+/// rest by the wall, or sliding forward (+x, against mu_plus) or backward (against mu_minus).
+/// One byte per node, its discriminant the sign of the sliding direction.
+#[repr(i8)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum NodeState {
+    Backward = -1,
+    #[default]
+    Stuck = 0,
+    Forward = 1,
+}
+
+impl NodeState {
+    /// The sliding direction: -1, 0 or +1.
+    #[inline(always)]
+    pub fn sign(self) -> f64 {
+        f64::from(self as i8)
+    }
+}
 
 /// One pass over the chain at v: the force the wall must supply lambda_i = -g_i(v) (written to
 /// `lambda_out`), each node's next classification written to `active`, the right-hand side of
@@ -129,7 +144,7 @@ pub const BACKWARD: i8 = -1;
 fn classify<const FACE: bool>(
     c: &Coefficients,
     v: &[f64],
-    active: &mut [i8],
+    active: &mut [NodeState],
     rhs: &mut [f64],
     lambda_out: &mut [f64],
     c_scale: f64,
@@ -176,11 +191,11 @@ fn classify<const FACE: bool>(
             lambda + c_scale * diag0[i] * x
         };
         let code = if t > cp {
-            FORWARD
+            NodeState::Forward
         } else if t < -cm {
-            BACKWARD
+            NodeState::Backward
         } else {
-            STUCK
+            NodeState::Stuck
         };
         changed |= code != active[i];
         active[i] = code;
@@ -361,25 +376,25 @@ fn rest_force(c: &Coefficients, j: usize, vl: f64, vr: f64) -> f64 {
 /// the residual lambda -+ cap of its sliding equation, or -v for a node held at rest. The one
 /// formula for the classification, the front walk and the reversal placement.
 #[inline(always)]
-fn row_rhs(code: i8, lambda: f64, cap_plus: f64, cap_minus: f64, v: f64) -> f64 {
+fn row_rhs(code: NodeState, lambda: f64, cap_plus: f64, cap_minus: f64, v: f64) -> f64 {
     match code {
-        FORWARD => lambda - cap_plus,
-        BACKWARD => lambda + cap_minus,
-        _ => -v,
+        NodeState::Forward => lambda - cap_plus,
+        NodeState::Backward => lambda + cap_minus,
+        NodeState::Stuck => -v,
     }
 }
 
-/// Release code of a node at rest whose wall force would be `lambda`: FORWARD or BACKWARD when
-/// it exceeds a capacity, STUCK otherwise.
+/// The release of a node at rest whose wall force would be `lambda`: Forward or Backward when it
+/// exceeds a capacity, Stuck otherwise.
 #[inline(always)]
-fn release_code(lambda: f64, cp: f64, cm: f64) -> i8 {
+fn release_code(lambda: f64, cp: f64, cm: f64) -> NodeState {
     let margin = WALK_MARGIN * (cp + cm);
     if lambda > cp + margin {
-        FORWARD
+        NodeState::Forward
     } else if lambda < -cm - margin {
-        BACKWARD
+        NodeState::Backward
     } else {
-        STUCK
+        NodeState::Stuck
     }
 }
 
@@ -399,7 +414,7 @@ fn release_code(lambda: f64, cp: f64, cm: f64) -> i8 {
 fn walk_fronts(
     c: &Coefficients,
     v: &[f64],
-    active: &mut [i8],
+    active: &mut [NodeState],
     rhs: &mut [f64],
     lambda: &[f64],
 ) -> bool {
@@ -415,7 +430,7 @@ fn walk_fronts(
 fn walk_pass<const DOWN: bool>(
     c: &Coefficients,
     v: &[f64],
-    active: &mut [i8],
+    active: &mut [NodeState],
     rhs: &mut [f64],
     lambda: &[f64],
 ) -> bool {
@@ -430,7 +445,7 @@ fn walk_pass<const DOWN: bool>(
     );
     let (v, active, rhs, lambda) = (&v[..=n], &mut active[..=n], &mut rhs[..=n], &lambda[..=n]);
     // a sliding row's right-hand side with the elements' elastic forces alone (v = 0)
-    let elastic_rhs = |i: usize, code: i8| {
+    let elastic_rhs = |i: usize, code: NodeState| {
         let f = if i < n { force0[i] } else { 0.0 } - if i > 0 { force0[i - 1] } else { 0.0 };
         row_rhs(code, f, cap_plus[i], cap_minus[i], 0.0)
     };
@@ -439,7 +454,7 @@ fn walk_pass<const DOWN: bool>(
     for k in 0..=n {
         let i = if down { k } else { n - k };
         let code = active[i];
-        if code == STUCK {
+        if code == NodeState::Stuck {
             prev_sliding = false;
             continue;
         }
@@ -457,14 +472,14 @@ fn walk_pass<const DOWN: bool>(
             continue;
         }
         let j = if down { i + 1 } else { i - 1 };
-        if active[j] != STUCK {
+        if active[j] != NodeState::Stuck {
             continue;
         }
         let vi = y / d;
-        if walked == Some(i) && vi * f64::from(code) <= 0.0 {
+        if walked == Some(i) && vi * code.sign() <= 0.0 {
             // released by the walk but it would move against its friction: at rest after
             // all, and this front stops here
-            active[i] = STUCK;
+            active[i] = NodeState::Stuck;
             rhs[i] = walked_rhs;
             prev_sliding = false;
             continue;
@@ -477,7 +492,7 @@ fn walk_pass<const DOWN: bool>(
             (if j > 0 { -v[j - 1] } else { 0.0 }, vi)
         };
         let code = release_code(rest_force(c, j, vl, vr), cap_plus[j], cap_minus[j]);
-        if code != STUCK {
+        if code != NodeState::Stuck {
             walked = Some(j);
             any = true;
             walked_rhs = rhs[j];
@@ -500,7 +515,7 @@ fn walk_pass<const DOWN: bool>(
 fn place_reversal(
     c: &Coefficients,
     v: &[f64],
-    active: &mut [i8],
+    active: &mut [NodeState],
     rhs: &mut [f64],
     lambda: &[f64],
 ) -> bool {
@@ -508,12 +523,12 @@ fn place_reversal(
     let (cap_plus, cap_minus) = (&c.capacity_plus[..=n], &c.capacity_minus[..=n]);
     let (v, active, rhs, lambda) = (&v[..=n], &mut active[..=n], &mut rhs[..=n], &lambda[..=n]);
     let (first, last) = (active[0], active[n]);
-    if first == STUCK || last == STUCK || first == last {
+    if first == NodeState::Stuck || last == NodeState::Stuck || first == last {
         return false;
     }
     let mut reversals = 0;
     for i in 0..n {
-        if active[i] == STUCK {
+        if active[i] == NodeState::Stuck {
             return false;
         }
         reversals += usize::from(active[i] != active[i + 1]);
@@ -522,8 +537,8 @@ fn place_reversal(
         return false;
     }
     // the sliding friction s cap of node i on the side of the first or the last code
-    let force = |code: i8, i: usize| {
-        if code == FORWARD {
+    let force = |code: NodeState, i: usize| {
+        if code == NodeState::Forward {
             cap_plus[i]
         } else {
             -cap_minus[i]
@@ -553,7 +568,7 @@ fn place_reversal(
         } else if i > r {
             last
         } else {
-            STUCK
+            NodeState::Stuck
         };
         if code != active[i] {
             active[i] = code;
@@ -571,13 +586,18 @@ fn place_reversal(
 /// upward in one interleaved loop, so two independent chains of divisions run at once, and
 /// the back substitution runs outward from the middle row m; `inv` keeps the reciprocal
 /// pivots. Returns max |d_i|, or None on a zero or non-finite pivot.
-fn solve_active(c: &Coefficients, active: &[i8], x: &mut [f64], inv: &mut [f64]) -> Option<f64> {
+fn solve_active(
+    c: &Coefficients,
+    active: &[NodeState],
+    x: &mut [f64],
+    inv: &mut [f64],
+) -> Option<f64> {
     let n = c.force0.len();
     let visc = &c.visc[..n];
     let diag0 = &c.diag0[..=n];
     let (active, x, inv) = (&active[..=n], &mut x[..=n], &mut inv[..=n]);
     // row i: lower entry -visc_(i-1), upper -visc_i when sliding; identity row when stuck
-    let sliding = |i: usize| active[i] != STUCK;
+    let sliding = |i: usize| active[i] != NodeState::Stuck;
     let lower = |i: usize| {
         if i > 0 && sliding(i) {
             visc[i - 1]
@@ -675,9 +695,8 @@ impl Crawler {
                 for level in 0..p.predictor_levels {
                     let v_eps = p.predictor_v_eps * 0.1f64.powi(level as i32);
                     let wall = crate::friction::WallLaw {
-                        exact: false,
-                        v_eps,
-                        ..self.wall
+                        stick: crate::friction::Stick::Regularised { v_eps },
+                        ..self.physics.wall
                     };
                     total += self.newton_with(&wall, ws)?;
                     let creep = p.predictor_creep * v_eps;
@@ -728,10 +747,12 @@ impl Crawler {
         classify::<false>(c, v, active, d, lambda, p.c_scale);
         // front proposals in the first `p.fronts` iterations only: from there on the plain
         // globalised iteration, which cannot cycle (module comment)
-        let propose = |it: usize, v: &[f64], active: &mut [i8], d: &mut [f64], lambda: &[f64]| {
-            it < p.fronts
-                && (walk_fronts(c, v, active, d, lambda) | place_reversal(c, v, active, d, lambda))
-        };
+        let propose =
+            |it: usize, v: &[f64], active: &mut [NodeState], d: &mut [f64], lambda: &[f64]| {
+                it < p.fronts
+                    && (walk_fronts(c, v, active, d, lambda)
+                        | place_reversal(c, v, active, d, lambda))
+            };
         let mut proposed = propose(0, v, active, d, lambda);
         for it in 0..max_iterations {
             let Some(dmax) = solve_active(c, active, d, inv) else {
@@ -775,7 +796,7 @@ impl Crawler {
                     let mut worst = (0.0f64, usize::MAX);
                     if release == Release::Worst {
                         for (i, &x) in v.iter().enumerate() {
-                            if x == 0.0 && active[i] != STUCK {
+                            if x == 0.0 && active[i] != NodeState::Stuck {
                                 let (cp, cm) = (c.capacity_plus[i], c.capacity_minus[i]);
                                 let excess = (lambda[i] - cp).max(-cm - lambda[i]) / (cp + cm);
                                 if excess > worst.0 {
@@ -786,7 +807,7 @@ impl Crawler {
                     }
                     for (i, &x) in v.iter().enumerate() {
                         if x == 0.0 && i != worst.1 {
-                            active[i] = STUCK;
+                            active[i] = NodeState::Stuck;
                             d[i] = 0.0;
                         }
                     }
@@ -834,7 +855,7 @@ impl Crawler {
     pub fn coulomb_residual(
         c: &Coefficients,
         v: &[f64],
-        active: &mut [i8],
+        active: &mut [NodeState],
         scratch: &mut [f64],
         lambda: &mut [f64],
     ) -> f64 {
@@ -866,12 +887,12 @@ mod tests {
             }
             let rhs: Vec<f64> = (0..=n).map(|i| (1.3 * i as f64 + 0.7).sin()).collect();
             for pattern in 0u32..(1 << (n + 1)) {
-                let active: Vec<i8> = (0..=n)
+                let active: Vec<NodeState> = (0..=n)
                     .map(|i| {
                         if pattern >> i & 1 == 1 {
-                            STUCK
+                            NodeState::Stuck
                         } else {
-                            FORWARD
+                            NodeState::Forward
                         }
                     })
                     .collect();
@@ -884,7 +905,7 @@ mod tests {
                     "n = {n}, pattern {pattern:b}"
                 );
                 for i in 0..=n {
-                    let row = if active[i] == STUCK {
+                    let row = if active[i] == NodeState::Stuck {
                         x[i]
                     } else {
                         let lower = if i > 0 { c.visc[i - 1] * x[i - 1] } else { 0.0 };

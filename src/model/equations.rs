@@ -42,7 +42,7 @@ pub struct CrawlerEquations {
 
 impl CrawlerEquations {
     pub fn new(crawler: Crawler) -> Self {
-        let n = crawler.n;
+        let n = crawler.n();
         Self {
             crawler,
             ctx: NalgebraContext::default(),
@@ -72,7 +72,7 @@ impl CrawlerEquations {
     pub fn solve_at(&self, y: &[f64], t: f64) -> Result<(), VelocityError> {
         let mut guard = self.inner.borrow_mut();
         let inner = &mut *guard;
-        let n = self.crawler.n;
+        let n = self.crawler.n();
         if t != inner.last_t && inner.history_len == 2 {
             inner.extrapolate(t);
         }
@@ -130,7 +130,7 @@ impl CrawlerEquations {
         t: f64,
         out: &mut SampleSolve,
     ) -> Result<(), VelocityError> {
-        let n = self.crawler.n;
+        let n = self.crawler.n();
         {
             let inner = self.inner.borrow();
             out.v.copy_from_slice(&inner.v);
@@ -256,7 +256,7 @@ impl NonLinearOpJacobian for Rhs<'_> {
         y.a = 0.0;
         y.b = 1.0;
         if ok {
-            let n = eq.crawler.n;
+            let n = eq.crawler.n();
             eq.crawler
                 .jacobian_factors(&xs[..n], &inner.v, &mut inner.ws.coef, y);
         } else {

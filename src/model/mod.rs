@@ -21,7 +21,7 @@ pub mod velocity;
 use crate::friction::WallLaw;
 use crate::geometry::Confined;
 use crate::material::{Gel, Mixing};
-use crate::physics::{Physics, Relaxation};
+use crate::physics::Physics;
 use crate::scenario::Scenario;
 use crate::schedule::TemperatureSchedule;
 use std::f64::consts::PI;
@@ -122,7 +122,7 @@ pub struct Workspace {
     pub work: Vec<f64>,
     /// Exact stick law: each node's classification (stuck, sliding forward or backward, see
     /// [`coulomb`]).
-    pub active: Vec<i8>,
+    pub active: Vec<coulomb::NodeState>,
     /// Exact stick law: the breakpoints (step length, node) of the exact line search on Psi
     /// ([`coulomb`]), sorted in place.
     pub breaks: Vec<(f64, u32)>,
@@ -143,86 +143,106 @@ impl Workspace {
             trial_extra: nd.clone(),
             step: nd.clone(),
             work: nd,
-            active: vec![coulomb::STUCK; n_elements + 1],
+            active: vec![coulomb::NodeState::Stuck; n_elements + 1],
             breaks: vec![(0.0, 0); n_elements + 1],
         }
     }
 }
 
-/// The discretised crawler of one scenario: the resolved physics it needs, the mesh and the
-/// numerical knobs.
-#[derive(Debug, Clone)]
-pub struct Crawler {
-    pub gel: Gel,
-    pub wall: WallLaw,
-    pub schedule: TemperatureSchedule,
-    /// The relaxation-time law tau(T).
-    pub relaxation: Relaxation,
+/// The Lagrangian mesh: N elements of reference length dX = L0 / N (docs/model.md §7).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Mesh {
     /// Number of elements N.
     pub n: usize,
-    /// Reference element length dX = L0 / N.
+    /// Reference element length dX = L0 / N \[m\].
     pub dx: f64,
-    /// K_ref = -phi ds_eq/dphi at the cold free swollen state phi_S \[Pa\] (docs/model.md §5).
-    pub k_ref: f64,
-    /// Cold temperature used for phi_S and K_ref \[K\].
-    pub temp_cold: f64,
+}
+
+impl Mesh {
+    /// N equal elements over the reference length of `geom`.
+    pub fn new(geom: &Confined, elements: usize) -> Mesh {
+        Mesh {
+            n: elements,
+            dx: geom.reference_length / elements as f64,
+        }
+    }
+}
+
+/// The discretised crawler of one scenario: its resolved physics, the mesh and the numerical
+/// knobs.
+#[derive(Debug, Clone)]
+pub struct Crawler {
+    /// The scenario's resolved physics (gel, wall law, schedule, relaxation time, K_ref).
+    pub physics: Physics,
+    pub mesh: Mesh,
     /// Tolerances and iteration limits of the velocity solve and the integrator.
     pub params: SolverParameters,
 }
 
 impl Crawler {
-    /// The crawler of a scenario, resolving its physics (see [`Crawler::from_physics`] when the
+    /// The crawler of a scenario on `numerics.elements` elements with the default
+    /// [`SolverParameters`], resolving its physics (see [`Crawler::from_physics`] when the
     /// bundle is at hand).
     pub fn new(s: &Scenario) -> Crawler {
-        Crawler::from_physics(&Physics::new(s), s.numerics.elements)
+        Crawler::from_physics(&Physics::new(s), SolverParameters::default())
     }
 
-    /// The crawler of resolved physics on `elements` elements, with the default
-    /// [`SolverParameters`].
-    pub fn from_physics(p: &Physics, elements: usize) -> Crawler {
-        let n = elements;
+    /// The crawler of resolved physics on its scenario's `numerics.elements` elements, with the
+    /// solver parameters `params`.
+    pub fn from_physics(p: &Physics, params: SolverParameters) -> Crawler {
         Crawler {
-            gel: p.gel,
-            wall: p.wall,
-            schedule: p.schedule.clone(),
-            relaxation: p.relaxation,
-            n,
-            dx: p.geom().reference_length / n as f64,
-            k_ref: p.k_ref,
-            temp_cold: p.temp_cold,
-            params: SolverParameters::default(),
+            mesh: Mesh::new(p.geom(), p.scenario().numerics.elements),
+            physics: p.clone(),
+            params,
         }
     }
 
     pub fn geom(&self) -> &Confined {
-        &self.gel.geom
+        &self.physics.gel.geom
+    }
+
+    /// The gel's material law.
+    #[inline]
+    pub fn gel(&self) -> &Gel {
+        &self.physics.gel
+    }
+
+    /// The wall law.
+    #[inline]
+    pub fn wall(&self) -> &WallLaw {
+        &self.physics.wall
+    }
+
+    /// The bath temperature history and the gel temperature following it.
+    pub fn schedule(&self) -> &TemperatureSchedule {
+        &self.physics.schedule
+    }
+
+    /// Number of elements N.
+    #[inline]
+    pub fn n(&self) -> usize {
+        self.mesh.n
     }
 
     /// Number of ODE states (N stretches and x_0).
     pub fn nstates(&self) -> usize {
-        self.n + 1
-    }
-
-    /// Relaxation time tau(T), blending tau_swell (cold) and tau_deswell (hot) with w(T)
-    /// ([`Relaxation`], as [`Physics::tau`]).
-    #[inline]
-    pub fn tau(&self, temperature: f64) -> f64 {
-        self.relaxation.tau(self.gel.hotness(temperature))
+        self.mesh.n + 1
     }
 
     pub fn forcing(&self, t: f64) -> Forcing {
-        let temperature = self.schedule.gel(t);
+        let p = &self.physics;
+        let temperature = p.schedule.gel(t);
         Forcing {
             temperature,
-            mixing: self.gel.mixing(temperature),
-            zeta: self.tau(temperature) * self.k_ref,
+            mixing: p.gel.mixing(temperature),
+            zeta: p.tau(temperature) * p.k_ref,
         }
     }
 
     /// A smooth non-uniform state (lambda_e = base + amp sin(3 e/N), x_0 = 0), for tests and
     /// benchmarks of single evaluations.
     pub fn perturbed_state(&self, base: f64, amp: f64) -> Vec<f64> {
-        let n = self.n;
+        let n = self.mesh.n;
         let mut y: Vec<f64> = (0..n)
             .map(|e| base + amp * (3.0 * e as f64 / n as f64).sin())
             .collect();
@@ -232,8 +252,8 @@ impl Crawler {
 
     /// The reference state: uniform lambda = 1, back end at x = 0.
     pub fn initial_state(&self) -> Vec<f64> {
-        let mut y = vec![1.0; self.n + 1];
-        y[self.n] = 0.0;
+        let mut y = vec![1.0; self.mesh.n + 1];
+        y[self.mesh.n] = 0.0;
         y
     }
 
@@ -242,7 +262,7 @@ impl Crawler {
     /// compressed that phi >= 1).
     pub fn coefficients(&self, lambda: &[f64], f: &Forcing, c: &mut Coefficients) -> bool {
         let g = self.geom();
-        let n = self.n;
+        let n = self.mesh.n;
         let lambda = &lambda[..n];
         c.mixing = f.mixing;
         {
@@ -259,31 +279,32 @@ impl Crawler {
                     return false;
                 }
                 let a = g.area(phi).0;
-                let s = self.gel.stress(&f.mixing, phi).0;
+                let s = self.physics.gel.stress(&f.mixing, phi).0;
                 let k = g.k(phi);
                 phi_o[e] = phi;
                 area_o[e] = a;
                 s_o[e] = s;
-                pn_o[e] = self.gel.normal_pressure(phi).0;
+                pn_o[e] = self.physics.gel.normal_pressure(phi).0;
                 k_o[e] = k;
-                visc_o[e] = a * f.zeta * k / (l * self.dx);
+                visc_o[e] = a * f.zeta * k / (l * self.mesh.dx);
                 force0_o[e] = a * s;
             }
         }
         let two_pi_r = 2.0 * PI * g.channel_radius;
-        let (mu_plus, mu_minus, drag) = (self.wall.mu_plus, self.wall.mu_minus, self.wall.drag);
+        let w = &self.physics.wall;
+        let (mu_plus, mu_minus, drag) = (w.mu_plus, w.mu_minus, w.drag);
         let (pn, visc) = (&c.pn[..n], &c.visc[..n]);
         let (wall_area, node_pn) = (&mut c.wall_area[..=n], &mut c.node_pn[..=n]);
         let (cap_plus, cap_minus) = (&mut c.capacity_plus[..=n], &mut c.capacity_minus[..=n]);
         let (node_drag, diag0) = (&mut c.node_drag[..=n], &mut c.diag0[..=n]);
         for i in 0..=n {
             let (len, p, visc_sum) = if i == 0 {
-                (0.5 * lambda[0] * self.dx, pn[0], visc[0])
+                (0.5 * lambda[0] * self.mesh.dx, pn[0], visc[0])
             } else if i == n {
-                (0.5 * lambda[n - 1] * self.dx, pn[n - 1], visc[n - 1])
+                (0.5 * lambda[n - 1] * self.mesh.dx, pn[n - 1], visc[n - 1])
             } else {
                 (
-                    0.5 * (lambda[i - 1] + lambda[i]) * self.dx,
+                    0.5 * (lambda[i - 1] + lambda[i]) * self.mesh.dx,
                     0.5 * (pn[i - 1] + pn[i]),
                     visc[i - 1] + visc[i],
                 )
@@ -303,12 +324,12 @@ impl Crawler {
     /// stretches the last [`Self::coefficients`] call used.
     pub fn coefficient_derivatives(&self, lambda: &[f64], c: &mut Coefficients) {
         let g = self.geom();
-        for e in 0..self.n {
+        for e in 0..self.mesh.n {
             let (phi, dphi) = g.phi(lambda[e]);
             c.dphi[e] = dphi;
             c.darea[e] = g.area(phi).1;
-            c.ds[e] = self.gel.stress(&c.mixing, phi).1;
-            c.dpn[e] = self.gel.normal_pressure(phi).1;
+            c.ds[e] = self.physics.gel.stress(&c.mixing, phi).1;
+            c.dpn[e] = self.physics.gel.normal_pressure(phi).1;
         }
     }
 
@@ -324,10 +345,11 @@ impl Crawler {
     /// balances it clipped to its capacities [-cap-, cap+] (the optimality residual of
     /// [`coulomb`], in newtons).
     pub fn force_residual(&self, c: &Coefficients, v: &[f64], g: &mut [f64]) {
-        let n = self.n;
+        let n = self.mesh.n;
         let (v, g) = (&v[..=n], &mut g[..=n]);
         let (cap_plus, cap_minus) = (&c.capacity_plus[..=n], &c.capacity_minus[..=n]);
         let drag = &c.node_drag[..=n];
+        let (exact, v_eps) = (self.physics.wall.exact(), self.physics.wall.v_eps());
         let mut left = 0.0;
         for i in 0..=n {
             let right = if i < n {
@@ -335,7 +357,7 @@ impl Crawler {
             } else {
                 0.0
             };
-            g[i] = if self.wall.exact {
+            g[i] = if exact {
                 // the exact law's wall force at rest is whatever balances, up to the capacity
                 let r = right - left - drag[i] * v[i];
                 let x = v[i];
@@ -347,7 +369,7 @@ impl Crawler {
                     r - r.clamp(-cap_minus[i], cap_plus[i])
                 }
             } else {
-                let (_, slope, _, _) = self.wall.node_terms(cap_plus[i], cap_minus[i], v[i]);
+                let (_, slope, _, _) = WallLaw::node_terms(v_eps, cap_plus[i], cap_minus[i], v[i]);
                 right - left - (slope + drag[i] * v[i])
             };
             left = right;
@@ -362,8 +384,8 @@ impl Crawler {
     /// lambda_i the active-set multiplier of the stick constraint ([`coulomb`]), inside
     /// [-mu+ p_i, mu- p_i] at a solution. Computed on demand from the coefficients, no allocation.
     pub fn wall_shear(&self, c: &Coefficients, v: &[f64], i: usize) -> f64 {
-        let n = self.n;
-        if self.wall.exact && v[i] == 0.0 {
+        let n = self.mesh.n;
+        if self.physics.wall.exact() && v[i] == 0.0 {
             let right = if i < n {
                 Self::element_force(c, i, v)
             } else {
@@ -376,7 +398,7 @@ impl Crawler {
             };
             (left - right) / c.wall_area[i]
         } else {
-            self.wall.shear(c.node_pn[i], v[i])
+            self.physics.wall.shear(c.node_pn[i], v[i])
         }
     }
 
@@ -391,11 +413,11 @@ impl Crawler {
 
     /// Right-hand side of the reduced ODE from converged velocities.
     pub fn rates(&self, v: &[f64], dy: &mut [f64]) {
-        let inv = 1.0 / self.dx;
-        for e in 0..self.n {
+        let inv = 1.0 / self.mesh.dx;
+        for e in 0..self.mesh.n {
             dy[e] = (v[e + 1] - v[e]) * inv;
         }
-        dy[self.n] = v[0];
+        dy[self.mesh.n] = v[0];
     }
 
     /// Banded factors of the exact Jacobian of the reduced ODE at (lambda, v converged):
@@ -409,11 +431,11 @@ impl Crawler {
         c: &mut Coefficients,
         jac: &mut crate::linsolve::ReducedJacobian,
     ) {
-        let n = self.n;
+        let n = self.mesh.n;
         self.coefficient_derivatives(lambda, c);
         let c = &*c;
         self.hessian(c, v, &mut jac.h_lower, &mut jac.h_diag, &mut jac.h_upper);
-        let half_perimeter_dx = PI * self.geom().channel_radius * self.dx;
+        let half_perimeter_dx = PI * self.geom().channel_radius * self.mesh.dx;
         // dF_e/dlambda_e at fixed v
         let dforce = |e: usize| {
             let dv = v[e + 1] - v[e];
@@ -424,8 +446,8 @@ impl Crawler {
             d_as + dvisc * dv
         };
         for i in 0..=n {
-            let (_, dpsi, _) = self.wall.potential(c.node_pn[i], v[i]);
-            let dpsi_dp = self.wall.slope_per_pressure(v[i]);
+            let (_, dpsi, _) = self.physics.wall.potential(c.node_pn[i], v[i]);
+            let dpsi_dp = self.physics.wall.slope_per_pressure(v[i]);
             let ends = i == 0 || i == n;
             let pn_weight = if ends { 1.0 } else { 0.5 };
             // gradient_i = F_{i-1} - F_i + a_i psi_w'(p_i, v_i)
@@ -445,7 +467,7 @@ impl Crawler {
                 0.0
             };
         }
-        if self.wall.exact {
+        if self.physics.wall.exact() {
             // exact stick: a node at rest stays at rest under small changes of lambda (its
             // force stays inside the capacity away from switching points), dv_i = 0: its row
             // of the implicit-function system becomes the identity with a zero right-hand side
@@ -459,7 +481,7 @@ impl Crawler {
                 }
             }
         }
-        jac.inv_dx = 1.0 / self.dx;
+        jac.inv_dx = 1.0 / self.mesh.dx;
     }
 
     /// Tridiagonal Hessian of the dissipation potential at v.
@@ -471,9 +493,9 @@ impl Crawler {
         diag: &mut [f64],
         upper: &mut [f64],
     ) {
-        let n = self.n;
+        let n = self.mesh.n;
         for i in 0..=n {
-            let (_, _, curv) = self.wall.potential(c.node_pn[i], v[i]);
+            let (_, _, curv) = self.physics.wall.potential(c.node_pn[i], v[i]);
             let left = if i > 0 { c.visc[i - 1] } else { 0.0 };
             let right = if i < n { c.visc[i] } else { 0.0 };
             diag[i] = left + right + c.wall_area[i] * curv;
@@ -491,9 +513,9 @@ mod tests {
     fn inadmissible_stretches_are_rejected() {
         let crawler = Crawler::new(&Scenario::embedded_default());
         let f = crawler.forcing(0.0);
-        let mut c = Coefficients::new(crawler.n);
+        let mut c = Coefficients::new(crawler.n());
         let mut lambda = crawler.initial_state();
-        lambda.truncate(crawler.n);
+        lambda.truncate(crawler.n());
         assert!(crawler.coefficients(&lambda, &f, &mut c));
         // phi = phi0 / lambda >= 1 (compressed past the dry state)
         let dry = 0.999 * crawler.geom().phi0;

@@ -76,6 +76,7 @@ fn sweep<const TRIAL: bool>(
     };
     let (mut gmax, mut psi, mut vmax) = (0.0f64, 0.0, 0.0f64);
     let mut left_force = 0.0;
+    let v_eps = wall.v_eps();
     let mut x = at(0);
     for i in 0..=n {
         let (right_force, x_next) = if i < n {
@@ -89,7 +90,7 @@ fn sweep<const TRIAL: bool>(
         if TRIAL {
             out[i] = x;
         }
-        let (psi_w, slope, curv, excess) = wall.node_terms(cap_plus[i], cap_minus[i], x);
+        let (psi_w, slope, curv, excess) = WallLaw::node_terms(v_eps, cap_plus[i], cap_minus[i], x);
         psi += psi_w + 0.5 * drag[i] * x * x;
         let g = left_force - right_force + slope + drag[i] * x;
         grad[i] = g;
@@ -223,7 +224,7 @@ impl Crawler {
         } else {
             ws.v.iter_mut().for_each(|x| *x = 0.0);
         }
-        let stats = if self.wall.exact {
+        let stats = if self.physics.wall.exact() {
             self.coulomb(ws)?
         } else {
             self.newton(ws)?
@@ -234,7 +235,7 @@ impl Crawler {
 
     /// The line-searched Newton iteration on Psi from ws.v (see the module comment).
     fn newton(&self, ws: &mut Workspace) -> Result<usize, VelocityError> {
-        self.newton_with(&self.wall, ws)
+        self.newton_with(&self.physics.wall, ws)
     }
 
     /// [`Self::newton`] for the regularised law `wall`.
@@ -244,7 +245,7 @@ impl Crawler {
         ws: &mut Workspace,
     ) -> Result<usize, VelocityError> {
         let p = &self.params;
-        let eps = wall.v_eps;
+        let eps = wall.v_eps();
         let mut cur = sweep::<false>(
             wall,
             &ws.coef,

@@ -9,6 +9,7 @@
 //! [`super`] are differences of two applications.
 
 use crate::counters::Counters;
+use crate::model::SolverParameters;
 use crate::model::equations::CrawlerEquations;
 use crate::physics::Physics;
 use crate::scenario::Scenario;
@@ -20,7 +21,7 @@ use diffsol::{OdeSolverMethod, Vector};
 
 /// The period map of one scenario, counting its applications.
 pub struct PeriodMap {
-    scenario: Scenario,
+    /// The physics of the scenario with its schedule resolved over the map's cycles.
     physics: Physics,
     period: f64,
     /// Period integrations so far.
@@ -48,7 +49,6 @@ impl PeriodMap {
         let physics = Physics::new(&scenario);
         PeriodMap {
             period: scenario.schedule.period(),
-            scenario,
             physics,
             integrations: 0,
             counters: Counters {
@@ -58,12 +58,17 @@ impl PeriodMap {
         }
     }
 
+    /// The resolved physics the map integrates (its schedule over the map's cycles).
+    pub fn physics(&self) -> &Physics {
+        &self.physics
+    }
+
     pub fn period(&self) -> f64 {
         self.period
     }
 
     pub fn elements(&self) -> usize {
-        self.scenario.numerics.elements
+        self.physics.scenario().numerics.elements
     }
 
     /// Reference element length dX \[m\].
@@ -79,7 +84,7 @@ impl PeriodMap {
         cycle: u32,
         stop: &dyn Fn() -> bool,
     ) -> Result<PeriodOutcome, SimError> {
-        let s = &self.scenario;
+        let s = self.physics.scenario();
         let method = s.numerics.solver.name().to_string();
         let setup = |e: diffsol::DiffsolError| SimError::Solver {
             method: method.clone(),
@@ -89,7 +94,7 @@ impl PeriodMap {
             reason: e.to_string(),
             hint: "could not set up the period integration".into(),
         };
-        let problem = problem_of(s, &self.physics).map_err(setup)?;
+        let problem = problem_of(&self.physics, SolverParameters::default()).map_err(setup)?;
         let out = with_solver(
             s.numerics.solver,
             &problem,
@@ -151,8 +156,8 @@ impl<'a> SolverTask<'a> for Advance<'a, '_> {
         } = self;
         let eqn = &problem.eqn;
         let crawler = &eqn.crawler;
-        let schedule = &crawler.schedule;
-        let n = crawler.n;
+        let schedule = crawler.schedule();
+        let n = crawler.n();
         let fail =
             |t: f64, reason: String, hint: &str| solver_failure(method, schedule, t, reason, hint);
         let mut y = lambda.to_vec();

@@ -20,7 +20,7 @@ pub mod krylov;
 pub mod map;
 
 use crate::observe::SettleEvidence;
-use crate::scenario::{Scenario, StickLaw};
+use crate::scenario::Scenario;
 use crate::simulate::SimError;
 use krylov::{Krylov, gmres};
 use map::{PeriodMap, PeriodOutcome};
@@ -187,7 +187,8 @@ pub struct PeriodicResult {
     pub orbit_lambda: Vec<f64>,
     pub elements: usize,
     pub rtol: f64,
-    pub stick: String,
+    /// The stick law that ran, serialised as "exact" or "regularised".
+    pub stick: crate::physics::Stick,
     /// Integrator work over all period integrations.
     pub solver: crate::counters::Counters,
 }
@@ -310,65 +311,179 @@ pub fn check_rtol(s: &Scenario) -> Result<(), crate::scenario::ScenarioError> {
 /// Solve the periodic orbit of scenario `s` (its schedule's `cycles` and `settle_rtol` are
 /// ignored). Errors only for an integration failure or an interrupt; a Newton failure falls
 /// back to integration and says so in the result.
+///
+/// The stages, in order: [`Setup::new`] (shooting cycle, tolerances), [`start`] (Anderson
+/// acceleration or the initial cycles), [`newton_krylov`] (from the start's best iterate),
+/// [`floquet_multipliers`] (from the last Krylov space), [`read_orbit`] (which reading
+/// applies), [`fallback_integration`] when Newton did not converge, and the assembly of the
+/// [`PeriodicResult`].
 pub fn solve(
     s: &Scenario,
     opts: &PeriodicOptions,
     stop: &dyn Fn() -> bool,
 ) -> Result<PeriodicResult, SimError> {
-    let start = Instant::now();
-    let m0 = opts.initial_cycles.max(1);
-    let cycle = shooting_cycle(s, m0);
-    // room for the fallback's cycles after the shooting cycle is not needed: every period is
-    // integrated under the shooting cycle's forcing
-    let map = PeriodMap::new(s, cycle + 1);
-    let dx = map.dx();
-    let n = map.elements();
-    let mut sh = Shooter {
-        map,
-        cycle,
-        stop,
-        dx,
+    let start_time = Instant::now();
+    let mut setup = Setup::new(s, opts);
+    let mut sh = setup.shooter(s, stop);
+    let started = start(&mut sh, &setup, opts, stop)?;
+    let mut newton = newton_krylov(&mut sh, &setup, opts, started)?;
+    let multipliers = floquet_multipliers(&mut sh, &setup, opts, &mut newton)?;
+    let stick = sh.map.physics().wall.stick;
+    let (reading, detail) = read_orbit(&setup, opts, &newton, &multipliers, stick.is_exact());
+    let (step, method, fallback_settle) = if newton.converged {
+        let method = match (opts.method, newton.newton_start == newton.history.len()) {
+            (Method::NewtonKrylov, _) => "newton-krylov",
+            (Method::Anderson, true) => "anderson",
+            (Method::Anderson, false) => "anderson+newton-krylov",
+        };
+        (sh.step(&newton.base, &newton.f_base), method, None)
+    } else {
+        let (step, settle) = fallback_integration(&mut sh, &setup, opts, &mut newton)?;
+        (step, "integration", Some(settle))
     };
-    // at most 100 MAX_PERIODIC_RTOL: a looser tolerance "converges" at the reference state
-    let tol = opts
-        .tol
-        .unwrap_or((100.0 * s.numerics.rtol).clamp(1e-12, 100.0 * MAX_PERIODIC_RTOL));
-    let delta = opts
-        .fd_delta
-        .unwrap_or_else(|| (100.0 * s.numerics.rtol).sqrt().clamp(1e-7, 1e-2));
+    let period = sh.map.period();
+    let length = newton.base.iter().sum::<f64>() * setup.dx;
+    let newton_iterations = newton.history.len().saturating_sub(1);
+    Ok(PeriodicResult {
+        scenario: s.name.clone(),
+        method: method.to_string(),
+        converged: newton.converged,
+        fallback_reason: newton.fallback_reason,
+        reading,
+        reading_detail: detail,
+        step_m: step,
+        speed_m_per_s: step / period,
+        period_s: period,
+        length_m: length,
+        cycle_residual: newton.res,
+        tol: setup.tol,
+        period_integrations: sh.map.integrations,
+        initial_cycles: match opts.method {
+            Method::Anderson => 0,
+            Method::NewtonKrylov => setup.m0,
+        },
+        newton_iterations,
+        jacobian_vector_products: newton.jv,
+        shooting_cycle: setup.cycle,
+        multipliers,
+        fd_delta: setup.delta,
+        history: newton.history,
+        fallback_settle,
+        orbit_lambda: newton.base,
+        elements: setup.n,
+        rtol: s.numerics.rtol,
+        stick,
+        solver: crate::counters::Counters {
+            wall_time_s: start_time.elapsed().as_secs_f64(),
+            ..sh.map.counters.clone()
+        },
+    })
+}
 
-    // initial cycles from the reference state, the last one under the shooting cycle's
-    // forcing: base = state at its start, f_base = Phi(base)
+/// The shooting problem's fixed numbers: the cycle shot on, the mesh, the tolerance on the
+/// cycle residual and the difference step.
+struct Setup {
+    /// Ordinary cycles before shooting (at least 1).
+    m0: u32,
+    /// The 0-based cycle whose forcing every period is integrated under.
+    cycle: u32,
+    n: usize,
+    dx: f64,
+    tol: f64,
+    delta: f64,
+    /// The scenario's numerics.rtol (the fallback's settle tolerance floor).
+    rtol: f64,
+}
+
+impl Setup {
+    fn new(s: &Scenario, opts: &PeriodicOptions) -> Setup {
+        let m0 = opts.initial_cycles.max(1);
+        // at most 100 MAX_PERIODIC_RTOL: a looser tolerance "converges" at the reference state
+        let tol = opts
+            .tol
+            .unwrap_or((100.0 * s.numerics.rtol).clamp(1e-12, 100.0 * MAX_PERIODIC_RTOL));
+        let delta = opts
+            .fd_delta
+            .unwrap_or_else(|| (100.0 * s.numerics.rtol).sqrt().clamp(1e-7, 1e-2));
+        Setup {
+            m0,
+            cycle: shooting_cycle(s, m0),
+            n: s.numerics.elements,
+            dx: 0.0,
+            tol,
+            delta,
+            rtol: s.numerics.rtol,
+        }
+    }
+
+    /// The period map under the shooting cycle's forcing (room for the fallback's cycles after
+    /// the shooting cycle is not needed: every period is integrated under its forcing); fills
+    /// in the mesh from it.
+    fn shooter<'a>(&mut self, s: &Scenario, stop: &'a dyn Fn() -> bool) -> Shooter<'a> {
+        let map = PeriodMap::new(s, self.cycle + 1);
+        self.dx = map.dx();
+        self.n = map.elements();
+        Shooter {
+            map,
+            cycle: self.cycle,
+            stop,
+            dx: self.dx,
+        }
+    }
+}
+
+/// The iterate after the start (Anderson's best, or the state after the initial cycles) and
+/// what the start found.
+struct Started {
+    base: Vec<f64>,
+    f_base: PeriodOutcome,
+    history: Vec<NewtonRecord>,
+    converged: bool,
+    /// Ritz values of Anderson's difference pairs.
+    anderson_ritz: Option<Vec<krylov::Ritz>>,
+    /// Why Anderson stopped without converging.
+    anderson_note: Option<String>,
+    /// Anderson converged on the step criterion.
+    by_step: bool,
+}
+
+/// The start: Anderson acceleration from the reference state (its period image is the first
+/// ordinary cycle), or the initial cycles from the reference state, the last one under the
+/// shooting cycle's forcing (base = state at its start, f_base = Phi(base)).
+fn start(
+    sh: &mut Shooter,
+    setup: &Setup,
+    opts: &PeriodicOptions,
+    stop: &dyn Fn() -> bool,
+) -> Result<Started, SimError> {
+    let (n, dx, cycle, m0) = (setup.n, setup.dx, setup.cycle, setup.m0);
     let mut u = vec![1.0; n];
-    let mut history = Vec::new();
-    let mut converged = false;
-    let mut anderson_ritz = None;
-    let mut anderson_note = None;
-    let mut by_step = false;
-    let (mut base, mut f_base) = match opts.method {
+    Ok(match opts.method {
         Method::Anderson => {
-            // from the reference state: its period image is the first ordinary cycle
             let a = anderson::anderson(
-                &mut sh,
+                sh,
                 u,
                 &anderson::AndersonOptions {
                     window: opts.window,
-                    tol,
+                    tol: setup.tol,
                     step_rtol: opts.step_rtol,
                     settle_hits: opts.settle_hits,
                     l0: dx * n as f64,
                     dx,
                     max_integrations: opts.anderson_integrations.min(opts.max_integrations),
                     cut: 1e-12,
-                    fd_delta: delta,
+                    fd_delta: setup.delta,
                 },
             )?;
-            history = a.history;
-            converged = a.converged;
-            anderson_ritz = Some(a.ritz);
-            anderson_note = a.reason;
-            by_step = a.by_step;
-            (a.base, a.f_base)
+            Started {
+                base: a.base,
+                f_base: a.f_base,
+                history: a.history,
+                converged: a.converged,
+                anderson_ritz: Some(a.ritz),
+                anderson_note: a.reason,
+                by_step: a.by_step,
+            }
         }
         Method::NewtonKrylov => {
             for k in 0..m0 - 1 {
@@ -376,25 +491,79 @@ pub fn solve(
                 u = sh.map.apply(&u, c, stop)?.lambda;
             }
             let f = sh.apply(&u)?;
-            (u, f)
+            Started {
+                base: u,
+                f_base: f,
+                history: Vec::new(),
+                converged: false,
+                anderson_ritz: None,
+                anderson_note: None,
+                by_step: false,
+            }
         }
-    };
-    let mut r = residual(&base, &f_base);
-    let mut res = inf_norm(&r);
+    })
+}
 
-    let mut last_krylov: Option<Krylov> = None;
-    let mut jv = 0usize;
-    let mut fallback_reason = None;
-    let mut used_min_norm = false;
-    let mut at_floor = false;
-    let newton_start = history.len();
+/// The state of the shooting after Newton-Krylov: the iterate, its image and residual, the
+/// history, and what Newton did.
+struct Newton {
+    base: Vec<f64>,
+    f_base: PeriodOutcome,
+    /// ||Phi(base) - base||_inf.
+    res: f64,
+    history: Vec<NewtonRecord>,
+    converged: bool,
+    /// History entries of the start (Newton's iterations are numbered from here).
+    newton_start: usize,
+    /// The Krylov space of the last GMRES solve.
+    last_krylov: Option<Krylov>,
+    /// Jacobian-vector products (period integrations) spent.
+    jv: usize,
+    fallback_reason: Option<String>,
+    used_min_norm: bool,
+    /// Stopped at the period map's noise floor.
+    at_floor: bool,
+    anderson_ritz: Option<Vec<krylov::Ritz>>,
+    anderson_note: Option<String>,
+    by_step: bool,
+}
+
+/// Newton-Krylov from the start's iterate (nothing to do when the start converged): each step
+/// solves (M - I) d = -F(u) by GMRES and is searched by [`newton_line_search`].
+fn newton_krylov(
+    sh: &mut Shooter,
+    setup: &Setup,
+    opts: &PeriodicOptions,
+    started: Started,
+) -> Result<Newton, SimError> {
+    let tol = setup.tol;
+    let newton_start = started.history.len();
+    let mut r = residual(&started.base, &started.f_base);
+    let res = inf_norm(&r);
+    let mut nk = Newton {
+        base: started.base,
+        f_base: started.f_base,
+        res,
+        history: started.history,
+        converged: started.converged,
+        newton_start,
+        last_krylov: None,
+        jv: 0,
+        fallback_reason: None,
+        used_min_norm: false,
+        at_floor: false,
+        anderson_ritz: started.anderson_ritz,
+        anderson_note: started.anderson_note,
+        by_step: started.by_step,
+    };
     for it in newton_start..=newton_start + opts.max_newton {
-        if converged {
+        if nk.converged {
             break;
         }
-        let step_here = sh.step(&base, &f_base);
+        let res = nk.res;
+        let step_here = sh.step(&nk.base, &nk.f_base);
         if res.is_finite() && res <= tol {
-            history.push(NewtonRecord {
+            nk.history.push(NewtonRecord {
                 iteration: it,
                 residual: res,
                 step_m: step_here,
@@ -402,24 +571,24 @@ pub fn solve(
                 min_norm: false,
                 halvings: 0,
             });
-            converged = true;
+            nk.converged = true;
             break;
         }
         if !res.is_finite() {
-            fallback_reason = Some(format!(
+            nk.fallback_reason = Some(format!(
                 "the cycle residual became {res} at Newton iteration {it}"
             ));
             break;
         }
         if it == newton_start + opts.max_newton {
-            fallback_reason = Some(format!(
+            nk.fallback_reason = Some(format!(
                 "no convergence in {} Newton iterations (residual {res:.2e} > tol {:.0e})",
                 opts.max_newton, tol
             ));
             break;
         }
         if sh.map.integrations >= opts.max_integrations {
-            fallback_reason = Some(format!(
+            nk.fallback_reason = Some(format!(
                 "the budget of {} period integrations was spent (residual {res:.2e} > tol {:.0e})",
                 opts.max_integrations, tol
             ));
@@ -431,9 +600,10 @@ pub fn solve(
             .max_integrations
             .saturating_sub(sh.map.integrations + 1)
             .max(1);
+        let (base, f_base, jv) = (&nk.base, &nk.f_base, &mut nk.jv);
         let mut apply = |v: &[f64], out: &mut Vec<f64>| -> Result<(), SimError> {
-            sh.jacobian_vector(&base, &f_base, delta, v, out)?;
-            jv += 1;
+            sh.jacobian_vector(base, f_base, setup.delta, v, out)?;
+            *jv += 1;
             Ok(())
         };
         let k = gmres(
@@ -443,67 +613,32 @@ pub fn solve(
             opts.singular_cut,
             &mut apply,
         )?;
-        let near_one = k
-            .ritz()
-            .iter()
-            .any(|t| (t.re.powi(2) + t.im.powi(2)).sqrt() < opts.neutral_tol);
-        // the full step first; the minimum-norm step when a multiplier sits at 1 or the full
-        // step does not reduce the residual; halved up to 3 times
-        let mut candidates: Vec<(bool, &Vec<f64>)> = Vec::new();
-        if !(near_one && k.dropped > 0) {
-            candidates.push((false, &k.solution));
-        }
-        if k.dropped > 0 {
-            candidates.push((true, &k.min_norm_solution));
-        }
-        let mut accepted = None;
-        'search: for (min_norm, d) in candidates {
-            let mut scale = 1.0;
-            for halvings in 0..4 {
-                let trial: Vec<f64> = base.iter().zip(d).map(|(a, x)| a + scale * x).collect();
-                let f = match sh.apply(&trial) {
-                    Ok(f) => f,
-                    // an inadmissible trial is a too-long step: halve it
-                    Err(SimError::Solver { .. }) => {
-                        scale *= 0.5;
-                        continue;
-                    }
-                    Err(e) => return Err(e),
-                };
-                let rt = residual(&trial, &f);
-                let nt = inf_norm(&rt);
-                if nt.is_finite() && nt < res {
-                    accepted = Some((trial, f, rt, nt, min_norm, halvings));
-                    break 'search;
-                }
-                scale *= 0.5;
-            }
-        }
-        history.push(NewtonRecord {
+        let accepted = newton_line_search(sh, opts, &nk.base, &k, res)?;
+        nk.history.push(NewtonRecord {
             iteration: it,
             residual: res,
             step_m: step_here,
             krylov_dimension: k.dimension,
-            min_norm: accepted.as_ref().is_some_and(|a| a.4),
-            halvings: accepted.as_ref().map_or(0, |a| a.5),
+            min_norm: accepted.as_ref().is_some_and(|a| a.min_norm),
+            halvings: accepted.as_ref().map_or(0, |a| a.halvings),
         });
-        last_krylov = Some(k);
+        nk.last_krylov = Some(k);
         match accepted {
-            Some((trial, f, rt, nt, min_norm, _)) => {
-                used_min_norm |= min_norm;
-                base = trial;
-                f_base = f;
-                r = rt;
-                res = nt;
+            Some(a) => {
+                nk.used_min_norm |= a.min_norm;
+                nk.base = a.trial;
+                nk.f_base = a.image;
+                r = a.residual;
+                nk.res = a.res;
             }
             None if res <= 10.0 * tol => {
                 // the residual is at the period map's noise floor: no step can reduce it
-                converged = true;
-                at_floor = true;
+                nk.converged = true;
+                nk.at_floor = true;
                 break;
             }
             None => {
-                fallback_reason = Some(format!(
+                nk.fallback_reason = Some(format!(
                     "the Newton step from residual {res:.2e} did not reduce it (full, minimum-norm \
                      and halved steps tried) at iteration {it}: the period map is not smooth \
                      enough here, or the residual is at the integration's noise floor"
@@ -512,49 +647,131 @@ pub fn solve(
             }
         }
     }
+    Ok(nk)
+}
 
-    // multipliers from the last Krylov space (Newton's, else Anderson's difference pairs); at
-    // a first-guess convergence, from a short Arnoldi run at the orbit
-    let anderson_ritz = anderson_ritz.filter(|r| !r.is_empty() && last_krylov.is_none());
-    if last_krylov.is_none() && anderson_ritz.is_none() && converged {
-        let b: Vec<f64> = (0..n).map(|e| (1.0 + e as f64).sin()).collect();
+/// A Newton step the line search accepted.
+struct Accepted {
+    trial: Vec<f64>,
+    image: PeriodOutcome,
+    residual: Vec<f64>,
+    res: f64,
+    min_norm: bool,
+    halvings: usize,
+}
+
+/// The search along GMRES's solution `k` from `base` (residual `res`): the full step first;
+/// the minimum-norm step when a multiplier sits at 1 or the full step does not reduce the
+/// residual; each halved up to 3 times. None when no trial reduces the residual.
+fn newton_line_search(
+    sh: &mut Shooter,
+    opts: &PeriodicOptions,
+    base: &[f64],
+    k: &Krylov,
+    res: f64,
+) -> Result<Option<Accepted>, SimError> {
+    let near_one = k
+        .ritz()
+        .iter()
+        .any(|t| (t.re.powi(2) + t.im.powi(2)).sqrt() < opts.neutral_tol);
+    let mut candidates: Vec<(bool, &Vec<f64>)> = Vec::new();
+    if !(near_one && k.dropped > 0) {
+        candidates.push((false, &k.solution));
+    }
+    if k.dropped > 0 {
+        candidates.push((true, &k.min_norm_solution));
+    }
+    for (min_norm, d) in candidates {
+        let mut scale = 1.0;
+        for halvings in 0..4 {
+            let trial: Vec<f64> = base.iter().zip(d).map(|(a, x)| a + scale * x).collect();
+            let f = match sh.apply(&trial) {
+                Ok(f) => f,
+                // an inadmissible trial is a too-long step: halve it
+                Err(SimError::Solver { .. }) => {
+                    scale *= 0.5;
+                    continue;
+                }
+                Err(e) => return Err(e),
+            };
+            let rt = residual(&trial, &f);
+            let nt = inf_norm(&rt);
+            if nt.is_finite() && nt < res {
+                return Ok(Some(Accepted {
+                    trial,
+                    image: f,
+                    residual: rt,
+                    res: nt,
+                    min_norm,
+                    halvings,
+                }));
+            }
+            scale *= 0.5;
+        }
+    }
+    Ok(None)
+}
+
+/// The Floquet multipliers, largest modulus first: from the last Krylov space (Newton's, else
+/// Anderson's difference pairs); at a first-guess convergence, from a short Arnoldi run at the
+/// orbit (stored as Newton's last space).
+fn floquet_multipliers(
+    sh: &mut Shooter,
+    setup: &Setup,
+    opts: &PeriodicOptions,
+    nk: &mut Newton,
+) -> Result<Vec<Multiplier>, SimError> {
+    let anderson_ritz = nk
+        .anderson_ritz
+        .take()
+        .filter(|r| !r.is_empty() && nk.last_krylov.is_none());
+    if nk.last_krylov.is_none() && anderson_ritz.is_none() && nk.converged {
+        let b: Vec<f64> = (0..setup.n).map(|e| (1.0 + e as f64).sin()).collect();
+        let (base, f_base, jv) = (&nk.base, &nk.f_base, &mut nk.jv);
         let mut apply = |v: &[f64], out: &mut Vec<f64>| -> Result<(), SimError> {
-            sh.jacobian_vector(&base, &f_base, delta, v, out)?;
-            jv += 1;
+            sh.jacobian_vector(base, f_base, setup.delta, v, out)?;
+            *jv += 1;
             Ok(())
         };
-        last_krylov = Some(gmres(&b, 1e-3, 6, opts.singular_cut, &mut apply)?);
+        nk.last_krylov = Some(gmres(&b, 1e-3, 6, opts.singular_cut, &mut apply)?);
     }
-    let multipliers: Vec<Multiplier> = {
-        let mut m: Vec<Multiplier> = last_krylov
-            .as_ref()
-            .map(|k| k.ritz())
-            .or(anderson_ritz)
-            .unwrap_or_default()
-            .into_iter()
-            .map(|t| {
-                let (re, im) = (t.re + 1.0, t.im);
-                let modulus = (re * re + im * im).sqrt();
-                Multiplier {
-                    re,
-                    im,
-                    modulus,
-                    ritz_residual: t.residual,
-                    cycles_per_decade: (modulus < 1.0 && modulus > 0.0)
-                        .then(|| -1.0 / modulus.log10()),
-                }
-            })
-            .collect();
-        m.sort_by(|a, b| b.modulus.total_cmp(&a.modulus));
-        m
-    };
+    let mut m: Vec<Multiplier> = nk
+        .last_krylov
+        .as_ref()
+        .map(|k| k.ritz())
+        .or(anderson_ritz)
+        .unwrap_or_default()
+        .into_iter()
+        .map(|t| {
+            let (re, im) = (t.re + 1.0, t.im);
+            let modulus = (re * re + im * im).sqrt();
+            Multiplier {
+                re,
+                im,
+                modulus,
+                ritz_residual: t.residual,
+                cycles_per_decade: (modulus < 1.0 && modulus > 0.0).then(|| -1.0 / modulus.log10()),
+            }
+        })
+        .collect();
+    m.sort_by(|a, b| b.modulus.total_cmp(&a.modulus));
+    Ok(m)
+}
+
+/// Which reading of the orbit applies (docs/periodic.md) and its explanation, with notes on
+/// how the iteration stopped.
+fn read_orbit(
+    setup: &Setup,
+    opts: &PeriodicOptions,
+    nk: &Newton,
+    multipliers: &[Multiplier],
+    exact: bool,
+) -> (Reading, String) {
+    let (res, tol) = (nk.res, setup.tol);
     let near_one = multipliers
         .iter()
         .find(|m| ((m.re - 1.0).powi(2) + m.im.powi(2)).sqrt() < opts.neutral_tol);
-    let exact = s.friction.stick == StickLaw::Exact;
-    let newton_iterations = history.len().saturating_sub(1);
-
-    let (reading, mut detail) = match (converged, near_one) {
+    let (reading, mut detail) = match (nk.converged, near_one) {
         (false, Some(m)) => (
             Reading::Unresolved,
             format!(
@@ -583,7 +800,7 @@ pub fn solve(
                 m.re,
                 m.im,
                 opts.neutral_tol,
-                if used_min_norm {
+                if nk.used_min_norm {
                     "minimum-norm"
                 } else {
                     "full"
@@ -615,14 +832,13 @@ pub fn solve(
             },
         ),
     };
-
-    if at_floor {
+    if nk.at_floor {
         detail.push_str(&format!(
             "; Newton stopped at the integration's noise floor (residual {res:.1e}, within 10x \
              the tolerance {tol:.0e}; tighten numerics.rtol to go lower)"
         ));
     }
-    if by_step {
+    if nk.by_step {
         detail.push_str(&format!(
             "; converged on the step: it and the length changed by at most {:.0e} (relative) \
              over the last {} iterates (cycle residual {res:.1e})",
@@ -630,93 +846,57 @@ pub fn solve(
             opts.settle_hits
         ));
     }
-    if let Some(why) = &anderson_note {
+    if let Some(why) = &nk.anderson_note {
         detail.push_str(&format!(
             "; Anderson acceleration stopped ({why}) and Newton-Krylov continued from its best \
              iterate"
         ));
     }
-    let mut fallback_settle = None;
-    let (step, method) = if converged {
-        let method = match (opts.method, newton_start == history.len()) {
-            (Method::NewtonKrylov, _) => "newton-krylov",
-            (Method::Anderson, true) => "anderson",
-            (Method::Anderson, false) => "anderson+newton-krylov",
-        };
-        (sh.step(&base, &f_base), method)
-    } else {
-        // fall back to integrating periods from the best iterate until settled
-        let l0 = sh.map.dx() * n as f64;
-        let mut ev = SettleEvidence::new(opts.fallback_rtol.max(300.0 * s.numerics.rtol), true);
-        let mut cycles = Vec::new();
-        let mut u = base.clone();
-        let mut f = f_base.clone();
-        let mut step = sh.step(&u, &f);
-        for index in 1..=opts.fallback_cycles {
-            step = sh.step(&u, &f);
-            cycles.push(crate::observe::CycleRecord {
-                index,
-                step_m: step,
-                centre_m: 0.0,
-                length_m: f.lambda.iter().sum::<f64>() * dx,
-                alpha_swell: None,
-                alpha_deswell: None,
-                eps_max: 0.0,
-                eps_ap: None,
-                eps_back_swell: 0.0,
-                eps_front_swell: 0.0,
-                stuck_length_m: 0.0,
-                stuck_fraction: 0.0,
-                max_sign_changes: 0,
-            });
-            if ev.end_cycle(&cycles, l0) {
-                break;
-            }
-            u = f.lambda.clone();
-            f = sh.apply(&u)?;
+    (reading, detail)
+}
+
+/// The fallback when Newton did not converge: integrate periods from the best iterate until
+/// the settle criterion holds. Leaves the last iterate and its residual in `nk`; returns the
+/// last step and the settle evidence.
+fn fallback_integration(
+    sh: &mut Shooter,
+    setup: &Setup,
+    opts: &PeriodicOptions,
+    nk: &mut Newton,
+) -> Result<(f64, SettleEvidence), SimError> {
+    let dx = setup.dx;
+    let l0 = sh.map.dx() * setup.n as f64;
+    let mut ev = SettleEvidence::new(opts.fallback_rtol.max(300.0 * setup.rtol), true);
+    let mut cycles = Vec::new();
+    let mut u = nk.base.clone();
+    let mut f = nk.f_base.clone();
+    let mut step = sh.step(&u, &f);
+    for index in 1..=opts.fallback_cycles {
+        step = sh.step(&u, &f);
+        cycles.push(crate::observe::CycleRecord {
+            index,
+            step_m: step,
+            centre_m: 0.0,
+            length_m: f.lambda.iter().sum::<f64>() * dx,
+            alpha_swell: None,
+            alpha_deswell: None,
+            eps_max: 0.0,
+            eps_ap: None,
+            eps_back_swell: 0.0,
+            eps_front_swell: 0.0,
+            stuck_length_m: 0.0,
+            stuck_fraction: 0.0,
+            max_sign_changes: 0,
+        });
+        if ev.end_cycle(&cycles, l0) {
+            break;
         }
-        base = u;
-        r = residual(&base, &f);
-        res = inf_norm(&r);
-        fallback_settle = Some(ev);
-        (step, "integration")
-    };
-    let period = sh.map.period();
-    let length = base.iter().sum::<f64>() * dx;
-    Ok(PeriodicResult {
-        scenario: s.name.clone(),
-        method: method.to_string(),
-        converged,
-        fallback_reason,
-        reading,
-        reading_detail: detail,
-        step_m: step,
-        speed_m_per_s: step / period,
-        period_s: period,
-        length_m: length,
-        cycle_residual: res,
-        tol,
-        period_integrations: sh.map.integrations,
-        initial_cycles: match opts.method {
-            Method::Anderson => 0,
-            Method::NewtonKrylov => m0,
-        },
-        newton_iterations,
-        jacobian_vector_products: jv,
-        shooting_cycle: cycle,
-        multipliers,
-        fd_delta: delta,
-        history,
-        fallback_settle,
-        orbit_lambda: base,
-        elements: n,
-        rtol: s.numerics.rtol,
-        stick: s.friction.stick.name().to_string(),
-        solver: crate::counters::Counters {
-            wall_time_s: start.elapsed().as_secs_f64(),
-            ..sh.map.counters.clone()
-        },
-    })
+        u = f.lambda.clone();
+        f = sh.apply(&u)?;
+    }
+    nk.base = u;
+    nk.res = inf_norm(&residual(&nk.base, &f));
+    Ok((step, ev))
 }
 
 /// The dense monodromy matrix M = dPhi/du at the orbit of `r` by forward differences of

@@ -211,7 +211,7 @@ pub fn simulate(s: &Scenario) -> Result<(RunSeries, RunResult)> {
     };
     // the physics resolved once, for the run and the predicted anchor points
     let physics = Physics::new(s);
-    let r = simulate::run_physics(s, &physics, &mut c, &|| false).map_err(anyhow::Error::new)?;
+    let r = simulate::run_physics(&physics, &mut c, &|| false).map_err(anyhow::Error::new)?;
     let samples = merge(c.samples, c.ends);
     let (cf, qs) = predicted_alpha(&physics);
     Ok((

@@ -161,7 +161,7 @@ impl StateMessage {
             gel_temperature_k: e.gel_temperature,
             bath_temperature_c: e.bath_temperature - CELSIUS,
             gel_temperature_c: e.gel_temperature - CELSIUS,
-            chi: e.crawler.gel.chi(e.gel_temperature, mean_phi),
+            chi: e.crawler.gel().chi(e.gel_temperature, mean_phi),
             mean_phi,
             phase: e.phase.into(),
             cycle: e.cycle as u32 + 1,

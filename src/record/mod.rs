@@ -317,7 +317,7 @@ impl<W: Write + std::io::Seek> StepObserver for Recorder<'_, W> {
         }
         // the phase just after this step: a switch is logged at the step that reaches it
         if t < self.end * (1.0 - 1e-12) {
-            let sched = &e.crawler.schedule;
+            let sched = e.crawler.schedule();
             let after = sched.phase(t + 1e-9 * self.end.max(1.0));
             if self.phase != Some(after) {
                 self.phase = Some(after);
@@ -439,7 +439,7 @@ pub fn record_run(
     let physics = Physics::new(s);
     let mut recorder = Recorder::new(BufWriter::new(file), s, &physics, cfg, inner)
         .map_err(|m| output_error(path, m))?;
-    let result = simulate::run_physics(s, &physics, &mut recorder, stop);
+    let result = simulate::run_physics(&physics, &mut recorder, stop);
     // on any error `out` is dropped here, which deletes the temporary file
     let result = result.map_err(|source| RecordError::Run {
         path: path.to_path_buf(),

@@ -263,7 +263,7 @@ pub fn evaluate(
 ) -> Option<(Result<RunResult, SimError>, SweepRow)> {
     let physics = Physics::new(&point.scenario);
     let mut quiet = |_: &StepEvent| -> Result<(), String> { Ok(()) };
-    let run = simulate::run_physics(&point.scenario, &physics, &mut quiet, stop);
+    let run = simulate::run_physics(&physics, &mut quiet, stop);
     if matches!(run, Err(SimError::Interrupted { .. })) {
         return None;
     }

@@ -277,7 +277,7 @@ pub fn run_scenario(
         progress,
         next_progress: 0.0,
     };
-    let r = simulate::run_physics(&s, &physics, &mut c, &|| false).map_err(|e| e.to_string())?;
+    let r = simulate::run_physics(&physics, &mut c, &|| false).map_err(|e| e.to_string())?;
     let run_json = serde_json::to_string_pretty(&r)
         .map_err(|e| format!("could not encode the output as JSON: {e}"))?;
     let scene = Scene {
