@@ -3,20 +3,21 @@
 //! for one scenario or a grid of scenarios run in parallel.
 
 pub mod grid;
+pub mod optimum;
 pub mod output;
 
 use crate::parallel::{map, with_jobs};
 use crate::physics::Physics;
 use crate::quasistatic::{
-    ClosedForm, Optimum, QuasiStatic, Regime, StepModel, Swelling, closed_form,
-    critical_confinement, critical_friction_scale, critical_length, critical_s_over_w_of,
-    optimal_confinement_until,
+    ClosedForm, QuasiStatic, Regime, Swelling, closed_form, critical_confinement,
+    critical_friction_scale, critical_length, critical_s_over_w_of,
 };
 use crate::scenario::Scenario;
 use crate::scenario::ScenarioSource;
 use crate::simulate::{self, RunResult, SimError, StepEvent};
 use anyhow::Result;
 use grid::{Axis, Point, build_points_within, parse_axis_within};
+use optimum::{Optimum, StepModel, optimal_confinement_until};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::PathBuf;

@@ -82,6 +82,7 @@ pub mod linsolve;
 pub mod material;
 pub mod model;
 pub mod observe;
+pub mod optim1d;
 pub mod parallel;
 // the C maths symbols over the libm crate, so native runs equal wasm32 ones bit for bit
 pub mod portable_math;

@@ -213,6 +213,66 @@ fn violations(path: &Path, text: &str) -> Vec<String> {
     found
 }
 
+/// The modules the quasi-static theory must not import: the simulation and the drivers built on
+/// it (the reference theory is computed without the dynamic model; the optimum c* over both,
+/// which runs the simulation, lives in `compare::optimum`).
+const ABOVE_QUASISTATIC: [&str; 6] = [
+    "simulate", "periodic", "compare", "sweep", "fit", "optimize",
+];
+
+/// Lines of `code` naming one of [`ABOVE_QUASISTATIC`] as a module path (`simulate::run`,
+/// `use crate::{simulate, ..}`, `use crate::simulate;`, `simulate as s`).
+fn upward_imports(path: &Path, code: &str) -> Vec<String> {
+    let mut found = Vec::new();
+    for m in ABOVE_QUASISTATIC {
+        for line in occurrences(code, m, &["::", ";", ",", "}", "as "]) {
+            found.push(format!("{}:{line}: uses {m}", path.display()));
+        }
+    }
+    found
+}
+
+#[test]
+fn quasistatic_does_not_import_the_simulation() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("src/quasistatic");
+    let mut files = Vec::new();
+    rust_files(&dir, &mut files);
+    assert!(
+        files.len() >= 5,
+        "src/quasistatic/ has {} files",
+        files.len()
+    );
+    let mut all = Vec::new();
+    for f in &files {
+        let text = std::fs::read_to_string(f).unwrap();
+        all.extend(upward_imports(
+            f,
+            &without_test_items(&strip_comments_and_strings(&text)),
+        ));
+    }
+    assert!(
+        all.is_empty(),
+        "the quasi-static theory imports the simulation or a driver:\n{}",
+        all.join("\n")
+    );
+    // the check finds what it looks for, and not a comment or another identifier
+    let p = Path::new("x.rs");
+    for bad in [
+        "use crate::simulate::{self, StepEvent};",
+        "fn f() { crate::simulate::run(s, o, t); }",
+        "use crate::{physics, simulate};",
+        "use crate::compare::optimum;",
+    ] {
+        assert_eq!(upward_imports(p, bad).len(), 1, "{bad}");
+    }
+    for ok in [
+        "fn simulated() {} fn f(simulate_it: bool) {}",
+        "use crate::physics::Physics;",
+    ] {
+        assert!(upward_imports(p, ok).is_empty(), "{ok}");
+    }
+}
+
 #[test]
 fn the_library_neither_prints_nor_uses_the_cli_crates() {
     let files = library_files();

@@ -1,9 +1,10 @@
 //! Physical and numerical properties of the dynamic model (issue 2's test list).
 
 use gelcrawl::geometry::Confined;
-use gelcrawl::model::Crawler;
+use gelcrawl::model::{Crawler, SolverParameters};
+use gelcrawl::physics::Physics;
 use gelcrawl::scenario::{DEFAULT_SCENARIO_TOML, FrictionLaw, Scenario, load_scenario};
-use gelcrawl::simulate::{RunResult, StepEvent, run};
+use gelcrawl::simulate::{RunResult, SimError, StepEvent, run, run_physics, run_with_parameters};
 
 fn scenario(overrides: &[&str]) -> Scenario {
     let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
@@ -258,4 +259,57 @@ fn afroze_law_swells_cold_collapses_hot_and_crawls() {
         "steps {:?}",
         steps(&r)
     );
+}
+
+/// The velocity solve's knobs reach the solver through `simulate::run_with_parameters`: the
+/// defaults reproduce `run_physics` bit for bit; a velocity tolerance a hundred times tighter
+/// (1e-12 against 1e-10) costs more Newton iterations per velocity solve (the quadratic phase
+/// runs one step further); and a budget of one Newton iteration cannot solve the initial state
+/// from rest, so the run fails with a solver error that says so.
+#[test]
+fn solver_parameters_reach_the_velocity_solve() {
+    let s = scenario(&[
+        "schedule.cycles=2",
+        "numerics.elements=30",
+        "friction.stick=regularised",
+    ]);
+    let physics = Physics::new(&s);
+    let mut quiet = |_: &StepEvent| -> Result<(), String> { Ok(()) };
+    let default = run_with_parameters(&physics, SolverParameters::default(), &mut quiet, &|| false)
+        .expect("default run");
+    let same = run_physics(&physics, &mut quiet, &|| false).expect("run_physics");
+    assert_eq!(steps(&default), steps(&same));
+    assert_eq!(
+        default.solver.velocity_iterations,
+        same.solver.velocity_iterations
+    );
+    let per_solve = |r: &RunResult| {
+        assert!(r.solver.velocity_solves > 0);
+        r.solver.velocity_iterations as f64 / r.solver.velocity_solves as f64
+    };
+    let tight = SolverParameters {
+        velocity_tol: 1e-12,
+        ..SolverParameters::default()
+    };
+    let tight = run_with_parameters(&physics, tight, &mut quiet, &|| false).expect("tight run");
+    assert!(
+        per_solve(&tight) > per_solve(&default),
+        "iterations per velocity solve: {} at velocity_tol = 1e-12, {} at 1e-10",
+        per_solve(&tight),
+        per_solve(&default)
+    );
+    let starved = SolverParameters {
+        velocity_max_iterations: 1,
+        ..SolverParameters::default()
+    };
+    match run_with_parameters(&physics, starved, &mut quiet, &|| false) {
+        Err(e @ SimError::Solver { .. }) => {
+            let msg = e.to_string();
+            assert!(
+                msg.contains("did not converge in 1 iterations"),
+                "the error names the velocity solve: {msg}"
+            );
+        }
+        other => panic!("a one-iteration velocity budget must fail the run: {other:?}"),
+    }
 }

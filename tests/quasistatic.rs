@@ -2,9 +2,10 @@
 //! the numerical profile against the dynamic model in the slow-schedule limit, the anchor point
 //! against eq. (3.6), and the locking design rules.
 
+use gelcrawl::compare::optimum::{StepModel, optimal_confinement};
 use gelcrawl::quasistatic::{
-    ClosedForm, QuasiStatic, Regime, StepModel, Swelling, closed_form, critical_confinement,
-    critical_friction_scale, critical_length, critical_s_over_w, optimal_confinement,
+    ClosedForm, QuasiStatic, Regime, Swelling, closed_form, critical_confinement,
+    critical_friction_scale, critical_length, critical_s_over_w,
 };
 use gelcrawl::scenario::{DEFAULT_SCENARIO_TOML, Scenario, load_scenario};
 use gelcrawl::simulate::{self, RunResult, StepEvent};

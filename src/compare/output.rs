@@ -1,7 +1,7 @@
 //! Text tables (cm for lengths) and CSV (SI) for a [`Comparison`].
 
 use super::{Comparison, GroupOptimum, Row};
-use crate::quasistatic::Optimum;
+use crate::compare::optimum::Optimum;
 use std::fmt::Write;
 
 /// A number with `prec` decimals, "-" when missing or not finite.

@@ -5,7 +5,7 @@
 //! The objective can be flat where the crawler locks and is only piecewise smooth, so the search
 //! is global-then-local: a coarse grid over the box (all points in parallel) finds the basin;
 //! from its best point a local method refines: Brent's parabolic/golden-section search in one
-//! variable (on the bracket of the best grid point's neighbours), Nelder–Mead in several (the
+//! variable ([`crate::optim1d`], on the bracket of the best grid point's neighbours), Nelder–Mead in several (the
 //! simplex projected into the box). The optimum's run and the fall-off of the objective around
 //! it (each variable moved by ±5 % and ±10 % of its range) are reported.
 //!
@@ -14,6 +14,7 @@
 //! run stopped by the settle criterion, or the step of the periodic orbit (docs/periodic.md).
 
 use crate::compare::grid::format_number;
+use crate::optim1d::{Rule, maximise};
 use crate::scenario::{Scenario, ScenarioSource};
 use crate::simulate::{self, RunResult};
 use anyhow::{Result, anyhow, bail};
@@ -480,16 +481,18 @@ pub fn optimize(o: &OptimizeOptions) -> Result<OptimizeResult> {
         let a = (x_grid[0] - spacing[0]).max(v.lower);
         let b = (x_grid[0] + spacing[0]).min(v.upper);
         let fx = evaluations[best].value.unwrap_or(f64::NEG_INFINITY);
-        let (x, fx) = brent_max(
+        let m = maximise(
             |x| f(&[x], &mut local),
             a,
             b,
-            x_grid[0],
-            fx,
             o.xtol * ranges[0],
-            o.max_local,
+            Rule::Brent {
+                x0: x_grid[0],
+                f0: fx,
+                max_evals: o.max_local,
+            },
         )?;
-        (vec![x], fx)
+        (vec![m.x], m.value)
     } else {
         method = "grid + Nelder-Mead".to_string();
         let fx = evaluations[best].value.unwrap_or(f64::NEG_INFINITY);
@@ -568,87 +571,6 @@ pub fn optimize(o: &OptimizeOptions) -> Result<OptimizeResult> {
         method,
         wall_time_s: start.elapsed().as_secs_f64(),
     })
-}
-
-/// Brent's method (parabolic interpolation with golden-section steps) for the maximum of `f`
-/// on [a, b], started at the interior point `x` with value `fx`; stops when the bracket is
-/// below 2 `tol` or after `max_evals` evaluations.
-pub fn brent_max(
-    mut f: impl FnMut(f64) -> Result<f64>,
-    mut a: f64,
-    mut b: f64,
-    x0: f64,
-    fx0: f64,
-    tol: f64,
-    max_evals: usize,
-) -> Result<(f64, f64)> {
-    const CGOLD: f64 = 0.381_966_011_250_105;
-    // minimise g = −f
-    let (mut x, mut w, mut v) = (x0, x0, x0);
-    let (mut fxv, mut fw, mut fv) = (-fx0, -fx0, -fx0);
-    let (mut d, mut e): (f64, f64) = (0.0, 0.0);
-    for _ in 0..max_evals {
-        let xm = 0.5 * (a + b);
-        let tol1 = tol.max(1e-12 * x.abs());
-        let tol2 = 2.0 * tol1;
-        if (x - xm).abs() <= tol2 - 0.5 * (b - a) {
-            break;
-        }
-        let mut golden = true;
-        if e.abs() > tol1 {
-            let r = (x - w) * (fxv - fv);
-            let mut q = (x - v) * (fxv - fw);
-            let mut p = (x - v) * q - (x - w) * r;
-            q = 2.0 * (q - r);
-            if q > 0.0 {
-                p = -p;
-            }
-            q = q.abs();
-            let etemp = e;
-            e = d;
-            if p.abs() < (0.5 * q * etemp).abs() && p > q * (a - x) && p < q * (b - x) {
-                d = p / q;
-                let u = x + d;
-                if u - a < tol2 || b - u < tol2 {
-                    d = tol1.copysign(xm - x);
-                }
-                golden = false;
-            }
-        }
-        if golden {
-            e = if x >= xm { a - x } else { b - x };
-            d = CGOLD * e;
-        }
-        let u = if d.abs() >= tol1 {
-            x + d
-        } else {
-            x + tol1.copysign(d)
-        };
-        let fu = -f(u)?;
-        if fu <= fxv {
-            if u >= x {
-                a = x;
-            } else {
-                b = x;
-            }
-            (v, fv) = (w, fw);
-            (w, fw) = (x, fxv);
-            (x, fxv) = (u, fu);
-        } else {
-            if u < x {
-                a = u;
-            } else {
-                b = u;
-            }
-            if fu <= fw || w == x {
-                (v, fv) = (w, fw);
-                (w, fw) = (u, fu);
-            } else if fu <= fv || v == x || v == w {
-                (v, fv) = (u, fu);
-            }
-        }
-    }
-    Ok((x, -fxv))
 }
 
 /// Nelder–Mead for the maximum of `f`, from `x0` (value `f0`) with an initial simplex of one
@@ -788,27 +710,6 @@ fn nelder_mead_once(
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn brent_finds_a_parabola_vertex_in_few_evaluations() {
-        let mut n = 0;
-        let (x, fx) = brent_max(
-            |x| {
-                n += 1;
-                Ok(1.0 - (x - 0.37).powi(2))
-            },
-            0.0,
-            1.0,
-            0.5,
-            1.0 - 0.13f64.powi(2),
-            1e-6,
-            50,
-        )
-        .unwrap();
-        assert!((x - 0.37).abs() < 1e-5, "{x}");
-        assert!((fx - 1.0).abs() < 1e-9);
-        assert!(n < 12, "{n} evaluations");
-    }
 
     #[test]
     fn nelder_mead_finds_a_bounded_maximum() {

@@ -14,9 +14,9 @@ use super::style::{
     palette,
 };
 use super::sweep::Sweep;
+use crate::compare::optimum::MIN_STEP_M;
+use crate::compare::optimum::StepModel;
 use crate::compare::{MEASURED, paper_reference_length_m};
-use crate::quasistatic::StepModel;
-use crate::quasistatic::optimum::MIN_STEP_M;
 use anyhow::{Result, bail};
 use plotters::coord::Shift;
 use plotters::prelude::*;

@@ -7,8 +7,8 @@
 
 use super::Swelling;
 use super::profile::sliding_lengths;
-use super::roots::brent_root;
 use crate::friction::{ratchet_coefficients, ratchet_max_s_over_w};
+use crate::optim1d::brent_root;
 use crate::scenario::{Confinement, FrictionLaw, Scenario};
 use serde::Serialize;
 

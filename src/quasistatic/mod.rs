@@ -7,8 +7,9 @@
 //!   s_eq(phi) = S (eq. 3.5) from both free ends, the anchor point placed by continuity of the
 //!   axial stress, and the friction-locked profile when the single-AP one does not exist.
 //!
-//! On top of them: the locking design rules ([`design`]) and the optimal confinement c*
-//! ([`optimum`]). [`ode`] and [`roots`] are the small numerical tools they use.
+//! On top of them: the locking design rules ([`design`]); [`ode`] and [`crate::optim1d`] are the
+//! small numerical tools they use. The optimal confinement c* over the three models of the step
+//! (closed form, quasi-static, dynamic) is a driver, [`crate::compare::optimum`].
 //!
 //! Both versions describe the end of a long cold phase starting from the reference state
 //! (phi = phi0 everywhere) and, like the paper, take the shrinking stroke as the mirror image of
@@ -17,16 +18,13 @@
 pub mod closed_form;
 pub mod design;
 pub mod ode;
-pub mod optimum;
 pub mod profile;
-pub mod roots;
 
 pub use closed_form::{C_BAR, ClosedForm, closed_form};
 pub use design::{
     CriticalLength, critical_confinement, critical_friction_scale, critical_length,
     critical_s_over_w, critical_s_over_w_of, locking_margin,
 };
-pub use optimum::{Optimum, StepModel, optimal_confinement, optimal_confinement_until};
 pub use profile::{QuasiStatic, Regime};
 
 use crate::geometry::Confined;

@@ -32,8 +32,8 @@
 
 use super::Swelling;
 use super::ode::{self, OdeError, Tolerances, Trajectory};
-use super::roots::brent_root;
 use crate::geometry::Confined;
+use crate::optim1d::brent_root;
 use serde::Serialize;
 
 /// Which quasi-static state the stroke ends in.

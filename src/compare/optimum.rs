@@ -1,6 +1,7 @@
 //! Optimal confinement c*(s/w): the confinement that maximises the step (the green line of the
 //! paper's fig. 8b, where d step / dc = 0), for the closed form, the numerical quasi-static
-//! model and the dynamic simulation.
+//! model and the dynamic simulation. A driver over both theories, so it lives with the
+//! comparison and not in [`crate::quasistatic`] (which does not know the simulation).
 //!
 //! The step is not unimodal everywhere (it drops to zero where the particle locks), so the
 //! maximiser first scans c on [0.05, 1] and then refines the best scan point's bracket by a
@@ -9,10 +10,9 @@
 //! (each evaluation is a full simulation of the scenario as given; lower
 //! `numerics.elements` or `schedule.cycles` to make it cheaper).
 
-use super::design::with_confinement;
-use super::profile::QuasiStatic;
-use super::roots::golden_max;
-use super::{Swelling, closed_form};
+use crate::optim1d::{Rule, maximise};
+use crate::quasistatic::design::with_confinement;
+use crate::quasistatic::{QuasiStatic, Swelling, closed_form};
 use crate::scenario::Scenario;
 use crate::simulate::{self, StepEvent};
 use serde::Serialize;
@@ -135,7 +135,15 @@ pub fn optimal_confinement_until(
         return out;
     };
     let (a, b) = (grid[k.saturating_sub(1)], grid[(k + 1).min(n - 1)]);
-    let (c, step, evals) = golden_max(step_at, a, b, model.tolerance());
+    let m = maximise(
+        |c| Ok::<_, std::convert::Infallible>(step_at(c)),
+        a,
+        b,
+        model.tolerance(),
+        Rule::Golden,
+    )
+    .unwrap_or_else(|never| match never {});
+    let (c, step, evals) = (m.x, m.value, m.evaluations);
     let (c, step) = if step >= scan[k] {
         (c, step)
     } else {
