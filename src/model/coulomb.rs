@@ -131,6 +131,18 @@ impl NodeState {
     pub fn sign(self) -> f64 {
         f64::from(self as i8)
     }
+
+    /// The state of sliding direction `sign` (+1 forward, -1 backward, 0 at rest). Built from
+    /// comparisons as `i8::from(a) - i8::from(b)` it compiles without branches, as the bare
+    /// codes did (the classification runs once per node and iteration of the exact solve).
+    #[inline(always)]
+    pub fn of_sign(sign: i8) -> NodeState {
+        match sign {
+            1 => NodeState::Forward,
+            -1 => NodeState::Backward,
+            _ => NodeState::Stuck,
+        }
+    }
 }
 
 /// One pass over the chain at v: the force the wall must supply lambda_i = -g_i(v) (written to
@@ -190,13 +202,7 @@ fn classify<const FACE: bool>(
         } else {
             lambda + c_scale * diag0[i] * x
         };
-        let code = if t > cp {
-            NodeState::Forward
-        } else if t < -cm {
-            NodeState::Backward
-        } else {
-            NodeState::Stuck
-        };
+        let code = NodeState::of_sign(i8::from(t > cp) - i8::from(t < -cm));
         changed |= code != active[i];
         active[i] = code;
         rhs[i] = row_rhs(code, lambda, cp, cm, x);
@@ -377,10 +383,13 @@ fn rest_force(c: &Coefficients, j: usize, vl: f64, vr: f64) -> f64 {
 /// formula for the classification, the front walk and the reversal placement.
 #[inline(always)]
 fn row_rhs(code: NodeState, lambda: f64, cap_plus: f64, cap_minus: f64, v: f64) -> f64 {
-    match code {
-        NodeState::Forward => lambda - cap_plus,
-        NodeState::Backward => lambda + cap_minus,
-        NodeState::Stuck => -v,
+    // a compare chain: callgrind counted more instructions for a match on the enum here
+    if code == NodeState::Forward {
+        lambda - cap_plus
+    } else if code == NodeState::Backward {
+        lambda + cap_minus
+    } else {
+        -v
     }
 }
 
@@ -389,13 +398,7 @@ fn row_rhs(code: NodeState, lambda: f64, cap_plus: f64, cap_minus: f64, v: f64) 
 #[inline(always)]
 fn release_code(lambda: f64, cp: f64, cm: f64) -> NodeState {
     let margin = WALK_MARGIN * (cp + cm);
-    if lambda > cp + margin {
-        NodeState::Forward
-    } else if lambda < -cm - margin {
-        NodeState::Backward
-    } else {
-        NodeState::Stuck
-    }
+    NodeState::of_sign(i8::from(lambda > cp + margin) - i8::from(lambda < -cm - margin))
 }
 
 /// Front walking (docs/friction.md): move every stick/slip front of the classification `active`
