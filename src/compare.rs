@@ -3,20 +3,21 @@
 //! for one scenario or a grid of scenarios run in parallel.
 
 pub mod grid;
+pub mod optimum;
 pub mod output;
 
 use crate::error::Result;
 use crate::parallel::{map, with_jobs};
 use crate::physics::Physics;
 use crate::quasistatic::{
-    ClosedForm, Optimum, QuasiStatic, Regime, StepModel, Swelling, closed_form,
-    critical_confinement, critical_friction_scale, critical_length, critical_s_over_w_of,
-    optimal_confinement_until,
+    ClosedForm, QuasiStatic, Regime, Swelling, closed_form, critical_confinement,
+    critical_friction_scale, critical_length, critical_s_over_w_of,
 };
 use crate::scenario::Scenario;
 use crate::scenario::ScenarioSource;
 use crate::simulate::{self, RunResult, SimError, StepEvent};
 use grid::{Axis, Point, build_points_within, parse_axis_within};
+use optimum::{Optimum, StepModel, optimal_confinement_until};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -156,13 +157,9 @@ pub struct Row {
     pub warnings: Vec<String>,
 }
 
-fn run_dynamic(
-    s: &Scenario,
-    physics: &Physics,
-    stop: &dyn Fn() -> bool,
-) -> Option<Result<RunResult, String>> {
+fn run_dynamic(physics: &Physics, stop: &dyn Fn() -> bool) -> Option<Result<RunResult, String>> {
     let mut obs = |_: &StepEvent| -> crate::Result<()> { Ok(()) };
-    match simulate::run_physics(s, physics, &mut obs, stop) {
+    match simulate::run_physics(physics, &mut obs, stop) {
         Err(SimError::Interrupted { .. }) => None,
         r => Some(r.map_err(|e| e.to_string())),
     }
@@ -182,7 +179,7 @@ pub fn compare_point(point: &Point, dynamic: bool, stop: &dyn Fn() -> bool) -> O
     let cf: ClosedForm = closed_form(&sw);
     let qs = QuasiStatic::solve(&sw);
     let dy = match dynamic {
-        true => Some(run_dynamic(s, &physics, stop)?),
+        true => Some(run_dynamic(&physics, stop)?),
         false => None,
     };
     let dyn_ok = dy.as_ref().and_then(|r| r.as_ref().ok());

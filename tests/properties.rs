@@ -313,7 +313,7 @@ proptest! {
         let mut s = chain_scenario(mu_plus, mu_minus);
         s.numerics.elements = lambda.len();
         let crawler = Crawler::new(&s);
-        let n = crawler.n;
+        let n = crawler.n();
         let mut ws = Workspace::new(n);
         let mut v = start.clone();
         let f = crawler.forcing(t);
@@ -379,7 +379,7 @@ fn random_chains_mix_stick_and_slip() {
         let mut s = chain_scenario((mu_minus * ratio).max(1e-3), mu_minus);
         s.numerics.elements = lambda.len();
         let crawler = Crawler::new(&s);
-        let mut ws = Workspace::new(crawler.n);
+        let mut ws = Workspace::new(crawler.n());
         let mut v = start;
         crawler
             .solve_velocity(&lambda, &crawler.forcing(t), &mut v, &mut ws)

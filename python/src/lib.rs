@@ -476,17 +476,14 @@ fn _run<'py>(
         let (result, vtk_stats) = match &vtk {
             Some(dir) => {
                 let mut series = gelcrawl::record::vtk::VtkSeries::new(s, dir, &mut collector)?;
-                let result = simulate::run_physics(s, &physics, &mut series, &stop);
+                let result = simulate::run_physics(&physics, &mut series, &stop);
                 let stats = match &result {
                     Ok(_) => Some(series.finish()?),
                     Err(_) => None,
                 };
                 (result, stats)
             }
-            None => (
-                simulate::run_physics(s, &physics, &mut collector, &stop),
-                None,
-            ),
+            None => (simulate::run_physics(&physics, &mut collector, &stop), None),
         };
         collector.progress.tick(s.duration(), true);
         Ok::<_, gelcrawl::Error>((result, vtk_stats))

@@ -14,10 +14,10 @@ use super::style::{
     palette,
 };
 use super::sweep::Sweep;
+use crate::compare::optimum::MIN_STEP_M;
+use crate::compare::optimum::StepModel;
 use crate::compare::{MEASURED, paper_reference_length_m};
 use crate::error::{Result, bail};
-use crate::quasistatic::StepModel;
-use crate::quasistatic::optimum::MIN_STEP_M;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
