@@ -78,46 +78,25 @@ fn full_default(c: &mut Criterion) {
 
 /// The library's own time for what the Python package's `run` does (docs/python.md,
 /// "Overhead"): the default run (N = 100, 8 cycles) without samples, and with a sample every
-/// output.sample_interval copied out as the recording's profile and state messages (what the
-/// extension collects before handing numpy arrays to Python); python/bench/overhead.py times
-/// the same two from Python.
+/// output.sample_interval collected into a `gelcrawl::trajectory::Trajectory` with its profiles
+/// (what the extension collects before handing numpy arrays to Python);
+/// python/bench/overhead.py times the same two from Python.
 fn python_overhead(c: &mut Criterion) {
-    use gelcrawl::record::messages::{ProfileMessage, RecordKind, StateMessage};
-    use gelcrawl::simulate::StepObserver;
-    struct Sampler {
-        interval: f64,
-        profile: ProfileMessage,
-        kept: Vec<(ProfileMessage, StateMessage)>,
-    }
-    impl StepObserver for Sampler {
-        fn step(&mut self, _: &StepEvent) -> Result<(), String> {
-            Ok(())
-        }
-        fn sample_interval(&self) -> Option<f64> {
-            Some(self.interval)
-        }
-        fn sample(&mut self, e: &StepEvent) -> Result<(), String> {
-            self.profile.fill(e);
-            self.kept.push((
-                self.profile.clone(),
-                StateMessage::new(e, RecordKind::Sample),
-            ));
-            Ok(())
-        }
-    }
+    use gelcrawl::trajectory::{Sampled, Trajectory};
     let mut g = c.benchmark_group("python_overhead");
     g.sample_size(10);
     let s = scenario(100, 8);
     g.bench_function("default_unsampled", |b| b.iter(|| simulate(black_box(&s))));
     g.bench_function("default_sampled", |b| {
         b.iter(|| {
-            let mut obs = Sampler {
+            let mut no_steps = |_: &StepEvent| -> Result<(), String> { Ok(()) };
+            let mut obs = Sampled {
                 interval: s.output.sample_interval,
-                profile: ProfileMessage::default(),
-                kept: Vec::new(),
+                sink: Trajectory::new(true),
+                steps: &mut no_steps,
             };
             let r = run(black_box(&s), &mut obs, &|| false).unwrap();
-            (r.mean_step_m, obs.kept.len())
+            (r.mean_step_m, obs.sink.len())
         })
     });
     g.finish();

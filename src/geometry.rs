@@ -119,7 +119,7 @@ impl Confined {
     /// Radius of a slice of polymer fraction `phi`: the channel radius R in contact, the
     /// isotropically deformed R_d phi^(-1/3) off the wall (docs/model.md §1; appendix A of the
     /// paper). The cross-section [`Self::area`] is pi r^2 of it; the 3-D field output
-    /// (`record::vtk`) draws the gel's tube with this radius.
+    /// (`vtk`) draws the gel's tube with this radius.
     #[inline]
     pub fn radius(&self, phi: f64) -> f64 {
         if self.in_contact(phi) {

@@ -95,7 +95,10 @@ pub mod report;
 pub mod scenario;
 pub mod schedule;
 pub mod simulate;
+pub mod trajectory;
 pub mod units;
+#[cfg(feature = "vtk")]
+pub mod vtk;
 
 // the quasi-static reference theory and the dynamic-vs-quasi-static comparison
 pub mod compare;

@@ -14,6 +14,7 @@ use crate::observe::{
 use crate::physics::Physics;
 use crate::scenario::{Scenario, SolverKind};
 use crate::schedule::Phase;
+pub use crate::trajectory::Sample;
 use diffsol::{OdeBuilder, OdeSolverMethod, OdeSolverStopReason, Vector, VectorCommon};
 use serde::Serialize;
 // std::time::Instant panics on wasm32-unknown-unknown (no clock); web-time's reads the
@@ -42,16 +43,36 @@ pub struct StepEvent<'a> {
 }
 
 /// Receives every accepted step (e.g. a progress bar) and, if it asks for them, samples at a
-/// fixed simulated interval interpolated from the solver's dense output (e.g. the MCAP recorder).
+/// fixed simulated interval interpolated from the solver's dense output (e.g. the MCAP recorder,
+/// which streams them, or a [`crate::trajectory::Trajectory`], which collects them).
 pub trait StepObserver {
     fn step(&mut self, event: &StepEvent) -> Result<(), String>;
     /// Interval between samples \[s\]; None for no samples.
     fn sample_interval(&self) -> Option<f64> {
         None
     }
-    /// A sample at t = k * interval (k = 0, 1, ...), interpolated between accepted steps.
-    fn sample(&mut self, _event: &StepEvent) -> Result<(), String> {
+    /// A sample at t = k * interval (k = 0, 1, ...), interpolated between accepted steps; one
+    /// exactly at a cycle end comes just before that step's [`StepObserver::step`], labelled as
+    /// the ending cycle's ([`crate::trajectory`]).
+    fn sample(&mut self, _sample: &Sample) -> Result<(), String> {
         Ok(())
+    }
+}
+
+impl StepEvent<'_> {
+    /// The step's state as a [`Sample`] view (e.g. for a sink fed at every accepted step).
+    pub fn as_sample(&self) -> Sample<'_> {
+        Sample {
+            snapshot: self.snapshot.clone(),
+            phase: self.phase,
+            cycle: self.cycle,
+            bath_temperature: self.bath_temperature,
+            gel_temperature: self.gel_temperature,
+            anchor_points: self.anchor_points,
+            coefficients: self.coefficients,
+            crawler: self.crawler,
+            last_cycle: self.last_cycle,
+        }
     }
 }
 
@@ -233,7 +254,13 @@ pub(crate) fn with_solver<'a, T: SolverTask<'a>>(
 pub(crate) enum LoopEvent<'e, S> {
     /// A step was accepted at `t`; the velocities there are not solved yet, and the solver's
     /// dense output covers (t_prev, t] (for samples, docs/model.md §11).
-    Stepped { solver: &'e S, t: f64 },
+    Stepped {
+        solver: &'e S,
+        t: f64,
+        /// The stop time being stepped to, and whether the step reached it.
+        t_stop: f64,
+        ended: bool,
+    },
     /// The velocities at the accepted state `y`, time `t`, are solved and recorded
     /// (`eqn.inner()`); `ended` when `t` is the stop time `t_stop`.
     Accepted {
@@ -330,7 +357,12 @@ where
                 (st.t, matches!(reason, OdeSolverStopReason::TstopReached))
             };
             eqn.take_failure(); // failures inside rejected attempts are not errors
-            observe(LoopEvent::Stepped { solver, t })?;
+            observe(LoopEvent::Stepped {
+                solver,
+                t,
+                t_stop,
+                ended,
+            })?;
             eqn.solve_at(y, t).map_err(|e| {
                 fail(
                     t,
@@ -445,6 +477,250 @@ impl<'a> SolverTask<'a> for Integrate<'a, '_> {
     }
 }
 
+/// Whether the accepted step ending at the stop time `t_stop` (`ended`) ends a cycle: a cycle
+/// ends exactly at a breakpoint that is a multiple of the period, after `cycles_done` cycles.
+fn ends_cycle(ended: bool, t_stop: f64, period: f64, cycles_done: usize, tol: f64) -> bool {
+    ended
+        && (t_stop / period).round() as usize > cycles_done
+        && ((t_stop / period) - (t_stop / period).round()).abs() < tol
+}
+
+/// What the sampler and the step observers of [`integrate`] share: the equations, the
+/// schedule, and how failures are named.
+struct Stepping<'c> {
+    eqn: &'c CrawlerEquations,
+    crawler: &'c Crawler,
+    schedule: &'c crate::schedule::TemperatureSchedule,
+    method: &'c str,
+    /// The stick threshold's velocity scale ([`stick_scale`]).
+    v_eps: f64,
+    end: f64,
+}
+
+impl Stepping<'_> {
+    fn fail(&self, t: f64, reason: String, hint: &str) -> SimError {
+        solver_failure(self.method, self.schedule, t, reason, hint)
+    }
+    fn snapshot<'s>(&self, t: f64, y: &'s [f64], v: &'s [f64]) -> Snapshot<'s> {
+        let n = self.crawler.n;
+        Snapshot {
+            t,
+            lambda: &y[..n],
+            x0: y[n],
+            v,
+            dx: self.crawler.dx,
+            v_eps: self.v_eps,
+        }
+    }
+}
+
+/// Fixed-interval sampling: a sample at t = k * dt (k = 0, 1, ...) in each accepted step's
+/// (t_prev, t], interpolated from the solver's dense output, its velocities solved detached from
+/// the integrator's (`SampleSolve`), so sampling cannot change the steps taken (docs/model.md
+/// §11, Sampling). Allocation-free per sample.
+///
+/// The cycle-end relabelling lives here, once: the samples at the end time of a step that ends
+/// a cycle are held until that cycle's record exists ([`Sampler::release`]), and shown as
+/// belonging to the cycle that ends (its phase, its cycle, its step as the last step).
+struct Sampler {
+    dt: f64,
+    next: f64,
+    done: usize,
+    /// The state and velocities of the last sample solved.
+    t: f64,
+    y: Vec<f64>,
+    buf: diffsol::NalgebraVec<f64>,
+    aps: Vec<AnchorPoint>,
+    solve: crate::model::equations::SampleSolve,
+    /// How many samples (all at the same instant, the step's end) are held for the cycle end.
+    held: usize,
+}
+
+impl Sampler {
+    fn new(dt: f64, y0: &[f64], n: usize) -> Sampler {
+        Sampler {
+            dt,
+            next: f64::INFINITY,
+            done: 0,
+            t: 0.0,
+            y: y0.to_vec(),
+            buf: diffsol::NalgebraVec::from_vec(y0.to_vec(), diffsol::NalgebraContext::default()),
+            aps: Vec::new(),
+            solve: crate::model::equations::SampleSolve::new(n),
+            held: 0,
+        }
+    }
+
+    /// Shows the last sample solved to `observer`, in `phase` and `cycle` (0-based).
+    fn emit(
+        &mut self,
+        ctx: &Stepping,
+        observer: &mut dyn StepObserver,
+        phase: Phase,
+        cycle: usize,
+        last_cycle: Option<&CycleRecord>,
+    ) -> Result<(), SimError> {
+        let ts = self.t;
+        let snap = ctx.snapshot(ts, &self.y, &self.solve.v);
+        snap.anchor_points(&mut self.aps);
+        let sample = Sample {
+            snapshot: snap,
+            phase,
+            cycle,
+            bath_temperature: ctx.schedule.bath(ts),
+            gel_temperature: ctx.schedule.gel(ts),
+            anchor_points: &self.aps,
+            coefficients: &self.solve.ws.coef,
+            crawler: ctx.crawler,
+            last_cycle,
+        };
+        observer
+            .sample(&sample)
+            .map_err(|message| SimError::Observer {
+                t_min: ts / 60.0,
+                message,
+            })
+    }
+
+    /// Shows the last sample solved in the phase and cycle the schedule gives its instant.
+    fn emit_scheduled(
+        &mut self,
+        ctx: &Stepping,
+        observer: &mut dyn StepObserver,
+        last_cycle: Option<&CycleRecord>,
+    ) -> Result<(), SimError> {
+        let mid = self.t.max(1e-9);
+        let (phase, cycle) = (ctx.schedule.phase(mid), ctx.schedule.cycle_of(mid));
+        self.emit(ctx, observer, phase, cycle, last_cycle)
+    }
+
+    /// The sample at t = 0, of the initial state `y`.
+    fn start(
+        &mut self,
+        ctx: &Stepping,
+        y: &[f64],
+        observer: &mut dyn StepObserver,
+    ) -> Result<(), SimError> {
+        ctx.eqn
+            .solve_sample(y, 0.0, &mut self.solve)
+            .map_err(|e| ctx.fail(0.0, e.to_string(), "the velocity solve at a sample failed"))?;
+        self.t = 0.0;
+        self.emit_scheduled(ctx, observer, None)?;
+        self.done = 1;
+        self.next = self.dt;
+        Ok(())
+    }
+
+    /// The samples in (t_prev, t] of the step just accepted at `t` (the solver's interpolant
+    /// covers it; the integrator's velocities at `t` are not solved yet). When the step ends a
+    /// cycle (`ends_cycle`), those at `t` itself are held for [`Sampler::release`].
+    #[allow(clippy::too_many_arguments)]
+    fn step<'a, S: OdeSolverMethod<'a, CrawlerEquations>>(
+        &mut self,
+        ctx: &Stepping,
+        solver: &S,
+        t: f64,
+        ends_cycle: bool,
+        tol: f64,
+        last_cycle: Option<&CycleRecord>,
+        observer: &mut dyn StepObserver,
+        stop: &dyn Fn() -> bool,
+    ) -> Result<(), SimError> {
+        while self.next <= t * (1.0 + tol) && self.next <= ctx.end * (1.0 + tol) {
+            // one step may hold millions of samples at a tiny interval
+            if stop() {
+                return Err(SimError::Interrupted {
+                    t_min: self.next / 60.0,
+                    cycle: ctx.schedule.cycle_of(self.next) + 1,
+                });
+            }
+            let ts = self.next.min(t);
+            // every sample at `t` of one step is the same state with the same warm start,
+            // hence the same numbers: the first is solved, the others counted
+            if !(self.held > 0 && ts == t) {
+                solver.interpolate_inplace(ts, &mut self.buf).map_err(|e| {
+                    ctx.fail(ts, e.to_string(), "interpolation for sampling failed")
+                })?;
+                self.y.copy_from_slice(self.buf.inner().as_slice());
+                ctx.eqn
+                    .solve_sample(&self.y, ts, &mut self.solve)
+                    .map_err(|e| {
+                        ctx.fail(ts, e.to_string(), "the velocity solve at a sample failed")
+                    })?;
+                self.t = ts;
+            }
+            if ends_cycle && ts == t {
+                self.held += 1;
+            } else {
+                self.emit_scheduled(ctx, observer, last_cycle)?;
+            }
+            self.done += 1;
+            self.next = self.done as f64 * self.dt;
+        }
+        Ok(())
+    }
+
+    /// Shows the samples held at the end of a cycle as the ending cycle's: in its `phase` and
+    /// `cycle`, with its record `finished` as the last cycle.
+    fn release(
+        &mut self,
+        ctx: &Stepping,
+        phase: Phase,
+        cycle: usize,
+        finished: Option<&CycleRecord>,
+        observer: &mut dyn StepObserver,
+    ) -> Result<(), SimError> {
+        for _ in 0..std::mem::take(&mut self.held) {
+            self.emit(ctx, observer, phase, cycle, finished)?;
+        }
+        Ok(())
+    }
+}
+
+/// The observers of the accepted steps in [`integrate`]: the force-residual check, the cycle
+/// tracker (steps, anchor points, locking evidence) and the settle criterion.
+struct Cycles {
+    tracker: CycleTracker,
+    settle: SettleEvidence,
+    /// The velocities of the accepted step.
+    v: Vec<f64>,
+    residual: Vec<f64>,
+    max_residual: f64,
+    done: usize,
+    period: f64,
+    l0: f64,
+}
+
+impl Cycles {
+    /// Observes the accepted step at `t` (after `t_prev`; the velocities in `eqn.inner()`);
+    /// `ends_cycle` closes a cycle there. Returns whether the settle criterion stops the run.
+    fn accept(
+        &mut self,
+        ctx: &Stepping,
+        y: &[f64],
+        t: f64,
+        phase: Phase,
+        ends_cycle: bool,
+    ) -> bool {
+        let crawler = ctx.crawler;
+        let inner = ctx.eqn.inner();
+        self.v.copy_from_slice(&inner.v);
+        crawler.force_residual(&inner.ws.coef, &self.v, &mut self.residual);
+        let scale = Crawler::force_scale(&inner.ws.coef).max(f64::MIN_POSITIVE);
+        let r = self.residual.iter().fold(0.0f64, |m, g| m.max(g.abs())) / scale;
+        self.max_residual = self.max_residual.max(r);
+        let snap = ctx.snapshot(t, y, &self.v);
+        self.tracker.observe(&snap, phase);
+        if !ends_cycle {
+            return false;
+        }
+        self.tracker.end_cycle(&snap);
+        self.done += 1;
+        // the settle criterion as a stop condition (schedule.settle_rtol)
+        self.settle.end_cycle(&self.tracker.cycles, self.l0) && self.settle.stop_when_settled
+    }
+}
+
 fn integrate<'a, S: OdeSolverMethod<'a, CrawlerEquations>>(
     s: &Scenario,
     physics: &Physics,
@@ -460,89 +736,45 @@ fn integrate<'a, S: OdeSolverMethod<'a, CrawlerEquations>>(
     let n = crawler.n;
     let method = s.numerics.solver.name().to_string();
     let mut y = crawler.initial_state();
-    // the observers' stick threshold STICK_FACTOR v_eps, v_eps capped by the characteristic
-    // sliding speed (crate::observe::STICK_FACTOR); the exact law's stuck nodes are exactly at
-    // rest (v = 0, from the active set of model::coulomb)
-    let v_eps = stick_scale(physics);
-    let dx = crawler.dx;
     let params = crawler.params;
+    let ctx = Stepping {
+        eqn,
+        crawler,
+        schedule,
+        method: &method,
+        // the observers' stick threshold STICK_FACTOR v_eps, v_eps capped by the characteristic
+        // sliding speed (crate::observe::STICK_FACTOR); the exact law's stuck nodes are exactly
+        // at rest (v = 0, from the active set of model::coulomb)
+        v_eps: stick_scale(physics),
+        end: schedule.end(),
+    };
 
     // consistent initial velocities from the convex solve at t = 0
-    let fail =
-        |t: f64, reason: String, hint: &str| solver_failure(&method, schedule, t, reason, hint);
     eqn.solve_at(&y, 0.0)
-        .map_err(|e| fail(0.0, e.to_string(), "the initial velocity solve failed"))?;
+        .map_err(|e| ctx.fail(0.0, e.to_string(), "the initial velocity solve failed"))?;
     eqn.record_accepted(0.0);
-    let mut v = eqn.inner().v.clone();
-    let mut tracker = CycleTracker::new(&Snapshot {
-        t: 0.0,
-        lambda: &y[..n],
-        x0: y[n],
-        v: &v,
-        dx,
-        v_eps,
-    });
-    let mut max_residual: f64 = 0.0;
-    let mut residual = vec![0.0; n + 1];
-    let period = schedule.period();
-    let mut cycles_done = 0usize;
-    let l0 = crawler.geom().reference_length;
-    let mut settle = SettleEvidence::new(
-        s.schedule.settle_rtol.unwrap_or(DEFAULT_SETTLE_RTOL),
-        s.schedule.settle_rtol.is_some(),
-    );
-    let end = schedule.end();
-    let sample_dt = observer.sample_interval().filter(|d| *d > 0.0);
-    let mut sample_y = y.clone();
-    let mut sample_buf =
-        diffsol::NalgebraVec::from_vec(y.clone(), diffsol::NalgebraContext::default());
-    let mut sample_aps = Vec::new();
-    let mut sample_solve = crate::model::equations::SampleSolve::new(n);
-    let mut samples_done = 0usize;
-    let mut next_sample = f64::INFINITY;
-    let emit_sample = |observer: &mut dyn StepObserver,
-                       tracker: &CycleTracker,
-                       ys: &[f64],
-                       ts: f64,
-                       sol: &crate::model::equations::SampleSolve,
-                       aps: &mut Vec<AnchorPoint>|
-     -> Result<(), SimError> {
-        let mid = ts.max(1e-9);
-        let snap = Snapshot {
-            t: ts,
-            lambda: &ys[..n],
-            x0: ys[n],
-            v: &sol.v,
-            dx,
-            v_eps,
-        };
-        snap.anchor_points(aps);
-        let event = StepEvent {
-            snapshot: snap,
-            phase: schedule.phase(mid),
-            cycle: schedule.cycle_of(mid),
-            bath_temperature: schedule.bath(ts),
-            gel_temperature: schedule.gel(ts),
-            anchor_points: aps,
-            coefficients: &sol.ws.coef,
-            crawler,
-            finished_cycle: None,
-            last_cycle: tracker.cycles.last(),
-        };
-        observer
-            .sample(&event)
-            .map_err(|message| SimError::Observer {
-                t_min: ts / 60.0,
-                message,
-            })
+    let v = eqn.inner().v.clone();
+    let mut cycles = Cycles {
+        tracker: CycleTracker::new(&ctx.snapshot(0.0, &y, &v)),
+        settle: SettleEvidence::new(
+            s.schedule.settle_rtol.unwrap_or(DEFAULT_SETTLE_RTOL),
+            s.schedule.settle_rtol.is_some(),
+        ),
+        v,
+        residual: vec![0.0; n + 1],
+        max_residual: 0.0,
+        done: 0,
+        period: schedule.period(),
+        l0: crawler.geom().reference_length,
     };
-    if let Some(dt) = sample_dt {
-        eqn.solve_sample(&y, 0.0, &mut sample_solve)
-            .map_err(|e| fail(0.0, e.to_string(), "the velocity solve at a sample failed"))?;
-        emit_sample(observer, &tracker, &y, 0.0, &sample_solve, &mut sample_aps)?;
-        samples_done = 1;
-        next_sample = dt;
-    }
+    let mut sampler = match observer.sample_interval().filter(|d| *d > 0.0) {
+        Some(dt) => {
+            let mut sampler = Sampler::new(dt, &y, n);
+            sampler.start(&ctx, &y, observer)?;
+            Some(sampler)
+        }
+        None => None,
+    };
 
     let budget_failure = |begun: usize| {
         (
@@ -574,43 +806,30 @@ fn integrate<'a, S: OdeSolverMethod<'a, CrawlerEquations>>(
         &mut y,
         &setup,
         |event| match event {
-            // fixed-interval samples in (t_prev, t], from the solver's interpolant; their
-            // velocity solves are detached from the integrator's (SampleSolve), so recording
-            // cannot change the steps taken (docs/model.md §11, Sampling)
-            LoopEvent::Stepped { solver, t } => {
-                if let Some(dt) = sample_dt {
-                    while next_sample <= t * (1.0 + params.sample_time_tol)
-                        && next_sample <= end * (1.0 + params.sample_time_tol)
-                    {
-                        // one step may hold millions of samples at a tiny interval
-                        if stop() {
-                            return Err(SimError::Interrupted {
-                                t_min: next_sample / 60.0,
-                                cycle: schedule.cycle_of(next_sample) + 1,
-                            });
-                        }
-                        let ts = next_sample.min(t);
-                        solver
-                            .interpolate_inplace(ts, &mut sample_buf)
-                            .map_err(|e| {
-                                fail(ts, e.to_string(), "interpolation for sampling failed")
-                            })?;
-                        sample_y.copy_from_slice(sample_buf.inner().as_slice());
-                        eqn.solve_sample(&sample_y, ts, &mut sample_solve)
-                            .map_err(|e| {
-                                fail(ts, e.to_string(), "the velocity solve at a sample failed")
-                            })?;
-                        emit_sample(
-                            observer,
-                            &tracker,
-                            &sample_y,
-                            ts,
-                            &sample_solve,
-                            &mut sample_aps,
-                        )?;
-                        samples_done += 1;
-                        next_sample = samples_done as f64 * dt;
-                    }
+            LoopEvent::Stepped {
+                solver,
+                t,
+                t_stop,
+                ended,
+            } => {
+                if let Some(sampler) = &mut sampler {
+                    let ends = ends_cycle(
+                        ended,
+                        t_stop,
+                        cycles.period,
+                        cycles.done,
+                        params.cycle_end_tol,
+                    );
+                    sampler.step(
+                        &ctx,
+                        solver,
+                        t,
+                        ends,
+                        params.sample_time_tol,
+                        cycles.tracker.cycles.last(),
+                        observer,
+                        stop,
+                    )?;
                 }
                 Ok(Flow::Continue)
             }
@@ -618,55 +837,36 @@ fn integrate<'a, S: OdeSolverMethod<'a, CrawlerEquations>>(
                 y,
                 t,
                 t_prev,
-                t_stop: t_break,
+                t_stop,
                 ended,
             } => {
-                let inner = eqn.inner();
-                v.copy_from_slice(&inner.v);
-                crawler.force_residual(&inner.ws.coef, &v, &mut residual);
-                let scale = Crawler::force_scale(&inner.ws.coef).max(f64::MIN_POSITIVE);
-                let r = residual.iter().fold(0.0f64, |m, g| m.max(g.abs())) / scale;
-                max_residual = max_residual.max(r);
                 let mid = 0.5 * (t_prev + t);
                 let phase = schedule.phase(mid);
                 let cycle = schedule.cycle_of(mid);
-                let snap = Snapshot {
-                    t,
-                    lambda: &y[..n],
-                    x0: y[n],
-                    v: &v,
-                    dx,
-                    v_eps,
-                };
-                tracker.observe(&snap, phase);
-                // a cycle ends exactly at a breakpoint that is a multiple of the period
-                let ends_cycle = ended
-                    && (t_break / period).round() as usize > cycles_done
-                    && ((t_break / period) - (t_break / period).round()).abs()
-                        < params.cycle_end_tol;
-                let mut settled_stop = false;
-                if ends_cycle {
-                    tracker.end_cycle(&snap);
-                    cycles_done += 1;
-                    // the settle criterion as a stop condition (schedule.settle_rtol)
-                    settled_stop =
-                        settle.end_cycle(&tracker.cycles, l0) && settle.stop_when_settled;
+                let ends = ends_cycle(
+                    ended,
+                    t_stop,
+                    cycles.period,
+                    cycles.done,
+                    params.cycle_end_tol,
+                );
+                let settled_stop = cycles.accept(&ctx, y, t, phase, ends);
+                let last_cycle = cycles.tracker.cycles.last();
+                if let Some(sampler) = &mut sampler {
+                    sampler.release(&ctx, phase, cycle, last_cycle, observer)?;
                 }
+                let inner = eqn.inner();
                 let event = StepEvent {
-                    snapshot: snap.clone(),
+                    snapshot: ctx.snapshot(t, y, &cycles.v),
                     phase,
                     cycle,
                     bath_temperature: schedule.bath(t),
                     gel_temperature: schedule.gel(t),
-                    anchor_points: tracker.last_anchor_points(),
+                    anchor_points: cycles.tracker.last_anchor_points(),
                     coefficients: &inner.ws.coef,
                     crawler,
-                    finished_cycle: if ends_cycle {
-                        tracker.cycles.last()
-                    } else {
-                        None
-                    },
-                    last_cycle: tracker.cycles.last(),
+                    finished_cycle: if ends { last_cycle } else { None },
+                    last_cycle,
                 };
                 observer
                     .step(&event)
@@ -686,18 +886,24 @@ fn integrate<'a, S: OdeSolverMethod<'a, CrawlerEquations>>(
     let stats = solver.get_statistics();
     let inner = eqn.inner();
     let solver_stats = Counters {
-        method,
+        method: method.clone(),
         steps: stats.number_of_steps,
         linear_solver_setups: stats.number_of_linear_solver_setups,
         newton_iterations: stats.number_of_nonlinear_solver_iterations,
         error_test_failures: stats.number_of_error_test_failures,
         newton_failures: stats.number_of_nonlinear_solver_fails,
-        max_force_residual: max_residual,
+        max_force_residual: cycles.max_residual,
         wall_time_s: start.elapsed().as_secs_f64(),
         ..inner.counters.clone()
     };
     drop(inner);
-    Ok(summarise(s, physics, tracker, settle, solver_stats))
+    Ok(summarise(
+        s,
+        physics,
+        cycles.tracker,
+        cycles.settle,
+        solver_stats,
+    ))
 }
 
 /// The velocity scale of the stuck test (crate::observe::STICK_FACTOR): 0 for the exact law,

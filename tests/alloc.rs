@@ -79,3 +79,57 @@ fn rhs_and_jacobian_do_not_allocate() {
         );
     }
 }
+
+/// A streaming sink that keeps nothing: what the sampler itself costs per sample.
+struct Summing {
+    interval: f64,
+    samples: usize,
+    sum: f64,
+}
+
+impl gelcrawl::simulate::StepObserver for Summing {
+    fn step(&mut self, _: &gelcrawl::simulate::StepEvent) -> Result<(), String> {
+        Ok(())
+    }
+    fn sample_interval(&self) -> Option<f64> {
+        Some(self.interval)
+    }
+    fn sample(&mut self, s: &gelcrawl::trajectory::Sample) -> Result<(), String> {
+        self.samples += 1;
+        self.sum += s.snapshot.centre() + s.wall_shear(0) + s.axial_stress(0);
+        Ok(())
+    }
+}
+
+#[test]
+fn sampling_does_not_allocate_per_sample() {
+    // the same run sampled at two intervals: sampling never changes the steps taken, so the
+    // allocations of the two runs differ only by what the sampler allocates per sample
+    let mut s = Scenario::embedded_default();
+    s.numerics.elements = 30;
+    s.schedule.cycles = 1;
+    let coarse = s.schedule.period() / 20.0;
+    let mut counts = Vec::new();
+    for interval in [coarse, coarse / 8.0] {
+        let mut sink = Summing {
+            interval,
+            samples: 0,
+            sum: 0.0,
+        };
+        let before = allocations();
+        let r = gelcrawl::simulate::run(&s, &mut sink, &|| false).expect("runs");
+        counts.push((allocations() - before, sink.samples, r.solver.steps));
+        assert!(sink.sum.is_finite());
+    }
+    let [(a0, n0, steps0), (a1, n1, steps1)] = counts[..] else {
+        unreachable!()
+    };
+    assert_eq!(steps0, steps1, "sampling changed the steps taken");
+    assert!(n1 >= 7 * n0, "{n1} samples against {n0}");
+    assert!(
+        a1.abs_diff(a0) <= 8,
+        "{} more allocations for {} more samples",
+        a1 as i64 - a0 as i64,
+        n1 - n0
+    );
+}

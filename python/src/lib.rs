@@ -1,8 +1,9 @@
 //! `gelcrawl._gelcrawl`: the Python extension over the gelcrawl library (PyO3). It calls the
 //! library in-process and re-implements nothing: scenarios are loaded by
 //! `gelcrawl::scenario` (the `--set` override syntax included), runs by
-//! `gelcrawl::simulate::run`, the sampled fields are the recording's profile messages
-//! (`gelcrawl::record::messages::ProfileMessage`), ParaView output is `gelcrawl::record::vtk`,
+//! `gelcrawl::simulate::run`, the sampled fields are the library's trajectory
+//! (`gelcrawl::trajectory::Trajectory`, also what a recording reads back as), ParaView output is
+//! `gelcrawl::vtk`,
 //! comparisons and sweeps are `gelcrawl::compare` and `gelcrawl::sweep`. Results cross as
 //! numpy arrays and as the library's own JSON (the document `gelcrawl run --json` prints),
 //! decoded by Python's `json` module. The GIL is released while the library computes.
@@ -10,9 +11,9 @@
 //! The pure-Python layer (python/gelcrawl/__init__.py) wraps these functions in the public
 //! API (DataFrames, progress bars); see python/gelcrawl/_gelcrawl.pyi for the signatures.
 
-use gelcrawl::record::messages::{ProfileMessage, RecordKind};
 use gelcrawl::scenario::{self, ScenarioError};
 use gelcrawl::simulate::{self, SimError, StepEvent, StepObserver};
+use gelcrawl::trajectory::{Sample, SampleSink, Trajectory};
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::exceptions::{PyKeyboardInterrupt, PyOSError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
@@ -283,135 +284,81 @@ impl Progress {
     }
 }
 
-/// The phase of a state message as its JSON names it ("swell", "deswell").
-fn phase_text(state: &gelcrawl::record::messages::StateMessage) -> String {
-    serde_json::to_value(state.phase)
-        .ok()
-        .and_then(|v| v.as_str().map(str::to_string))
-        .unwrap_or_default()
+/// The sampled fields of a run as numpy arrays (samples x nodes / elements), from the
+/// library's one trajectory type (`gelcrawl::trajectory::Trajectory`).
+fn samples_dict(py: Python<'_>, tr: Trajectory) -> PyResult<Bound<'_, PyDict>> {
+    let d = PyDict::new(py);
+    let s = tr.len();
+    let (n, e) = (tr.nodes, tr.elements);
+    let mat = |v: Vec<f64>, cols: usize| -> PyResult<Bound<'_, PyAny>> {
+        Ok(PyArray1::from_vec(py, v).reshape([s, cols])?.into_any())
+    };
+    // one entry per anchor point per sample
+    let ap_sample: Vec<u32> = (0..s)
+        .flat_map(|k| std::iter::repeat_n(k as u32, tr.anchor_points_of(k).len()))
+        .collect();
+    let ap_time_s: Vec<f64> = ap_sample.iter().map(|&k| tr.time_s[k as usize]).collect();
+    let aps = &tr.anchor_points;
+    let ap = PyDict::new(py);
+    ap.set_item("sample", PyArray1::from_vec(py, ap_sample))?;
+    ap.set_item("time_s", PyArray1::from_vec(py, ap_time_s))?;
+    ap.set_item(
+        "reference_m",
+        PyArray1::from_vec(py, aps.iter().map(|a| a.reference_m).collect()),
+    )?;
+    ap.set_item(
+        "position_m",
+        PyArray1::from_vec(py, aps.iter().map(|a| a.position_m).collect()),
+    )?;
+    ap.set_item(
+        "alpha",
+        PyArray1::from_vec(py, aps.iter().map(|a| a.alpha).collect()),
+    )?;
+    ap.set_item(
+        "extending",
+        PyArray1::from_vec(py, aps.iter().map(|a| a.extending).collect()),
+    )?;
+    let cycle: Vec<u32> = tr.cycle.iter().map(|&c| c as u32 + 1).collect();
+    let phase: Vec<&str> = tr.phase.iter().map(|&p| phase_name(p)).collect();
+    d.set_item("time_s", PyArray1::from_vec(py, tr.time_s))?;
+    d.set_item("reference_x_m", PyArray1::from_vec(py, tr.reference_x_m))?;
+    d.set_item("element_x_m", PyArray1::from_vec(py, tr.element_x_m))?;
+    d.set_item("x_m", mat(tr.x_m, n)?)?;
+    d.set_item("velocity_m_s", mat(tr.velocity_m_s, n)?)?;
+    d.set_item("stuck", PyArray1::from_vec(py, tr.stuck).reshape([s, n])?)?;
+    d.set_item("wall_shear_pa", mat(tr.wall_shear_pa, n)?)?;
+    d.set_item("strain", mat(tr.strain, e)?)?;
+    d.set_item("phi", mat(tr.phi, e)?)?;
+    d.set_item("axial_stress_pa", mat(tr.axial_stress_pa, e)?)?;
+    d.set_item("normal_pressure_pa", mat(tr.normal_pressure_pa, e)?)?;
+    d.set_item("centre_m", PyArray1::from_vec(py, tr.centre_m))?;
+    d.set_item("length_m", PyArray1::from_vec(py, tr.length_m))?;
+    d.set_item(
+        "bath_temperature_k",
+        PyArray1::from_vec(py, tr.bath_temperature_k),
+    )?;
+    d.set_item(
+        "gel_temperature_k",
+        PyArray1::from_vec(py, tr.gel_temperature_k),
+    )?;
+    d.set_item("cycle", PyArray1::from_vec(py, cycle))?;
+    d.set_item("phase", phase)?;
+    d.set_item("anchor_points", ap)?;
+    Ok(d)
 }
 
-/// The sampled fields of a run, sample by sample (flattened samples x nodes / elements).
-#[derive(Default)]
-struct Samples {
-    profile: ProfileMessage,
-    nodes: usize,
-    elements: usize,
-    time_s: Vec<f64>,
-    x_m: Vec<f64>,
-    velocity_m_s: Vec<f64>,
-    stuck: Vec<bool>,
-    wall_shear_pa: Vec<f64>,
-    strain: Vec<f64>,
-    phi: Vec<f64>,
-    axial_stress_pa: Vec<f64>,
-    normal_pressure_pa: Vec<f64>,
-    centre_m: Vec<f64>,
-    length_m: Vec<f64>,
-    bath_temperature_k: Vec<f64>,
-    gel_temperature_k: Vec<f64>,
-    cycle: Vec<u32>,
-    phase: Vec<String>,
-    reference_x_m: Vec<f64>,
-    element_x_m: Vec<f64>,
-    // anchor points: one entry per anchor point per sample
-    ap_sample: Vec<u32>,
-    ap_time_s: Vec<f64>,
-    ap_reference_m: Vec<f64>,
-    ap_position_m: Vec<f64>,
-    ap_alpha: Vec<f64>,
-    ap_extending: Vec<bool>,
-}
-
-impl Samples {
-    /// Appends a profile message and its state's values.
-    fn push(&mut self, p: &ProfileMessage, state: &gelcrawl::record::messages::StateMessage) {
-        self.nodes = p.nodes as usize;
-        self.elements = p.elements as usize;
-        if self.reference_x_m.is_empty() {
-            self.reference_x_m = p.X_m.clone();
-            self.element_x_m = p.element_X_m.clone();
-        }
-        let k = self.time_s.len() as u32;
-        self.time_s.push(p.t_s);
-        self.x_m.extend_from_slice(&p.x_m);
-        self.velocity_m_s.extend_from_slice(&p.velocity_m_s);
-        self.stuck.extend(p.stuck.iter().map(|&s| s != 0));
-        self.wall_shear_pa.extend_from_slice(&p.wall_shear_pa);
-        self.strain.extend_from_slice(&p.strain);
-        self.phi.extend_from_slice(&p.phi);
-        self.axial_stress_pa.extend_from_slice(&p.axial_stress_pa);
-        self.normal_pressure_pa
-            .extend_from_slice(&p.normal_pressure_pa);
-        self.centre_m.push(state.centre_m);
-        self.length_m.push(state.length_m);
-        self.bath_temperature_k.push(state.bath_temperature_k);
-        self.gel_temperature_k.push(state.gel_temperature_k);
-        self.cycle.push(state.cycle);
-        self.phase.push(phase_text(state));
-        for a in &state.anchor_points {
-            self.ap_sample.push(k);
-            self.ap_time_s.push(p.t_s);
-            self.ap_reference_m.push(a.reference_m);
-            self.ap_position_m.push(a.position_m);
-            self.ap_alpha.push(a.alpha);
-            self.ap_extending.push(a.extending);
-        }
-    }
-
-    fn sample(&mut self, e: &StepEvent) {
-        let mut p = std::mem::take(&mut self.profile);
-        p.fill(e);
-        let state = gelcrawl::record::messages::StateMessage::new(e, RecordKind::Sample);
-        self.push(&p, &state);
-        self.profile = p;
-    }
-
-    fn into_dict(self, py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
-        let d = PyDict::new(py);
-        let s = self.time_s.len();
-        let (n, e) = (self.nodes, self.elements);
-        let mat = |v: Vec<f64>, cols: usize| -> PyResult<Bound<'_, PyAny>> {
-            Ok(PyArray1::from_vec(py, v).reshape([s, cols])?.into_any())
-        };
-        d.set_item("time_s", PyArray1::from_vec(py, self.time_s))?;
-        d.set_item("reference_x_m", PyArray1::from_vec(py, self.reference_x_m))?;
-        d.set_item("element_x_m", PyArray1::from_vec(py, self.element_x_m))?;
-        d.set_item("x_m", mat(self.x_m, n)?)?;
-        d.set_item("velocity_m_s", mat(self.velocity_m_s, n)?)?;
-        d.set_item("stuck", PyArray1::from_vec(py, self.stuck).reshape([s, n])?)?;
-        d.set_item("wall_shear_pa", mat(self.wall_shear_pa, n)?)?;
-        d.set_item("strain", mat(self.strain, e)?)?;
-        d.set_item("phi", mat(self.phi, e)?)?;
-        d.set_item("axial_stress_pa", mat(self.axial_stress_pa, e)?)?;
-        d.set_item("normal_pressure_pa", mat(self.normal_pressure_pa, e)?)?;
-        d.set_item("centre_m", PyArray1::from_vec(py, self.centre_m))?;
-        d.set_item("length_m", PyArray1::from_vec(py, self.length_m))?;
-        d.set_item(
-            "bath_temperature_k",
-            PyArray1::from_vec(py, self.bath_temperature_k),
-        )?;
-        d.set_item(
-            "gel_temperature_k",
-            PyArray1::from_vec(py, self.gel_temperature_k),
-        )?;
-        d.set_item("cycle", PyArray1::from_vec(py, self.cycle))?;
-        d.set_item("phase", self.phase)?;
-        let ap = PyDict::new(py);
-        ap.set_item("sample", PyArray1::from_vec(py, self.ap_sample))?;
-        ap.set_item("time_s", PyArray1::from_vec(py, self.ap_time_s))?;
-        ap.set_item("reference_m", PyArray1::from_vec(py, self.ap_reference_m))?;
-        ap.set_item("position_m", PyArray1::from_vec(py, self.ap_position_m))?;
-        ap.set_item("alpha", PyArray1::from_vec(py, self.ap_alpha))?;
-        ap.set_item("extending", PyArray1::from_vec(py, self.ap_extending))?;
-        d.set_item("anchor_points", ap)?;
-        Ok(d)
+/// The phase as the recording names it ("swell", "deswell").
+fn phase_name(p: gelcrawl::schedule::Phase) -> &'static str {
+    match p {
+        gelcrawl::schedule::Phase::Swell => "swell",
+        gelcrawl::schedule::Phase::Deswell => "deswell",
     }
 }
 
-/// The run's observer: samples the fields (when asked) and drives the progress callback.
+/// The run's observer: collects the samples (when asked; a sample at a cycle end comes
+/// labelled as the ending cycle's, by the library's sampler) and drives the progress callback.
 struct Collector {
-    samples: Option<Samples>,
+    samples: Option<Trajectory>,
     interval: f64,
     progress: Progress,
 }
@@ -419,28 +366,16 @@ struct Collector {
 impl StepObserver for Collector {
     fn step(&mut self, e: &StepEvent) -> Result<(), String> {
         self.progress.tick(e.snapshot.t, false);
-        // a sample exactly at a cycle end belongs to the cycle that ends there, as the
-        // recording labels it (record::Recorder::flush): its phase and cycle are the
-        // cycle-end record's
-        if let (Some(smp), Some(_)) = (&mut self.samples, e.finished_cycle)
-            && smp.time_s.last() == Some(&e.snapshot.t)
-        {
-            let end = gelcrawl::record::messages::StateMessage::new(e, RecordKind::CycleEnd);
-            if let (Some(phase), Some(cycle)) = (smp.phase.last_mut(), smp.cycle.last_mut()) {
-                *phase = phase_text(&end);
-                *cycle = end.cycle;
-            }
-        }
         Ok(())
     }
     fn sample_interval(&self) -> Option<f64> {
         self.samples.as_ref().map(|_| self.interval)
     }
-    fn sample(&mut self, e: &StepEvent) -> Result<(), String> {
-        if let Some(s) = &mut self.samples {
-            s.sample(e);
+    fn sample(&mut self, s: &Sample) -> Result<(), String> {
+        match &mut self.samples {
+            Some(tr) => tr.push(s),
+            None => Ok(()),
         }
-        Ok(())
     }
 }
 
@@ -458,7 +393,7 @@ fn _run<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let s = &scenario.scenario;
     let mut collector = Collector {
-        samples: (samples || vtk.is_some()).then(Samples::default),
+        samples: (samples || vtk.is_some()).then(|| Trajectory::new(true)),
         interval: s.output.sample_interval,
         progress: Progress::new(progress, s.duration()),
     };
@@ -468,7 +403,7 @@ fn _run<'py>(
         let stop = || stop.get();
         let (result, vtk_stats) = match &vtk {
             Some(dir) => {
-                let mut series = gelcrawl::record::vtk::VtkSeries::new(s, dir, &mut collector)
+                let mut series = gelcrawl::vtk::VtkSeries::new(s, dir, &mut collector)
                     .map_err(Failure::Input)?;
                 let result = simulate::run_physics(s, &physics, &mut series, &stop);
                 let stats = match &result {
@@ -499,7 +434,7 @@ fn _run<'py>(
     d.set_item("summary", json_loads(py, &json)?)?;
     d.set_item("json", json)?;
     match collector.samples {
-        Some(smp) => d.set_item("samples", smp.into_dict(py)?)?,
+        Some(tr) => d.set_item("samples", samples_dict(py, tr)?)?,
         None => d.set_item("samples", py.None())?,
     }
     match vtk_stats {
@@ -543,25 +478,11 @@ fn _read_recording(py: Python<'_>, path: PathBuf) -> PyResult<Bound<'_, PyDict>>
         .detach(|| read::read_file(&path, read::ReadOptions { profiles: true }))
         .map_err(value_error)?;
     let ins = inspect::inspect_recording(&rec).map_err(value_error)?;
-    let sample_states: Vec<_> = rec
-        .states
-        .iter()
-        .filter(|s| s.message.record == RecordKind::Sample)
-        .collect();
-    if sample_states.len() != rec.profiles.len() {
-        return Err(value_error(format!(
-            "{}: {} sample states but {} profiles",
-            path.display(),
-            sample_states.len(),
-            rec.profiles.len()
-        )));
-    }
-    let mut samples = Samples::default();
-    for (st, p) in sample_states.iter().zip(&rec.profiles) {
-        samples.push(&p.message, &st.message);
-    }
+    let samples = rec
+        .trajectory()
+        .map_err(|e| value_error(format!("{}: {e}", path.display())))?;
     let d = PyDict::new(py);
-    d.set_item("samples", samples.into_dict(py)?)?;
+    d.set_item("samples", samples_dict(py, samples)?)?;
     let cycles = PyDict::new(py);
     cycles.set_item(
         "index",

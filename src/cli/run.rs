@@ -194,11 +194,7 @@ pub(super) fn run(args: &RunArgs) -> Result<(), Failure> {
     };
     let mut series = None;
     let observer: &mut dyn simulate::StepObserver = match &args.vtk {
-        Some(dir) => series.insert(gelcrawl::record::vtk::VtkSeries::create(
-            &s,
-            dir,
-            &mut observer,
-        )?),
+        Some(dir) => series.insert(gelcrawl::vtk::VtkSeries::create(&s, dir, &mut observer)?),
         None => &mut observer,
     };
     let result = match &args.output {
@@ -274,7 +270,7 @@ pub(super) fn run(args: &RunArgs) -> Result<(), Failure> {
                 stats.dir.display(),
                 stats.bytes as f64 / 1e6,
                 stats.samples,
-                stats.dir.join(gelcrawl::record::vtk::PVD_NAME).display()
+                stats.dir.join(gelcrawl::vtk::PVD_NAME).display()
             );
         }
     }

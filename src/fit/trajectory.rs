@@ -7,9 +7,9 @@
 //! state of docs/model.md §1): a video's positions minus the first frame's. Times strictly
 //! increase; every cell is present and finite; uncertainties are positive.
 
-use crate::observe::Snapshot;
 use crate::scenario::Scenario;
-use crate::simulate::{self, RunResult, SimError, StepEvent, StepObserver};
+use crate::simulate::{self, RunResult, SimError, StepEvent};
+use crate::trajectory::Sampled;
 use anyhow::{Context, Result, anyhow, bail};
 use std::path::Path;
 
@@ -27,13 +27,6 @@ impl Point {
             Point::Centre => "centre",
             Point::Front => "front",
             Point::Back => "back",
-        }
-    }
-    fn of(self, s: &Snapshot) -> f64 {
-        match self {
-            Point::Centre => s.centre(),
-            Point::Front => s.front(),
-            Point::Back => s.back(),
         }
     }
 }
@@ -218,32 +211,6 @@ impl Trajectory {
     }
 }
 
-/// Samples the positions of a run at a fixed interval (the solver's dense output).
-struct Sampler {
-    dt: f64,
-    t: Vec<f64>,
-    pos: [Vec<f64>; 3],
-}
-
-impl StepObserver for Sampler {
-    fn step(&mut self, _: &StepEvent) -> Result<(), String> {
-        Ok(())
-    }
-    fn sample_interval(&self) -> Option<f64> {
-        Some(self.dt)
-    }
-    fn sample(&mut self, e: &StepEvent) -> Result<(), String> {
-        self.t.push(e.snapshot.t);
-        for (k, p) in [Point::Centre, Point::Front, Point::Back]
-            .iter()
-            .enumerate()
-        {
-            self.pos[k].push(p.of(&e.snapshot));
-        }
-        Ok(())
-    }
-}
-
 /// The simulated displacements of `points` at `times` (from t = 0) and the run.
 ///
 /// The run is sampled at an interval that divides the smallest gap between the times (and is
@@ -266,25 +233,26 @@ pub fn simulate_at(
     }
     let gap = if gap.is_finite() { gap } else { 5.0 };
     let dt = (gap / (gap / 5.0).ceil()).max(end * 1e-6);
-    let mut sampler = Sampler {
-        dt,
-        t: Vec::new(),
-        pos: [Vec::new(), Vec::new(), Vec::new()],
+    let mut no_steps = |_: &StepEvent| -> Result<(), String> { Ok(()) };
+    let mut sampled = Sampled {
+        interval: dt,
+        sink: crate::trajectory::Trajectory::new(false),
+        steps: &mut no_steps,
     };
-    let run = simulate::run(s, &mut sampler, stop)?;
+    let run = simulate::run(s, &mut sampled, stop)?;
+    let tr = &sampled.sink;
     let out = points
         .iter()
         .map(|p| {
-            let k = match p {
-                Point::Centre => 0,
-                Point::Front => 1,
-                Point::Back => 2,
+            let x = match p {
+                Point::Centre => &tr.centre_m,
+                Point::Front => &tr.front_m,
+                Point::Back => &tr.back_m,
             };
-            let x = &sampler.pos[k];
             let x0 = x.first().copied().unwrap_or(0.0);
             times
                 .iter()
-                .map(|&t| interpolate(&sampler.t, x, t) - x0)
+                .map(|&t| interpolate(&tr.time_s, x, t) - x0)
                 .collect()
         })
         .collect();

@@ -5,7 +5,7 @@ use super::style::{
     self, BAND_ALPHA, COLD_BAND, Dash, Figure, INK, Look, Marker, OrMsg, Rendered, Scale, Table,
     cell, palette,
 };
-use crate::observe::{AnchorPoint, Snapshot, least_squares_slope, phase_anchor};
+use crate::observe::{AnchorPoint, least_squares_slope, phase_anchor};
 use crate::physics::Physics;
 use crate::quasistatic::{QuasiStatic, Swelling, closed_form};
 use crate::record::inspect::inspect_recording;
@@ -15,6 +15,7 @@ use crate::record::schemas::TOPIC_STATE;
 use crate::scenario::{self, FrictionLaw, Scenario};
 use crate::schedule::Phase;
 use crate::simulate::{self, RunResult, StepEvent, StepObserver};
+use crate::trajectory::{SampleSink, Trajectory as Samples};
 use anyhow::{Result, bail};
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -74,9 +75,14 @@ impl Sample {
         }
     }
 
-    fn of(s: &Snapshot, phase: Phase, aps: &[AnchorPoint]) -> Sample {
-        let ap = phase_anchor(aps, s.v, s.dx, phase).map(|a| a.alpha);
-        Sample::new(s.t, (s.centre(), s.front(), s.back()), phase, ap)
+    /// Sample k of a trajectory.
+    fn of(tr: &Samples, k: usize) -> Sample {
+        Sample::new(
+            tr.time_s[k],
+            (tr.centre_m[k], tr.front_m[k], tr.back_m[k]),
+            tr.phase[k],
+            tr.phase_anchor[k].map(|a| a.alpha),
+        )
     }
 }
 
@@ -99,45 +105,44 @@ fn merge(mut samples: Vec<Sample>, ends: Vec<Sample>) -> Vec<Sample> {
     samples
 }
 
-/// Collects samples and cycle ends during a simulation.
+/// Collects the samples and the cycle ends (the exact state of the step that ends each) of a
+/// simulation, both as trajectories of positions and anchor points.
 struct Collector {
     interval: f64,
-    samples: Vec<Sample>,
-    ends: Vec<Sample>,
-    /// The last sample seen with the other phase's anchor point, for a sample at a cycle end.
-    other_phase: Option<Sample>,
+    samples: Samples,
+    ends: Samples,
 }
 
 impl StepObserver for Collector {
     fn step(&mut self, e: &StepEvent) -> Result<(), String> {
-        if let Some(c) = e.finished_cycle {
-            // the sample at a cycle end belongs to the cycle that ends, with its phase, as in a
-            // recording (record/mod.rs): the schedule already says the next phase at that instant
-            if let (Some(last), Some(alt)) = (self.samples.last_mut(), self.other_phase.take())
-                && last.t_s == e.snapshot.t
-                && last.phase != e.phase
-                && alt.t_s == last.t_s
-            {
-                *last = alt;
-            }
-            let mut s = Sample::of(&e.snapshot, e.phase, e.anchor_points);
-            s.cycle_end = Some(c.index);
-            self.ends.push(s);
+        if e.finished_cycle.is_some() {
+            self.ends.push(&e.as_sample())?;
         }
         Ok(())
     }
     fn sample_interval(&self) -> Option<f64> {
         Some(self.interval)
     }
-    fn sample(&mut self, e: &StepEvent) -> Result<(), String> {
-        let other = match e.phase {
-            Phase::Swell => Phase::Deswell,
-            Phase::Deswell => Phase::Swell,
-        };
-        self.other_phase = Some(Sample::of(&e.snapshot, other, e.anchor_points));
-        self.samples
-            .push(Sample::of(&e.snapshot, e.phase, e.anchor_points));
-        Ok(())
+    fn sample(&mut self, s: &crate::trajectory::Sample) -> Result<(), String> {
+        // a sample at a cycle end comes labelled as the ending cycle's (crate::trajectory)
+        self.samples.push(s)
+    }
+}
+
+impl Collector {
+    /// The plotted samples: the fixed-interval ones merged with the cycle ends.
+    fn series(&self) -> Vec<Sample> {
+        let samples = (0..self.samples.len())
+            .map(|k| Sample::of(&self.samples, k))
+            .collect();
+        let ends = (0..self.ends.len())
+            .map(|k| Sample {
+                // the step ending a cycle has that cycle as its last finished one
+                cycle_end: Some(self.ends.cycles_finished[k]),
+                ..Sample::of(&self.ends, k)
+            })
+            .collect();
+        merge(samples, ends)
     }
 }
 
@@ -205,14 +210,13 @@ fn describe(s: Option<&Scenario>, samples: &[Sample]) -> String {
 pub fn simulate(s: &Scenario) -> Result<(RunSeries, RunResult)> {
     let mut c = Collector {
         interval: s.output.sample_interval,
-        samples: Vec::new(),
-        ends: Vec::new(),
-        other_phase: None,
+        samples: Samples::new(false),
+        ends: Samples::new(false),
     };
     // the physics resolved once, for the run and the predicted anchor points
     let physics = Physics::new(s);
     let r = simulate::run_physics(s, &physics, &mut c, &|| false).map_err(anyhow::Error::new)?;
-    let samples = merge(c.samples, c.ends);
+    let samples = c.series();
     let (cf, qs) = predicted_alpha(&physics);
     Ok((
         RunSeries {

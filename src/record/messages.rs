@@ -1,14 +1,13 @@
 //! The recorded messages as typed structs: gelcrawl.State and gelcrawl.Profile (built from a
-//! [`StepEvent`]; their JSON schemas are derived from these types in [`super::schemas`]) and
+//! [`Sample`], the fields of [`crate::trajectory`]; their JSON schemas are derived from these types in [`super::schemas`]) and
 //! foxglove.Log. The same types are written by the recorder and read back by [`super::read`].
 //!
 //! An optional field is absent from the message when it has no value (never `null`): Foxglove's
 //! JSON-schema parser accepts one type per field, so the schema says "number, not required".
 
-use crate::model::Crawler;
-use crate::observe::AnchorPoint;
+use crate::observe::{AnchorPoint, CycleRecord};
 use crate::schedule::Phase;
-use crate::simulate::StepEvent;
+use crate::trajectory::Sample;
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
@@ -149,10 +148,11 @@ pub struct StateMessage {
 }
 
 impl StateMessage {
-    pub fn new(e: &StepEvent, record: RecordKind) -> StateMessage {
+    /// The state of sample `e`: a fixed-interval sample, or (`RecordKind::CycleEnd`) the
+    /// accepted step that ends the cycle `finished`.
+    pub fn new(e: &Sample, record: RecordKind, finished: Option<&CycleRecord>) -> StateMessage {
         let s = &e.snapshot;
-        let phi = &e.coefficients.phi;
-        let mean_phi = phi.iter().sum::<f64>() / phi.len().max(1) as f64;
+        let mean_phi = e.mean_phi();
         StateMessage {
             t_s: s.t,
             t_min: s.t / 60.0,
@@ -165,15 +165,15 @@ impl StateMessage {
             mean_phi,
             phase: e.phase.into(),
             cycle: e.cycle as u32 + 1,
-            cycles_finished: e.last_cycle.map(|c| c.index as u32).unwrap_or(0),
+            cycles_finished: e.cycles_finished() as u32,
             centre_m: s.centre(),
             back_m: s.back(),
             front_m: s.front(),
             length_m: s.length(),
             anchor_points: e.anchor_points.iter().map(Into::into).collect(),
-            last_step_m: e.last_cycle.map(|c| c.step_m),
+            last_step_m: e.last_step_m(),
             finished_cycle: match record {
-                RecordKind::CycleEnd => e.finished_cycle.map(|c| c.index as u32),
+                RecordKind::CycleEnd => finished.map(|c| c.index as u32),
                 RecordKind::Sample => None,
             },
         }
@@ -220,8 +220,8 @@ pub struct ProfileMessage {
 }
 
 impl ProfileMessage {
-    /// Refill from an event (the buffers are reused between samples).
-    pub fn fill(&mut self, e: &StepEvent) {
+    /// Refill from a sample (the buffers are reused between samples).
+    pub fn fill(&mut self, e: &Sample) {
         let s = &e.snapshot;
         let c = e.coefficients;
         let n = s.n();
@@ -229,25 +229,24 @@ impl ProfileMessage {
         self.nodes = n as u32 + 1;
         self.elements = n as u32;
         self.X_m.clear();
-        self.X_m.extend((0..=n).map(|i| i as f64 * s.dx));
+        self.X_m.extend((0..=n).map(|i| e.reference_x(i)));
         s.positions(&mut self.x_m);
         self.velocity_m_s.clear();
         self.velocity_m_s.extend_from_slice(s.v);
         self.wall_shear_pa.clear();
-        self.wall_shear_pa
-            .extend((0..=n).map(|i| e.crawler.wall_shear(c, s.v, i)));
+        self.wall_shear_pa.extend((0..=n).map(|i| e.wall_shear(i)));
         self.stuck.clear();
-        self.stuck.extend((0..=n).map(|i| u8::from(s.stuck(i))));
+        self.stuck.extend((0..=n).map(|i| u8::from(e.stuck(i))));
         self.element_X_m.clear();
         self.element_X_m
-            .extend((0..n).map(|e| (e as f64 + 0.5) * s.dx));
+            .extend((0..n).map(|k| e.element_reference_x(k)));
         self.phi.clear();
         self.phi.extend_from_slice(&c.phi[..n]);
         self.strain.clear();
-        self.strain.extend(s.lambda.iter().map(|l| l - 1.0));
+        self.strain.extend((0..n).map(|k| e.strain(k)));
         self.axial_stress_pa.clear();
         self.axial_stress_pa
-            .extend((0..n).map(|k| Crawler::element_force(c, k, s.v) / c.area[k]));
+            .extend((0..n).map(|k| e.axial_stress(k)));
         self.normal_pressure_pa.clear();
         self.normal_pressure_pa.extend_from_slice(&c.pn[..n]);
     }

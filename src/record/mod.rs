@@ -10,13 +10,13 @@ pub mod messages;
 pub mod read;
 pub mod scene;
 pub mod schemas;
-pub mod vtk;
 
 use crate::derived::Derived;
 use crate::physics::Physics;
 use crate::scenario::{Scenario, to_resolved_toml};
 use crate::schedule::Phase;
 use crate::simulate::{self, RunResult, SimError, StepEvent, StepObserver};
+use crate::trajectory::Sample;
 use messages::{LOG_INFO, LogMessage, ProfileMessage, RecordKind, StateMessage, Time, phase_name};
 use scene::StrainScale;
 use schemas::*;
@@ -78,7 +78,8 @@ struct Channel {
     sequence: u32,
 }
 
-/// A [`StepObserver`] that writes the MCAP messages and forwards every step to `inner`.
+/// A [`StepObserver`] that writes the MCAP messages as the samples and steps come (nothing of
+/// the run is kept) and forwards every step to `inner`.
 struct Recorder<'a, W: Write + std::io::Seek> {
     writer: mcap::Writer<W>,
     inner: &'a mut dyn StepObserver,
@@ -92,17 +93,6 @@ struct Recorder<'a, W: Write + std::io::Seek> {
     profile: ProfileMessage,
     phase: Option<Phase>,
     buf: Vec<u8>,
-    /// Samples not yet written: those at the end time of the accepted step still to come wait
-    /// for it, so that a sample exactly at a cycle end carries the step that cycle made.
-    pending: Vec<Pending>,
-}
-
-struct Pending {
-    t: f64,
-    state: StateMessage,
-    profile: Vec<u8>,
-    scene: scene::SceneUpdate,
-    label: Label,
 }
 
 /// What the scene's text label says.
@@ -211,7 +201,6 @@ impl<'a, W: Write + std::io::Seek> Recorder<'a, W> {
             profile: ProfileMessage::default(),
             phase: None,
             buf: Vec::new(),
-            pending: Vec::new(),
         })
     }
 
@@ -245,29 +234,6 @@ impl<'a, W: Write + std::io::Seek> Recorder<'a, W> {
             .map_err(mcap_err)
     }
 
-    /// Writes the pending samples, first giving those at a cycle end that cycle's step, and
-    /// the phase and cycle of the cycle-end record (the instant closes the cycle that ends).
-    fn flush(&mut self, finished: Option<(f64, &StateMessage)>) -> Result<(), String> {
-        for mut p in std::mem::take(&mut self.pending) {
-            if let Some((t, end)) = finished
-                && p.t == t
-            {
-                p.state.last_step_m = end.last_step_m;
-                p.state.cycles_finished = end.cycles_finished;
-                p.state.phase = end.phase;
-                p.state.cycle = end.cycle;
-                p.label.last_step_m = end.last_step_m;
-                p.label.phase = end.phase.into();
-                p.label.cycle = end.cycle as usize;
-                p.scene.set_label(p.label.text(p.t, self.cycles));
-            }
-            self.write_json(STATE, p.t, &p.state)?;
-            self.write_bytes(PROFILE, p.t, &p.profile)?;
-            self.write_json(SCENE, p.t, &p.scene)?;
-        }
-        Ok(())
-    }
-
     fn log(&mut self, t: f64, message: String) -> Result<(), String> {
         let msg = LogMessage {
             timestamp: Time::from_ns(log_time_ns(t, self.time_scale)),
@@ -281,7 +247,6 @@ impl<'a, W: Write + std::io::Seek> Recorder<'a, W> {
     }
 
     fn finish(mut self) -> Result<(W, BTreeMap<String, u64>), String> {
-        self.flush(None)?;
         self.writer.finish().map_err(mcap_err)?;
         let counts = TOPICS
             .iter()
@@ -296,12 +261,9 @@ impl<W: Write + std::io::Seek> StepObserver for Recorder<'_, W> {
     fn step(&mut self, e: &StepEvent) -> Result<(), String> {
         self.inner.step(e)?;
         let t = e.snapshot.t;
-        let end = e
-            .finished_cycle
-            .map(|_| StateMessage::new(e, RecordKind::CycleEnd));
-        self.flush(end.as_ref().map(|m| (t, m)))?;
-        if let (Some(c), Some(state)) = (e.finished_cycle, &end) {
-            self.write_json(STATE, t, state)?;
+        if let Some(c) = e.finished_cycle {
+            let state = StateMessage::new(&e.as_sample(), RecordKind::CycleEnd, Some(c));
+            self.write_json(STATE, t, &state)?;
             self.log(
                 t,
                 format!(
@@ -340,7 +302,7 @@ impl<W: Write + std::io::Seek> StepObserver for Recorder<'_, W> {
         Some(self.interval)
     }
 
-    fn sample(&mut self, e: &StepEvent) -> Result<(), String> {
+    fn sample(&mut self, e: &Sample) -> Result<(), String> {
         // an inner observer that samples (the ParaView series) gets the recording's samples
         if self.inner.sample_interval().is_some() {
             self.inner.sample(e)?;
@@ -359,25 +321,25 @@ impl<W: Write + std::io::Seek> StepObserver for Recorder<'_, W> {
                 ),
             )?;
         }
-        let state = StateMessage::new(e, RecordKind::Sample);
+        // the sampler labels a sample at a cycle end as the ending cycle's (crate::trajectory)
+        let state = StateMessage::new(e, RecordKind::Sample, None);
+        self.write_json(STATE, t, &state)?;
         self.profile.fill(e);
-        let profile =
-            serde_json::to_vec(&self.profile).map_err(|e| format!("JSON encoding: {e}"))?;
+        let mut profile = std::mem::take(&mut self.buf);
+        profile.clear();
+        let encoded = serde_json::to_writer(&mut profile, &self.profile)
+            .map_err(|e| format!("JSON encoding: {e}"));
+        let written = encoded.and_then(|()| self.write_bytes(PROFILE, t, &profile));
+        self.buf = profile;
+        written?;
         let label = Label {
             cycle: e.cycle + 1,
             phase: e.phase,
-            last_step_m: e.last_cycle.map(|c| c.step_m),
+            last_step_m: e.last_step_m(),
         };
         let ns = log_time_ns(t, self.time_scale);
         let scene = scene::scene_update(e, ns, &self.scale, &label.text(t, self.cycles));
-        self.pending.push(Pending {
-            t,
-            state,
-            profile,
-            scene,
-            label,
-        });
-        Ok(())
+        self.write_json(SCENE, t, &scene)
     }
 }
 

@@ -405,3 +405,81 @@ fn read_from<R: Read + Seek>(
         log_end_ns: end,
     })
 }
+
+impl Recording {
+    /// The fixed-interval samples as a [`crate::trajectory::Trajectory`] (each sample state
+    /// paired with its profile, in order; profiles kept when they were read). A recording does
+    /// not hold the elements' cross-sections, so `area_m2` stays empty.
+    pub fn trajectory(&self) -> Result<crate::trajectory::Trajectory, String> {
+        use super::messages::RecordKind;
+        let states: Vec<&StateMessage> = self
+            .states
+            .iter()
+            .map(|s| &s.message)
+            .filter(|s| s.record == RecordKind::Sample)
+            .collect();
+        let profiles = !self.profiles.is_empty();
+        if profiles && states.len() != self.profiles.len() {
+            return Err(format!(
+                "{} sample states but {} profiles",
+                states.len(),
+                self.profiles.len()
+            ));
+        }
+        let mut tr = crate::trajectory::Trajectory::new(profiles);
+        for (k, st) in states.iter().enumerate() {
+            let aps: Vec<crate::observe::AnchorPoint> =
+                st.anchor_points.iter().map(Into::into).collect();
+            let phase = st.phase.into();
+            tr.time_s.push(st.t_s);
+            tr.cycle.push((st.cycle as usize).saturating_sub(1));
+            tr.phase.push(phase);
+            tr.cycles_finished.push(st.cycles_finished as usize);
+            tr.last_step_m.push(st.last_step_m);
+            tr.bath_temperature_k.push(st.bath_temperature_k);
+            tr.gel_temperature_k.push(st.gel_temperature_k);
+            tr.back_m.push(st.back_m);
+            tr.centre_m.push(st.centre_m);
+            tr.front_m.push(st.front_m);
+            tr.length_m.push(st.length_m);
+            let anchor = if profiles {
+                let p = &self.profiles[k].message;
+                let dx = match p.X_m.as_slice() {
+                    [a, b, ..] => b - a,
+                    _ => 0.0,
+                };
+                if p.velocity_m_s.len() >= 2 {
+                    crate::observe::phase_anchor(&aps, &p.velocity_m_s, dx, phase).copied()
+                } else {
+                    None
+                }
+            } else {
+                aps.iter()
+                    .find(|a| a.extending == (phase == crate::schedule::Phase::Swell))
+                    .copied()
+            };
+            tr.phase_anchor.push(anchor);
+            tr.anchor_points.extend_from_slice(&aps);
+            tr.anchor_start.push(tr.anchor_points.len());
+            if profiles {
+                let p = &self.profiles[k].message;
+                if k == 0 {
+                    tr.nodes = p.nodes as usize;
+                    tr.elements = p.elements as usize;
+                    tr.reference_x_m = p.X_m.clone();
+                    tr.element_x_m = p.element_X_m.clone();
+                }
+                tr.x_m.extend_from_slice(&p.x_m);
+                tr.velocity_m_s.extend_from_slice(&p.velocity_m_s);
+                tr.stuck.extend(p.stuck.iter().map(|&s| s != 0));
+                tr.wall_shear_pa.extend_from_slice(&p.wall_shear_pa);
+                tr.strain.extend_from_slice(&p.strain);
+                tr.phi.extend_from_slice(&p.phi);
+                tr.axial_stress_pa.extend_from_slice(&p.axial_stress_pa);
+                tr.normal_pressure_pa
+                    .extend_from_slice(&p.normal_pressure_pa);
+            }
+        }
+        Ok(tr)
+    }
+}

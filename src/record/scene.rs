@@ -7,7 +7,7 @@
 pub use super::messages::Time;
 /// The colour scale and ridges, shared with the browser explorer (web/).
 pub use crate::display::{RIDGE_HEIGHT_M, RIDGE_SPACING_M, SHEAR_ARROW_M_PER_PA, StrainScale};
-use crate::simulate::StepEvent;
+use crate::trajectory::Sample;
 use serde::Serialize;
 
 /// Frame of every scene entity.
@@ -209,20 +209,6 @@ pub struct SceneUpdate {
     pub entities: Vec<SceneEntity>,
 }
 
-impl SceneUpdate {
-    /// Replace the label's text.
-    pub fn set_label(&mut self, text: String) {
-        if let Some(t) = self
-            .entities
-            .iter_mut()
-            .find(|e| e.id == "label")
-            .and_then(|e| e.texts.first_mut())
-        {
-            t.text = text;
-        }
-    }
-}
-
 fn cylinder(x_mid: f64, radius: f64, length: f64, c: [f64; 4]) -> CylinderPrimitive {
     CylinderPrimitive {
         pose: pose(x_mid, 0.0, 0.0, Z_TO_X),
@@ -238,7 +224,7 @@ fn cylinder(x_mid: f64, radius: f64, length: f64, c: [f64; 4]) -> CylinderPrimit
 }
 
 /// Builds the scene of one sample.
-pub fn scene_update(e: &StepEvent, ns: u64, scale: &StrainScale, label: &str) -> SceneUpdate {
+pub fn scene_update(e: &Sample, ns: u64, scale: &StrainScale, label: &str) -> SceneUpdate {
     let s = &e.snapshot;
     let c = e.coefficients;
     let n = s.n();
@@ -376,7 +362,7 @@ pub fn scene_update(e: &StepEvent, ns: u64, scale: &StrainScale, label: &str) ->
 /// the recorded `stuck` field): one dark band on the top and one on the bottom of the gel
 /// surface (z = +-(R + STUCK_BAND_THICKNESS_M / 2)) per run of consecutive stuck nodes; the
 /// runs as inclusive node ranges (0 = back end) in the metadata key `stuck_nodes`.
-fn stuck_entity(e: &StepEvent, ns: u64) -> SceneEntity {
+fn stuck_entity(e: &Sample, ns: u64) -> SceneEntity {
     use std::fmt::Write;
     let s = &e.snapshot;
     let n = s.n();
@@ -440,7 +426,7 @@ fn stuck_entity(e: &StepEvent, ns: u64) -> SceneEntity {
 /// wall's stress on the gel along +x): one arrow per `nodes_per_arrow` consecutive nodes (the
 /// last group may be shorter), its tail at their mean position below the wall, pointing +x
 /// where the wall pushes the gel forward, of total length |mean shear| x SHEAR_ARROW_M_PER_PA.
-fn shear_entity(e: &StepEvent, ns: u64) -> SceneEntity {
+fn shear_entity(e: &Sample, ns: u64) -> SceneEntity {
     let s = &e.snapshot;
     let c = e.coefficients;
     let n = s.n();

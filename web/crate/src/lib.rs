@@ -12,6 +12,7 @@ use gelcrawl::physics::Physics;
 use gelcrawl::quasistatic::{self, Swelling};
 use gelcrawl::scenario::{Confinement, Scenario, ScenarioSource, Waveform};
 use gelcrawl::simulate::{self, StepEvent, StepObserver};
+use gelcrawl::trajectory::{SampleSink, Trajectory};
 use serde::Serialize;
 use std::path::PathBuf;
 use wasm_bindgen::prelude::*;
@@ -142,18 +143,30 @@ struct Summary<'a> {
     closed_form: quasistatic::ClosedForm,
     scene: Scene,
     /// Every accepted step: time \[s\] and back, centre and front positions \[m\].
-    trajectory: &'a Trajectory,
+    trajectory: Path<'a>,
     /// Per frame: the anchor points as (current position \[m\], extending).
     anchors: &'a [Vec<(f64, bool)>],
     fields: Fields,
 }
 
-#[derive(Default, Serialize)]
-struct Trajectory {
-    t: Vec<f64>,
-    back: Vec<f64>,
-    centre: Vec<f64>,
-    front: Vec<f64>,
+/// The path of the particle, from the trajectory of every accepted step.
+#[derive(Serialize)]
+struct Path<'a> {
+    t: &'a [f64],
+    back: &'a [f64],
+    centre: &'a [f64],
+    front: &'a [f64],
+}
+
+impl<'a> Path<'a> {
+    fn of(tr: &'a Trajectory) -> Path<'a> {
+        Path {
+            t: &tr.time_s,
+            back: &tr.back_m,
+            centre: &tr.centre_m,
+            front: &tr.front_m,
+        }
+    }
 }
 
 /// A finished run: its summary JSON and the animation frames.
@@ -179,57 +192,27 @@ impl Run {
     }
 }
 
-/// Collects the trajectory at every accepted step and a frame at the first accepted step past
-/// each multiple of the frame interval; reports progress.
+/// Collects the trajectory of every accepted step (positions only) and, with its profiles, that
+/// of the first accepted step past each multiple of the frame interval; reports progress.
 struct Collector<'a> {
-    scale: StrainScale,
     end: f64,
     frame_dt: f64,
     next_frame: f64,
-    frames: Vec<f64>,
-    anchors: Vec<Vec<(f64, bool)>>,
-    trajectory: Trajectory,
-    positions: Vec<f64>,
+    /// The frames' states.
+    frames: Trajectory,
+    path: Trajectory,
     progress: &'a mut dyn FnMut(f64),
     next_progress: f64,
 }
 
 impl StepObserver for Collector<'_> {
     fn step(&mut self, e: &StepEvent) -> Result<(), String> {
-        let s = &e.snapshot;
-        let t = s.t;
-        self.trajectory.t.push(t);
-        self.trajectory.back.push(s.back());
-        self.trajectory.centre.push(s.centre());
-        self.trajectory.front.push(s.front());
+        let t = e.snapshot.t;
+        let sample = e.as_sample();
+        self.path.push(&sample)?;
         if t >= self.next_frame || t >= self.end * (1.0 - 1e-12) {
             self.next_frame = ((t / self.frame_dt).floor() + 1.0) * self.frame_dt;
-            let phase = match e.phase {
-                gelcrawl::schedule::Phase::Swell => 0.0,
-                gelcrawl::schedule::Phase::Deswell => 1.0,
-            };
-            self.frames
-                .extend_from_slice(&[t, e.bath_temperature, phase]);
-            s.positions(&mut self.positions);
-            self.frames.extend_from_slice(&self.positions);
-            let area = &e.coefficients.area;
-            self.frames
-                .extend(area.iter().map(|a| (a / std::f64::consts::PI).sqrt()));
-            for l in s.lambda {
-                let [r, g, b, _] = self.scale.colour(l - 1.0);
-                self.frames.extend_from_slice(&[r, g, b]);
-            }
-            let n = s.n();
-            self.frames
-                .extend((0..=n).map(|i| if s.stuck(i) { 1.0 } else { 0.0 }));
-            self.frames
-                .extend((0..=n).map(|i| e.crawler.wall_shear(e.coefficients, s.v, i)));
-            self.anchors.push(
-                e.anchor_points
-                    .iter()
-                    .map(|a| (a.position_m, a.extending))
-                    .collect(),
-            );
+            self.frames.push(&sample)?;
         }
         let f = t / self.end;
         if f >= self.next_progress {
@@ -238,6 +221,36 @@ impl StepObserver for Collector<'_> {
         }
         Ok(())
     }
+}
+
+/// The frames, [`frame_stride`] numbers each (see [`Scene::frame_stride`]), of the frames'
+/// trajectory `tr`.
+fn frame_numbers(tr: &Trajectory, scale: &StrainScale) -> Vec<f64> {
+    let mut frames = Vec::with_capacity(frame_stride(tr.elements) * tr.len());
+    for k in 0..tr.len() {
+        let phase = match tr.phase[k] {
+            gelcrawl::schedule::Phase::Swell => 0.0,
+            gelcrawl::schedule::Phase::Deswell => 1.0,
+        };
+        frames.extend_from_slice(&[tr.time_s[k], tr.bath_temperature_k[k], phase]);
+        frames.extend_from_slice(tr.nodes_of(&tr.x_m, k));
+        frames.extend(
+            tr.elements_of(&tr.area_m2, k)
+                .iter()
+                .map(|a| (a / std::f64::consts::PI).sqrt()),
+        );
+        for &strain in tr.elements_of(&tr.strain, k) {
+            let [r, g, b, _] = scale.colour(strain);
+            frames.extend_from_slice(&[r, g, b]);
+        }
+        frames.extend(
+            tr.nodes_of(&tr.stuck, k)
+                .iter()
+                .map(|&s| if s { 1.0 } else { 0.0 }),
+        );
+        frames.extend_from_slice(tr.nodes_of(&tr.wall_shear_pa, k));
+    }
+    frames
 }
 
 /// Numbers per frame with `n` elements ([`Scene::frame_stride`]).
@@ -266,14 +279,11 @@ pub fn run_scenario(
         .max(f64::MIN_POSITIVE);
     let stride = frame_stride(n);
     let mut c = Collector {
-        scale,
         end,
         frame_dt,
         next_frame: 0.0,
-        frames: Vec::with_capacity(stride * ((end / frame_dt) as usize + 2)),
-        anchors: Vec::new(),
-        trajectory: Trajectory::default(),
-        positions: Vec::with_capacity(n + 1),
+        frames: Trajectory::new(true),
+        path: Trajectory::new(false),
         progress,
         next_progress: 0.0,
     };
@@ -296,19 +306,28 @@ pub fn run_scenario(
         shear_arrow_m_per_pa: SHEAR_ARROW_M_PER_PA,
         elements: n,
         frame_stride: stride,
-        frame_count: c.anchors.len(),
+        frame_count: c.frames.len(),
     };
+    let anchors: Vec<Vec<(f64, bool)>> = (0..c.frames.len())
+        .map(|k| {
+            c.frames
+                .anchor_points_of(k)
+                .iter()
+                .map(|a| (a.position_m, a.extending))
+                .collect()
+        })
+        .collect();
     let summary = Summary {
         run_json: &run_json,
         closed_form: quasistatic::closed_form(&Swelling::from_physics(&physics)),
         scene,
-        trajectory: &c.trajectory,
-        anchors: &c.anchors,
+        trajectory: Path::of(&c.path),
+        anchors: &anchors,
         fields: Fields::of(&s),
     };
     let summary = serde_json::to_string(&summary)
         .map_err(|e| format!("could not encode the output as JSON: {e}"))?;
-    Ok((summary, c.frames))
+    Ok((summary, frame_numbers(&c.frames, &scale)))
 }
 
 /// [`run_scenario`] for JavaScript: `progress` is called with the fraction of simulated time

@@ -8,11 +8,12 @@
 //!   contact, R_d phi^(-1/3) off the wall; docs/model.md §1), so each element has its own two
 //!   rings of [`SEGMENTS`] points. Cell data (per element): strain, phi, axial stress, normal
 //!   pressure, radius, contact; point data (per node): velocity, stuck, wall shear, reference X.
-//!   The fields are those of the recording's profile message ([`super::messages::ProfileMessage`]).
+//!   The fields are those of [`crate::trajectory::Sample`], as in the recording's profile
+//!   message; each sample is written as it comes and only the sample times are kept.
 //! - `wall.vtu`: the channel wall over the stretch the gel travelled (two ridge spacings
 //!   beyond either end), a surface of revolution: with a ratchet design (s/w) the paper's
-//!   ridges of spacing w and height h ([`super::scene::RIDGE_SPACING_M`],
-//!   [`super::scene::RIDGE_HEIGHT_M`]), valleys at R + h, tips at R moved forward by s (paper
+//!   ridges of spacing w and height h ([`crate::display::RIDGE_SPACING_M`],
+//!   [`crate::display::RIDGE_HEIGHT_M`]), valleys at R + h, tips at R moved forward by s (paper
 //!   §2.1); without one, a smooth wall at R.
 //! - `run.pvd`: the collection; every time step lists the gel (part 0) and the wall (part 1),
 //!   so ParaView shows them as two blocks; the time values are the simulated time in seconds.
@@ -21,9 +22,9 @@
 //! (little-endian Float64, Int64 offsets and connectivity, UInt8 types and flags; lossless), so
 //! every value is the f64 the run computed. Frame: x along the channel axis (x = 0 is the gel's initial back end), metres.
 
-use super::messages::ProfileMessage;
 use crate::atomic::{FileError, OutputDir};
 use crate::simulate::{StepEvent, StepObserver};
+use crate::trajectory::{Sample, SampleSink, Trajectory};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -185,9 +186,9 @@ fn ring(x: f64, r: f64) -> impl Iterator<Item = f64> {
     })
 }
 
-/// The gel file of one sample (the profile `p` filled from event `e`).
-fn gel_vtu(e: &StepEvent, p: &ProfileMessage) -> Vec<u8> {
-    let n = p.elements as usize;
+/// The gel file of one sample, `p` (a trajectory holding only that sample, its profiles kept).
+fn gel_vtu(e: &Sample, p: &Trajectory) -> Vec<u8> {
+    let n = p.elements;
     let g = e.crawler.geom();
     let radius: Vec<f64> = p.phi.iter().map(|&phi| g.radius(phi)).collect();
     let m = SEGMENTS;
@@ -206,8 +207,8 @@ fn gel_vtu(e: &StepEvent, p: &ProfileMessage) -> Vec<u8> {
     v.open("PointData Scalars=\"velocity_m_s\"");
     v.f64s("velocity_m_s", 1, node(&p.velocity_m_s).into_iter());
     v.f64s("wall_shear_pa", 1, node(&p.wall_shear_pa).into_iter());
-    v.f64s("X_m", 1, node(&p.X_m).into_iter());
-    let stuck: Vec<f64> = p.stuck.iter().map(|&s| f64::from(s)).collect();
+    v.f64s("X_m", 1, node(&p.reference_x_m).into_iter());
+    let stuck: Vec<f64> = p.stuck.iter().map(|&s| f64::from(u8::from(s))).collect();
     v.u8s("stuck", node(&stuck).into_iter().map(|s| s as u8));
     v.close("PointData");
     // cell data: the element's value on its SEGMENTS quads
@@ -229,7 +230,7 @@ fn gel_vtu(e: &StepEvent, p: &ProfileMessage) -> Vec<u8> {
             .iter()
             .flat_map(|&phi| std::iter::repeat_n(u8::from(g.in_contact(phi)), m)),
     );
-    v.f64s("element_X_m", 1, cell(&p.element_X_m).into_iter());
+    v.f64s("element_X_m", 1, cell(&p.element_x_m).into_iter());
     v.close("CellData");
     v.finish()
 }
@@ -243,7 +244,7 @@ pub fn wall_profile(
     xa: f64,
     xb: f64,
 ) -> Vec<(f64, f64)> {
-    use super::scene::{RIDGE_HEIGHT_M as H, RIDGE_SPACING_M as W};
+    use crate::display::{RIDGE_HEIGHT_M as H, RIDGE_SPACING_M as W};
     let r = channel_radius;
     match s_over_w {
         None => vec![(xa, r), (xb, r)],
@@ -290,7 +291,8 @@ pub struct VtkSeries<'a> {
     dir: PathBuf,
     inner: &'a mut dyn StepObserver,
     interval: f64,
-    profile: ProfileMessage,
+    /// The current sample's fields (one sample, its buffers reused).
+    profile: Trajectory,
     times: Vec<f64>,
     x_range: (f64, f64),
     channel_radius: f64,
@@ -328,7 +330,7 @@ impl<'a> VtkSeries<'a> {
             dir: dir.to_path_buf(),
             inner,
             interval,
-            profile: ProfileMessage::default(),
+            profile: Trajectory::new(true),
             times: Vec::new(),
             x_range: (f64::INFINITY, f64::NEG_INFINITY),
             channel_radius: s.geometry.confinement_and_radius().1,
@@ -345,7 +347,7 @@ impl<'a> VtkSeries<'a> {
 
     /// [`VtkSeries::finish`] with the kind of failure (refused, or an I/O error).
     pub fn complete(self) -> Result<VtkStats, FileError> {
-        use super::scene::RIDGE_SPACING_M as W;
+        use crate::display::RIDGE_SPACING_M as W;
         let (lo, hi) = self.x_range;
         let (xa, xb) = if lo.is_finite() && hi.is_finite() {
             (lo - 2.0 * W, hi + 2.0 * W)
@@ -411,9 +413,10 @@ impl StepObserver for VtkSeries<'_> {
         Some(self.interval)
     }
 
-    fn sample(&mut self, e: &StepEvent) -> Result<(), String> {
+    fn sample(&mut self, e: &Sample) -> Result<(), String> {
         self.inner.sample(e)?;
-        self.profile.fill(e);
+        self.profile.clear();
+        self.profile.push(e)?;
         let s = &e.snapshot;
         self.x_range = (self.x_range.0.min(s.back()), self.x_range.1.max(s.front()));
         let bytes = gel_vtu(e, &self.profile);
