@@ -3,6 +3,9 @@
 //! (nalgebra, what a dense Jacobian route would do: J is dense), and faer's sparse LU of the
 //! equivalent banded augmented system [[I, -c D], [B, H]] of size 2N + 2.
 
+// the CLI's maths (the libm crate), so in-process numbers equal the binary's (docs/model.md §11)
+use gelcrawl_portable_math as _;
+
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use diffsol::{Matrix, NalgebraContext, NalgebraVec, NonLinearOpJacobian, OdeEquations, Vector};
 use diffsol_la::LinearSolver;

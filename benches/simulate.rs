@@ -2,6 +2,9 @@
 //! default run, and one right-hand-side / Jacobian evaluation and the velocity (algebraic) solve
 //! alone, from rest and warm-started; the exact and the regularised stick law side by side.
 
+// the CLI's maths (the libm crate), so in-process numbers equal the binary's (docs/model.md §11)
+use gelcrawl_portable_math as _;
+
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use diffsol::{
     NalgebraContext, NalgebraVec, NonLinearOp, NonLinearOpJacobian, OdeEquations, Vector,

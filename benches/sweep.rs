@@ -4,6 +4,9 @@
 //! cycles: a point stops once its step and length change by less than 1e-3 for two consecutive
 //! cycles, docs/periodic.md). Criterion reports the throughput in points per second.
 
+// the CLI's maths (the libm crate), so in-process numbers equal the binary's (docs/model.md §11)
+use gelcrawl_portable_math as _;
+
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use gelcrawl::sweep::{SweepOptions, run_sweep};
 

@@ -4,6 +4,9 @@
 //!
 //! Run with `cargo run --release --example steps_vs_ratchet`.
 
+// the CLI's maths (the libm crate), so in-process numbers equal the binary's (docs/model.md §11)
+use gelcrawl_portable_math as _;
+
 use gelcrawl::scenario::{self, Scenario};
 use gelcrawl::simulate::{self, StepEvent};
 

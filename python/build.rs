@@ -1,8 +1,9 @@
 //! Link arguments of the extension module.
 //!
-//! gelcrawl's `portable-math` feature defines the C maths symbols (`exp`, `log`, `pow`, `tanh`,
-//! `sin`, …) over the `libm` crate, so that native results equal the wasm32 build's bit for bit
-//! (src/portable_math.rs, docs/model.md §11). In an executable those definitions bind first. In
+//! The extension opts in to the `gelcrawl-portable-math` crate (src/lib.rs), which defines the C
+//! maths symbols (`exp`, `log`, `pow`, `tanh`, `sin`, …) over the `libm` crate, so that its
+//! results equal the CLI's and the wasm32 build's bit for bit (portable-math/src/lib.rs,
+//! docs/model.md §11). In an executable those definitions bind first. In
 //! this shared object they are exported and its own calls go through the GOT, which the dynamic
 //! linker fills from the global scope: the Python interpreter has loaded glibc's libm.so already,
 //! so without `-Bsymbolic` the extension would call glibc's `exp` and its numbers would differ

@@ -22,7 +22,9 @@
 //! I/O failure with the OS error (exit 1), or interrupted (exit 130); README "Exit status".
 
 use std::fs::File;
-use std::io::{Seek, Write};
+use std::io::Write;
+#[cfg(feature = "files")]
+use std::io::Seek;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -163,6 +165,7 @@ pub fn parent_dir(path: &Path) -> &Path {
 
 /// A temporary file beside `path` (`.NAME.XXXX.part`), to be renamed over it when complete;
 /// dropped unrenamed, it deletes itself.
+#[cfg(feature = "files")]
 pub fn temp_beside(path: &Path) -> std::io::Result<tempfile::NamedTempFile> {
     let prefix = part_prefix(path);
     // the file gets the permissions of any new file (0666 less the umask), not tempfile's 0600
@@ -179,6 +182,7 @@ fn part_prefix(path: &Path) -> String {
 }
 
 /// A builder of `.NAME.XXXX.part` temporaries created with `mode` (less the umask) on Unix.
+#[cfg(feature = "files")]
 fn part_builder(prefix: &str, mode: u32) -> tempfile::Builder<'_, 'static> {
     let mut builder = tempfile::Builder::new();
     builder.prefix(prefix).suffix(".part");
@@ -286,17 +290,20 @@ pub fn resolve(path: &Path) -> Result<Target, FileError> {
 /// A file being written: a temporary file (renamed into place by [`Output::commit`]) or, for a
 /// device or FIFO, an anonymous temporary file copied to it on commit (the writer may seek, a
 /// FIFO cannot). Dropped without commit, nothing is left behind and the target is untouched.
+#[cfg(feature = "files")]
 pub struct Output {
     target: Target,
     requested: PathBuf,
     temp: Temp,
 }
 
+#[cfg(feature = "files")]
 enum Temp {
     Named(tempfile::NamedTempFile),
     Anonymous(File),
 }
 
+#[cfg(feature = "files")]
 impl Output {
     /// Prepares to write `path` (see the module rules). The error names the path.
     pub fn create(path: &Path) -> Result<Output, FileError> {
@@ -461,6 +468,7 @@ fn keep_metadata(f: &File, x: &ExistingFile) {
 }
 
 /// Writes `contents` to `path` under the module rules. The error names the path.
+#[cfg(feature = "files")]
 pub fn write_file(path: &Path, contents: &[u8]) -> Result<(), FileError> {
     let out = Output::create(path)?;
     out.file()
@@ -469,13 +477,63 @@ pub fn write_file(path: &Path, contents: &[u8]) -> Result<(), FileError> {
     out.commit().map(|_| ())
 }
 
+/// Writes `contents` to `path` under the module rules (without the `files` feature: the
+/// temporary file `.NAME.PID-N.part` beside a regular file is created here, not by the
+/// tempfile crate, and removed if the write fails). The error names the path.
+#[cfg(not(feature = "files"))]
+pub fn write_file(path: &Path, contents: &[u8]) -> Result<(), FileError> {
+    use std::sync::atomic::AtomicUsize;
+    static SERIAL: AtomicUsize = AtomicUsize::new(0);
+    let target = resolve(path)?;
+    let fail = |what: &str, e: std::io::Error| failure(&target, path, what, e);
+    match &target {
+        Target::Replace { path: p, existing } => {
+            let n = SERIAL.fetch_add(1, Ordering::Relaxed);
+            let temp = parent_dir(p).join(format!(
+                "{}{}-{n}.part",
+                part_prefix(p),
+                std::process::id()
+            ));
+            let mut f = std::fs::OpenOptions::new()
+                .write(true)
+                .create_new(true)
+                .open(&temp)
+                .map_err(|e| fail("create a temporary file for", e))?;
+            if let Some(x) = existing {
+                keep_metadata(&f, x);
+            }
+            let written = f
+                .write_all(contents)
+                .and_then(|_| f.sync_all())
+                .map_err(|e| fail("write", e))
+                .and_then(|_| {
+                    std::fs::rename(&temp, p)
+                        .map_err(|e| fail("rename the finished file into", e))
+                });
+            if written.is_err() {
+                let _ = std::fs::remove_file(&temp);
+            }
+            written
+        }
+        Target::Direct { .. } => {
+            let mut f = open_waiting(target.path(), std::fs::OpenOptions::new().write(true))
+                .map_err(|e| fail("open", e))?;
+            f.write_all(contents)
+                .and_then(|_| f.flush())
+                .map_err(|e| fail("write", e))
+        }
+    }
+}
+
 /// Several files written as one unit: every file is written and synced before any is put in
 /// place, so a full disk or an error leaves all the old files as they were.
+#[cfg(feature = "files")]
 #[derive(Default)]
 pub struct Staged {
     outputs: Vec<Output>,
 }
 
+#[cfg(feature = "files")]
 impl Staged {
     pub fn new() -> Staged {
         Staged::default()
@@ -510,6 +568,7 @@ impl Staged {
 /// entries found by [`OutputDir::create`] are removed: a file that appeared in DIR since then
 /// (another program's, or this command's own `-o DIR/x`) makes the commit refuse, and is never
 /// deleted.
+#[cfg(feature = "files")]
 pub struct OutputDir {
     target: PathBuf,
     temp: tempfile::TempDir,
@@ -518,9 +577,11 @@ pub struct OutputDir {
 }
 
 /// A file of a directory: its name and (device, inode).
+#[cfg(feature = "files")]
 type DirEntryId = (std::ffi::OsString, Option<(u64, u64)>);
 
 /// The entries of the directory `path` (names and identities, symlinks not followed).
+#[cfg(feature = "files")]
 fn dir_entries(path: &Path) -> std::io::Result<Vec<(DirEntryId, bool)>> {
     let mut out = Vec::new();
     for entry in std::fs::read_dir(path)? {
@@ -538,6 +599,7 @@ fn dir_entries(path: &Path) -> std::io::Result<Vec<(DirEntryId, bool)>> {
 
 /// The first entry of the directory `path` that is not one of `known` (same name and
 /// identity), if any.
+#[cfg(feature = "files")]
 fn foreign_entry(path: &Path, known: &[DirEntryId]) -> std::io::Result<Option<String>> {
     Ok(dir_entries(path)?
         .into_iter()
@@ -545,6 +607,7 @@ fn foreign_entry(path: &Path, known: &[DirEntryId]) -> std::io::Result<Option<St
         .map(|((name, _), _)| name.to_string_lossy().into_owned()))
 }
 
+#[cfg(feature = "files")]
 impl OutputDir {
     /// Prepares to write the directory `path`. The error names the path and why.
     pub fn create(path: &Path, owned: &dyn Fn(&str) -> bool) -> Result<OutputDir, FileError> {
@@ -684,6 +747,7 @@ impl OutputDir {
 }
 
 /// The identity of a regular file at `path`, not following a symlink; None for anything else.
+#[cfg(feature = "files")]
 fn identity_no_follow(path: &Path) -> Option<(u64, u64)> {
     std::fs::symlink_metadata(path)
         .ok()

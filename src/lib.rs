@@ -56,18 +56,28 @@
 //!
 //! # Cargo features
 //!
-//! - `cli` (default): the `gelcrawl` binary (clap, indicatif, ctrlc); implies `record`, `plot`.
+//! - `cli` (default): the `gelcrawl` binary only (clap, indicatif, ctrlc, and the
+//!   `gelcrawl-portable-math` crate); the library never uses it. Implies `record`, `plot`.
 //! - `record` (default): the `record` module, MCAP recordings (mcap, zstd).
-//! - `plot` (default): the `plot` module, figures (plotters, png, the DejaVu font).
+//! - `plot` (default): the `plot` module, figures (plotters, png, the DejaVu font); with
+//!   `record`, `plot run --mcap` reads recordings.
 //! - `parallel` (default): grid points on all cores (rayon); without it they run one after the
 //!   other with the same results.
-//! - `portable-math` (default): native builds take `exp`, `log`, `pow`, `tanh`, `sin`, … from
-//!   the `libm` crate, as the wasm32 standard library does ([`portable_math`]), so results
-//!   equal the browser explorer's bit for bit; without it, from the platform's maths library.
+//! - `files` (implied by `record` and `plot`): whole-file writes through the tempfile crate
+//!   ([`atomic`]); without it a sweep's files are still replaced atomically.
 //!
 //! `cargo build --lib --no-default-features` builds the core (scenario, physics, model,
 //! simulate, observe, quasistatic, compare, sweep) without any of them.
+//!
+//! # Maths library
+//!
+//! The library calls the platform's `exp`, `log`, `pow`, …: linking it changes no program's
+//! maths. The `gelcrawl` binary, the Python extension and the browser explorer take them from
+//! the `libm` crate instead, so their numbers agree bit for bit; a program opts in with
+//! `use gelcrawl_portable_math as _;` (portable-math/, docs/model.md §11).
 
+// The library prints nothing (src/cli/ does): a print is a lint error outside src/cli/.
+#![deny(clippy::print_stdout, clippy::print_stderr, clippy::dbg_macro)]
 // Index loops mirror the discretisation's subscripts (element e, node i) in the formulas.
 #![allow(clippy::needless_range_loop)]
 
@@ -83,8 +93,6 @@ pub mod material;
 pub mod model;
 pub mod observe;
 pub mod parallel;
-// the C maths symbols over the libm crate, so native runs equal wasm32 ones bit for bit
-pub mod portable_math;
 // the periodic steady state by Newton-Krylov shooting (docs/periodic.md)
 pub mod periodic;
 pub mod physics;

@@ -17,6 +17,14 @@ pub enum Phase {
 }
 
 impl Phase {
+    /// The phase's key in recordings and CSV tables: "swell" or "deswell".
+    pub fn key(self) -> &'static str {
+        match self {
+            Phase::Swell => "swell",
+            Phase::Deswell => "deswell",
+        }
+    }
+
     pub fn name(self) -> &'static str {
         match self {
             Phase::Swell => "swell (cold)",

@@ -3,6 +3,9 @@
 //! per thread: the test harness's own thread allocates when it reports a test running for over
 //! 60 s on a loaded machine, which a process-wide counter once took for the model's allocation.
 
+// the CLI's maths (the libm crate), so in-process numbers equal the binary's (docs/model.md §11)
+use gelcrawl_portable_math as _;
+
 use diffsol::{
     NalgebraContext, NalgebraVec, NonLinearOp, NonLinearOpJacobian, OdeEquations, Vector,
     VectorCommon,

@@ -1,6 +1,9 @@
 //! The command line: outputs, and one clear message with exit code 2 for every class of bad
 //! input (exit code 1 for a solver failure).
 
+// the CLI's maths (the libm crate), so in-process numbers equal the binary's (docs/model.md §11)
+use gelcrawl_portable_math as _;
+
 use std::io::Write;
 use std::process::{Command, Output};
 

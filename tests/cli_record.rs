@@ -2,6 +2,9 @@
 //! bad paths are clear errors, and SIGINT/SIGTERM mid-run leave no file under the requested
 //! name and keep an existing one.
 
+// the CLI's maths (the libm crate), so in-process numbers equal the binary's (docs/model.md §11)
+use gelcrawl_portable_math as _;
+
 use std::path::Path;
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};

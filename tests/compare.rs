@@ -1,5 +1,8 @@
 //! `compare`: grid handling, the paper's measurements, machine-readable output and errors.
 
+// the CLI's maths (the libm crate), so in-process numbers equal the binary's (docs/model.md §11)
+use gelcrawl_portable_math as _;
+
 use gelcrawl::compare::output::{csv, tables};
 use gelcrawl::compare::{CompareOptions, measured_step, run_comparison};
 use gelcrawl::scenario::{DEFAULT_SCENARIO_TOML, load_scenario};

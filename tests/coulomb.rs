@@ -2,6 +2,9 @@
 //! single element and of a uniform chain, the optimality conditions at every accepted step of a
 //! locked run, the symmetric ratchet, against the regularised law where they differ.
 
+// the CLI's maths (the libm crate), so in-process numbers equal the binary's (docs/model.md §11)
+use gelcrawl_portable_math as _;
+
 use gelcrawl::model::{Crawler, Workspace};
 use gelcrawl::scenario::{DEFAULT_SCENARIO_TOML, Scenario, load_scenario};
 use gelcrawl::simulate::{RunResult, StepEvent, run};

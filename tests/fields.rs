@@ -29,6 +29,9 @@
 //!
 //! GELCRAWL_TEST_BIN runs the tests against another build (e.g. the one before the fix).
 
+// the CLI's maths (the libm crate), so in-process numbers equal the binary's (docs/model.md §11)
+use gelcrawl_portable_math as _;
+
 use gelcrawl::record::messages::{ProfileMessage, RecordKind, StateMessage};
 use gelcrawl::record::read::{ReadOptions, Recording, read_file};
 use std::collections::HashMap;

@@ -8,6 +8,9 @@
 //! tolerance: with the default rtol = 1e-6 the weakly determined tau_swell is recovered only
 //! to 1.5e-4, so these tests integrate with rtol = 1e-9 (runs of a few milliseconds).
 
+// the CLI's maths (the libm crate), so in-process numbers equal the binary's (docs/model.md §11)
+use gelcrawl_portable_math as _;
+
 use gelcrawl::fit::{self, Calibration, FitOptions, Measured};
 use std::path::Path;
 use std::process::Command;

@@ -6,6 +6,9 @@
 //! SIGABRT, not an OOM of the machine). A mutated sweep CSV never panics its reader: it parses or
 //! the error names the file and the line.
 
+// the CLI's maths (the libm crate), so in-process numbers equal the binary's (docs/model.md §11)
+use gelcrawl_portable_math as _;
+
 mod common;
 use common::*;
 

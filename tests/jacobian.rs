@@ -2,6 +2,9 @@
 //! solve) against central finite differences of the right-hand side, in contact and off the
 //! wall, and the O(N) linear solver against a dense LU of the same Newton matrix.
 
+// the CLI's maths (the libm crate), so in-process numbers equal the binary's (docs/model.md §11)
+use gelcrawl_portable_math as _;
+
 use diffsol::{
     NalgebraContext, NalgebraVec, NonLinearOp, NonLinearOpJacobian, OdeEquations, Vector,
     VectorCommon,

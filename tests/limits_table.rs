@@ -2,6 +2,9 @@
 //! src/limits.rs: every `pub const` there has a row with its value, and every row names a
 //! constant with that value, so the table cannot drift from the code.
 
+// the CLI's maths (the libm crate), so in-process numbers equal the binary's (docs/model.md §11)
+use gelcrawl_portable_math as _;
+
 use gelcrawl::limits;
 use std::collections::BTreeMap;
 

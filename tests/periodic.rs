@@ -2,6 +2,9 @@
 //! holds the cheap checks (N = 25 or short runs); the long brute-force comparisons are
 //! ignored tests (`cargo test --release --test periodic -- --ignored --nocapture`).
 
+// the CLI's maths (the libm crate), so in-process numbers equal the binary's (docs/model.md §11)
+use gelcrawl_portable_math as _;
+
 use gelcrawl::periodic::{self, PeriodicOptions, Reading};
 use gelcrawl::scenario::{self, Scenario};
 use gelcrawl::simulate::{self, RunResult, StepEvent};

@@ -1,5 +1,8 @@
 //! Physical and numerical properties of the dynamic model (issue 2's test list).
 
+// the CLI's maths (the libm crate), so in-process numbers equal the binary's (docs/model.md §11)
+use gelcrawl_portable_math as _;
+
 use gelcrawl::geometry::Confined;
 use gelcrawl::model::Crawler;
 use gelcrawl::scenario::{DEFAULT_SCENARIO_TOML, FrictionLaw, Scenario, load_scenario};

@@ -2,6 +2,9 @@
 //! data are the inputs' (run, recording, sweep CSV), and bad input fails with exit code 2 and a
 //! message naming it.
 
+// the CLI's maths (the libm crate), so in-process numbers equal the binary's (docs/model.md §11)
+use gelcrawl_portable_math as _;
+
 use gelcrawl::scenario::{DEFAULT_SCENARIO_NAME, DEFAULT_SCENARIO_TOML, load_scenario};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};

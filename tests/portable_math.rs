@@ -1,11 +1,12 @@
-//! With the `portable-math` feature, `f64`'s transcendental functions in a binary that links
-//! gelcrawl are the `libm` crate's, the library the wasm32 standard library uses, so native runs
-//! equal the browser explorer's to the last bit (src/portable_math.rs, docs/model.md §11).
+//! In a binary that names the `gelcrawl-portable-math` crate (as the CLI, the Python extension,
+//! the web crate and these tests do), `f64`'s transcendental functions are the `libm` crate's,
+//! the library the wasm32 standard library uses, so native runs equal the browser explorer's to
+//! the last bit (portable-math/src/lib.rs, docs/model.md §11).
 //!
 //! The arguments of `DIFFERING` are ones where glibc 2.36's result differs from the libm
 //! crate's in the last bit (found by scanning 0.5 + k·1e-7); they would fail here if a call went
 //! to the platform's libm. `black_box` keeps LLVM from folding the calls at compile time.
-#![cfg(all(feature = "portable-math", not(target_family = "wasm")))]
+#![cfg(not(target_family = "wasm"))]
 
 use std::hint::black_box as bb;
 
@@ -83,9 +84,9 @@ fn differing() -> Vec<(&'static str, u64, u64, u64)> {
         .collect()
 }
 
-// the library says it defines the symbols; naming it also links it into this test binary (an
+// the crate says it defines the symbols; naming it also links it into this test binary (an
 // unreferenced crate would not be, and the calls below would go to glibc)
-const _: () = assert!(gelcrawl::portable_math::ROUTED);
+const _: () = assert!(gelcrawl_portable_math::ROUTED);
 
 #[test]
 fn std_calls_return_the_libm_crate_bits_where_glibc_differs() {

@@ -2,6 +2,9 @@
 //! the numerical profile against the dynamic model in the slow-schedule limit, the anchor point
 //! against eq. (3.6), and the locking design rules.
 
+// the CLI's maths (the libm crate), so in-process numbers equal the binary's (docs/model.md §11)
+use gelcrawl_portable_math as _;
+
 use gelcrawl::quasistatic::{
     ClosedForm, QuasiStatic, Regime, StepModel, Swelling, closed_form, critical_confinement,
     critical_friction_scale, critical_length, critical_s_over_w, optimal_confinement,

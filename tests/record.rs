@@ -4,6 +4,9 @@
 //! log messages against Foxglove's official schemas; failed and interrupted recordings leave no
 //! file and keep an existing one.
 
+// the CLI's maths (the libm crate), so in-process numbers equal the binary's (docs/model.md §11)
+use gelcrawl_portable_math as _;
+
 use gelcrawl::record::inspect::inspect_file;
 use gelcrawl::record::messages::{PhaseName, RecordKind};
 use gelcrawl::record::read::{ReadOptions, Recording, read_bytes};

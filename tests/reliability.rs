@@ -2,6 +2,9 @@
 //! before anything is allocated. Each test runs the reproduction as a command in a
 //! temporary directory (device nodes made there with mknod, never /dev/null itself).
 
+// the CLI's maths (the libm crate), so in-process numbers equal the binary's (docs/model.md §11)
+use gelcrawl_portable_math as _;
+
 mod common;
 use common::*;
 

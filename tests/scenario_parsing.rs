@@ -1,6 +1,9 @@
 //! Scenario files: every shipped scenario parses, units convert, each class of bad input gives a
 //! clear error naming the field and the value, overrides work, and the resolved TOML round-trips.
 
+// the CLI's maths (the libm crate), so in-process numbers equal the binary's (docs/model.md §11)
+use gelcrawl_portable_math as _;
+
 use std::path::{Path, PathBuf};
 
 use gelcrawl::scenario::file::{

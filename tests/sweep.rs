@@ -1,6 +1,9 @@
 //! `gelcrawl sweep` and `gelcrawl merge` end to end: rows equal single runs, an interrupted sweep
 //! resumes to the same CSV, shards merge to the unsharded CSV, and bad merges are refused.
 
+// the CLI's maths (the libm crate), so in-process numbers equal the binary's (docs/model.md §11)
+use gelcrawl_portable_math as _;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::time::{Duration, Instant};

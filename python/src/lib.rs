@@ -10,6 +10,9 @@
 //! The pure-Python layer (python/gelcrawl/__init__.py) wraps these functions in the public
 //! API (DataFrames, progress bars); see python/gelcrawl/_gelcrawl.pyi for the signatures.
 
+// the libm crate's maths for the whole extension, so its numbers are the CLI's (docs/model.md §11)
+use gelcrawl_portable_math as _;
+
 use gelcrawl::record::messages::{ProfileMessage, RecordKind};
 use gelcrawl::scenario::{self, ScenarioError};
 use gelcrawl::simulate::{self, SimError, StepEvent, StepObserver};

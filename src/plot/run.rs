@@ -8,17 +8,20 @@ use super::style::{
 use crate::observe::{AnchorPoint, Snapshot, least_squares_slope, phase_anchor};
 use crate::physics::Physics;
 use crate::quasistatic::{QuasiStatic, Swelling, closed_form};
-use crate::record::inspect::inspect_recording;
-use crate::record::messages::{RecordKind, phase_name};
-use crate::record::read::read_file_visiting;
-use crate::record::schemas::TOPIC_STATE;
+// reading a recording (`plot run --mcap`) needs the `record` feature
+#[cfg(feature = "record")]
+use crate::record::{
+    inspect::inspect_recording,
+    messages::RecordKind,
+    read::read_file_visiting,
+    schemas::TOPIC_STATE,
+};
 use crate::scenario::{self, FrictionLaw, Scenario};
 use crate::schedule::Phase;
 use crate::simulate::{self, RunResult, StepEvent, StepObserver};
 use anyhow::{Result, bail};
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 /// What `plot run` draws: a recording, or the scenario file (None: the embedded default) with
@@ -227,10 +230,11 @@ pub fn simulate(s: &Scenario) -> Result<(RunSeries, RunResult)> {
 }
 
 /// Reads the trajectory of a recording written by `gelcrawl run -o`.
+#[cfg(feature = "record")]
 pub fn from_mcap(path: &Path) -> Result<RunSeries> {
     // the velocities of the sample at each instant locate the phase's anchor point: only they
     // are kept of each profile, as the file streams by (not the profiles themselves)
-    let mut profiles: HashMap<u64, (f64, Vec<f64>)> = HashMap::new();
+    let mut profiles: std::collections::HashMap<u64, (f64, Vec<f64>)> = Default::default();
     let rec = read_file_visiting(path, &mut |p| {
         let m = p.message;
         if let [a, b, ..] = m.X_m.as_slice() {
@@ -314,7 +318,7 @@ pub fn trajectory_table(r: &RunSeries) -> Table {
             cell(cm(s.centre_m)),
             cell(cm(s.front_m)),
             cell(cm(s.back_m)),
-            phase_name(s.phase).to_string(),
+            s.phase.key().to_string(),
             s.cycle_end.map(|c| c.to_string()).unwrap_or_default(),
         ]);
     }
@@ -334,7 +338,7 @@ pub fn anchor_table(r: &RunSeries) -> Table {
     for s in &r.samples {
         t.push(vec![
             cell(Some(s.t_s / 60.0)),
-            phase_name(s.phase).to_string(),
+            s.phase.key().to_string(),
             cell(s.alpha_swell_ap),
             cell(s.alpha_deswell_ap),
             cell(r.alpha_closed_form),
@@ -511,7 +515,13 @@ pub fn render(r: &RunSeries) -> Result<Vec<Rendered>> {
 
 pub fn figures(a: &RunPlotOptions) -> Result<Vec<Rendered>> {
     let series = match &a.mcap {
+        #[cfg(feature = "record")]
         Some(path) => from_mcap(path)?,
+        #[cfg(not(feature = "record"))]
+        Some(path) => bail!(
+            "{}: reading a recording (plot run --mcap) needs gelcrawl's `record` feature",
+            path.display()
+        ),
         None => {
             let loaded = scenario::load(a.file.as_deref(), &a.overrides)?;
             simulate(&loaded.scenario)?.0

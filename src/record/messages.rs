@@ -55,10 +55,7 @@ impl From<PhaseName> for Phase {
 }
 
 pub fn phase_name(p: Phase) -> &'static str {
-    match p {
-        Phase::Swell => "swell",
-        Phase::Deswell => "deswell",
-    }
+    p.key()
 }
 
 /// One anchor point: a zero crossing of the sliding velocity.

@@ -7,6 +7,9 @@
 //! run FILE --set ...` reads them, so a bad value is refused with the CLI's message and a run
 //! gives the CLI's numbers. Everything here returns data; the page draws it.
 
+// the libm crate's maths natively, as the wasm32 build has them (docs/model.md §11)
+use gelcrawl_portable_math as _;
+
 use gelcrawl::display::{RIDGE_HEIGHT_M, RIDGE_SPACING_M, SHEAR_ARROW_M_PER_PA, StrainScale};
 use gelcrawl::physics::Physics;
 use gelcrawl::quasistatic::{self, Swelling};

@@ -6,23 +6,28 @@
 //! Linux they resolve to glibc's libm, on `wasm32-unknown-unknown` to compiler-builtins' copy of
 //! the `libm` crate. The two differ in the last bit for some arguments, and adaptive time
 //! stepping carries a last-bit difference into the step sizes and from there into every printed
-//! number (about 90 values of a run's JSON, the steps by up to 8e-11 relative). The callers are our
-//! code and, through its generic code, diffsol's and nalgebra's (the BDF step-size control), so
-//! routing our own call sites would not be enough: this module replaces the symbols for every
-//! caller in the process. A definition in the executable (or, linked with `-Bsymbolic`, in the
-//! Python extension, python/build.rs) binds before the one in libm.so, and rustc keeps every
-//! `#[no_mangle]` item of a linked crate, so each binary that links gelcrawl uses these.
+//! number (about 90 values of a run's JSON, the steps by up to 8e-11 relative). The callers are
+//! gelcrawl's code and, through its generic code, diffsol's and nalgebra's (the BDF step-size
+//! control), so routing gelcrawl's own call sites would not be enough: this crate replaces the
+//! symbols for every caller in the process.
 //!
-//! Active with the `portable-math` feature (default) on non-wasm targets; a program that links
-//! gelcrawl with it gets these functions for all of its code. `sqrt`, `floor`, `ceil`,
-//! `trunc`, `round`, `fma` are exact in both libraries (and mostly instructions); `cbrt` and
-//! `powi` (`__powidf2`) already come from compiler-builtins on both targets.
+//! It is a separate crate, not part of the `gelcrawl` library, so that a program linking the
+//! library keeps its platform's maths unless it asks for these. A program opts in by naming
+//! the crate: `use gelcrawl_portable_math as _;`. Only a referenced crate is linked, and rustc
+//! keeps every `#[no_mangle]` item of a linked crate; a definition in the executable (or,
+//! linked with `-Bsymbolic`, in a shared object such as the Python extension, python/build.rs)
+//! binds before the one in libm.so. The `gelcrawl` binary, the Python extension, the web
+//! crate's native tests and the repository's tests, benches and examples opt in.
+//!
+//! `sqrt`, `floor`, `ceil`, `trunc`, `round`, `fma` are exact in both libraries (and mostly
+//! instructions); `cbrt` and `powi` (`__powidf2`) already come from compiler-builtins on both
+//! targets.
 
-/// Whether this build defines the C maths symbols over the `libm` crate (the `portable-math`
-/// feature on a native target). On wasm32 the standard library uses that library anyway.
-pub const ROUTED: bool = cfg!(all(feature = "portable-math", not(target_family = "wasm")));
+/// Whether this build defines the C maths symbols over the `libm` crate (every native target).
+/// On wasm32 the standard library uses that library anyway.
+pub const ROUTED: bool = cfg!(not(target_family = "wasm"));
 
-#[cfg(all(feature = "portable-math", not(target_family = "wasm")))]
+#[cfg(not(target_family = "wasm"))]
 mod symbols {
     // The functions std's f64 methods lower to on Linux (exp, exp2, exp_m1, ln, log2, log10,
     // ln_1p, powf, the trigonometric and hyperbolic ones, hypot) and `sincos`, which LLVM calls
