@@ -22,9 +22,9 @@
 //! I/O failure with the OS error (exit 1), or interrupted (exit 130); README "Exit status".
 
 use std::fs::File;
-use std::io::Write;
 #[cfg(feature = "files")]
 use std::io::Seek;
+use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -489,11 +489,8 @@ pub fn write_file(path: &Path, contents: &[u8]) -> Result<(), FileError> {
     match &target {
         Target::Replace { path: p, existing } => {
             let n = SERIAL.fetch_add(1, Ordering::Relaxed);
-            let temp = parent_dir(p).join(format!(
-                "{}{}-{n}.part",
-                part_prefix(p),
-                std::process::id()
-            ));
+            let temp =
+                parent_dir(p).join(format!("{}{}-{n}.part", part_prefix(p), std::process::id()));
             let mut f = std::fs::OpenOptions::new()
                 .write(true)
                 .create_new(true)
@@ -507,8 +504,7 @@ pub fn write_file(path: &Path, contents: &[u8]) -> Result<(), FileError> {
                 .and_then(|_| f.sync_all())
                 .map_err(|e| fail("write", e))
                 .and_then(|_| {
-                    std::fs::rename(&temp, p)
-                        .map_err(|e| fail("rename the finished file into", e))
+                    std::fs::rename(&temp, p).map_err(|e| fail("rename the finished file into", e))
                 });
             if written.is_err() {
                 let _ = std::fs::remove_file(&temp);

@@ -2,9 +2,9 @@
 //! (numerical profile and closed form, [`crate::quasistatic`]) and the paper's measurements,
 //! for one scenario or a grid of scenarios run in parallel.
 
-pub mod grid;
 pub mod output;
 
+use crate::grid::{self, Axis, Point, build_points_within, parse_axis_within};
 use crate::parallel::{map, with_jobs};
 use crate::physics::Physics;
 use crate::quasistatic::{
@@ -16,7 +16,6 @@ use crate::scenario::Scenario;
 use crate::scenario::ScenarioSource;
 use crate::simulate::{self, RunResult, SimError, StepEvent};
 use anyhow::Result;
-use grid::{Axis, Point, build_points_within, parse_axis_within};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::PathBuf;

@@ -101,7 +101,7 @@ impl Derived {
                 "the free swollen strain eps_S = {} is beyond any gel (the paper's: 0.25; \
                  warned above {EPS_SWOLLEN_WARN}): check material.shear_modulus, \
                  material.solvent_volume and the chi parameters",
-                crate::scenario::validate::fmt_approx(eps_s)
+                crate::format::approx(eps_s)
             ));
         }
         // the regularised law creeps at ~ v_eps under loads below capacity: against the

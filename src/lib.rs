@@ -85,8 +85,11 @@ pub mod atomic;
 pub mod counters;
 pub mod derived;
 pub mod display;
+pub mod format;
 pub mod friction;
 pub mod geometry;
+// grid axes and points (compare, sweep, fit, optimize, plot)
+pub mod grid;
 pub mod limits;
 pub mod linsolve;
 pub mod material;

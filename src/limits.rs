@@ -76,7 +76,7 @@ pub fn check_periodic(s: &Scenario) -> Result<(), String> {
     if need <= f64::from(MAX_SHOOTING_CYCLE) {
         return Ok(());
     }
-    let fmt = crate::scenario::validate::fmt_approx;
+    let fmt = crate::format::approx;
     let period = s.schedule.period();
     let max_lag = f64::from(MAX_SHOOTING_CYCLE) * period / (14.0 * std::f64::consts::LN_10);
     Err(format!(
@@ -134,7 +134,7 @@ pub const STIFF_TAU_FRACTION: f64 = 1e-6;
 
 /// Warnings for relaxation times below [`STIFF_TAU_FRACTION`] of the period \[s\].
 pub fn stiff_time_constants(tau_swell: f64, tau_deswell: f64, period: f64) -> Vec<String> {
-    let fmt = crate::scenario::validate::fmt_num;
+    let fmt = crate::format::message;
     [
         ("kinetics.tau_swell", tau_swell),
         ("kinetics.tau_deswell", tau_deswell),
@@ -220,7 +220,7 @@ pub fn read_results(path: &std::path::Path) -> std::io::Result<Vec<u8>> {
 /// saturates or collapses to the same value.
 pub fn check_time_scale(s: &Scenario) -> Result<(), String> {
     let x = s.output.time_scale;
-    let shown = crate::scenario::validate::fmt_num(x);
+    let shown = crate::format::message(x);
     let end_ns = s.duration() / x * 1e9;
     let step_ns = s.output.sample_interval / x * 1e9;
     if end_ns.is_nan() || end_ns >= 1.8e19 {

@@ -1,6 +1,7 @@
 //! Human-readable reports in the units researchers use (cm, min, kPa, degC).
 
 use crate::derived::Derived;
+use crate::format::{fixed as opt, whole_or_exp};
 use crate::periodic::{PeriodicResult, Reading};
 use crate::scenario::{ChiLaw, FrictionLaw, Scenario, Waveform};
 use crate::simulate::RunResult;
@@ -33,24 +34,7 @@ fn cm(x: f64) -> f64 {
     x * 100.0
 }
 
-fn opt(x: Option<f64>, prec: usize) -> String {
-    match x {
-        Some(v) if v.is_finite() => format!("{v:.prec$}"),
-        _ => "-".into(),
-    }
-}
-
 /// One line describing the schedule.
-/// `x` rounded to a whole number below 10^6, else in exponent form (a huge but valid value
-/// must not print hundreds of digits).
-fn whole_or_exp(x: f64) -> String {
-    if x.abs() < 1e6 {
-        format!("{x:.0}")
-    } else {
-        format!("{x:.3e}")
-    }
-}
-
 pub fn schedule_line(s: &Scenario) -> String {
     let c = |t: f64| t - CELSIUS;
     let w = match &s.schedule.waveform {

@@ -420,10 +420,7 @@ fn optimum_confinement_matches_the_fig8b_sweep() {
                 let (s, _) = gelcrawl::scenario::ScenarioSource::embedded()
                     .scenario(&[
                         "friction.s_over_w=0.5".into(),
-                        format!(
-                            "geometry.confinement={}",
-                            gelcrawl::compare::grid::format_number(c)
-                        ),
+                        format!("geometry.confinement={}", gelcrawl::format::shortest(c)),
                     ])
                     .unwrap();
                 let p = gelcrawl::periodic::solve(

@@ -300,10 +300,10 @@ fn profiles_draw_one_curve_per_grid_point() {
     let x = t.numbers("X_over_L0");
     assert!(close(x[0].unwrap(), 0.025, 1e-12) && close(x[19].unwrap(), 0.975, 1e-12));
     // the curve is the library's profile of that point
-    let axes = [gelcrawl::compare::grid::parse_axis("friction.s_over_w=0.5").unwrap()];
+    let axes = [gelcrawl::grid::parse_axis("friction.s_over_w=0.5").unwrap()];
     let sets = ["numerics.elements=20", "schedule.cycles=2"].map(String::from);
     let source = gelcrawl::scenario::ScenarioSource::embedded();
-    let pts = gelcrawl::compare::grid::build_points(&source, &sets, &axes).unwrap();
+    let pts = gelcrawl::grid::build_points(&source, &sets, &axes).unwrap();
     let p = gelcrawl::plot::profiles::profile(&pts[0]).unwrap();
     assert!(
         close(p.t_s, 60.0 * (8.0 + 2.0), 1e-9),

@@ -459,7 +459,7 @@ fn shipped_sweep_files_load_every_point() {
 /// `row::evaluate` is what `gelcrawl sweep` calls for every point, on the worker thread.
 #[test]
 fn a_sweep_point_resolves_its_physics_once() {
-    use gelcrawl::compare::grid::Point;
+    use gelcrawl::grid::Point;
     use gelcrawl::scenario::{DEFAULT_SCENARIO_TOML, load_scenario};
     for (sw, cycles) in [("0.5", "2"), ("0.3", "1")] {
         let overrides: Vec<String> = [

@@ -2,8 +2,8 @@
 
 use super::{Failure, Stopper, TimeLimit, emit_json_or};
 use clap::Args;
-use gelcrawl::compare::grid::format_number;
 use gelcrawl::fit::{self, Calibration, FitResult};
+use gelcrawl::format;
 use gelcrawl::report::printable;
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -166,12 +166,16 @@ fn report(r: &FitResult) -> String {
             o,
             "{:<28} {:>12} {:>14.8} {:>12} {:>24}  {}{}",
             p.key,
-            format_number(p.start),
+            format::shortest(p.start),
             p.estimate,
             p.standard_error
                 .map(|s| format!("{s:.3e}"))
                 .unwrap_or_else(|| "-".into()),
-            format!("[{}, {}]", format_number(p.lower), format_number(p.upper)),
+            format!(
+                "[{}, {}]",
+                format::shortest(p.lower),
+                format::shortest(p.upper)
+            ),
             if p.unit.is_empty() { "-" } else { &p.unit },
             if p.at_bound { "  (at a bound)" } else { "" }
         );

@@ -288,7 +288,7 @@ fn parse_wall_time(text: &str) -> Result<f64, String> {
         Ok(x) if x.is_finite() && x > 0.0 && x <= gelcrawl::limits::MAX_WALL_TIME_S => Ok(x),
         Ok(x) => Err(format!(
             "--max-time {} is out of range: expected more than 0 s and at most {} s (a year)",
-            gelcrawl::scenario::validate::fmt_num(x),
+            gelcrawl::format::message(x),
             gelcrawl::limits::MAX_WALL_TIME_S
         )),
         Err(e) => Err(e.to_string()),
@@ -361,8 +361,8 @@ impl Stopper {
             code: 1,
             message: format!(
                 "stopped by --max-time {} s after {} s of wall time: {}",
-                gelcrawl::scenario::validate::fmt_num(limit),
-                gelcrawl::scenario::validate::fmt_approx(self.start.elapsed().as_secs_f64()),
+                gelcrawl::format::message(limit),
+                gelcrawl::format::approx(self.start.elapsed().as_secs_f64()),
                 f.message.replacen("interrupted", "stopped", 1)
             ),
         }

@@ -2,7 +2,7 @@
 
 use super::{Failure, ScenarioArgs, Stopper, TimeLimit, emit_json_or};
 use clap::Args;
-use gelcrawl::compare::grid::format_number;
+use gelcrawl::format;
 use gelcrawl::optimize::{self, Goal, OptimizeOptions, OptimizeResult, Steady};
 use gelcrawl::scenario::ScenarioSource;
 use std::fmt::Write as _;
@@ -86,7 +86,7 @@ pub(super) fn optimize(args: &OptimizeArgs) -> Result<(), Failure> {
     if let Some(out) = &args.output {
         let mut ov = opts.overrides.clone();
         for (v, x) in r.variables.iter().zip(&r.optimum) {
-            ov.push(format!("{}={}", v.key, format_number(*x)));
+            ov.push(format!("{}={}", v.key, format::shortest(*x)));
         }
         let (s, _) = opts
             .base
@@ -169,8 +169,8 @@ fn report(r: &OptimizeResult) -> String {
             v.key,
             x,
             v.unit,
-            format_number(v.lower),
-            format_number(v.upper)
+            format::shortest(v.lower),
+            format::shortest(v.upper)
         );
     }
     let run = &r.run;

@@ -113,7 +113,7 @@ pub(super) fn run(args: &RunArgs) -> Result<(), Failure> {
         if !(x.is_finite() && x > 0.0) {
             return Err(Failure::input(format!(
                 "--time-scale must be a positive number of simulated seconds per second, got {}",
-                gelcrawl::scenario::validate::fmt_num(x)
+                gelcrawl::format::message(x)
             )));
         }
         s.output.time_scale = x;

@@ -3,7 +3,7 @@
 
 use super::{Failure, Stopper, TimeLimit, emit_json_or, failure};
 use clap::Args;
-use gelcrawl::compare::grid::describe;
+use gelcrawl::grid::describe;
 use gelcrawl::report::printable;
 use gelcrawl::sweep::shard::Shard;
 use gelcrawl::sweep::{

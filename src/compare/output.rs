@@ -1,33 +1,12 @@
 //! Text tables (cm for lengths) and CSV (SI) for a [`Comparison`].
 
 use super::{Comparison, GroupOptimum, Row};
+use crate::format::{fixed_unsigned_zero as num, percent};
 use crate::quasistatic::Optimum;
 use std::fmt::Write;
 
-/// A number with `prec` decimals, "-" when missing or not finite.
-fn num(x: Option<f64>, prec: usize) -> String {
-    match x {
-        Some(v) if v.is_finite() => {
-            let text = format!("{v:.prec$}");
-            // a tiny negative value rounds to "-0.000": show it as zero
-            match text.strip_prefix('-') {
-                Some(rest) if rest.chars().all(|c| c == '0' || c == '.') => rest.to_string(),
-                _ => text,
-            }
-        }
-        _ => "-".into(),
-    }
-}
-
 fn cm(x: Option<f64>) -> String {
     num(x.map(|v| v * 100.0), 4)
-}
-
-fn percent(x: Option<f64>) -> String {
-    match x {
-        Some(v) if v.is_finite() => format!("{:+.1}%", v * 100.0).replace("-0.0%", "+0.0%"),
-        _ => "-".into(),
-    }
 }
 
 fn yes_no(x: Option<bool>) -> String {

@@ -165,9 +165,9 @@ impl<'a> Problem<'a> {
                     anyhow::bail!(
                         "{}: the residual (model - value) / sigma = ({} - {}) / {} is not finite",
                         context(),
-                        crate::scenario::validate::fmt_num(model),
-                        crate::scenario::validate::fmt_num(*value),
-                        crate::scenario::validate::fmt_num(*sigma)
+                        crate::format::message(model),
+                        crate::format::message(*value),
+                        crate::format::message(*sigma)
                     );
                 }
                 Ok(vec![r])
@@ -228,7 +228,7 @@ pub fn describe(c: &Calibration, theta: &[f64]) -> String {
     c.parameters
         .iter()
         .zip(theta)
-        .map(|(p, x)| format!("{} = {}", p.key, crate::compare::grid::format_number(*x)))
+        .map(|(p, x)| format!("{} = {}", p.key, crate::format::shortest(*x)))
         .collect::<Vec<_>>()
         .join(", ")
 }
@@ -443,7 +443,7 @@ fn warnings(
             w.push(format!(
                 "{} ended at a bound ({}): its standard error assumes it is free",
                 c.parameters[j].key,
-                crate::compare::grid::format_number(r.theta[j])
+                crate::format::shortest(r.theta[j])
             ));
         }
     }

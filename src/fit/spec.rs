@@ -31,8 +31,7 @@
 //! ```
 
 use super::trajectory::Trajectory;
-use crate::compare::grid::format_number;
-use crate::scenario::validate::{fmt_approx, fmt_num};
+use crate::format;
 use crate::scenario::{Scenario, ScenarioSource};
 // a calibration file's `[set]` tables and values read as a sweep file's are (one reader)
 use crate::sweep::spec::{flatten, override_text as value_text};
@@ -255,7 +254,7 @@ fn same_scenario(
     reference: &Scenario,
 ) -> Result<bool> {
     let mut o = overrides.to_vec();
-    o.push(format!("{key}={}", format_number(x)));
+    o.push(format!("{key}={}", format::shortest(x)));
     Ok(match source.scenario(&o) {
         Ok((s, _)) => &s == reference,
         Err(_) => false,
@@ -330,17 +329,17 @@ impl Calibration {
             if lower >= upper {
                 bail!(
                     "{what}: min = {} must be below max = {} ({})",
-                    format_number(lower),
-                    format_number(upper),
+                    format::shortest(lower),
+                    format::shortest(upper),
                     si(&unit)
                 );
             }
             if !(lower..=upper).contains(&start) {
                 bail!(
                     "{what}: start = {} lies outside its bounds [{}, {}] ({})",
-                    format_number(start),
-                    format_number(lower),
-                    format_number(upper),
+                    format::shortest(start),
+                    format::shortest(lower),
+                    format::shortest(upper),
                     si(&unit)
                 );
             }
@@ -382,12 +381,12 @@ impl Calibration {
             for p in &parameters {
                 for x in [p.start, p.lower, p.upper] {
                     let mut a = all.clone();
-                    a.push(format!("{}={}", p.key, format_number(x)));
+                    a.push(format!("{}={}", p.key, format::shortest(x)));
                     base.scenario(&a).map_err(|e| {
                         anyhow!(
                             "{what}: invalid scenario at {} = {}: {e}",
                             p.key,
-                            format_number(x)
+                            format::shortest(x)
                         )
                     })?;
                 }
@@ -412,8 +411,8 @@ impl Calibration {
                             "{what}: the trajectory {} ends at t = {} min, after the end of \
                              its scenario's schedule ({} min)",
                             path.display(),
-                            format_number(last / 60.0),
-                            format_number(end / 60.0)
+                            format::shortest(last / 60.0),
+                            format::shortest(end / 60.0)
                         );
                     }
                     Measured::Trajectory(traj)
@@ -436,12 +435,16 @@ impl Calibration {
                     let (scale, unit, scale_name) = match quantity {
                         Quantity::Speed => {
                             let v = l0 / scenario.0.schedule.period();
-                            (v, "m/s", format!("L0 per period = {} m/s", fmt_approx(v)))
+                            (
+                                v,
+                                "m/s",
+                                format!("L0 per period = {} m/s", format::approx(v)),
+                            )
                         }
                         Quantity::Step | Quantity::MeanStep => (
                             l0,
                             "m",
-                            format!("the reference length L0 = {} m", fmt_approx(l0)),
+                            format!("the reference length L0 = {} m", format::approx(l0)),
                         ),
                     };
                     let (lo, hi) = (SIGMA_RANGE.0 * scale, SIGMA_RANGE.1 * scale);
@@ -449,11 +452,11 @@ impl Calibration {
                         bail!(
                             "{what}: sigma = {} {unit} is out of range: must be in [{} {unit}, \
                              {} {unit}] ({} to {} times {scale_name}; docs/fit.md)",
-                            fmt_num(sigma),
-                            fmt_num(lo),
-                            fmt_num(hi),
-                            fmt_num(SIGMA_RANGE.0),
-                            fmt_num(SIGMA_RANGE.1),
+                            format::message(sigma),
+                            format::message(lo),
+                            format::message(hi),
+                            format::message(SIGMA_RANGE.0),
+                            format::message(SIGMA_RANGE.1),
                         );
                     }
                     Measured::Scalar {
@@ -487,10 +490,10 @@ impl Calibration {
                     "fit.fd_step = {} is out of range: must be in [{}, {MAX_FD_STEP}] (at least \
                      {FD_STEP_RTOL_FACTOR} times numerics.rtol = {} of the observations' runs, \
                      so that a difference of two runs is not their integration error; docs/fit.md)",
-                    fmt_num(h),
+                    format::message(h),
                     // to 4 digits (100 x 1e-6 is 9.999999999999999e-5 in binary)
-                    fmt_num(format!("{lo:.3e}").parse().unwrap_or(lo)),
-                    fmt_num(rtol_max)
+                    format::message(format!("{lo:.3e}").parse().unwrap_or(lo)),
+                    format::message(rtol_max)
                 );
             }
             lm.fd_step = h;
@@ -528,7 +531,7 @@ impl Calibration {
         self.parameters
             .iter()
             .zip(theta)
-            .map(|(p, x)| format!("{}={}", p.key, format_number(*x)))
+            .map(|(p, x)| format!("{}={}", p.key, format::shortest(*x)))
             .collect()
     }
 

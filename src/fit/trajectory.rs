@@ -67,11 +67,11 @@ impl Trajectory {
                         self.file,
                         j + 2,
                         s.point.name(),
-                        crate::scenario::validate::fmt_num(x * 100.0),
-                        crate::scenario::validate::fmt_num(lo * 100.0),
-                        crate::scenario::validate::fmt_num(hi * 100.0),
-                        crate::scenario::validate::fmt_num(super::spec::SIGMA_RANGE.0),
-                        crate::scenario::validate::fmt_num(super::spec::SIGMA_RANGE.1)
+                        crate::format::message(x * 100.0),
+                        crate::format::message(lo * 100.0),
+                        crate::format::message(hi * 100.0),
+                        crate::format::message(super::spec::SIGMA_RANGE.0),
+                        crate::format::message(super::spec::SIGMA_RANGE.1)
                     );
                 }
             }
@@ -189,8 +189,8 @@ impl Trajectory {
                 bail!(
                     "trajectory {file}: line {line}: t_min = {} does not come after the previous \
                      time {} (times must strictly increase)",
-                    crate::scenario::validate::fmt_num(t / 60.0),
-                    crate::scenario::validate::fmt_num(prev / 60.0)
+                    crate::format::message(t / 60.0),
+                    crate::format::message(prev / 60.0)
                 );
             }
             times.push(t);

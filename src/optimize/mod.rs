@@ -13,7 +13,7 @@
 //! names — the least-squares step of an ordinary run (docs/model.md §8), the settled step of a
 //! run stopped by the settle criterion, or the step of the periodic orbit (docs/periodic.md).
 
-use crate::compare::grid::format_number;
+use crate::format;
 use crate::scenario::{Scenario, ScenarioSource};
 use crate::simulate::{self, RunResult};
 use anyhow::{Result, anyhow, bail};
@@ -209,8 +209,8 @@ pub fn parse_variables(
         if lower >= upper {
             bail!(
                 "--vary {v:?}: MIN = {} must be below MAX = {}",
-                format_number(lower),
-                format_number(upper)
+                format::shortest(lower),
+                format::shortest(upper)
             );
         }
         if variables.iter().any(|x| x.key == key) {
@@ -226,7 +226,7 @@ pub fn parse_variables(
     // two keys that set the same thing (geometry.confinement and geometry.channel_radius): the
     // later would replace the earlier at every design, as compare and sweep refuse for axes
     let keys: Vec<&str> = variables.iter().map(|v| v.key.as_str()).collect();
-    crate::compare::grid::check_varied_keys(&keys, "--vary")?;
+    crate::grid::check_varied_keys(&keys, "--vary")?;
     Ok(variables)
 }
 
@@ -303,7 +303,7 @@ impl Evaluator<'_> {
     fn scenario(&self, x: &[f64]) -> Result<Scenario> {
         let mut ov = self.o.overrides.clone();
         for (v, xi) in self.o.variables.iter().zip(x) {
-            ov.push(format!("{}={}", v.key, format_number(*xi)));
+            ov.push(format!("{}={}", v.key, format::shortest(*xi)));
         }
         self.o
             .base
@@ -323,7 +323,7 @@ impl Evaluator<'_> {
             .variables
             .iter()
             .zip(x)
-            .map(|(v, xi)| format!("{} = {}", v.key, format_number(*xi)))
+            .map(|(v, xi)| format!("{} = {}", v.key, format::shortest(*xi)))
             .collect::<Vec<_>>()
             .join(", ")
     }
@@ -385,7 +385,7 @@ pub fn optimize(o: &OptimizeOptions) -> Result<OptimizeResult> {
     if !(o.xtol > 0.0 && o.xtol < 1.0) {
         bail!(
             "--xtol {} is out of range: expected 0 < xtol < 1",
-            crate::scenario::validate::fmt_num(o.xtol)
+            crate::format::message(o.xtol)
         );
     }
     let max_local = crate::limits::MAX_LOCAL_RUNS;

@@ -297,12 +297,12 @@ pub fn check_rtol(s: &Scenario) -> Result<(), crate::scenario::ScenarioError> {
     }
     Err(crate::scenario::ScenarioError::Invalid {
         field: "numerics.rtol".into(),
-        value: crate::scenario::validate::fmt_num(rtol),
+        value: crate::format::message(rtol),
         range: format!(
             "the periodic solver needs numerics.rtol <= {} (its tolerance on the cycle residual \
              is 100 rtol, which must stay well below the reference state's own residual, about \
              0.25; docs/periodic.md)",
-            crate::scenario::validate::fmt_num(MAX_PERIODIC_RTOL)
+            crate::format::message(MAX_PERIODIC_RTOL)
         ),
     })
 }

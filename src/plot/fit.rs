@@ -4,7 +4,10 @@
 //! observed value with its ±σ bar and the fitted model's value. Each trajectory in its own
 //! chart: observed displacements with ±σ bars against time, the model through them.
 
-use super::style::{self, Dash, Figure, INK, Look, Marker, OrMsg, Rendered, Scale, Table, palette};
+use super::output::Table;
+use super::render;
+use super::render::{Figure, OrMsg, Rendered};
+use super::theme::{Dash, INK, Look, Marker, Scale, palette};
 use crate::fit::{FitResult, ObservationFit};
 use anyhow::Result;
 use plotters::coord::Shift;
@@ -46,23 +49,23 @@ impl Figure for FitFigure {
                 Look::markers(format!("fitted model{label}"), palette(i), Marker::Square)
             });
         }
-        let area = style::frame(root, k, &self.title, &self.subtitle, &legend)?;
+        let area = render::frame(root, k, &self.title, &self.subtitle, &legend)?;
         let all = || self.series.iter().flat_map(|(_, p)| p.iter());
         // scalars by observation number: half a number of room on each side
         let x = if self.line {
-            style::span(all().map(|p| p[0]), 0.05).unwrap_or(0.0..1.0)
+            render::span(all().map(|p| p[0]), 0.05).unwrap_or(0.0..1.0)
         } else {
             let hi = all().map(|p| p[0]).fold(1.0, f64::max);
             0.5..hi + 0.5
         };
-        let y = style::span(
+        let y = render::span(
             all()
                 .flat_map(|p| [p[1] - p[2], p[1] + p[2], p[3]])
                 .chain([0.0]),
             0.05,
         )
         .unwrap_or(0.0..1.0);
-        let mut chart = style::chart(&area, k, x, y, &self.x_label, &self.y_label)?;
+        let mut chart = render::chart(&area, k, x, y, &self.x_label, &self.y_label)?;
         for (i, (_, pts)) in self.series.iter().enumerate() {
             for p in pts {
                 chart
@@ -73,7 +76,7 @@ impl Figure for FitFigure {
                     .m()?;
             }
             let obs: Vec<(f64, f64)> = pts.iter().map(|p| (p[0], p[1])).collect();
-            style::series(
+            render::series(
                 &mut chart,
                 k,
                 &Look::markers("", INK, Marker::Circle).marker_size(4.0),
@@ -85,7 +88,7 @@ impl Figure for FitFigure {
             } else {
                 Look::markers("", palette(i), Marker::Square).marker_size(5.0)
             };
-            style::series(&mut chart, k, &look, &model)?;
+            render::series(&mut chart, k, &look, &model)?;
         }
         chart.plotting_area().present().m()
     }
@@ -102,7 +105,7 @@ fn table(series: &[(String, Vec<[f64; 4]>)], x: &str, unit: &str) -> Table {
     for (name, pts) in series {
         for p in pts {
             let mut row = vec![name.clone()];
-            row.extend(p.iter().map(|v| style::cell(Some(*v))));
+            row.extend(p.iter().map(|v| crate::format::cell(Some(*v))));
             t.push(row);
         }
     }
@@ -160,7 +163,7 @@ pub fn figures(r: &FitResult) -> Result<Vec<Rendered>> {
         }
         let series = vec![(String::new(), pts)];
         let tab = table(&series, "observation", unit);
-        out.push(style::render(
+        out.push(render::render(
             &FitFigure {
                 title: format!("Observed {kind} against the fitted model"),
                 subtitle: subtitle.clone(),
@@ -179,7 +182,7 @@ pub fn figures(r: &FitResult) -> Result<Vec<Rendered>> {
         }
         let series = trajectory_series(o);
         let tab = table(&series, "t_min", "cm");
-        out.push(style::render(
+        out.push(render::render(
             &FitFigure {
                 title: format!(
                     "Trajectory {} against the fitted model",

@@ -2,8 +2,12 @@
 //! centred on the grid values, edges half-way between neighbours), with a colour bar. Cells
 //! without a value (empty, failed point) are grey, never a colour of the scale.
 
-use super::style::{self, Figure, Look, MISSING, OrMsg, Rendered, Scale, Table, cell, viridis};
+use super::output::Table;
+use super::render;
+use super::render::{Figure, OrMsg, Rendered};
 use super::sweep::{Quantity, Sweep, quantity};
+use super::theme::{Look, MISSING, Scale, viridis};
+use crate::format::cell;
 use anyhow::{Result, bail};
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -246,7 +250,7 @@ impl Figure for HeatFigure<'_> {
         if !h.filters.is_empty() {
             subtitle.push_str(&format!(" where {}", h.filters.join(", ")));
         }
-        let area = style::frame(
+        let area = render::frame(
             root,
             k,
             &capitalised(&format!(
@@ -264,7 +268,7 @@ impl Figure for HeatFigure<'_> {
         // ticks at the grid values when they are few enough to read
         let ticks = |v: &'_ [f64]| -> Option<Vec<f64>> { (v.len() <= 16).then(|| v.to_vec()) };
         let (xt, yt) = (ticks(&h.xs), ticks(&h.ys));
-        let mut chart = style::chart_with_ticks(
+        let mut chart = render::chart_with_ticks(
             &main,
             k,
             (x, xt.as_deref()),
@@ -272,7 +276,7 @@ impl Figure for HeatFigure<'_> {
             (&h.x.label, &h.y.label),
         )?;
         let values: Vec<f64> = h.cells.iter().flatten().flatten().copied().collect();
-        let range = style::span(values.iter().copied(), 0.0).unwrap_or(0.0..1.0);
+        let range = render::span(values.iter().copied(), 0.0).unwrap_or(0.0..1.0);
         let norm = |v: f64| (v - range.start) / (range.end - range.start);
         let mut rects = Vec::new();
         for (iy, row) in h.cells.iter().enumerate() {
@@ -309,13 +313,13 @@ impl Figure for HeatFigure<'_> {
                 )))
                 .m()?;
         }
-        style::colour_bar(&bar, k, range, &h.value.label)?;
+        render::colour_bar(&bar, k, range, &h.value.label)?;
         root.present().m()
     }
 }
 
 pub fn render(h: &Heat) -> Result<Rendered> {
-    style::render(&HeatFigure(h), "heatmap", vec![(String::new(), table(h))])
+    render::render(&HeatFigure(h), "heatmap", vec![(String::new(), table(h))])
 }
 
 pub fn figures(a: &HeatmapOptions) -> Result<Vec<Rendered>> {

@@ -12,9 +12,10 @@
 //!
 //! Values in report units: steps in cm, speeds in cm/min, lengths in cm, times in min.
 
-use super::style::{
-    self, Dash, Figure, INK, Look, Marker, OrMsg, Rendered, Scale, Table, palette, viridis,
-};
+use super::output::Table;
+use super::render;
+use super::render::{Figure, OrMsg, Rendered};
+use super::theme::{Dash, INK, Look, Marker, Scale, palette, viridis};
 use crate::optimize::{Goal, OptimizeResult, Variable};
 use anyhow::{Result, bail};
 use plotters::coord::Shift;
@@ -118,9 +119,9 @@ impl OptimizeFigure {
             legend.push(Look::markers("locked run", LOCKED, Marker::Cross));
         }
         legend.push(Look::markers(self.optimum_label(), MARK, Marker::Circle));
-        let area = style::frame(root, k, &self.title, &self.subtitle, &legend)?;
-        let x = style::span(self.points.iter().map(|p| p.x[j]), 0.03).unwrap_or(0.0..1.0);
-        let y = style::span(
+        let area = render::frame(root, k, &self.title, &self.subtitle, &legend)?;
+        let x = render::span(self.points.iter().map(|p| p.x[j]), 0.03).unwrap_or(0.0..1.0);
+        let y = render::span(
             self.points
                 .iter()
                 .map(|p| p.value)
@@ -128,11 +129,11 @@ impl OptimizeFigure {
             0.05,
         )
         .unwrap_or(0.0..1.0);
-        let mut chart = style::chart(&area, k, x, y, &self.x_labels[0], &self.y_label)?;
+        let mut chart = render::chart(&area, k, x, y, &self.x_labels[0], &self.y_label)?;
         if self.line {
             let mut pts: Vec<(f64, f64)> = self.points.iter().map(|p| (p.x[j], p.value)).collect();
             pts.sort_by(|a, b| a.0.total_cmp(&b.0));
-            style::series(
+            render::series(
                 &mut chart,
                 k,
                 &Look::line("", palette(0), Dash::Solid).width(1.5),
@@ -146,7 +147,7 @@ impl OptimizeFigure {
                 .filter(|p| p.stage == *stage && !p.locked)
                 .map(|p| (p.x[j], p.value))
                 .collect();
-            style::series(
+            render::series(
                 &mut chart,
                 k,
                 &Look::markers("", palette(i), *m).marker_size(5.0),
@@ -159,7 +160,7 @@ impl OptimizeFigure {
             .filter(|p| p.locked)
             .map(|p| (p.x[j], p.value))
             .collect();
-        style::series(
+        render::series(
             &mut chart,
             k,
             &Look::markers("", LOCKED, Marker::Cross).marker_size(6.0),
@@ -195,13 +196,13 @@ impl OptimizeFigure {
             ));
         }
         legend.push(Look::markers(self.optimum_label(), MARK, Marker::Circle));
-        let area = style::frame(root, k, &self.title, &self.subtitle, &legend)?;
+        let area = render::frame(root, k, &self.title, &self.subtitle, &legend)?;
         let (w, _) = area.dim_in_pixel();
         let (main, bar) = area.split_horizontally(w as i32 - k.px(190.0));
-        let x = style::span(self.points.iter().map(|p| p.x[a]), 0.05).unwrap_or(0.0..1.0);
-        let y = style::span(self.points.iter().map(|p| p.x[b]), 0.05).unwrap_or(0.0..1.0);
-        let mut chart = style::chart(&main, k, x, y, &self.x_labels[0], &self.x_labels[1])?;
-        let range = style::span(self.points.iter().map(|p| p.value), 0.0).unwrap_or(0.0..1.0);
+        let x = render::span(self.points.iter().map(|p| p.x[a]), 0.05).unwrap_or(0.0..1.0);
+        let y = render::span(self.points.iter().map(|p| p.x[b]), 0.05).unwrap_or(0.0..1.0);
+        let mut chart = render::chart(&main, k, x, y, &self.x_labels[0], &self.x_labels[1])?;
+        let range = render::span(self.points.iter().map(|p| p.value), 0.0).unwrap_or(0.0..1.0);
         let norm = |v: f64| (v - range.start) / (range.end - range.start);
         // lowest first, so the best points are drawn on top
         let mut pts = self.points.clone();
@@ -214,7 +215,7 @@ impl OptimizeFigure {
                 .iter()
                 .find(|s| s.0 == p.stage)
                 .map_or(Marker::Circle, |s| s.2);
-            style::marker_at(&base, k, m, viridis(norm(p.value)), 7.0, (px - ox, py - oy))?;
+            render::marker_at(&base, k, m, viridis(norm(p.value)), 7.0, (px - ox, py - oy))?;
             if p.locked {
                 chart
                     .draw_series(std::iter::once(Circle::new(
@@ -232,7 +233,7 @@ impl OptimizeFigure {
                 MARK.stroke_width(k.upx(3.0)),
             )))
             .m()?;
-        style::colour_bar(&bar, k, range, &self.y_label)?;
+        render::colour_bar(&bar, k, range, &self.y_label)?;
         root.present().m()
     }
 }
@@ -264,8 +265,8 @@ fn table(r: &OptimizeResult, points: &[Point]) -> Table {
     let mut t = Table::new(header);
     for p in points {
         let mut row = vec![p.stage.to_string()];
-        row.extend(p.x.iter().map(|v| style::cell(Some(*v))));
-        row.push(style::cell(Some(p.value)));
+        row.extend(p.x.iter().map(|v| crate::format::cell(Some(*v))));
+        row.push(crate::format::cell(Some(p.value)));
         row.push(p.locked.to_string());
         t.push(row);
     }
@@ -348,7 +349,7 @@ pub fn figures(r: &OptimizeResult) -> Result<Vec<Rendered>> {
                 ""
             }
         );
-        return Ok(vec![style::render(
+        return Ok(vec![render::render(
             &fig(shown, title, d == 1),
             "optimize",
             vec![(String::new(), tab)],
@@ -356,7 +357,7 @@ pub fn figures(r: &OptimizeResult) -> Result<Vec<Rendered>> {
     }
     (0..d)
         .map(|j| {
-            style::render(
+            render::render(
                 &fig(
                     vec![j],
                     format!(

@@ -2,10 +2,12 @@
 //! swelling phase, one curve per grid point (the paper's fig. 5a), the grid points simulated in
 //! parallel.
 
-use super::style::{
-    self, Dash, Figure, Look, Marker, OrMsg, Rendered, Scale, Table, cell, palette,
-};
-use crate::compare::grid::{Axis, Point, build_points, parse_axis};
+use super::output::Table;
+use super::render::{Figure, OrMsg, Rendered};
+use super::theme::{Dash, Look, Marker, Scale, palette};
+use super::{render, theme};
+use crate::format::cell;
+use crate::grid::{Axis, Point, build_points, parse_axis};
 use crate::parallel::{map, with_jobs};
 use crate::scenario::ScenarioSource;
 use crate::schedule::Phase;
@@ -219,10 +221,10 @@ impl Figure for ProfilesFigure<'_> {
         let mut legend = looks.clone();
         legend.push(Look::markers(
             "swelling anchor point",
-            style::INK,
+            theme::INK,
             Marker::Diamond,
         ));
-        let area = style::frame(
+        let area = render::frame(
             root,
             k,
             "Strain along the particle at the end of the last swelling phase",
@@ -235,8 +237,8 @@ impl Figure for ProfilesFigure<'_> {
                 .map(move |&e| y(p, e, self.normalized))
                 .chain([0.0])
         });
-        let yr = style::span(values, 0.06).unwrap_or(0.0..1.0);
-        let mut chart = style::chart(
+        let yr = render::span(values, 0.06).unwrap_or(0.0..1.0);
+        let mut chart = render::chart(
             &area,
             k,
             0.0..1.0,
@@ -255,10 +257,10 @@ impl Figure for ProfilesFigure<'_> {
                 .zip(&p.eps)
                 .map(|(&x, &e)| (x, y(p, e, self.normalized)))
                 .collect();
-            style::series(&mut chart, k, look, &pts)?;
+            render::series(&mut chart, k, look, &pts)?;
             if let (Some(a), Some(e)) = (p.alpha_swell, p.eps_ap) {
                 let ap = Look::markers("", look.color, Marker::Diamond).marker_size(7.0);
-                style::series(
+                render::series(
                     &mut chart,
                     k,
                     &ap,
@@ -275,7 +277,7 @@ pub fn render(ps: &[Profile], normalized: bool, subtitle: String) -> Result<Rend
         (String::new(), table(ps, normalized)?),
         ("-anchor".to_string(), anchor_table(ps, normalized)),
     ];
-    style::render(
+    render::render(
         &ProfilesFigure {
             profiles: ps,
             normalized,

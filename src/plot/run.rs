@@ -1,19 +1,18 @@
 //! `gelcrawl plot run`: the trajectory (centre, front, back against time; the paper's fig. 3a)
 //! and the anchor points (alpha against time) of one run, simulated or read from a recording.
 
-use super::style::{
-    self, BAND_ALPHA, COLD_BAND, Dash, Figure, INK, Look, Marker, OrMsg, Rendered, Scale, Table,
-    cell, palette,
-};
+use super::output::Table;
+use super::render;
+use super::render::{Figure, OrMsg, Rendered};
+use super::theme::{BAND_ALPHA, COLD_BAND, Dash, INK, Look, Marker, Scale, palette};
+use crate::format::cell;
 use crate::observe::{AnchorPoint, Snapshot, least_squares_slope, phase_anchor};
 use crate::physics::Physics;
 use crate::quasistatic::{QuasiStatic, Swelling, closed_form};
 // reading a recording (`plot run --mcap`) needs the `record` feature
 #[cfg(feature = "record")]
 use crate::record::{
-    inspect::inspect_recording,
-    messages::RecordKind,
-    read::read_file_visiting,
+    inspect::inspect_recording, messages::RecordKind, read::read_file_visiting,
     schemas::TOPIC_STATE,
 };
 use crate::scenario::{self, FrictionLaw, Scenario};
@@ -389,7 +388,7 @@ impl Figure for Trajectory<'_> {
         let back = Look::line("back x₀", palette(0), Dash::Solid).width(2.0);
         let ends = Look::markers("centre at cycle ends", INK, Marker::Circle).marker_size(5.0);
         let cold = Look::patch("cold (swelling) phase", COLD_BAND).alpha(BAND_ALPHA);
-        let area = style::frame(
+        let area = render::frame(
             root,
             k,
             "Crawler trajectory",
@@ -402,14 +401,14 @@ impl Figure for Trajectory<'_> {
                 cold,
             ],
         )?;
-        let y = style::span(
+        let y = render::span(
             r.samples
                 .iter()
                 .flat_map(|s| [s.back_m * 100.0, s.front_m * 100.0]),
             0.04,
         )
         .unwrap_or(0.0..1.0);
-        let mut chart = style::chart(
+        let mut chart = render::chart(
             &area,
             k,
             time_range(r),
@@ -417,23 +416,23 @@ impl Figure for Trajectory<'_> {
             "time t [min]",
             "position along the channel [cm]",
         )?;
-        style::bands(&mut chart, &cold_bands(&r.samples), COLD_BAND)?;
+        render::bands(&mut chart, &cold_bands(&r.samples), COLD_BAND)?;
         let line = |f: fn(&Sample) -> f64| -> Vec<(f64, f64)> {
             r.samples
                 .iter()
                 .map(|s| (s.t_s / 60.0, f(s) * 100.0))
                 .collect()
         };
-        style::series(&mut chart, k, &front, &line(|s| s.front_m))?;
-        style::series(&mut chart, k, &back, &line(|s| s.back_m))?;
-        style::series(&mut chart, k, &centre, &line(|s| s.centre_m))?;
+        render::series(&mut chart, k, &front, &line(|s| s.front_m))?;
+        render::series(&mut chart, k, &back, &line(|s| s.back_m))?;
+        render::series(&mut chart, k, &centre, &line(|s| s.centre_m))?;
         let end_points: Vec<(f64, f64)> = r
             .samples
             .iter()
             .filter(|s| s.cycle_end.is_some())
             .map(|s| (s.t_s / 60.0, s.centre_m * 100.0))
             .collect();
-        style::series(&mut chart, k, &ends, &end_points)?;
+        render::series(&mut chart, k, &ends, &end_points)?;
         chart.plotting_area().present().m()
     }
 }
@@ -460,7 +459,7 @@ impl Figure for Anchor<'_> {
             legend.push(qs.clone());
         }
         legend.push(cold);
-        let area = style::frame(
+        let area = render::frame(
             root,
             k,
             "Anchor point α = 1 − 2 X_AP/L₀ (+1 at the back, −1 at the front)",
@@ -468,7 +467,7 @@ impl Figure for Anchor<'_> {
             &legend,
         )?;
         let x = time_range(r);
-        let mut chart = style::chart(
+        let mut chart = render::chart(
             &area,
             k,
             x.clone(),
@@ -476,7 +475,7 @@ impl Figure for Anchor<'_> {
             "time t [min]",
             "anchor point α",
         )?;
-        style::bands(&mut chart, &cold_bands(&r.samples), COLD_BAND)?;
+        render::bands(&mut chart, &cold_bands(&r.samples), COLD_BAND)?;
         for (look, f) in [
             (
                 &swell,
@@ -484,13 +483,13 @@ impl Figure for Anchor<'_> {
             ),
             (&deswell, |s: &Sample| s.alpha_deswell_ap),
         ] {
-            for run in style::runs(r.samples.iter().map(|s| (s.t_s / 60.0, f(s)))) {
-                style::series(&mut chart, k, look, &run)?;
+            for run in render::runs(r.samples.iter().map(|s| (s.t_s / 60.0, f(s)))) {
+                render::series(&mut chart, k, look, &run)?;
             }
         }
         for (look, a) in [(&cf, r.alpha_closed_form), (&qs, r.alpha_quasistatic)] {
             if let Some(a) = a {
-                style::series(&mut chart, k, look, &[(x.start, a), (x.end, a)])?;
+                render::series(&mut chart, k, look, &[(x.start, a), (x.end, a)])?;
             }
         }
         chart.plotting_area().present().m()
@@ -500,12 +499,12 @@ impl Figure for Anchor<'_> {
 /// Renders the two figures of a run.
 pub fn render(r: &RunSeries) -> Result<Vec<Rendered>> {
     Ok(vec![
-        style::render(
+        render::render(
             &Trajectory(r),
             "trajectory",
             vec![(String::new(), trajectory_table(r))],
         )?,
-        style::render(
+        render::render(
             &Anchor(r),
             "anchor-point",
             vec![(String::new(), anchor_table(r))],

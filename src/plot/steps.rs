@@ -9,12 +9,13 @@
 //! the three steps are equal) the grid point itself is reported: the true optimum may then lie
 //! outside the grid. No optimum is reported below 0.01 mm per cycle (the model does not crawl).
 
-use super::style::{
-    self, Dash, Figure, GREEN, INK, Look, MARKERS, Marker, OrMsg, Rendered, Scale, Table, cell,
-    palette,
-};
+use super::output::Table;
+use super::render;
+use super::render::{Figure, OrMsg, Rendered};
 use super::sweep::Sweep;
+use super::theme::{Dash, GREEN, INK, Look, MARKERS, Marker, Scale, palette};
 use crate::compare::{MEASURED, paper_reference_length_m};
+use crate::format::cell;
 use crate::quasistatic::StepModel;
 use crate::quasistatic::optimum::MIN_STEP_M;
 use anyhow::{Result, bail};
@@ -264,7 +265,7 @@ pub fn data(sweep: &Sweep) -> Result<StepsData> {
 
 fn cm(x: Option<f64>) -> String {
     // m to cm without overflow (a 1e308 m step is a 1e310 cm cell, not an empty one)
-    style::cell_scaled(x, 2)
+    crate::format::cell_scaled(x, 2)
 }
 
 /// steps.csv: one row per grid point with at least one step.
@@ -401,7 +402,7 @@ impl Figure for StepsFigure<'_> {
                 String::new()
             }
         );
-        let area = style::frame(
+        let area = render::frame(
             root,
             k,
             "Step per cycle against confinement (cf. Vernerey & Shen 2017, fig. 8b)",
@@ -413,7 +414,7 @@ impl Figure for StepsFigure<'_> {
             .iter()
             .flat_map(|g| g.points.iter().map(|p| p.confinement))
             .chain(d.measured.iter().flatten().map(|m| m.0));
-        let x = style::span(xs, 0.03).unwrap_or(0.0..1.0);
+        let x = render::span(xs, 0.03).unwrap_or(0.0..1.0);
         let ys = d
             .groups
             .iter()
@@ -426,8 +427,8 @@ impl Figure for StepsFigure<'_> {
             .chain(d.optima.iter().flatten().flatten().map(|o| o.step_m))
             .map(|v| v * 100.0)
             .chain([0.0]);
-        let y = style::span(ys, 0.05).unwrap_or(0.0..1.0);
-        let mut chart = style::chart(
+        let y = render::span(ys, 0.05).unwrap_or(0.0..1.0);
+        let mut chart = render::chart(
             &area,
             k,
             x,
@@ -442,29 +443,29 @@ impl Figure for StepsFigure<'_> {
                     look = look.with_marker(Marker::Circle).marker_size(4.5);
                 }
                 // a missing value breaks the line: never drawn as zero, nor bridged
-                for run in style::runs(
+                for run in render::runs(
                     g.points
                         .iter()
                         .map(|p| (p.confinement, p.steps_m[m].map(|s| s * 100.0))),
                 ) {
-                    style::series(&mut chart, k, &look, &run)?;
+                    render::series(&mut chart, k, &look, &run)?;
                 }
             }
         }
         for (m, pts) in &optimum_curves {
-            style::series(&mut chart, k, &optimum_look(*m), pts)?;
+            render::series(&mut chart, k, &optimum_look(*m), pts)?;
         }
         for (i, m) in d.measured.iter().enumerate() {
             let look = Look::markers("", INK, MARKERS[i % MARKERS.len()]).marker_size(6.5);
             let pts: Vec<(f64, f64)> = m.iter().map(|&(c, s)| (c, s * 100.0)).collect();
-            style::series(&mut chart, k, &look, &pts)?;
+            render::series(&mut chart, k, &look, &pts)?;
         }
         chart.plotting_area().present().m()
     }
 }
 
 pub fn render(d: &StepsData) -> Result<Rendered> {
-    style::render(
+    render::render(
         &StepsFigure(d),
         "steps",
         vec![

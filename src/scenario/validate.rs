@@ -42,25 +42,12 @@ pub const MAX_FRICTION: f64 = 10.0;
 
 /// A number for messages: plain decimals for ordinary magnitudes, scientific otherwise.
 pub fn fmt_num(x: f64) -> String {
-    if x == 0.0 || !x.is_finite() || (1e-4..1e7).contains(&x.abs()) {
-        format!("{x}")
-    } else {
-        format!("{x:e}")
-    }
+    crate::format::message(x)
 }
 
 /// A derived number for messages, to about four significant digits.
 pub fn fmt_approx(x: f64) -> String {
-    if x == 0.0 || !x.is_finite() || !(1e-4..1e7).contains(&x.abs()) {
-        return fmt_num(x);
-    }
-    let decimals = (3 - x.abs().log10().floor() as i32).max(0) as usize;
-    let text = format!("{x:.decimals$}");
-    if text.contains('.') {
-        text.trim_end_matches('0').trim_end_matches('.').to_string()
-    } else {
-        text
-    }
+    crate::format::approx(x)
 }
 
 fn with_unit(x: f64, unit: &str) -> String {

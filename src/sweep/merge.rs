@@ -134,7 +134,7 @@ pub fn merge(out: &Path, shards: &[PathBuf]) -> Result<Merged> {
                     point,
                     format!(
                         "point {point} ({}): {}",
-                        crate::compare::grid::describe(&axes),
+                        crate::grid::describe(&axes),
                         row.result.message
                     ),
                 ));

@@ -13,7 +13,7 @@ pub mod shard;
 pub mod spec;
 pub mod table;
 
-use crate::compare::grid::{Point, describe};
+use crate::grid::{Point, describe};
 use anyhow::{Context, Result, bail};
 use row::{SweepRow, grid_id, header, scenario_hash};
 use serde::Serialize;

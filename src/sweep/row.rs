@@ -2,7 +2,7 @@
 //! `gelcrawl run --json`), the paper's closed form and the numerical quasi-static step, and the
 //! solver statistics. Numbers are SI, written so that they read back exactly.
 
-use crate::compare::grid::Point;
+use crate::grid::Point;
 use crate::physics::Physics;
 use crate::quasistatic::{QuasiStatic, Swelling, closed_form};
 use crate::scenario::to_resolved_toml;
@@ -86,15 +86,15 @@ pub fn grid_id(axis_keys: &[String], hashes: &[String]) -> String {
     fnv1a(&format!("{}\n{}", axis_keys.join("\n"), hashes.join("\n")))
 }
 
-/// Serde adapters that write a number as [`format_number`] does (shortest round-trip text,
+/// Serde adapters that write a number as [`crate::format::shortest`] does (shortest round-trip text,
 /// scientific outside [1e-4, 1e15)), so that the typed CSV reads the same as before; reading
 /// parses the text back to the same f64.
 mod number {
-    use crate::compare::grid::format_number;
+    use crate::format;
     use serde::{Deserialize, Deserializer, Serializer};
 
     pub fn serialize<S: Serializer>(x: &f64, s: S) -> Result<S::Ok, S::Error> {
-        s.serialize_str(&format_number(*x))
+        s.serialize_str(&format::shortest(*x))
     }
 
     pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
@@ -107,7 +107,7 @@ mod number {
 
         pub fn serialize<S: Serializer>(x: &Option<f64>, s: S) -> Result<S::Ok, S::Error> {
             match x {
-                Some(v) => s.serialize_str(&format_number(*v)),
+                Some(v) => s.serialize_str(&format::shortest(*v)),
                 None => s.serialize_none(),
             }
         }
@@ -406,7 +406,7 @@ mod tests {
         let text = String::from_utf8(w.into_inner().unwrap()).unwrap();
         let mut lines = text.lines();
         assert_eq!(lines.next().unwrap(), RESULT_COLUMNS.join(","));
-        // numbers as format_number writes them; absent values empty; the message quoted
+        // numbers as format::shortest writes them; absent values empty; the message quoted
         assert_eq!(
             lines.next().unwrap(),
             "failed,0.5,,0.2,1.6,0.04,,,,,,,,,,,,,,6.472817503279851e-5,0,true,,,,,,,,,,h,2,g,\

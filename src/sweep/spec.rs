@@ -24,7 +24,8 @@
 //! advance together instead (they must have the same number of values) and take the place of
 //! the first of them in the product.
 
-use crate::compare::grid::{Dimension, Point, Spacing, format_number, load_points, range_values};
+use crate::format;
+use crate::grid::{Dimension, Point, Spacing, load_points, range_values};
 use crate::scenario::ScenarioSource;
 use anyhow::{Context, Result, bail};
 use serde::Deserialize;
@@ -74,7 +75,7 @@ pub struct Sweep {
 /// A TOML value as the text of a `--set` override (`0.25`, `2 min`, `true`).
 pub(crate) fn override_text(v: &toml::Value, what: &str) -> Result<String> {
     Ok(match v {
-        toml::Value::Float(x) => format_number(*x),
+        toml::Value::Float(x) => format::shortest(*x),
         toml::Value::Integer(i) => i.to_string(),
         toml::Value::String(s) => s.clone(),
         toml::Value::Boolean(b) => b.to_string(),
@@ -329,7 +330,7 @@ impl Sweep {
     /// and axes that repeat a key or combine keys excluding each other.
     pub fn points_within(&self, max_points: usize) -> Result<Vec<Point>> {
         let keys: Vec<&str> = self.axes.iter().map(|a| a.key.as_str()).collect();
-        crate::compare::grid::check_axis_keys(&keys)?;
+        crate::grid::check_axis_keys(&keys)?;
         let dims = self.dimensions()?;
         let sizes: Vec<(String, usize)> = dims
             .iter()
@@ -337,7 +338,7 @@ impl Sweep {
             .map(|(d, k)| (k, d.len()))
             .collect();
         crate::limits::check_grid_size(&sizes, max_points).map_err(anyhow::Error::msg)?;
-        let combos = crate::compare::grid::cartesian(&dims);
+        let combos = crate::grid::cartesian(&dims);
         load_points(&self.base, &self.overrides, combos)
     }
 }

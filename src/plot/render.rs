@@ -1,82 +1,19 @@
-//! What every figure shares: the embedded font, sizes and colours, the two backends (SVG and
-//! PNG from the same drawing code), the legend strip, the data CSV, and the atomic writes.
+//! Drawing: the two backends (SVG and PNG from the same drawing code), the frame with title
+//! and legend strip, charts with the house style, series, bands and the colour bar.
 
-use anyhow::{Context, Result, bail};
+use super::output::Table;
+use super::theme::{
+    BAND_ALPHA, Dash, GRID, HEIGHT, INK, Look, Marker, PNG_SCALE, Scale, WIDTH, register_fonts,
+    viridis,
+};
+use crate::format::tick_in;
+use anyhow::{Context, Result};
 use plotters::coord::Shift;
 use plotters::coord::types::RangedCoordf64;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 use std::ops::Range;
-use std::path::{Path, PathBuf};
-
-/// Figure size in SVG pixels (3:2; text sized like a 10 x 6.7 in figure with 9-12 pt
-/// labels); the PNG is rendered at [`PNG_SCALE`] times this.
-pub const WIDTH: u32 = 960;
-pub const HEIGHT: u32 = 640;
-/// 1800 x 1200 PNG: sharp at a column width in print and on screen.
-pub const PNG_SCALE: f64 = 1.875;
-
-/// The font family every text uses (DejaVu Sans, registered under this name).
-const FAMILY: &str = "sans-serif";
-
-/// Registers the embedded DejaVu Sans once: text layout needs no system font.
-fn register_fonts() {
-    static ONCE: std::sync::Once = std::sync::Once::new();
-    ONCE.call_once(|| {
-        // the embedded files are valid fonts; a failure would show as a drawing error
-        let _ = plotters::style::register_font(FAMILY, FontStyle::Normal, dejavu::sans::regular());
-        let _ = plotters::style::register_font(FAMILY, FontStyle::Bold, dejavu::sans::bold());
-    });
-}
-
-/// Okabe-Ito colour-blind-safe palette (green and black are kept for the optimum and the
-/// measurements).
-pub const PALETTE: [RGBColor; 6] = [
-    RGBColor(0, 114, 178),   // blue
-    RGBColor(213, 94, 0),    // vermillion
-    RGBColor(230, 159, 0),   // orange
-    RGBColor(204, 121, 167), // reddish purple
-    RGBColor(86, 180, 233),  // sky blue
-    RGBColor(110, 110, 110), // grey
-];
-pub const GREEN: RGBColor = RGBColor(0, 158, 115);
-pub const INK: RGBColor = RGBColor(0, 0, 0);
-pub const GRID: RGBColor = RGBColor(225, 225, 225);
-/// Background band of the cold (swelling) phases.
-pub const COLD_BAND: RGBColor = RGBColor(170, 200, 235);
-/// Opacity of the background bands (the grid shows through).
-pub const BAND_ALPHA: f64 = 0.4;
-/// Cells without a value in a heat map.
-pub const MISSING: RGBColor = RGBColor(215, 215, 215);
-
-pub fn palette(i: usize) -> RGBColor {
-    PALETTE[i % PALETTE.len()]
-}
-
-/// Sizes scaled to the backend (1 for SVG, [`PNG_SCALE`] for PNG).
-#[derive(Debug, Clone, Copy)]
-pub struct Scale(pub f64);
-
-impl Scale {
-    pub fn px(self, x: f64) -> i32 {
-        (x * self.0).round() as i32
-    }
-    pub fn upx(self, x: f64) -> u32 {
-        (x * self.0).round().max(1.0) as u32
-    }
-    pub fn font(self, size: f64) -> TextStyle<'static> {
-        (FAMILY, size * self.0).into_font().color(&INK)
-    }
-    pub fn bold(self, size: f64) -> TextStyle<'static> {
-        (FAMILY, size * self.0, FontStyle::Bold)
-            .into_font()
-            .color(&INK)
-    }
-    pub fn stroke(self, color: RGBColor, width: f64) -> ShapeStyle {
-        color.stroke_width(self.upx(width))
-    }
-}
 
 /// A drawing error (from either backend) as text.
 pub trait OrMsg<T> {
@@ -162,65 +99,6 @@ pub fn render_png(fig: &impl Figure) -> Result<Vec<u8>> {
     Ok(out)
 }
 
-/// A CSV table: a header (names with units) and rows of cells.
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct Table {
-    pub header: Vec<String>,
-    pub rows: Vec<Vec<String>>,
-}
-
-impl Table {
-    pub fn new<S: Into<String>>(header: impl IntoIterator<Item = S>) -> Table {
-        Table {
-            header: header.into_iter().map(Into::into).collect(),
-            rows: Vec::new(),
-        }
-    }
-    pub fn push(&mut self, row: Vec<String>) {
-        debug_assert_eq!(row.len(), self.header.len());
-        self.rows.push(row);
-    }
-    pub fn to_csv(&self) -> Result<Vec<u8>> {
-        let mut w = csv::Writer::from_writer(Vec::new());
-        w.write_record(&self.header)?;
-        for r in &self.rows {
-            w.write_record(r)?;
-        }
-        w.into_inner().map_err(|e| anyhow::anyhow!("CSV: {e}"))
-    }
-}
-
-/// A number cell: Rust's shortest round-trip form (in exponent form from 1e16 on, where the
-/// plain form would print up to 309 digits), empty when missing or not finite.
-pub fn cell(x: Option<f64>) -> String {
-    match x {
-        Some(v) if v.is_finite() && v.abs() >= 1e16 => format!("{v:e}"),
-        Some(v) if v.is_finite() => format!("{v}"),
-        _ => String::new(),
-    }
-}
-
-/// The cell of `x` times 10^`exp10` (a unit conversion, e.g. 2 for m to cm): [`cell`] of the
-/// product, or, when the product overflows f64 (a 1e308 m step is 1e310 cm), the shortest form
-/// of `x` with its exponent shifted, so that a finite value never becomes an empty cell.
-pub fn cell_scaled(x: Option<f64>, exp10: i32) -> String {
-    let Some(v) = x.filter(|v| v.is_finite()) else {
-        return String::new();
-    };
-    let scaled = v * 10f64.powi(exp10);
-    if scaled.is_finite() && (scaled == 0.0) == (v == 0.0) {
-        return cell(Some(scaled));
-    }
-    let text = format!("{v:e}");
-    match text.split_once('e') {
-        Some((mantissa, exp)) => match exp.parse::<i32>() {
-            Ok(e) => format!("{mantissa}e{}", e + exp10),
-            Err(_) => text,
-        },
-        None => text,
-    }
-}
-
 /// A rendered figure and its data, ready to be written.
 pub struct Rendered {
     pub stem: String,
@@ -239,203 +117,7 @@ pub fn render(fig: &impl Figure, stem: &str, tables: Vec<(String, Table)>) -> Re
     })
 }
 
-/// Whether the existing file at `path` (if any) is one gelcrawl wrote for this figure: an SVG
-/// or PNG of that kind, or a data CSV with the same header line. Anything else is never
-/// replaced (README "Output files").
-fn replaceable(path: &Path, new: &[u8]) -> Result<()> {
-    use std::io::Read;
-    let mut head = Vec::new();
-    // a device or FIFO is written through, never replaced (and a FIFO must not be opened here:
-    // that would wait for a writer)
-    if crate::atomic::is_stream(path) {
-        return Ok(());
-    }
-    match std::fs::File::open(path) {
-        Ok(f) => {
-            f.take(4096)
-                .read_to_end(&mut head)
-                .with_context(|| format!("cannot read the existing {}", path.display()))?;
-        }
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(()),
-        Err(e) => {
-            return Err(e).with_context(|| format!("cannot read the existing {}", path.display()));
-        }
-    }
-    let first_line = |b: &[u8]| b.split(|&c| c == b'\n').next().map(<[u8]>::to_vec);
-    let ours = match path.extension().and_then(|e| e.to_str()) {
-        Some("svg") => head.starts_with(b"<svg") || head.starts_with(b"<?xml"),
-        Some("png") => head.starts_with(b"\x89PNG\r\n\x1a\n"),
-        _ => head.is_empty() || first_line(&head) == first_line(new),
-    };
-    if !ours {
-        bail!(
-            "{} exists and is not this figure's file (gelcrawl replaces only a figure or plot \
-             data it wrote): refusing to overwrite it; move it away or choose another --output \
-             or --prefix",
-            path.display()
-        );
-    }
-    Ok(())
-}
-
-/// Writes every rendered figure (all of them are rendered before anything is written) into
-/// the output directory, creating it if needed; returns the paths written. No file written
-/// may be one of `inputs` (what the figures were read from), and an existing file is replaced
-/// only if it is this figure's ([`replaceable`]); all files are written before any is put in
-/// place, so a failure (e.g. a full disk) leaves every old file as it was.
-pub fn write_all(
-    dir: &Path,
-    prefix: &str,
-    figures: &[Rendered],
-    inputs: &[&Path],
-) -> Result<Vec<PathBuf>> {
-    std::fs::create_dir_all(dir)
-        .with_context(|| format!("cannot create the output directory {}", dir.display()))?;
-    // encode every CSV first: nothing is written unless everything is ready
-    let mut files: Vec<(PathBuf, std::borrow::Cow<[u8]>)> = Vec::new();
-    for f in figures {
-        let stem = format!("{prefix}{}", f.stem);
-        files.push((dir.join(format!("{stem}.svg")), f.svg.as_bytes().into()));
-        files.push((dir.join(format!("{stem}.png")), f.png.as_slice().into()));
-        for (suffix, t) in &f.tables {
-            files.push((dir.join(format!("{stem}{suffix}.csv")), t.to_csv()?.into()));
-        }
-    }
-    let outputs: Vec<(&str, &Path)> = files
-        .iter()
-        .map(|(p, _)| ("the plot file", p.as_path()))
-        .collect();
-    let ins: Vec<(&str, &Path)> = inputs.iter().map(|p| ("the input", *p)).collect();
-    crate::atomic::check_outputs(&outputs, &ins)?;
-    for (path, bytes) in &files {
-        replaceable(path, bytes)?;
-    }
-    let mut staged = crate::atomic::Staged::new();
-    for (path, bytes) in &files {
-        staged.add(path, bytes)?;
-    }
-    staged.commit()?;
-    Ok(files.into_iter().map(|(p, _)| p).collect())
-}
-
-/// How a series is stroked.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Dash {
-    Solid,
-    Dashed,
-    Dotted,
-}
-
-/// Marker shapes (filled).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Marker {
-    Circle,
-    Square,
-    Triangle,
-    Diamond,
-    Cross,
-}
-
-pub const MARKERS: [Marker; 5] = [
-    Marker::Circle,
-    Marker::Square,
-    Marker::Triangle,
-    Marker::Diamond,
-    Marker::Cross,
-];
-
-/// How one series looks; also its legend entry.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Look {
-    pub label: String,
-    pub color: RGBColor,
-    /// None: markers only.
-    pub dash: Option<Dash>,
-    pub width: f64,
-    pub marker: Option<Marker>,
-    pub marker_size: f64,
-    /// A filled box (a background band or a colour patch) instead of a line.
-    pub patch: bool,
-    /// Opacity of a patch.
-    pub alpha: f64,
-}
-
-impl Look {
-    pub fn line(label: impl Into<String>, color: RGBColor, dash: Dash) -> Look {
-        Look {
-            label: label.into(),
-            color,
-            dash: Some(dash),
-            width: 2.5,
-            marker: None,
-            marker_size: 5.0,
-            patch: false,
-            alpha: 1.0,
-        }
-    }
-    pub fn markers(label: impl Into<String>, color: RGBColor, marker: Marker) -> Look {
-        Look {
-            dash: None,
-            marker: Some(marker),
-            ..Look::line(label, color, Dash::Solid)
-        }
-    }
-    pub fn patch(label: impl Into<String>, color: RGBColor) -> Look {
-        Look {
-            patch: true,
-            ..Look::line(label, color, Dash::Solid)
-        }
-    }
-    pub fn alpha(mut self, a: f64) -> Look {
-        self.alpha = a;
-        self
-    }
-    pub fn with_marker(mut self, m: Marker) -> Look {
-        self.marker = Some(m);
-        self
-    }
-    pub fn width(mut self, w: f64) -> Look {
-        self.width = w;
-        self
-    }
-    pub fn marker_size(mut self, s: f64) -> Look {
-        self.marker_size = s;
-        self
-    }
-}
-
 pub type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
-
-/// A number for a tick label on an axis spanning `span`: as many decimals as the tick spacing
-/// needs, no trailing zeros, round-off next to zero shown as 0, no "-0".
-pub fn tick_in(v: f64, span: f64) -> String {
-    let span = if span.is_finite() && span > 0.0 {
-        span
-    } else {
-        v.abs().max(1.0)
-    };
-    if v.abs() < 1e-9 * span {
-        return "0".into();
-    }
-    let a = v.abs();
-    if !(1e-3..1e5).contains(&a) && span < 1e-2 || a >= 1e5 {
-        return format!("{v:.1e}");
-    }
-    // ticks are about span/10 apart: one more digit than that spacing's
-    let decimals = (-(span / 10.0).log10()).ceil().max(0.0) as usize + 1;
-    let t = format!("{v:.decimals$}");
-    let t = if t.contains('.') {
-        t.trim_end_matches('0').trim_end_matches('.').to_string()
-    } else {
-        t
-    };
-    if t == "-0" { "0".into() } else { t }
-}
-
-/// [`tick_in`] for a value on its own (the span taken from the value).
-pub fn tick(v: f64) -> String {
-    tick_in(v, v.abs())
-}
 
 /// [lo, hi] of the finite values, widened by `pad` of the span on each side (a single value
 /// gets a span of its own size, or 1).
@@ -796,32 +478,6 @@ pub fn bands<DB: DrawingBackend>(
     Ok(())
 }
 
-/// Viridis (matplotlib's perceptually uniform map), t in [0, 1].
-pub fn viridis(t: f64) -> RGBColor {
-    const STOPS: [(u8, u8, u8); 9] = [
-        (68, 1, 84),
-        (71, 44, 122),
-        (59, 81, 139),
-        (44, 113, 142),
-        (33, 144, 141),
-        (39, 173, 129),
-        (92, 200, 99),
-        (170, 220, 50),
-        (253, 231, 37),
-    ];
-    let t = if t.is_finite() {
-        t.clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    let s = t * (STOPS.len() - 1) as f64;
-    let i = (s.floor() as usize).min(STOPS.len() - 2);
-    let f = s - i as f64;
-    let mix = |a: u8, b: u8| (a as f64 + f * (b as f64 - a as f64)).round() as u8;
-    let (a, b) = (STOPS[i], STOPS[i + 1]);
-    RGBColor(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
-}
-
 /// The viridis colour bar of a colour map: the scale over `range` with the axis `label`, drawn
 /// into `bar`, the strip to the right of the map (heat maps, the optimiser's 2-D figure).
 pub fn colour_bar<DB: DrawingBackend>(
@@ -870,18 +526,6 @@ mod tests {
     use super::*;
 
     #[test]
-    fn ticks_read_cleanly() {
-        assert_eq!(tick_in(0.30000000000000004, 1.0), "0.3");
-        assert_eq!(tick_in(-1.4e-17, 0.35), "0");
-        assert_eq!(tick_in(-0.0, 1.0), "0");
-        assert_eq!(tick_in(0.15, 0.35), "0.15");
-        assert_eq!(tick_in(60.0, 64.0), "60");
-        assert_eq!(tick_in(-0.00001, 0.00005), "-1.0e-5");
-        assert_eq!(tick(12.0), "12");
-        assert_eq!(tick(0.125), "0.125");
-    }
-
-    #[test]
     fn missing_values_break_lines() {
         let r = runs([
             (0.0, Some(1.0)),
@@ -906,11 +550,5 @@ mod tests {
         assert_eq!(span([1.0, 3.0], 0.5), Some(0.0..4.0));
         assert_eq!(span([0.0], 0.1), Some(-1.0..1.0));
         assert_eq!(span([f64::NAN], 0.1), None);
-    }
-
-    #[test]
-    fn viridis_ends() {
-        assert_eq!(viridis(0.0), RGBColor(68, 1, 84));
-        assert_eq!(viridis(1.0), RGBColor(253, 231, 37));
     }
 }

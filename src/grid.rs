@@ -1,4 +1,5 @@
-//! Grid axes (`--axis KEY=VALUES`) and the scenario of every grid point.
+//! Grid axes (`--axis KEY=VALUES`, sweep dimensions, fit and optimize parameters) and the
+//! scenario of every grid point: what compare, sweep, fit, optimize and plot share.
 
 use crate::scenario::{Scenario, ScenarioSource};
 use anyhow::{Context, Result, bail};
@@ -56,16 +57,6 @@ pub fn number_and_unit(text: &str) -> Result<(f64, String)> {
     Ok((x, unit.trim().to_string()))
 }
 
-/// The shortest text that reads back as exactly `x`: positional between 1e-4 and 1e15
-/// (`0.25`, `120`), scientific outside (`1e-9`, `7.6e-10`).
-pub fn format_number(x: f64) -> String {
-    if x == 0.0 || (1e-4..1e15).contains(&x.abs()) || !x.is_finite() {
-        format!("{x}")
-    } else {
-        format!("{x:e}")
-    }
-}
-
 /// How the values of a range are spaced between its two ends.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -108,9 +99,9 @@ pub fn range_values(
         // round away the binary noise of the division so labels read 0.3, not 0.30000000000000004
         let x = format!("{:.12e}", x).parse::<f64>().unwrap_or(x);
         if unit_a.is_empty() {
-            format_number(x)
+            crate::format::shortest(x)
         } else {
-            format!("{} {unit_a}", format_number(x))
+            format!("{} {unit_a}", crate::format::shortest(x))
         }
     };
     Ok((0..count).map(value).collect())
@@ -325,11 +316,11 @@ mod tests {
             1e20,
             -2.5,
         ] {
-            let t = format_number(x);
+            let t = crate::format::shortest(x);
             assert_eq!(t.parse::<f64>().unwrap(), x, "{t}");
         }
-        assert_eq!(format_number(1e-9), "1e-9");
-        assert_eq!(format_number(0.003), "0.003");
+        assert_eq!(crate::format::shortest(1e-9), "1e-9");
+        assert_eq!(crate::format::shortest(0.003), "0.003");
     }
 
     #[test]
