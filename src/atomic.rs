@@ -287,11 +287,11 @@ pub fn resolve(path: &Path) -> Result<Target, FileError> {
     Err(refuse("too many levels of symbolic links".into()))
 }
 
-/// A file being written: a temporary file (renamed into place by [`Output::commit`]) or, for a
+/// A file being written: a temporary file (renamed into place by [`OutputFile::commit`]) or, for a
 /// device or FIFO, an anonymous temporary file copied to it on commit (the writer may seek, a
 /// FIFO cannot). Dropped without commit, nothing is left behind and the target is untouched.
 #[cfg(feature = "files")]
-pub struct Output {
+pub struct OutputFile {
     target: Target,
     requested: PathBuf,
     temp: Temp,
@@ -304,9 +304,9 @@ enum Temp {
 }
 
 #[cfg(feature = "files")]
-impl Output {
+impl OutputFile {
     /// Prepares to write `path` (see the module rules). The error names the path.
-    pub fn create(path: &Path) -> Result<Output, FileError> {
+    pub fn create(path: &Path) -> Result<OutputFile, FileError> {
         let target = resolve(path)?;
         let fail = |e: std::io::Error| {
             FileError::io(format!(
@@ -324,7 +324,7 @@ impl Output {
             }
             Target::Direct { .. } => Temp::Anonymous(tempfile::tempfile().map_err(fail)?),
         };
-        Ok(Output {
+        Ok(OutputFile {
             target,
             requested: path.to_path_buf(),
             temp,
@@ -348,7 +348,7 @@ impl Output {
         failure(&self.target, &self.requested, what, e)
     }
 
-    /// Syncs the data written through [`Output::file`]; for a regular file the data is then
+    /// Syncs the data written through [`OutputFile::file`]; for a regular file the data is then
     /// complete on disk and only the rename remains. Returns the number of bytes.
     fn finish_data(&mut self) -> Result<u64, FileError> {
         let f = self.file();
@@ -371,7 +371,7 @@ impl Output {
     }
 
     fn place(self) -> Result<(), FileError> {
-        let Output {
+        let OutputFile {
             target,
             requested,
             temp,
@@ -470,7 +470,7 @@ fn keep_metadata(f: &File, x: &ExistingFile) {
 /// Writes `contents` to `path` under the module rules. The error names the path.
 #[cfg(feature = "files")]
 pub fn write_file(path: &Path, contents: &[u8]) -> Result<(), FileError> {
-    let out = Output::create(path)?;
+    let out = OutputFile::create(path)?;
     out.file()
         .write_all(contents)
         .map_err(|e| out.fail("write", e))?;
@@ -526,7 +526,7 @@ pub fn write_file(path: &Path, contents: &[u8]) -> Result<(), FileError> {
 #[cfg(feature = "files")]
 #[derive(Default)]
 pub struct Staged {
-    outputs: Vec<Output>,
+    outputs: Vec<OutputFile>,
 }
 
 #[cfg(feature = "files")]
@@ -537,7 +537,7 @@ impl Staged {
 
     /// Writes `contents` for `path` (not yet in place).
     pub fn add(&mut self, path: &Path, contents: &[u8]) -> Result<(), FileError> {
-        let mut out = Output::create(path)?;
+        let mut out = OutputFile::create(path)?;
         out.file()
             .write_all(contents)
             .map_err(|e| out.fail("write", e))?;

@@ -421,7 +421,7 @@ fn shipped_sweep_files_load_every_point() {
         if !path.to_string_lossy().ends_with(".sweep.toml") {
             continue;
         }
-        let sweep = gelcrawl::sweep::spec::Sweep::from_file(&path)
+        let sweep = gelcrawl::sweep::spec::SweepSpec::from_file(&path)
             .unwrap_or_else(|e| panic!("{}: {e:#}", path.display()));
         let points = sweep
             .points()

@@ -16,7 +16,7 @@ use anyhow::{Context, Result, anyhow};
 use lm::{Differences, LmOptions, Residuals, Stop};
 use nalgebra::DMatrix;
 use serde::Serialize;
-pub use spec::{Calibration, Measured, Observation, Parameter, Quantity};
+pub use spec::{Calibration, Measured, Observable, Observation, Parameter};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 

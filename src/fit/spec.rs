@@ -116,7 +116,7 @@ pub struct Parameter {
 /// What a scalar observation measures.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
-pub enum Quantity {
+pub enum Observable {
     /// The steady step: least-squares slope of the centre over cycles 2..end \[m\].
     Step,
     /// The least-squares slope over all cycles, the paper's procedure \[m\].
@@ -125,34 +125,34 @@ pub enum Quantity {
     Speed,
 }
 
-impl Quantity {
-    pub fn parse(text: &str) -> Option<Quantity> {
+impl Observable {
+    pub fn parse(text: &str) -> Option<Observable> {
         Some(match text {
-            "step" => Quantity::Step,
-            "mean_step" => Quantity::MeanStep,
-            "speed" => Quantity::Speed,
+            "step" => Observable::Step,
+            "mean_step" => Observable::MeanStep,
+            "speed" => Observable::Speed,
             _ => return None,
         })
     }
     pub fn name(self) -> &'static str {
         match self {
-            Quantity::Step => "step",
-            Quantity::MeanStep => "mean_step",
-            Quantity::Speed => "speed",
+            Observable::Step => "step",
+            Observable::MeanStep => "mean_step",
+            Observable::Speed => "speed",
         }
     }
     pub fn dim(self) -> Dim {
         match self {
-            Quantity::Step | Quantity::MeanStep => Dim::Length,
-            Quantity::Speed => Dim::Velocity,
+            Observable::Step | Observable::MeanStep => Dim::Length,
+            Observable::Speed => Dim::Velocity,
         }
     }
     /// The value of this quantity of a run.
     pub fn of(self, run: &crate::simulate::RunResult) -> Option<f64> {
         match self {
-            Quantity::Step => run.mean_step_steady_m,
-            Quantity::MeanStep => run.mean_step_m,
-            Quantity::Speed => run.speed_m_per_s,
+            Observable::Step => run.mean_step_steady_m,
+            Observable::MeanStep => run.mean_step_m,
+            Observable::Speed => run.speed_m_per_s,
         }
     }
 }
@@ -161,7 +161,7 @@ impl Quantity {
 #[derive(Debug, Clone, PartialEq)]
 pub enum Measured {
     Scalar {
-        quantity: Quantity,
+        quantity: Observable,
         value: f64,
         sigma: f64,
     },
@@ -423,7 +423,7 @@ impl Calibration {
                 ),
                 (None, q, Some(v), Some(s)) => {
                     let qt = q.as_deref().unwrap_or("step");
-                    let quantity = Quantity::parse(qt).ok_or_else(|| {
+                    let quantity = Observable::parse(qt).ok_or_else(|| {
                         anyhow!(
                             "{what}: quantity = {qt:?} is not known: expected \"step\", \
                              \"mean_step\" or \"speed\""
@@ -433,7 +433,7 @@ impl Calibration {
                     let sigma = quantity_of(s, quantity.dim(), &format!("{what}.sigma"))?;
                     // L0 for a step, L0 per period for a speed (SIGMA_RANGE)
                     let (scale, unit, scale_name) = match quantity {
-                        Quantity::Speed => {
+                        Observable::Speed => {
                             let v = l0 / scenario.0.schedule.period();
                             (
                                 v,
@@ -441,7 +441,7 @@ impl Calibration {
                                 format!("L0 per period = {} m/s", format::approx(v)),
                             )
                         }
-                        Quantity::Step | Quantity::MeanStep => (
+                        Observable::Step | Observable::MeanStep => (
                             l0,
                             "m",
                             format!("the reference length L0 = {} m", format::approx(l0)),

@@ -4,7 +4,7 @@
 //! observed value with its ±σ bar and the fitted model's value. Each trajectory in its own
 //! chart: observed displacements with ±σ bars against time, the model through them.
 
-use super::output::Table;
+use super::output::CsvTable;
 use super::render;
 use super::render::{Figure, OrMsg, Rendered};
 use super::theme::{Dash, INK, Look, Marker, Scale, palette};
@@ -94,8 +94,8 @@ impl Figure for FitFigure {
     }
 }
 
-fn table(series: &[(String, Vec<[f64; 4]>)], x: &str, unit: &str) -> Table {
-    let mut t = Table::new([
+fn table(series: &[(String, Vec<[f64; 4]>)], x: &str, unit: &str) -> CsvTable {
+    let mut t = CsvTable::new([
         "series".to_string(),
         x.to_string(),
         format!("observed_{unit}"),

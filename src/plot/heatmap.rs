@@ -2,10 +2,10 @@
 //! centred on the grid values, edges half-way between neighbours), with a colour bar. Cells
 //! without a value (empty, failed point) are grey, never a colour of the scale.
 
-use super::output::Table;
+use super::output::CsvTable;
 use super::render;
 use super::render::{Figure, OrMsg, Rendered};
-use super::sweep::{Quantity, Sweep, quantity};
+use super::sweep::{ColumnDisplay, SweepCells, quantity};
 use super::theme::{Look, MISSING, Scale, viridis};
 use crate::format::cell;
 use anyhow::{Result, bail};
@@ -30,9 +30,9 @@ pub struct HeatmapOptions {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Heat {
     pub source: String,
-    pub x: Quantity,
-    pub y: Quantity,
-    pub value: Quantity,
+    pub x: ColumnDisplay,
+    pub y: ColumnDisplay,
+    pub value: ColumnDisplay,
     /// Distinct x and y values (displayed units), ascending.
     pub xs: Vec<f64>,
     pub ys: Vec<f64>,
@@ -50,7 +50,7 @@ fn index_of(values: &[f64], v: f64) -> usize {
         .expect("the value was collected")
 }
 
-pub fn heat(sweep: &Sweep, a: &HeatmapOptions) -> Result<Heat> {
+pub fn heat(sweep: &SweepCells, a: &HeatmapOptions) -> Result<Heat> {
     let (xc, yc, vc) = (
         sweep.numeric_column(&a.x, "--x")?,
         sweep.numeric_column(&a.y, "--y")?,
@@ -179,8 +179,8 @@ pub fn heat(sweep: &Sweep, a: &HeatmapOptions) -> Result<Heat> {
 }
 
 /// heatmap.csv: x, y and the value of every cell that has one.
-pub fn table(h: &Heat) -> Table {
-    let mut t = Table::new([
+pub fn table(h: &Heat) -> CsvTable {
+    let mut t = CsvTable::new([
         h.x.header.clone(),
         h.y.header.clone(),
         h.value.header.clone(),
@@ -323,7 +323,7 @@ pub fn render(h: &Heat) -> Result<Rendered> {
 }
 
 pub fn figures(a: &HeatmapOptions) -> Result<Vec<Rendered>> {
-    let sweep = Sweep::read(&a.file)?;
+    let sweep = SweepCells::read(&a.file)?;
     Ok(vec![render(&heat(&sweep, a)?)?])
 }
 

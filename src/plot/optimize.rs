@@ -12,7 +12,7 @@
 //!
 //! Values in report units: steps in cm, speeds in cm/min, lengths in cm, times in min.
 
-use super::output::Table;
+use super::output::CsvTable;
 use super::render;
 use super::render::{Figure, OrMsg, Rendered};
 use super::theme::{Dash, INK, Look, Marker, Scale, palette, viridis};
@@ -253,7 +253,7 @@ impl Figure for OptimizeFigure {
 }
 
 /// Every evaluation with a value, and the optimum's fall-off, as a table in report units.
-fn table(r: &OptimizeResult, points: &[Point]) -> Table {
+fn table(r: &OptimizeResult, points: &[Point]) -> CsvTable {
     let (_, _, column, _) = objective(r.goal);
     let mut header: Vec<String> = vec!["stage".into()];
     for v in &r.variables {
@@ -262,7 +262,7 @@ fn table(r: &OptimizeResult, points: &[Point]) -> Table {
     }
     header.push(column.into());
     header.push("locked".into());
-    let mut t = Table::new(header);
+    let mut t = CsvTable::new(header);
     for p in points {
         let mut row = vec![p.stage.to_string()];
         row.extend(p.x.iter().map(|v| crate::format::cell(Some(*v))));

@@ -7,14 +7,14 @@ use std::path::{Path, PathBuf};
 
 /// A CSV table: a header (names with units) and rows of cells.
 #[derive(Debug, Clone, Default, PartialEq)]
-pub struct Table {
+pub struct CsvTable {
     pub header: Vec<String>,
     pub rows: Vec<Vec<String>>,
 }
 
-impl Table {
-    pub fn new<S: Into<String>>(header: impl IntoIterator<Item = S>) -> Table {
-        Table {
+impl CsvTable {
+    pub fn new<S: Into<String>>(header: impl IntoIterator<Item = S>) -> CsvTable {
+        CsvTable {
             header: header.into_iter().map(Into::into).collect(),
             rows: Vec::new(),
         }

@@ -2,7 +2,7 @@
 //! swelling phase, one curve per grid point (the paper's fig. 5a), the grid points simulated in
 //! parallel.
 
-use super::output::Table;
+use super::output::CsvTable;
 use super::render::{Figure, OrMsg, Rendered};
 use super::theme::{Dash, Look, Marker, Scale, palette};
 use super::{render, theme};
@@ -142,7 +142,7 @@ fn y(p: &Profile, eps: f64, normalized: bool) -> f64 {
 }
 
 /// profiles.csv: X/L0 and one strain column per curve (all curves share the element grid).
-pub fn table(ps: &[Profile], normalized: bool) -> Result<Table> {
+pub fn table(ps: &[Profile], normalized: bool) -> Result<CsvTable> {
     let Some(first) = ps.first() else {
         bail!("no profile to plot");
     };
@@ -159,7 +159,7 @@ pub fn table(ps: &[Profile], normalized: bool) -> Result<Table> {
         );
     }
     let name = if normalized { "eps_over_eps_s" } else { "eps" };
-    let mut t = Table::new(
+    let mut t = CsvTable::new(
         std::iter::once("X_over_L0".to_string())
             .chain(ps.iter().map(|p| format!("{name} ({})", p.point))),
     );
@@ -172,8 +172,8 @@ pub fn table(ps: &[Profile], normalized: bool) -> Result<Table> {
 }
 
 /// profiles-anchor.csv: per curve the swelling anchor point and the strain there.
-pub fn anchor_table(ps: &[Profile], normalized: bool) -> Table {
-    let mut t = Table::new([
+pub fn anchor_table(ps: &[Profile], normalized: bool) -> CsvTable {
+    let mut t = CsvTable::new([
         "curve",
         "t_min",
         "alpha_swell",

@@ -1,7 +1,7 @@
 //! Drawing: the two backends (SVG and PNG from the same drawing code), the frame with title
 //! and legend strip, charts with the house style, series, bands and the colour bar.
 
-use super::output::Table;
+use super::output::CsvTable;
 use super::theme::{
     BAND_ALPHA, Dash, GRID, HEIGHT, INK, Look, Marker, PNG_SCALE, Scale, WIDTH, register_fonts,
     viridis,
@@ -105,10 +105,10 @@ pub struct Rendered {
     pub svg: String,
     pub png: Vec<u8>,
     /// CSV files beside the figure: (file name suffix after the stem, table); "" is `STEM.csv`.
-    pub tables: Vec<(String, Table)>,
+    pub tables: Vec<(String, CsvTable)>,
 }
 
-pub fn render(fig: &impl Figure, stem: &str, tables: Vec<(String, Table)>) -> Result<Rendered> {
+pub fn render(fig: &impl Figure, stem: &str, tables: Vec<(String, CsvTable)>) -> Result<Rendered> {
     Ok(Rendered {
         stem: stem.to_string(),
         svg: render_svg(fig)?,

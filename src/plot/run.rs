@@ -1,7 +1,7 @@
 //! `gelcrawl plot run`: the trajectory (centre, front, back against time; the paper's fig. 3a)
 //! and the anchor points (alpha against time) of one run, simulated or read from a recording.
 
-use super::output::Table;
+use super::output::CsvTable;
 use super::render;
 use super::render::{Figure, OrMsg, Rendered};
 use super::theme::{BAND_ALPHA, COLD_BAND, Dash, INK, Look, Marker, Scale, palette};
@@ -302,8 +302,8 @@ fn cm(x: f64) -> Option<f64> {
 }
 
 /// trajectory.csv: t \[min\], centre, front, back \[cm\], phase, the cycle ending there.
-pub fn trajectory_table(r: &RunSeries) -> Table {
-    let mut t = Table::new([
+pub fn trajectory_table(r: &RunSeries) -> CsvTable {
+    let mut t = CsvTable::new([
         "t_min",
         "centre_cm",
         "front_cm",
@@ -325,8 +325,8 @@ pub fn trajectory_table(r: &RunSeries) -> Table {
 }
 
 /// anchor-point.csv: t \[min\], phase, the swelling and shrinking anchor points, the predictions.
-pub fn anchor_table(r: &RunSeries) -> Table {
-    let mut t = Table::new([
+pub fn anchor_table(r: &RunSeries) -> CsvTable {
+    let mut t = CsvTable::new([
         "t_min",
         "phase",
         "alpha_swelling_ap",

@@ -9,10 +9,10 @@
 //! the three steps are equal) the grid point itself is reported: the true optimum may then lie
 //! outside the grid. No optimum is reported below 0.01 mm per cycle (the model does not crawl).
 
-use super::output::Table;
+use super::output::CsvTable;
 use super::render;
 use super::render::{Figure, OrMsg, Rendered};
-use super::sweep::Sweep;
+use super::sweep::SweepCells;
 use super::theme::{Dash, GREEN, INK, Look, MARKERS, Marker, Scale, palette};
 use crate::compare::{MEASURED, paper_reference_length_m};
 use crate::format::cell;
@@ -91,7 +91,7 @@ impl Method {
 
 /// The optimal confinement of one model at one s/w.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Optimum {
+pub struct ModelOptimum {
     pub confinement: f64,
     pub step_m: f64,
     pub method: Method,
@@ -101,7 +101,7 @@ pub struct Optimum {
 }
 
 /// The optimum of (c, step) points sorted by c (see the module docs).
-pub fn optimum(points: &[(f64, f64)]) -> Option<Optimum> {
+pub fn optimum(points: &[(f64, f64)]) -> Option<ModelOptimum> {
     let (i, &(c, s)) = points
         .iter()
         .enumerate()
@@ -109,7 +109,7 @@ pub fn optimum(points: &[(f64, f64)]) -> Option<Optimum> {
     if s < MIN_STEP_M {
         return None;
     }
-    let grid = |method| Optimum {
+    let grid = |method| ModelOptimum {
         confinement: c,
         step_m: s,
         method,
@@ -129,7 +129,7 @@ pub fn optimum(points: &[(f64, f64)]) -> Option<Optimum> {
         return Some(grid(Method::Grid));
     }
     let dx = -b / (2.0 * a);
-    Some(Optimum {
+    Some(ModelOptimum {
         confinement: x1 + dx,
         step_m: y1 + b * dx + a * dx * dx,
         method: Method::Parabolic,
@@ -139,7 +139,7 @@ pub fn optimum(points: &[(f64, f64)]) -> Option<Optimum> {
 }
 
 /// Groups the sweep's rows by s/w (in the order they first appear), each by confinement.
-pub fn groups(sweep: &Sweep) -> Result<Vec<Group>> {
+pub fn groups(sweep: &SweepCells) -> Result<Vec<Group>> {
     let c_col = sweep.column("confinement")?;
     let sw_col = sweep.column("s_over_w")?;
     let point_col = sweep.column("point")?;
@@ -236,13 +236,13 @@ pub struct StepsData {
     pub source: String,
     pub groups: Vec<Group>,
     /// Per group, per model (MODELS order).
-    pub optima: Vec<[Option<Optimum>; 3]>,
+    pub optima: Vec<[Option<ModelOptimum>; 3]>,
     pub measured: Vec<Vec<(f64, f64)>>,
     pub failed: usize,
     pub rows: usize,
 }
 
-pub fn data(sweep: &Sweep) -> Result<StepsData> {
+pub fn data(sweep: &SweepCells) -> Result<StepsData> {
     let groups = groups(sweep)?;
     let optima = groups
         .iter()
@@ -269,8 +269,8 @@ fn cm(x: Option<f64>) -> String {
 }
 
 /// steps.csv: one row per grid point with at least one step.
-pub fn table(d: &StepsData) -> Table {
-    let mut t = Table::new([
+pub fn table(d: &StepsData) -> CsvTable {
+    let mut t = CsvTable::new([
         "point",
         "s_over_w",
         "confinement",
@@ -298,8 +298,8 @@ pub fn table(d: &StepsData) -> Table {
 }
 
 /// steps-optimum.csv: the optimum of every model at every s/w.
-pub fn optimum_table(d: &StepsData) -> Table {
-    let mut t = Table::new([
+pub fn optimum_table(d: &StepsData) -> CsvTable {
+    let mut t = CsvTable::new([
         "model",
         "s_over_w",
         "confinement",
@@ -327,8 +327,8 @@ pub fn optimum_table(d: &StepsData) -> Table {
 }
 
 /// steps-measured.csv: the paper's measurements shown.
-pub fn measured_table(d: &StepsData) -> Table {
-    let mut t = Table::new(["s_over_w", "confinement", "step_cm"]);
+pub fn measured_table(d: &StepsData) -> CsvTable {
+    let mut t = CsvTable::new(["s_over_w", "confinement", "step_cm"]);
     for (g, m) in d.groups.iter().zip(&d.measured) {
         for &(c, s) in m {
             t.push(vec![cell(g.s_over_w), cell(Some(c)), cm(Some(s))]);
@@ -480,7 +480,7 @@ pub fn render(d: &StepsData) -> Result<Rendered> {
 /// steady_step_m, quasistatic_step_m, closed_form_step_m), of the rows matching every
 /// `COLUMN=VALUE` of `filters` (one slice of a sweep with a third axis; refused without).
 pub fn figures(file: &Path, filters: &[String]) -> Result<Vec<Rendered>> {
-    let mut sweep = Sweep::read(file)?;
+    let mut sweep = SweepCells::read(file)?;
     sweep.select(filters)?;
     Ok(vec![render(&data(&sweep)?)?])
 }

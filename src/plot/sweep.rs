@@ -23,23 +23,23 @@ pub const TEXT_COLUMNS: [&str; 4] = ["status", "scenario_hash", "grid_id", "mess
 
 /// A sweep CSV held as text cells, with its columns located by header name.
 #[derive(Debug, Clone)]
-pub struct Sweep {
+pub struct SweepCells {
     pub path: PathBuf,
     pub headers: Vec<String>,
     pub rows: Vec<Vec<String>>,
     status: Option<usize>,
 }
 
-impl Sweep {
+impl SweepCells {
     /// Reads and checks the file: readable, a header, at least one row, rows as wide as the
     /// header.
-    pub fn read(path: &Path) -> Result<Sweep> {
+    pub fn read(path: &Path) -> Result<SweepCells> {
         let text = crate::limits::read_results(path)
             .with_context(|| format!("cannot read the sweep file {}", path.display()))?;
-        Sweep::parse(path, &text)
+        SweepCells::parse(path, &text)
     }
 
-    pub fn parse(path: &Path, data: &[u8]) -> Result<Sweep> {
+    pub fn parse(path: &Path, data: &[u8]) -> Result<SweepCells> {
         let name = path.display();
         let mut r = csv::ReaderBuilder::new()
             .has_headers(true)
@@ -63,7 +63,7 @@ impl Sweep {
             bail!("{name} has a header but no data rows");
         }
         let status = headers.iter().position(|h| h == "status");
-        Ok(Sweep {
+        Ok(SweepCells {
             path: path.to_path_buf(),
             headers,
             rows,
@@ -221,7 +221,7 @@ fn split_unit(text: &str) -> (&str, &str) {
 
 /// How a column is shown: a label with its unit and the factor from the file's values.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Quantity {
+pub struct ColumnDisplay {
     pub label: String,
     /// The CSV header of the plotted data: the column name with the unit shown.
     pub header: String,
@@ -229,7 +229,7 @@ pub struct Quantity {
 }
 
 /// The display of a column: SI results in cm and cm/min, override texts in their own unit.
-pub fn quantity(sweep: &Sweep, col: usize) -> Result<Quantity> {
+pub fn quantity(sweep: &SweepCells, col: usize) -> Result<ColumnDisplay> {
     let name = sweep.headers[col].as_str();
     let (label, unit, factor) = match name {
         "speed_m_per_s" => ("speed".to_string(), "cm/min".to_string(), 6000.0),
@@ -265,7 +265,7 @@ pub fn quantity(sweep: &Sweep, col: usize) -> Result<Quantity> {
     } else {
         format!("{name} [{unit}]")
     };
-    Ok(Quantity {
+    Ok(ColumnDisplay {
         label,
         header,
         factor,
@@ -276,8 +276,8 @@ pub fn quantity(sweep: &Sweep, col: usize) -> Result<Quantity> {
 mod tests {
     use super::*;
 
-    fn sweep(text: &str) -> Sweep {
-        Sweep::parse(Path::new("s.csv"), text.as_bytes()).unwrap()
+    fn sweep(text: &str) -> SweepCells {
+        SweepCells::parse(Path::new("s.csv"), text.as_bytes()).unwrap()
     }
 
     #[test]
@@ -309,11 +309,11 @@ mod tests {
         );
         let e = s.column("y").unwrap_err().to_string();
         assert!(e.contains("\"y\"") && e.contains("point, x"), "{e}");
-        let e = Sweep::parse(Path::new("e.csv"), b"")
+        let e = SweepCells::parse(Path::new("e.csv"), b"")
             .unwrap_err()
             .to_string();
         assert!(e.contains("e.csv is empty"), "{e}");
-        let e = Sweep::parse(Path::new("h.csv"), b"point,x\n")
+        let e = SweepCells::parse(Path::new("h.csv"), b"point,x\n")
             .unwrap_err()
             .to_string();
         assert!(e.contains("no data rows"), "{e}");

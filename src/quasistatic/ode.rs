@@ -35,7 +35,7 @@ impl Default for Tolerances {
 
 /// The accepted steps of an integration with the method's continuous extension on each.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Trajectory<const N: usize> {
+pub struct OdeSolution<const N: usize> {
     pub t: Vec<f64>,
     pub y: Vec<[f64; N]>,
     /// seg[k] interpolates between t[k] and t[k + 1].
@@ -64,7 +64,7 @@ impl<const N: usize> Segment<N> {
     }
 }
 
-impl<const N: usize> Trajectory<N> {
+impl<const N: usize> OdeSolution<N> {
     /// Last time reached.
     pub fn end(&self) -> f64 {
         *self
@@ -204,9 +204,9 @@ pub fn integrate<const N: usize>(
     t_end: f64,
     tol: &Tolerances,
     event: impl Fn(&[f64; N]) -> f64,
-) -> Result<Trajectory<N>, OdeError> {
+) -> Result<OdeSolution<N>, OdeError> {
     let span = t_end - t0;
-    let mut traj = Trajectory {
+    let mut traj = OdeSolution {
         t: vec![t0],
         y: vec![y0],
         seg: Vec::new(),

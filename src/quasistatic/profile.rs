@@ -31,7 +31,7 @@
 //! particle is friction-locked and its quasi-static step is zero.
 
 use super::Swelling;
-use super::ode::{self, OdeError, Tolerances, Trajectory};
+use super::ode::{self, OdeError, OdeSolution, Tolerances};
 use super::roots::brent_root;
 use crate::geometry::Confined;
 use serde::Serialize;
@@ -104,14 +104,14 @@ pub struct QuasiStatic {
     #[serde(skip)]
     geom: Confined,
     #[serde(skip)]
-    back: Option<Trajectory<2>>,
+    back: Option<OdeSolution<2>>,
     #[serde(skip)]
-    front: Option<Trajectory<2>>,
+    front: Option<OdeSolution<2>>,
 }
 
 /// One branch, integrated from a free end with friction coefficient `mu`: the state is
 /// (phi, Q) with Q(xi) = integral of the strain over [0, xi]. Stops where phi reaches phi0.
-pub fn branch(sw: &Swelling, mu: f64, xi_max: f64) -> Result<Trajectory<2>, OdeError> {
+pub fn branch(sw: &Swelling, mu: f64, xi_max: f64) -> Result<OdeSolution<2>, OdeError> {
     let (gel, mix, geom) = (sw.gel, sw.mix, *sw.geom());
     let radius = geom.channel_radius;
     let rhs = move |_: f64, y: &[f64; 2]| {
@@ -136,7 +136,7 @@ pub fn branch(sw: &Swelling, mu: f64, xi_max: f64) -> Result<Trajectory<2>, OdeE
 }
 
 /// Sliding length of a branch: where it reaches phi0 (strain 0), if within `xi_max`.
-fn sliding_length(tr: &Trajectory<2>) -> Option<f64> {
+fn sliding_length(tr: &OdeSolution<2>) -> Option<f64> {
     tr.event.then(|| tr.end())
 }
 
@@ -206,7 +206,7 @@ impl QuasiStatic {
         }
     }
 
-    fn branches(&self) -> (&Trajectory<2>, &Trajectory<2>) {
+    fn branches(&self) -> (&OdeSolution<2>, &OdeSolution<2>) {
         let b = self
             .back
             .as_ref()

@@ -423,7 +423,7 @@ pub fn record_run(
     }
     // a regular file (or a symlink's target) is written beside and renamed into place; a
     // device or FIFO is written through (crate::atomic)
-    let out = crate::atomic::Output::create(path).map_err(|e| {
+    let out = crate::atomic::OutputFile::create(path).map_err(|e| {
         let prefix = format!("cannot write {}: ", path.display());
         output_failure(
             path,

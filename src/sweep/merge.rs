@@ -2,7 +2,7 @@
 //! an unsharded run would have written, after checking that every grid point is present exactly
 //! once and that all shards come from the same grid.
 
-use super::table::{self, Table};
+use super::table::{self, SweepCsv};
 use anyhow::{Result, bail};
 use std::path::{Path, PathBuf};
 
@@ -77,7 +77,7 @@ pub fn merge(out: &Path, shards: &[PathBuf]) -> Result<Merged> {
     let mut rows = Vec::new();
     let mut failed = Vec::new();
     for path in shards {
-        let Some(t): Option<Table> = table::read(path, false)? else {
+        let Some(t): Option<SweepCsv> = table::read(path, false)? else {
             bail!("the shard {} does not exist", path.display());
         };
         match &header {

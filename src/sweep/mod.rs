@@ -18,7 +18,7 @@ use anyhow::{Context, Result, bail};
 use row::{SweepRow, grid_id, header, scenario_hash};
 use serde::Serialize;
 use shard::Shard;
-use spec::{Sweep, SweepAxis, default_name};
+use spec::{SweepAxis, SweepSpec, default_name};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -153,7 +153,7 @@ pub fn summary_path(csv: &Path) -> PathBuf {
 /// Refuses outputs that would destroy something: the CSV or its summary being the sweep file,
 /// its base scenario or each other, and an existing file at the summary's (derived) name that
 /// is not this sweep's summary (README "Output files").
-fn check_outputs(args: &SweepOptions, sweep: &Sweep, csv: &Path) -> Result<()> {
+fn check_outputs(args: &SweepOptions, sweep: &SweepSpec, csv: &Path) -> Result<()> {
     if crate::atomic::is_fifo(csv) {
         bail!(
             "the sweep CSV {} is a FIFO: a sweep CSV is read back to resume, so it must be a \
@@ -260,7 +260,7 @@ fn lock(csv: &Path) -> Result<Option<std::fs::File>> {
 /// Checks that the rows found in an existing CSV are results of this grid, and keeps them.
 fn resumable_rows(
     path: &Path,
-    table: table::Table,
+    table: table::SweepCsv,
     expected_header: &[String],
     points: &[Point],
     hashes: &[String],
@@ -369,7 +369,7 @@ fn summary_of(
 /// recorded (validated against the grid).
 #[derive(Debug)]
 pub struct Plan {
-    pub sweep: Sweep,
+    pub sweep: SweepSpec,
     pub points: Vec<Point>,
     pub hashes: Vec<String>,
     pub grid_id: String,
@@ -387,7 +387,7 @@ pub struct Plan {
 /// Reads and validates the sweep file, every grid point and any existing CSV; runs nothing
 /// and writes nothing.
 pub fn plan(args: &SweepOptions) -> Result<Plan> {
-    let sweep = Sweep::from_file_within(&args.file, args.max_points)?;
+    let sweep = SweepSpec::from_file_within(&args.file, args.max_points)?;
     let points = sweep.points_within(args.max_points)?;
     if points.is_empty() {
         bail!("{}: the grid has no points", args.file.display());

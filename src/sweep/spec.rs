@@ -64,7 +64,7 @@ pub struct SweepAxis {
 
 /// A parsed sweep: where the base scenario comes from, the overrides and the axes.
 #[derive(Debug, Clone)]
-pub struct Sweep {
+pub struct SweepSpec {
     pub name: String,
     /// The base scenario: a file, or the embedded default.
     pub base: ScenarioSource,
@@ -139,19 +139,19 @@ fn axis_values(a: &AxisFile, what: &str) -> Result<Vec<String>> {
     }
 }
 
-impl Sweep {
+impl SweepSpec {
     /// Parses a sweep file; `base` paths are relative to the file's directory.
-    pub fn from_file(path: &Path) -> Result<Sweep> {
-        Sweep::from_file_within(path, crate::limits::MAX_GRID_POINTS)
+    pub fn from_file(path: &Path) -> Result<SweepSpec> {
+        SweepSpec::from_file_within(path, crate::limits::MAX_GRID_POINTS)
     }
 
     /// [`Sweep::from_file`] refusing, before any value is made, a grid of more than
     /// `max_points` points.
-    pub fn from_file_within(path: &Path, max_points: usize) -> Result<Sweep> {
+    pub fn from_file_within(path: &Path, max_points: usize) -> Result<SweepSpec> {
         let text = crate::limits::read_input(path)
             .with_context(|| format!("cannot read sweep file {}", path.display()))?;
         let dir = path.parent().unwrap_or(Path::new("."));
-        Sweep::parse_within(
+        SweepSpec::parse_within(
             &text,
             &path.display().to_string(),
             &default_name(path),
@@ -161,8 +161,8 @@ impl Sweep {
     }
 
     /// Parses sweep text; `source` names it in errors, `name` is used when the file gives none.
-    pub fn parse(text: &str, source: &str, name: &str, dir: &Path) -> Result<Sweep> {
-        Sweep::parse_within(text, source, name, dir, crate::limits::MAX_GRID_POINTS)
+    pub fn parse(text: &str, source: &str, name: &str, dir: &Path) -> Result<SweepSpec> {
+        SweepSpec::parse_within(text, source, name, dir, crate::limits::MAX_GRID_POINTS)
     }
 
     /// [`Sweep::parse`] with the grid limit `max_points`.
@@ -172,7 +172,7 @@ impl Sweep {
         name: &str,
         dir: &Path,
         max_points: usize,
-    ) -> Result<Sweep> {
+    ) -> Result<SweepSpec> {
         let file: SweepFile =
             toml::from_str(text).with_context(|| format!("in sweep file {source}"))?;
         // the grid size from the declared counts, before any value is made (a zip group is one
@@ -246,7 +246,7 @@ impl Sweep {
                 w[0]
             );
         }
-        let sweep = Sweep {
+        let sweep = SweepSpec {
             name: file.name.unwrap_or_else(|| name.to_string()),
             base,
             overrides,
@@ -357,8 +357,8 @@ pub fn default_name(path: &Path) -> String {
 mod tests {
     use super::*;
 
-    fn parse(text: &str) -> Result<Sweep> {
-        Sweep::parse(text, "test.sweep.toml", "test", Path::new("."))
+    fn parse(text: &str) -> Result<SweepSpec> {
+        SweepSpec::parse(text, "test.sweep.toml", "test", Path::new("."))
     }
 
     #[test]

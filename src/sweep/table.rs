@@ -8,14 +8,14 @@ use std::path::Path;
 
 /// A sweep CSV: the header and the typed rows, in file order.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Table {
+pub struct SweepCsv {
     pub header: Vec<String>,
     pub rows: Vec<SweepRow>,
     /// An incomplete last line (the process was killed while writing it) was dropped.
     pub dropped_partial_row: bool,
 }
 
-impl Table {
+impl SweepCsv {
     /// The number of axis columns (between `point` and `status`).
     pub fn axes(&self) -> usize {
         self.header.len() - 1 - RESULT_COLUMNS.len()
@@ -27,7 +27,7 @@ impl Table {
 /// otherwise; but a file without one whole line is never a sweep CSV (gelcrawl writes the
 /// header line whole, by a rename, before any row), so it is refused, not taken for a row cut
 /// off by a kill.
-pub fn read(path: &Path, allow_partial: bool) -> Result<Option<Table>> {
+pub fn read(path: &Path, allow_partial: bool) -> Result<Option<SweepCsv>> {
     let bytes = match crate::limits::read_results(path) {
         Ok(b) => b,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
@@ -64,7 +64,7 @@ pub fn read(path: &Path, allow_partial: bool) -> Result<Option<Table>> {
             .map(str::to_string)
             .collect(),
         None if bytes.is_empty() => {
-            return Ok(Some(Table {
+            return Ok(Some(SweepCsv {
                 header: Vec::new(),
                 rows: Vec::new(),
                 dropped_partial_row,
@@ -118,7 +118,7 @@ pub fn read(path: &Path, allow_partial: bool) -> Result<Option<Table>> {
             result,
         });
     }
-    Ok(Some(Table {
+    Ok(Some(SweepCsv {
         header,
         rows,
         dropped_partial_row,
