@@ -586,12 +586,10 @@ impl Sampler {
             crawler: ctx.crawler,
             last_cycle,
         };
-        observer
-            .sample(&sample)
-            .map_err(|e| SimError::Observer {
-                t_min: ts / 60.0,
-                message: e.to_string(),
-            })
+        observer.sample(&sample).map_err(|e| SimError::Observer {
+            t_min: ts / 60.0,
+            message: e.to_string(),
+        })
     }
 
     /// Shows the last sample solved in the phase and cycle the schedule gives its instant.

@@ -8,6 +8,8 @@
 //! tolerance: with the default rtol = 1e-6 the weakly determined tau_swell is recovered only
 //! to 1.5e-4, so these tests integrate with rtol = 1e-9 (runs of a few milliseconds).
 
+// the CLI's maths (the libm crate), so in-process numbers equal the binary's (docs/model.md §11)
+use gelcrawl_portable_math as _;
 mod common;
 use common::zip_eq;
 
@@ -420,10 +422,7 @@ fn optimum_confinement_matches_the_fig8b_sweep() {
                 let (s, _) = gelcrawl::scenario::ScenarioSource::embedded()
                     .scenario(&[
                         "friction.s_over_w=0.5".into(),
-                        format!(
-                            "geometry.confinement={}",
-                            gelcrawl::compare::grid::format_number(c)
-                        ),
+                        format!("geometry.confinement={}", gelcrawl::format::shortest(c)),
                     ])
                     .unwrap();
                 let p = gelcrawl::periodic::solve(

@@ -1,6 +1,9 @@
 //! `gelcrawl sweep` and `gelcrawl merge` end to end: rows equal single runs, an interrupted sweep
 //! resumes to the same CSV, shards merge to the unsharded CSV, and bad merges are refused.
 
+// the CLI's maths (the libm crate), so in-process numbers equal the binary's (docs/model.md §11)
+use gelcrawl_portable_math as _;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::time::{Duration, Instant};
@@ -418,7 +421,7 @@ fn shipped_sweep_files_load_every_point() {
         if !path.to_string_lossy().ends_with(".sweep.toml") {
             continue;
         }
-        let sweep = gelcrawl::sweep::spec::Sweep::from_file(&path)
+        let sweep = gelcrawl::sweep::spec::SweepSpec::from_file(&path)
             .unwrap_or_else(|e| panic!("{}: {e:#}", path.display()));
         let points = sweep
             .points()
@@ -456,7 +459,7 @@ fn shipped_sweep_files_load_every_point() {
 /// `row::evaluate` is what `gelcrawl sweep` calls for every point, on the worker thread.
 #[test]
 fn a_sweep_point_resolves_its_physics_once() {
-    use gelcrawl::compare::grid::Point;
+    use gelcrawl::grid::Point;
     use gelcrawl::scenario::{DEFAULT_SCENARIO_TOML, load_scenario};
     for (sw, cycles) in [("0.5", "2"), ("0.3", "1")] {
         let overrides: Vec<String> = [

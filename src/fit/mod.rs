@@ -16,7 +16,7 @@ use crate::simulate::{self};
 use lm::{Differences, LmOptions, Residuals, Stop};
 use nalgebra::DMatrix;
 use serde::Serialize;
-pub use spec::{Calibration, Measured, Observation, Parameter, Quantity};
+pub use spec::{Calibration, Measured, Observable, Observation, Parameter};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
@@ -165,9 +165,9 @@ impl<'a> Problem<'a> {
                     crate::error::bail!(
                         "{}: the residual (model - value) / sigma = ({} - {}) / {} is not finite",
                         context(),
-                        crate::scenario::validate::fmt_num(model),
-                        crate::scenario::validate::fmt_num(*value),
-                        crate::scenario::validate::fmt_num(*sigma)
+                        crate::format::message(model),
+                        crate::format::message(*value),
+                        crate::format::message(*sigma)
                     );
                 }
                 Ok(vec![r])
@@ -228,7 +228,7 @@ pub fn describe(c: &Calibration, theta: &[f64]) -> String {
     c.parameters
         .iter()
         .zip(theta)
-        .map(|(p, x)| format!("{} = {}", p.key, crate::compare::grid::format_number(*x)))
+        .map(|(p, x)| format!("{} = {}", p.key, crate::format::shortest(*x)))
         .collect::<Vec<_>>()
         .join(", ")
 }
@@ -433,7 +433,7 @@ fn warnings(
             w.push(format!(
                 "{} ended at a bound ({}): its standard error assumes it is free",
                 c.parameters[j].key,
-                crate::compare::grid::format_number(r.theta[j])
+                crate::format::shortest(r.theta[j])
             ));
         }
     }

@@ -7,10 +7,10 @@
 //! state of docs/model.md §1): a video's positions minus the first frame's. Times strictly
 //! increase; every cell is present and finite; uncertainties are positive.
 
+use crate::error::{Context, Result, bail, input};
 use crate::scenario::Scenario;
 use crate::simulate::{self, RunResult, SimError, StepEvent};
 use crate::trajectory::Sampled;
-use crate::error::{Context, Result, bail, input};
 use std::path::Path;
 
 /// Which point of the particle a series follows.
@@ -60,11 +60,11 @@ impl Trajectory {
                         self.file,
                         j + 2,
                         s.point.name(),
-                        crate::scenario::validate::fmt_num(x * 100.0),
-                        crate::scenario::validate::fmt_num(lo * 100.0),
-                        crate::scenario::validate::fmt_num(hi * 100.0),
-                        crate::scenario::validate::fmt_num(super::spec::SIGMA_RANGE.0),
-                        crate::scenario::validate::fmt_num(super::spec::SIGMA_RANGE.1)
+                        crate::format::message(x * 100.0),
+                        crate::format::message(lo * 100.0),
+                        crate::format::message(hi * 100.0),
+                        crate::format::message(super::spec::SIGMA_RANGE.0),
+                        crate::format::message(super::spec::SIGMA_RANGE.1)
                     );
                 }
             }
@@ -182,8 +182,8 @@ impl Trajectory {
                 bail!(
                     "trajectory {file}: line {line}: t_min = {} does not come after the previous \
                      time {} (times must strictly increase)",
-                    crate::scenario::validate::fmt_num(t / 60.0),
-                    crate::scenario::validate::fmt_num(prev / 60.0)
+                    crate::format::message(t / 60.0),
+                    crate::format::message(prev / 60.0)
                 );
             }
             times.push(t);

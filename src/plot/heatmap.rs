@@ -2,9 +2,13 @@
 //! centred on the grid values, edges half-way between neighbours), with a colour bar. Cells
 //! without a value (empty, failed point) are grey, never a colour of the scale.
 
-use super::style::{self, Figure, Look, MISSING, OrMsg, Rendered, Scale, Table, cell, viridis};
-use super::sweep::{Quantity, Sweep, quantity};
+use super::output::CsvTable;
+use super::render;
+use super::render::{Figure, OrMsg, Rendered};
+use super::sweep::{ColumnDisplay, SweepCells, quantity};
+use super::theme::{Look, MISSING, Scale, viridis};
 use crate::error::{Result, bail};
+use crate::format::cell;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::PathBuf;
@@ -26,9 +30,9 @@ pub struct HeatmapOptions {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Heat {
     pub source: String,
-    pub x: Quantity,
-    pub y: Quantity,
-    pub value: Quantity,
+    pub x: ColumnDisplay,
+    pub y: ColumnDisplay,
+    pub value: ColumnDisplay,
     /// Distinct x and y values (displayed units), ascending.
     pub xs: Vec<f64>,
     pub ys: Vec<f64>,
@@ -46,7 +50,7 @@ fn index_of(values: &[f64], v: f64) -> usize {
         .expect("the value was collected")
 }
 
-pub fn heat(sweep: &Sweep, a: &HeatmapOptions) -> Result<Heat> {
+pub fn heat(sweep: &SweepCells, a: &HeatmapOptions) -> Result<Heat> {
     let (xc, yc, vc) = (
         sweep.numeric_column(&a.x, "--x")?,
         sweep.numeric_column(&a.y, "--y")?,
@@ -175,8 +179,8 @@ pub fn heat(sweep: &Sweep, a: &HeatmapOptions) -> Result<Heat> {
 }
 
 /// heatmap.csv: x, y and the value of every cell that has one.
-pub fn table(h: &Heat) -> Table {
-    let mut t = Table::new([
+pub fn table(h: &Heat) -> CsvTable {
+    let mut t = CsvTable::new([
         h.x.header.clone(),
         h.y.header.clone(),
         h.value.header.clone(),
@@ -246,7 +250,7 @@ impl Figure for HeatFigure<'_> {
         if !h.filters.is_empty() {
             subtitle.push_str(&format!(" where {}", h.filters.join(", ")));
         }
-        let area = style::frame(
+        let area = render::frame(
             root,
             k,
             &capitalised(&format!(
@@ -264,7 +268,7 @@ impl Figure for HeatFigure<'_> {
         // ticks at the grid values when they are few enough to read
         let ticks = |v: &'_ [f64]| -> Option<Vec<f64>> { (v.len() <= 16).then(|| v.to_vec()) };
         let (xt, yt) = (ticks(&h.xs), ticks(&h.ys));
-        let mut chart = style::chart_with_ticks(
+        let mut chart = render::chart_with_ticks(
             &main,
             k,
             (x, xt.as_deref()),
@@ -272,7 +276,7 @@ impl Figure for HeatFigure<'_> {
             (&h.x.label, &h.y.label),
         )?;
         let values: Vec<f64> = h.cells.iter().flatten().flatten().copied().collect();
-        let range = style::span(values.iter().copied(), 0.0).unwrap_or(0.0..1.0);
+        let range = render::span(values.iter().copied(), 0.0).unwrap_or(0.0..1.0);
         let norm = |v: f64| (v - range.start) / (range.end - range.start);
         let mut rects = Vec::new();
         for (iy, row) in h.cells.iter().enumerate() {
@@ -309,17 +313,17 @@ impl Figure for HeatFigure<'_> {
                 )))
                 .m()?;
         }
-        style::colour_bar(&bar, k, range, &h.value.label)?;
+        render::colour_bar(&bar, k, range, &h.value.label)?;
         root.present().m()
     }
 }
 
 pub fn render(h: &Heat) -> Result<Rendered> {
-    style::render(&HeatFigure(h), "heatmap", vec![(String::new(), table(h))])
+    render::render(&HeatFigure(h), "heatmap", vec![(String::new(), table(h))])
 }
 
 pub fn figures(a: &HeatmapOptions) -> Result<Vec<Rendered>> {
-    let sweep = Sweep::read(&a.file)?;
+    let sweep = SweepCells::read(&a.file)?;
     Ok(vec![render(&heat(&sweep, a)?)?])
 }
 

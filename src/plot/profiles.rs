@@ -2,11 +2,13 @@
 //! swelling phase, one curve per grid point (the paper's fig. 5a), the grid points simulated in
 //! parallel.
 
-use super::style::{
-    self, Dash, Figure, Look, Marker, OrMsg, Rendered, Scale, Table, cell, palette,
-};
-use crate::compare::grid::{Axis, Point, build_points, parse_axis};
+use super::output::CsvTable;
+use super::render::{Figure, OrMsg, Rendered};
+use super::theme::{Dash, Look, Marker, Scale, palette};
+use super::{render, theme};
 use crate::error::{Context, Result, bail};
+use crate::format::cell;
+use crate::grid::{Axis, Point, build_points, parse_axis};
 use crate::parallel::{map, with_jobs};
 use crate::scenario::ScenarioSource;
 use crate::schedule::Phase;
@@ -140,7 +142,7 @@ fn y(p: &Profile, eps: f64, normalized: bool) -> f64 {
 }
 
 /// profiles.csv: X/L0 and one strain column per curve (all curves share the element grid).
-pub fn table(ps: &[Profile], normalized: bool) -> Result<Table> {
+pub fn table(ps: &[Profile], normalized: bool) -> Result<CsvTable> {
     let Some(first) = ps.first() else {
         bail!("no profile to plot");
     };
@@ -157,7 +159,7 @@ pub fn table(ps: &[Profile], normalized: bool) -> Result<Table> {
         );
     }
     let name = if normalized { "eps_over_eps_s" } else { "eps" };
-    let mut t = Table::new(
+    let mut t = CsvTable::new(
         std::iter::once("X_over_L0".to_string())
             .chain(ps.iter().map(|p| format!("{name} ({})", p.point))),
     );
@@ -170,8 +172,8 @@ pub fn table(ps: &[Profile], normalized: bool) -> Result<Table> {
 }
 
 /// profiles-anchor.csv: per curve the swelling anchor point and the strain there.
-pub fn anchor_table(ps: &[Profile], normalized: bool) -> Table {
-    let mut t = Table::new([
+pub fn anchor_table(ps: &[Profile], normalized: bool) -> CsvTable {
+    let mut t = CsvTable::new([
         "curve",
         "t_min",
         "alpha_swell",
@@ -219,10 +221,10 @@ impl Figure for ProfilesFigure<'_> {
         let mut legend = looks.clone();
         legend.push(Look::markers(
             "swelling anchor point",
-            style::INK,
+            theme::INK,
             Marker::Diamond,
         ));
-        let area = style::frame(
+        let area = render::frame(
             root,
             k,
             "Strain along the particle at the end of the last swelling phase",
@@ -235,8 +237,8 @@ impl Figure for ProfilesFigure<'_> {
                 .map(move |&e| y(p, e, self.normalized))
                 .chain([0.0])
         });
-        let yr = style::span(values, 0.06).unwrap_or(0.0..1.0);
-        let mut chart = style::chart(
+        let yr = render::span(values, 0.06).unwrap_or(0.0..1.0);
+        let mut chart = render::chart(
             &area,
             k,
             0.0..1.0,
@@ -255,10 +257,10 @@ impl Figure for ProfilesFigure<'_> {
                 .zip(&p.eps)
                 .map(|(&x, &e)| (x, y(p, e, self.normalized)))
                 .collect();
-            style::series(&mut chart, k, look, &pts)?;
+            render::series(&mut chart, k, look, &pts)?;
             if let (Some(a), Some(e)) = (p.alpha_swell, p.eps_ap) {
                 let ap = Look::markers("", look.color, Marker::Diamond).marker_size(7.0);
-                style::series(
+                render::series(
                     &mut chart,
                     k,
                     &ap,
@@ -275,7 +277,7 @@ pub fn render(ps: &[Profile], normalized: bool, subtitle: String) -> Result<Rend
         (String::new(), table(ps, normalized)?),
         ("-anchor".to_string(), anchor_table(ps, normalized)),
     ];
-    style::render(
+    render::render(
         &ProfilesFigure {
             profiles: ps,
             normalized,

@@ -1,25 +1,27 @@
 //! `gelcrawl plot run`: the trajectory (centre, front, back against time; the paper's fig. 3a)
 //! and the anchor points (alpha against time) of one run, simulated or read from a recording.
 
-use super::style::{
-    self, BAND_ALPHA, COLD_BAND, Dash, Figure, INK, Look, Marker, OrMsg, Rendered, Scale, Table,
-    cell, palette,
-};
+use super::output::CsvTable;
+use super::render;
+use super::render::{Figure, OrMsg, Rendered};
+use super::theme::{BAND_ALPHA, COLD_BAND, Dash, INK, Look, Marker, Scale, palette};
+use crate::format::cell;
 use crate::observe::{AnchorPoint, least_squares_slope, phase_anchor};
 use crate::physics::Physics;
 use crate::quasistatic::{QuasiStatic, Swelling, closed_form};
-use crate::record::inspect::inspect_recording;
-use crate::record::messages::{RecordKind, phase_name};
-use crate::record::read::read_file_visiting;
-use crate::record::schemas::TOPIC_STATE;
+// reading a recording (`plot run --mcap`) needs the `record` feature
+use crate::error::{Result, bail};
+#[cfg(feature = "record")]
+use crate::record::{
+    inspect::inspect_recording, messages::RecordKind, read::read_file_visiting,
+    schemas::TOPIC_STATE,
+};
 use crate::scenario::{self, FrictionLaw, Scenario};
 use crate::schedule::Phase;
 use crate::simulate::{self, RunResult, StepEvent, StepObserver};
 use crate::trajectory::{SampleSink, Trajectory as Samples};
-use crate::error::{Result, bail};
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 /// What `plot run` draws: a recording, or the scenario file (None: the embedded default) with
@@ -231,10 +233,11 @@ pub fn simulate(s: &Scenario) -> Result<(RunSeries, RunResult)> {
 }
 
 /// Reads the trajectory of a recording written by `gelcrawl run -o`.
+#[cfg(feature = "record")]
 pub fn from_mcap(path: &Path) -> Result<RunSeries> {
     // the velocities of the sample at each instant locate the phase's anchor point: only they
     // are kept of each profile, as the file streams by (not the profiles themselves)
-    let mut profiles: HashMap<u64, (f64, Vec<f64>)> = HashMap::new();
+    let mut profiles: std::collections::HashMap<u64, (f64, Vec<f64>)> = Default::default();
     let rec = read_file_visiting(path, &mut |p| {
         let m = p.message;
         if let [a, b, ..] = m.X_m.as_slice() {
@@ -302,8 +305,8 @@ fn cm(x: f64) -> Option<f64> {
 }
 
 /// trajectory.csv: t \[min\], centre, front, back \[cm\], phase, the cycle ending there.
-pub fn trajectory_table(r: &RunSeries) -> Table {
-    let mut t = Table::new([
+pub fn trajectory_table(r: &RunSeries) -> CsvTable {
+    let mut t = CsvTable::new([
         "t_min",
         "centre_cm",
         "front_cm",
@@ -317,7 +320,7 @@ pub fn trajectory_table(r: &RunSeries) -> Table {
             cell(cm(s.centre_m)),
             cell(cm(s.front_m)),
             cell(cm(s.back_m)),
-            phase_name(s.phase).to_string(),
+            s.phase.key().to_string(),
             s.cycle_end.map(|c| c.to_string()).unwrap_or_default(),
         ]);
     }
@@ -325,8 +328,8 @@ pub fn trajectory_table(r: &RunSeries) -> Table {
 }
 
 /// anchor-point.csv: t \[min\], phase, the swelling and shrinking anchor points, the predictions.
-pub fn anchor_table(r: &RunSeries) -> Table {
-    let mut t = Table::new([
+pub fn anchor_table(r: &RunSeries) -> CsvTable {
+    let mut t = CsvTable::new([
         "t_min",
         "phase",
         "alpha_swelling_ap",
@@ -337,7 +340,7 @@ pub fn anchor_table(r: &RunSeries) -> Table {
     for s in &r.samples {
         t.push(vec![
             cell(Some(s.t_s / 60.0)),
-            phase_name(s.phase).to_string(),
+            s.phase.key().to_string(),
             cell(s.alpha_swell_ap),
             cell(s.alpha_deswell_ap),
             cell(r.alpha_closed_form),
@@ -388,7 +391,7 @@ impl Figure for Trajectory<'_> {
         let back = Look::line("back x₀", palette(0), Dash::Solid).width(2.0);
         let ends = Look::markers("centre at cycle ends", INK, Marker::Circle).marker_size(5.0);
         let cold = Look::patch("cold (swelling) phase", COLD_BAND).alpha(BAND_ALPHA);
-        let area = style::frame(
+        let area = render::frame(
             root,
             k,
             "Crawler trajectory",
@@ -401,14 +404,14 @@ impl Figure for Trajectory<'_> {
                 cold,
             ],
         )?;
-        let y = style::span(
+        let y = render::span(
             r.samples
                 .iter()
                 .flat_map(|s| [s.back_m * 100.0, s.front_m * 100.0]),
             0.04,
         )
         .unwrap_or(0.0..1.0);
-        let mut chart = style::chart(
+        let mut chart = render::chart(
             &area,
             k,
             time_range(r),
@@ -416,23 +419,23 @@ impl Figure for Trajectory<'_> {
             "time t [min]",
             "position along the channel [cm]",
         )?;
-        style::bands(&mut chart, &cold_bands(&r.samples), COLD_BAND)?;
+        render::bands(&mut chart, &cold_bands(&r.samples), COLD_BAND)?;
         let line = |f: fn(&Sample) -> f64| -> Vec<(f64, f64)> {
             r.samples
                 .iter()
                 .map(|s| (s.t_s / 60.0, f(s) * 100.0))
                 .collect()
         };
-        style::series(&mut chart, k, &front, &line(|s| s.front_m))?;
-        style::series(&mut chart, k, &back, &line(|s| s.back_m))?;
-        style::series(&mut chart, k, &centre, &line(|s| s.centre_m))?;
+        render::series(&mut chart, k, &front, &line(|s| s.front_m))?;
+        render::series(&mut chart, k, &back, &line(|s| s.back_m))?;
+        render::series(&mut chart, k, &centre, &line(|s| s.centre_m))?;
         let end_points: Vec<(f64, f64)> = r
             .samples
             .iter()
             .filter(|s| s.cycle_end.is_some())
             .map(|s| (s.t_s / 60.0, s.centre_m * 100.0))
             .collect();
-        style::series(&mut chart, k, &ends, &end_points)?;
+        render::series(&mut chart, k, &ends, &end_points)?;
         chart.plotting_area().present().m()
     }
 }
@@ -459,7 +462,7 @@ impl Figure for Anchor<'_> {
             legend.push(qs.clone());
         }
         legend.push(cold);
-        let area = style::frame(
+        let area = render::frame(
             root,
             k,
             "Anchor point α = 1 − 2 X_AP/L₀ (+1 at the back, −1 at the front)",
@@ -467,7 +470,7 @@ impl Figure for Anchor<'_> {
             &legend,
         )?;
         let x = time_range(r);
-        let mut chart = style::chart(
+        let mut chart = render::chart(
             &area,
             k,
             x.clone(),
@@ -475,7 +478,7 @@ impl Figure for Anchor<'_> {
             "time t [min]",
             "anchor point α",
         )?;
-        style::bands(&mut chart, &cold_bands(&r.samples), COLD_BAND)?;
+        render::bands(&mut chart, &cold_bands(&r.samples), COLD_BAND)?;
         for (look, f) in [
             (
                 &swell,
@@ -483,13 +486,13 @@ impl Figure for Anchor<'_> {
             ),
             (&deswell, |s: &Sample| s.alpha_deswell_ap),
         ] {
-            for run in style::runs(r.samples.iter().map(|s| (s.t_s / 60.0, f(s)))) {
-                style::series(&mut chart, k, look, &run)?;
+            for run in render::runs(r.samples.iter().map(|s| (s.t_s / 60.0, f(s)))) {
+                render::series(&mut chart, k, look, &run)?;
             }
         }
         for (look, a) in [(&cf, r.alpha_closed_form), (&qs, r.alpha_quasistatic)] {
             if let Some(a) = a {
-                style::series(&mut chart, k, look, &[(x.start, a), (x.end, a)])?;
+                render::series(&mut chart, k, look, &[(x.start, a), (x.end, a)])?;
             }
         }
         chart.plotting_area().present().m()
@@ -499,12 +502,12 @@ impl Figure for Anchor<'_> {
 /// Renders the two figures of a run.
 pub fn render(r: &RunSeries) -> Result<Vec<Rendered>> {
     Ok(vec![
-        style::render(
+        render::render(
             &Trajectory(r),
             "trajectory",
             vec![(String::new(), trajectory_table(r))],
         )?,
-        style::render(
+        render::render(
             &Anchor(r),
             "anchor-point",
             vec![(String::new(), anchor_table(r))],
@@ -514,7 +517,13 @@ pub fn render(r: &RunSeries) -> Result<Vec<Rendered>> {
 
 pub fn figures(a: &RunPlotOptions) -> Result<Vec<Rendered>> {
     let series = match &a.mcap {
+        #[cfg(feature = "record")]
         Some(path) => from_mcap(path)?,
+        #[cfg(not(feature = "record"))]
+        Some(path) => bail!(
+            "{}: reading a recording (plot run --mcap) needs gelcrawl's `record` feature",
+            path.display()
+        ),
         None => {
             let loaded = scenario::load(a.file.as_deref(), &a.overrides)?;
             simulate(&loaded.scenario)?.0

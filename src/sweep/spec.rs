@@ -24,8 +24,9 @@
 //! advance together instead (they must have the same number of values) and take the place of
 //! the first of them in the product.
 
-use crate::compare::grid::{Dimension, Point, Spacing, format_number, load_points, range_values};
 use crate::error::{Context, Result, bail};
+use crate::format;
+use crate::grid::{Dimension, Point, Spacing, load_points, range_values};
 use crate::scenario::ScenarioSource;
 use serde::Deserialize;
 use std::path::Path;
@@ -63,7 +64,7 @@ pub struct SweepAxis {
 
 /// A parsed sweep: where the base scenario comes from, the overrides and the axes.
 #[derive(Debug, Clone)]
-pub struct Sweep {
+pub struct SweepSpec {
     pub name: String,
     /// The base scenario: a file, or the embedded default.
     pub base: ScenarioSource,
@@ -74,7 +75,7 @@ pub struct Sweep {
 /// A TOML value as the text of a `--set` override (`0.25`, `2 min`, `true`).
 pub(crate) fn override_text(v: &toml::Value, what: &str) -> Result<String> {
     Ok(match v {
-        toml::Value::Float(x) => format_number(*x),
+        toml::Value::Float(x) => format::shortest(*x),
         toml::Value::Integer(i) => i.to_string(),
         toml::Value::String(s) => s.clone(),
         toml::Value::Boolean(b) => b.to_string(),
@@ -138,19 +139,19 @@ fn axis_values(a: &AxisFile, what: &str) -> Result<Vec<String>> {
     }
 }
 
-impl Sweep {
+impl SweepSpec {
     /// Parses a sweep file; `base` paths are relative to the file's directory.
-    pub fn from_file(path: &Path) -> Result<Sweep> {
-        Sweep::from_file_within(path, crate::limits::MAX_GRID_POINTS)
+    pub fn from_file(path: &Path) -> Result<SweepSpec> {
+        SweepSpec::from_file_within(path, crate::limits::MAX_GRID_POINTS)
     }
 
     /// [`Sweep::from_file`] refusing, before any value is made, a grid of more than
     /// `max_points` points.
-    pub fn from_file_within(path: &Path, max_points: usize) -> Result<Sweep> {
+    pub fn from_file_within(path: &Path, max_points: usize) -> Result<SweepSpec> {
         let text = crate::limits::read_input(path)
             .with_context(|| format!("cannot read sweep file {}", path.display()))?;
         let dir = path.parent().unwrap_or(Path::new("."));
-        Sweep::parse_within(
+        SweepSpec::parse_within(
             &text,
             &path.display().to_string(),
             &default_name(path),
@@ -160,8 +161,8 @@ impl Sweep {
     }
 
     /// Parses sweep text; `source` names it in errors, `name` is used when the file gives none.
-    pub fn parse(text: &str, source: &str, name: &str, dir: &Path) -> Result<Sweep> {
-        Sweep::parse_within(text, source, name, dir, crate::limits::MAX_GRID_POINTS)
+    pub fn parse(text: &str, source: &str, name: &str, dir: &Path) -> Result<SweepSpec> {
+        SweepSpec::parse_within(text, source, name, dir, crate::limits::MAX_GRID_POINTS)
     }
 
     /// [`Sweep::parse`] with the grid limit `max_points`.
@@ -171,7 +172,7 @@ impl Sweep {
         name: &str,
         dir: &Path,
         max_points: usize,
-    ) -> Result<Sweep> {
+    ) -> Result<SweepSpec> {
         let file: SweepFile =
             toml::from_str(text).with_context(|| format!("in sweep file {source}"))?;
         // the grid size from the declared counts, before any value is made (a zip group is one
@@ -245,7 +246,7 @@ impl Sweep {
                 w[0]
             );
         }
-        let sweep = Sweep {
+        let sweep = SweepSpec {
             name: file.name.unwrap_or_else(|| name.to_string()),
             base,
             overrides,
@@ -329,7 +330,7 @@ impl Sweep {
     /// and axes that repeat a key or combine keys excluding each other.
     pub fn points_within(&self, max_points: usize) -> Result<Vec<Point>> {
         let keys: Vec<&str> = self.axes.iter().map(|a| a.key.as_str()).collect();
-        crate::compare::grid::check_axis_keys(&keys)?;
+        crate::grid::check_axis_keys(&keys)?;
         let dims = self.dimensions()?;
         let sizes: Vec<(String, usize)> = dims
             .iter()
@@ -337,7 +338,7 @@ impl Sweep {
             .map(|(d, k)| (k, d.len()))
             .collect();
         crate::limits::check_grid_size(&sizes, max_points)?;
-        let combos = crate::compare::grid::cartesian(&dims);
+        let combos = crate::grid::cartesian(&dims);
         load_points(&self.base, &self.overrides, combos)
     }
 }
@@ -356,8 +357,8 @@ pub fn default_name(path: &Path) -> String {
 mod tests {
     use super::*;
 
-    fn parse(text: &str) -> Result<Sweep> {
-        Sweep::parse(text, "test.sweep.toml", "test", Path::new("."))
+    fn parse(text: &str) -> Result<SweepSpec> {
+        SweepSpec::parse(text, "test.sweep.toml", "test", Path::new("."))
     }
 
     #[test]
