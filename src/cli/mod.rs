@@ -65,7 +65,7 @@ enum Command {
     /// scenario or a grid of scenarios.
     Compare(compare::CompareArgs),
     /// Print a scenario file: the embedded default, or FILE fully resolved (every default filled in, SI units).
-    Scenario(ScenarioArgs),
+    Scenario(scenario::PrintArgs),
     /// Summarise an MCAP recording written by `gelcrawl run -o`: topics, counts, duration, the
     /// stored scenario and the per-cycle steps recomputed from the logged states.
     Inspect(inspect::InspectArgs),

@@ -1,19 +1,21 @@
 //! Scenarios: what a user describes (geometry, material, kinetics, friction, schedule,
 //! numerics, output), fully resolved to SI units.
 //!
-//! The types in this file are the resolved, validated form every other module works with. The
-//! TOML schema with units lives in [`file`](mod@file), range checks in [`validate`].
+//! The types in this file are the resolved, validated form every other module works with. Every
+//! key of a scenario file is declared once in [`schema`] (kind, unit, default, range, doc);
+//! [`file`](mod@file) reads TOML with units and overrides, [`validate`] checks the ranges.
 
+pub mod error;
 pub mod file;
+pub mod schema;
 pub mod source;
 pub mod validate;
 
 use serde::Serialize;
 
-pub use file::{
-    Replaced, ScenarioError, apply_overrides, load_scenario, load_scenario_file,
-    parse_scenario_str, to_resolved_toml,
-};
+pub use error::ScenarioError;
+pub use file::{Replaced, apply_overrides, load_scenario, load_scenario_file, parse_scenario_str};
+pub use schema::{Value, to_resolved_toml};
 pub use source::{Loaded, ScenarioSource, load};
 
 /// The paper's c = 0.67, s/w = 0.5 experiment, compiled into the binary.
@@ -208,6 +210,10 @@ pub struct Numerics {
     /// Time-step budget per cycle (the run's budget is `max_steps` × cycles,
     /// `simulate::step_budget`).
     pub max_steps: usize,
+    /// The velocity solve's and the step loop's knobs (`numerics.velocity_tol`, ...,
+    /// src/model/params.rs); not part of the serialised scenario.
+    #[serde(skip)]
+    pub parameters: crate::model::SolverParameters,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize)]

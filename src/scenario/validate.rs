@@ -5,70 +5,34 @@
 //! its value in SI units and the accepted range. Conditions that are legal but questionable (for
 //! example a channel narrower than the dry radius, c = 1 in the paper) are not errors here.
 
-use super::file::ScenarioError;
+use super::error::{ScenarioError, with_unit};
+pub use super::error::{fmt_approx, fmt_num};
+use super::schema::{self, KEYS};
+pub use super::schema::{
+    CYCLES_RANGE, ELEMENTS_RANGE, LUBRICATION_GAP_RANGE, LUBRICATION_VISCOSITY_RANGE, MAX_ATOL,
+    MAX_CONFINEMENT, MAX_FRICTION, MAX_STEPS_RANGE, TEMPERATURE_RANGE, check_count,
+};
 use super::{ChiLaw, Confinement, FrictionLaw, Scenario, Waveform};
 // plain-number formulas (these modules do not import the scenario types: no import cycle)
 use crate::friction::{ratchet_coefficients, ratchet_max_s_over_w};
 
-/// Accepted number of temperature cycles.
-pub const CYCLES_RANGE: (u64, u64) = (1, 10_000);
-/// Accepted number of elements N: up to what was measured to run (the default scenario at
-/// N = 25 000: 1570 steps, 24 s; at N = 100 000 the velocity Newton iteration fails at
-/// t = 13 min after about 30 s).
-pub const ELEMENTS_RANGE: (u64, u64) = (4, 25_000);
-/// Accepted step budget (the upper bound only guards against absurd values).
-pub const MAX_STEPS_RANGE: (u64, u64) = (1, 1_000_000_000_000);
-
-/// Accepted lubricating film viscosity eta_w [Pa s] (0 also, with the regularised stick law):
-/// from below any gas (air: 1.8e-5 Pa s) to a very viscous oil (1e3 Pa s, a thousand times
-/// glycerol). Beyond it the drag eta_w/h_lub v, not friction, sets the motion; at 1e300 Pa s the
-/// step is exactly 0 and the run reads "locked" for a reason that is not friction.
-pub const LUBRICATION_VISCOSITY_RANGE: (f64, f64) = (1e-6, 1e3);
-/// Accepted lubricating film thickness h_lub \[m\]: from a film a few molecules thick (1 nm,
-/// below which a continuum film is meaningless) to 1 mm, a third of the paper's channel radius.
-pub const LUBRICATION_GAP_RANGE: (f64, f64) = (1e-9, 1e-3);
-/// Largest accepted absolute tolerance on the stretches (numerics.atol): the stretches are of
-/// order 1, so an atol of 0.1 already allows errors of 10 % (as the largest rtol does); above
-/// it the error control is off.
-pub const MAX_ATOL: f64 = 0.1;
-
-/// Temperatures accepted anywhere (bath, LCST), in kelvin.
-pub const TEMPERATURE_RANGE: (f64, f64) = (250.0, 400.0);
-
-/// Largest accepted confinement c.
-pub const MAX_CONFINEMENT: f64 = 5.0;
-/// Largest accepted friction coefficient.
-pub const MAX_FRICTION: f64 = 10.0;
-
-/// A number for messages: plain decimals for ordinary magnitudes, scientific otherwise.
-pub fn fmt_num(x: f64) -> String {
-    if x == 0.0 || !x.is_finite() || (1e-4..1e7).contains(&x.abs()) {
-        format!("{x}")
-    } else {
-        format!("{x:e}")
+/// The declared range check of `section.name` ([`schema::Range::check`], with its message).
+fn declared(s: &Scenario, section: &str, name: &str) -> Result<(), ScenarioError> {
+    let Some(k) = schema::key(section, name) else {
+        return Ok(());
+    };
+    match (k.range, (k.get)(s)) {
+        (Some(r), Some(schema::Value::Number(x))) if !r.custom => r.check(&k.dotted(), x, k.unit),
+        _ => Ok(()),
     }
 }
 
-/// A derived number for messages, to about four significant digits.
-pub fn fmt_approx(x: f64) -> String {
-    if x == 0.0 || !x.is_finite() || !(1e-4..1e7).contains(&x.abs()) {
-        return fmt_num(x);
+/// The declared range checks of every key of `section` without a message of its own.
+fn declared_section(s: &Scenario, section: &str) -> Result<(), ScenarioError> {
+    for k in KEYS.iter().filter(|k| k.section == section) {
+        declared(s, section, k.name)?;
     }
-    let decimals = (3 - x.abs().log10().floor() as i32).max(0) as usize;
-    let text = format!("{x:.decimals$}");
-    if text.contains('.') {
-        text.trim_end_matches('0').trim_end_matches('.').to_string()
-    } else {
-        text
-    }
-}
-
-fn with_unit(x: f64, unit: &str) -> String {
-    if unit.is_empty() {
-        fmt_num(x)
-    } else {
-        format!("{} {unit}", fmt_num(x))
-    }
+    Ok(())
 }
 
 fn invalid(field: &str, x: f64, unit: &str, range: impl Into<String>) -> ScenarioError {
@@ -97,48 +61,6 @@ fn positive(field: &str, x: f64, unit: &str) -> Result<(), ScenarioError> {
     }
 }
 
-/// x >= 0 (and finite).
-fn non_negative(field: &str, x: f64, unit: &str) -> Result<(), ScenarioError> {
-    finite(field, x, unit)?;
-    if x >= 0.0 {
-        Ok(())
-    } else {
-        Err(invalid(field, x, unit, format!("must be >= 0{}", sp(unit))))
-    }
-}
-
-/// lo <= x <= hi.
-fn closed(field: &str, x: f64, unit: &str, lo: f64, hi: f64) -> Result<(), ScenarioError> {
-    if x.is_finite() && lo <= x && x <= hi {
-        Ok(())
-    } else {
-        Err(invalid(
-            field,
-            x,
-            unit,
-            format!(
-                "must be in [{}, {}]",
-                with_unit(lo, unit),
-                with_unit(hi, unit)
-            ),
-        ))
-    }
-}
-
-/// 0 < x <= hi.
-fn positive_up_to(field: &str, x: f64, unit: &str, hi: f64) -> Result<(), ScenarioError> {
-    if x.is_finite() && 0.0 < x && x <= hi {
-        Ok(())
-    } else {
-        Err(invalid(
-            field,
-            x,
-            unit,
-            format!("must be > 0 and <= {}", with_unit(hi, unit)),
-        ))
-    }
-}
-
 fn sp(unit: &str) -> String {
     if unit.is_empty() {
         String::new()
@@ -161,21 +83,6 @@ fn temperature(field: &str, t: f64) -> Result<(), ScenarioError> {
         ));
     }
     Err(invalid(field, t, "K", range))
-}
-
-/// A whole number in `[min, max]` (also used while resolving the file, before the value is
-/// converted to an integer type).
-pub fn check_count(field: &str, x: f64, min: u64, max: u64) -> Result<(), ScenarioError> {
-    if x.is_finite() && x.fract() == 0.0 && x >= min as f64 && x <= max as f64 {
-        Ok(())
-    } else {
-        Err(invalid(
-            field,
-            x,
-            "",
-            format!("must be a whole number in [{min}, {max}]"),
-        ))
-    }
 }
 
 /// Checks every physical range; returns the first violation.
@@ -465,19 +372,13 @@ const MATERIAL_INPUTS: &[Input] = &[
 
 /// The default scenario with the same chi law as `s` (so that every input of `s` has a default).
 fn reference_for(s: &Scenario) -> Option<Scenario> {
-    use super::file::{ChiLawName, MaterialFile, ScenarioFile};
-    let chi_law = match s.material.chi_law {
-        ChiLaw::TwoState { .. } => ChiLawName::TwoState,
-        ChiLaw::Afroze { .. } => ChiLawName::Afroze,
+    let law = match s.material.chi_law {
+        ChiLaw::TwoState { .. } => "two-state",
+        ChiLaw::Afroze { .. } => "afroze",
     };
-    let file = ScenarioFile {
-        material: Some(MaterialFile {
-            chi_law: Some(chi_law),
-            ..MaterialFile::default()
-        }),
-        ..ScenarioFile::default()
-    };
-    file.resolve().ok()
+    let mut given = schema::Given::default();
+    given.insert(schema::key("material", "chi_law")?, law.into());
+    schema::resolve(&given).ok()
 }
 
 /// The input to blame for a derived quantity that `bad` finds out of range: the first of
@@ -506,9 +407,9 @@ fn culprit(
 
 fn geometry(s: &Scenario) -> Result<(), ScenarioError> {
     let g = &s.geometry;
-    positive("geometry.dry_radius", g.dry_radius, "m")?;
-    positive("geometry.dry_length", g.dry_length, "m")?;
-    positive("geometry.reference_radius", g.reference_radius, "m")?;
+    for key in ["dry_radius", "dry_length", "reference_radius"] {
+        declared(s, "geometry", key)?;
+    }
     if g.dry_radius >= g.reference_radius {
         return Err(invalid(
             "geometry.dry_radius",
@@ -577,43 +478,19 @@ fn geometry(s: &Scenario) -> Result<(), ScenarioError> {
 }
 
 fn material(s: &Scenario) -> Result<(), ScenarioError> {
-    let m = &s.material;
-    if !(m.shear_modulus.is_finite() && m.shear_modulus > 0.0 && m.shear_modulus < 1e9) {
-        return Err(invalid(
-            "material.shear_modulus",
-            m.shear_modulus,
-            "Pa",
-            "must be > 0 Pa and < 1e9 Pa",
-        ));
-    }
-    closed(
-        "material.solvent_volume",
-        m.solvent_volume,
-        "m^3",
-        1e-31,
-        1e-26,
-    )?;
-    match m.chi_law {
-        ChiLaw::TwoState { chi_cold, chi_hot } => {
-            closed("material.chi_cold", chi_cold, "", -1.0, 1.5)?;
-            closed("material.chi_hot", chi_hot, "", -1.0, 1.5)?;
+    // the declared ranges (shear modulus, solvent volume, the chi law's coefficients), then
+    // the LCST (its message hints at Celsius) and the switch width
+    for k in KEYS.iter().filter(|k| k.section == "material") {
+        if k.name == "transition_width" {
+            temperature("material.lcst", s.material.lcst)?;
         }
-        ChiLaw::Afroze { a0, b0, a1, b1 } => {
-            finite("material.afroze_a0", a0, "")?;
-            finite("material.afroze_b0", b0, "1/K")?;
-            finite("material.afroze_a1", a1, "")?;
-            finite("material.afroze_b1", b1, "1/K")?;
-        }
+        declared(s, "material", k.name)?;
     }
-    temperature("material.lcst", m.lcst)?;
-    positive_up_to("material.transition_width", m.transition_width, "K", 20.0)
+    Ok(())
 }
 
 fn kinetics(s: &Scenario) -> Result<(), ScenarioError> {
-    let k = &s.kinetics;
-    positive("kinetics.tau_swell", k.tau_swell, "s")?;
-    positive("kinetics.tau_deswell", k.tau_deswell, "s")?;
-    non_negative("kinetics.thermal_lag", k.thermal_lag, "s")
+    declared_section(s, "kinetics")
 }
 
 fn friction(s: &Scenario) -> Result<(), ScenarioError> {
@@ -626,10 +503,9 @@ fn friction(s: &Scenario) -> Result<(), ScenarioError> {
             c0,
             s_over_w,
         } => {
-            closed("friction.mu_inf", mu_inf, "", 0.0, MAX_FRICTION)?;
-            closed("friction.mu_bar", mu_bar, "", 0.0, MAX_FRICTION)?;
-            non_negative("friction.b", b, "")?;
-            positive("friction.c0", c0, "")?;
+            for key in ["mu_inf", "mu_bar", "b", "c0"] {
+                declared(s, "friction", key)?;
+            }
             if !(s_over_w.is_finite() && (0.0..1.0).contains(&s_over_w)) {
                 return Err(invalid(
                     "friction.s_over_w",
@@ -640,9 +516,9 @@ fn friction(s: &Scenario) -> Result<(), ScenarioError> {
             }
             ratchet_mu_plus(s, mu_inf, mu_bar, b, c0, s_over_w)?;
         }
-        FrictionLaw::Explicit { mu_plus, mu_minus } => {
-            positive_up_to("friction.mu_plus", mu_plus, "", MAX_FRICTION)?;
-            positive_up_to("friction.mu_minus", mu_minus, "", MAX_FRICTION)?;
+        FrictionLaw::Explicit { .. } => {
+            declared(s, "friction", "mu_plus")?;
+            declared(s, "friction", "mu_minus")?;
         }
     }
     if !(f.v_eps.is_finite() && f.v_eps > 0.0 && f.v_eps < 1e-3) {
@@ -765,8 +641,8 @@ fn schedule(s: &Scenario) -> Result<(), ScenarioError> {
             t_ramp,
         } => {
             temperatures(*temp_cold, *temp_hot)?;
-            positive("schedule.t_cold", *t_cold, "s")?;
-            positive("schedule.t_hot", *t_hot, "s")?;
+            declared(s, "schedule", "t_cold")?;
+            declared(s, "schedule", "t_hot")?;
             let shortest = t_cold.min(*t_hot);
             if !(t_ramp.is_finite() && *t_ramp >= 0.0 && *t_ramp < shortest) {
                 return Err(invalid(
@@ -783,10 +659,10 @@ fn schedule(s: &Scenario) -> Result<(), ScenarioError> {
         Waveform::Sine {
             temp_cold,
             temp_hot,
-            period,
+            ..
         } => {
             temperatures(*temp_cold, *temp_hot)?;
-            positive("schedule.period", *period, "s")?;
+            declared(s, "schedule", "period")?;
         }
         Waveform::Table { points } => {
             if points.len() < 2 {
@@ -829,9 +705,7 @@ fn schedule(s: &Scenario) -> Result<(), ScenarioError> {
             }
         }
     }
-    if let Some(x) = sc.settle_rtol {
-        positive_up_to("schedule.settle_rtol", x, "", 0.1)?;
-    }
+    declared(s, "schedule", "settle_rtol")?;
     let (min, max) = CYCLES_RANGE;
     check_count("schedule.cycles", f64::from(sc.cycles), min, max)
 }
@@ -852,18 +726,19 @@ fn temperatures(cold: f64, hot: f64) -> Result<(), ScenarioError> {
 }
 
 fn numerics(s: &Scenario) -> Result<(), ScenarioError> {
-    let n = &s.numerics;
-    let (min, max) = ELEMENTS_RANGE;
-    check_count("numerics.elements", n.elements as f64, min, max)?;
-    positive_up_to("numerics.rtol", n.rtol, "", 0.1)?;
-    positive_up_to("numerics.atol", n.atol, "", MAX_ATOL)?;
-    let (min, max) = MAX_STEPS_RANGE;
-    check_count("numerics.max_steps", n.max_steps as f64, min, max)
+    // the counts (elements, max_steps, velocity_max_iterations) with their whole-number check,
+    // the tolerances with their declared ranges
+    for k in KEYS.iter().filter(|k| k.section == "numerics") {
+        if let (schema::Kind::Count { min, max }, Some(v)) = (k.kind, (k.get)(s)) {
+            check_count(&k.dotted(), v.number(), min, max)?;
+        }
+        declared(s, "numerics", k.name)?;
+    }
+    Ok(())
 }
 
 fn output(s: &Scenario) -> Result<(), ScenarioError> {
-    positive("output.sample_interval", s.output.sample_interval, "s")?;
-    positive("output.time_scale", s.output.time_scale, "")
+    declared_section(s, "output")
 }
 
 #[cfg(test)]
