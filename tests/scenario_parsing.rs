@@ -199,7 +199,9 @@ fn empty_file_gives_the_defaults() {
     let s = parse_scenario_str("", "empty").expect("all keys are optional");
     assert_eq!(s.name, "unnamed");
     assert_eq!(s.description, "");
-    assert_eq!(s.geometry.confinement, Confinement::Ratio(0.67));
+    // the embedded default's channel, R = 0.3 cm (c = 2/3); before the declarative schema an
+    // empty file took c = 0.67 (tests/scenario_schema.rs: an empty file = the embedded default)
+    assert_eq!(s.geometry.confinement, Confinement::ChannelRadius(0.003));
     assert!(close(s.friction.v_eps, 1e-8));
     assert!(close(s.friction.lubrication_viscosity, 1e-3));
     assert!(close(s.friction.lubrication_gap, 1e-6));
@@ -551,8 +553,10 @@ fn too_large_s_over_w_gives_negative_mu_plus() {
         panic!("{e:?}")
     };
     assert_eq!(field, "friction.s_over_w");
-    // With the defaults at c = 0.67 the limit is (0.89 + e^(-c/c0)/(1 - e^(-c/c0)))/1.453.
-    let decay = (-0.67f64 / 0.1748).exp();
+    // With the defaults at c = R_0/R - 1 = 0.5/0.3 - 1 the limit is
+    // (0.89 + e^(-c/c0)/(1 - e^(-c/c0)))/1.453.
+    let c = 0.005f64 / 0.003 - 1.0;
+    let decay = (-c / 0.1748).exp();
     let s_max = (0.89 + decay / (1.0 - decay)) / 1.453;
     assert_mentions(
         &msg,

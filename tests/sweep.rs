@@ -293,6 +293,22 @@ fn resume_refuses_results_of_other_parameters() {
     );
     fails_with(sweep(&other, &out, &[]), 2, &["its columns are"]);
     assert_eq!(std::fs::read(&out).unwrap(), before, "left unchanged");
+    // a key of a later schema version (left out of the hash text at its default) set to
+    // another value: refused, naming the key and the version (src/scenario/schema.rs)
+    let newer = dir.path().join("n.sweep.toml");
+    std::fs::write(
+        &newer,
+        format!(
+            "[set]\nnumerics.elements = 16\nschedule.cycles = 2\nnumerics.velocity_tol = 1e-11\n{GRID_2X2}"
+        ),
+    )
+    .unwrap();
+    fails_with(
+        sweep(&newer, &out, &[]),
+        2,
+        &["numerics.velocity_tol = 1e-11", "scenario schema version 2"],
+    );
+    assert_eq!(std::fs::read(&out).unwrap(), before, "left unchanged");
 }
 
 #[test]

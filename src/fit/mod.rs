@@ -118,15 +118,17 @@ impl<'a> Problem<'a> {
     /// The scenario of observation `i` at `theta`.
     pub fn scenario(&self, i: usize, theta: &[f64]) -> Result<Scenario> {
         let c = self.calibration;
-        let o = c.overrides_at(i, theta);
-        c.base.scenario(&o).map(|(s, _)| s).map_err(|e| {
-            anyhow!(
-                "observation {} ({}) at {}: invalid scenario: {e}",
-                i + 1,
-                c.observations[i].name,
-                describe(c, theta)
-            )
-        })
+        let o = c.overrides_of(i);
+        let s = c.base.scenario(&o).map_err(anyhow::Error::from);
+        s.and_then(|(s, _)| c.with_parameters(&s, theta))
+            .map_err(|e| {
+                anyhow!(
+                    "observation {} ({}) at {}: invalid scenario: {e}",
+                    i + 1,
+                    c.observations[i].name,
+                    describe(c, theta)
+                )
+            })
     }
 
     /// The weighted residuals of observation `i` at `theta`.

@@ -515,28 +515,31 @@ impl Calibration {
         self.observations.iter().map(Observation::len).sum()
     }
 
-    /// The overrides of observation `i` at parameters `theta` (common, its own, the parameters).
-    pub fn overrides_at(&self, i: usize, theta: &[f64]) -> Vec<String> {
+    /// The overrides of observation `i` (common, then its own); the parameters are set on the
+    /// resolved scenario ([`Calibration::with_parameters`]).
+    pub fn overrides_of(&self, i: usize) -> Vec<String> {
         let mut o = self.overrides.clone();
         o.extend(self.observations[i].overrides.iter().cloned());
-        o.extend(self.parameter_overrides(theta));
         o
     }
 
-    /// `key=value` of every parameter at `theta`.
-    pub fn parameter_overrides(&self, theta: &[f64]) -> Vec<String> {
-        self.parameters
+    /// `s` with every parameter at `theta`, as typed values ([`Scenario::with`]): the same
+    /// scenario, to the bit, as `--set KEY=x` overrides of their shortest texts after the
+    /// others.
+    pub fn with_parameters(&self, s: &Scenario, theta: &[f64]) -> Result<Scenario> {
+        let values: Vec<(&str, crate::scenario::Value)> = self
+            .parameters
             .iter()
             .zip(theta)
-            .map(|(p, x)| format!("{}={}", p.key, format_number(*x)))
-            .collect()
+            .map(|(p, x)| (p.key.as_str(), (*x).into()))
+            .collect();
+        Ok(s.with(&values)?)
     }
 
     /// The base scenario (with `[set]`) at `theta`: the fitted scenario.
     pub fn scenario_at(&self, theta: &[f64]) -> Result<Scenario> {
-        let mut o = self.overrides.clone();
-        o.extend(self.parameter_overrides(theta));
-        Ok(self.base.scenario(&o)?.0)
+        let s = self.base.scenario(&self.overrides)?.0;
+        self.with_parameters(&s, theta)
     }
 }
 

@@ -301,15 +301,21 @@ struct Evaluator<'a> {
 
 impl Evaluator<'_> {
     fn scenario(&self, x: &[f64]) -> Result<Scenario> {
-        let mut ov = self.o.overrides.clone();
-        for (v, xi) in self.o.variables.iter().zip(x) {
-            ov.push(format!("{}={}", v.key, format_number(*xi)));
-        }
+        // the design's values set on the base scenario as typed values (Scenario::with): the
+        // same scenario, to the bit, as `--set KEY=x` overrides of their shortest texts
+        let values: Vec<(&str, crate::scenario::Value)> = self
+            .o
+            .variables
+            .iter()
+            .zip(x)
+            .map(|(v, xi)| (v.key.as_str(), (*xi).into()))
+            .collect();
         self.o
             .base
-            .scenario(&ov)
+            .scenario(&self.o.overrides)
+            .and_then(|(s, _)| s.with(&values))
             .map_err(|e| anyhow!("the design {}: invalid scenario: {e}", self.describe(x)))
-            .and_then(|(s, _)| {
+            .and_then(|s| {
                 if self.o.steady == Steady::Periodic {
                     crate::limits::check_periodic(&s)
                         .map_err(|e| anyhow!("the design {}: {e}", self.describe(x)))?;

@@ -72,6 +72,17 @@ impl Value {
     }
 }
 
+impl std::fmt::Display for Value {
+    /// A number as in messages, a text quoted, a table by its size.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Value::Number(x) => f.write_str(&fmt_num(*x)),
+            Value::Text(t) => write!(f, "{t:?}"),
+            Value::Table(rows) => write!(f, "a table of {} rows", rows.len()),
+        }
+    }
+}
+
 /// One column of a [`Kind::Table`] row.
 #[derive(Debug, Clone, Copy)]
 pub struct Column {
@@ -700,11 +711,10 @@ pub static KEYS: &[Key] = &[
     Key {
         section: "geometry",
         name: "confinement",
-        default: Default::Number(0.67),
         range: custom(0.0, MAX_CONFINEMENT, false, false),
         doc: "c = R_0/R - 1 (eq. 2.1); or give channel_radius.",
         exclusive: &["channel_radius"],
-        applies: Applies::Alternative { by_default: true },
+        applies: Applies::Alternative { by_default: false },
         get: |s| match s.geometry.confinement {
             Confinement::Ratio(c) => num(c),
             Confinement::ChannelRadius(_) => None,
@@ -717,10 +727,13 @@ pub static KEYS: &[Key] = &[
         name: "channel_radius",
         kind: Kind::Number(Dim::Length),
         unit: "m",
+        // the embedded default's channel (c = 0.5/0.3 - 1 = 0.6667); before, an empty file
+        // took c = 0.67 (R = 2.994 mm) while the embedded default gives R = 3 mm
+        default: Default::Text("0.3 cm"),
         range: custom(0.0, f64::INFINITY, true, false),
         doc: "R, the channel radius, in (R_0/6, R_0]; or give confinement.",
         exclusive: &["confinement"],
-        applies: Applies::Alternative { by_default: false },
+        applies: Applies::Alternative { by_default: true },
         get: |s| match s.geometry.confinement {
             Confinement::ChannelRadius(r) => num(r),
             Confinement::Ratio(_) => None,
@@ -1619,8 +1632,18 @@ impl Scenario {
     /// range are errors naming the key and the range. The checks between keys are
     /// [`super::validate::validate`]'s: call it when every key is set.
     pub fn set(&mut self, dotted: &str, value: impl Into<Value>) -> Result<(), ScenarioError> {
+        let (k, value) = self.prepare(dotted, value.into())?;
+        if let (Some(r), Value::Number(x)) = (k.range, &value) {
+            r.check(&k.dotted(), *x, k.unit)?;
+        }
+        (k.set)(self, &value);
+        Ok(())
+    }
+
+    /// The key of `dotted` and `value` converted to its kind, if the key applies here.
+    fn prepare(&self, dotted: &str, value: Value) -> Result<(&'static Key, Value), ScenarioError> {
         let k = lookup(dotted).ok_or_else(|| unknown_key(dotted))?;
-        let value = k.convert(value.into())?;
+        let value = k.convert(value)?;
         if let Applies::When { key: sel, values } = k.applies {
             let current = key(k.section, sel).and_then(|s| (s.get)(self));
             let current = current.as_ref().map_or("", Value::text);
@@ -1636,18 +1659,19 @@ impl Scenario {
                 )));
             }
         }
-        if let (Some(r), Value::Number(x)) = (k.range, &value) {
-            r.check(&k.dotted(), *x, k.unit)?;
-        }
-        (k.set)(self, &value);
-        Ok(())
+        Ok((k, value))
     }
 
-    /// This scenario with `values` set ([`Scenario::set`], in order) and validated.
+    /// This scenario with `values` set ([`Scenario::set`], in order) and validated: the same
+    /// scenario, and the same first error, as `--set` overrides of the values' texts on the
+    /// file this scenario came from.
     pub fn with(&self, values: &[(&str, Value)]) -> Result<Scenario, ScenarioError> {
         let mut s = self.clone();
         for (key, value) in values {
-            s.set(key, value.clone())?;
+            // no range check here: the validation below reports the first violation in file
+            // order, with the messages a file's values get
+            let (k, value) = s.prepare(key, value.clone())?;
+            (k.set)(&mut s, &value);
         }
         super::validate::validate(&s)?;
         Ok(s)

@@ -309,6 +309,22 @@ fn resumable_rows(
             )));
         }
         if row.result.scenario_hash != hashes[*point] {
+            // a key newer than the first schema version, set to other than its default, is
+            // in this point's hash text but in no CSV written before that version
+            if let Some((key, since)) = p.scenario.newer_keys().first() {
+                return Err(other(format!(
+                    "line {line}: point {point} ({}) sets {} = {}, a key of scenario schema \
+                     version {since}: a CSV written before version {since} does not hold its \
+                     results",
+                    p.describe(),
+                    key.dotted(),
+                    p.scenario
+                        .get(&key.dotted())
+                        .ok()
+                        .flatten()
+                        .map_or_else(String::new, |v| v.to_string())
+                )));
+            }
             return Err(other(format!(
                 "line {line}: point {point} ({}) was run with other parameters: the base \
                  scenario or the [set] overrides changed",
