@@ -4,7 +4,7 @@
 //! `Scenario::set` equals a `--set` override to the bit, and the resolved TOML reads back to
 //! the same scenario for random valid scenarios (proptest).
 //!
-//! Re-bless docs/scenario.md after changing a key: `GELCRAWL_BLESS=1 cargo test --release
+//! Re-bless docs/scenario.md after changing a key: `GELCRAWL_BLESS_SCENARIO=1 cargo test --release
 //! --test scenario_schema` (or scripts/bless-scenario-docs.sh).
 
 use std::path::Path;
@@ -23,14 +23,14 @@ fn root() -> &'static Path {
 fn docs_scenario_md_is_generated_from_the_schema() {
     let path = root().join("docs/scenario.md");
     let generated = schema::markdown();
-    if std::env::var_os("GELCRAWL_BLESS").is_some() {
+    if std::env::var_os("GELCRAWL_BLESS_SCENARIO").is_some() {
         std::fs::write(&path, &generated).unwrap();
     }
     let committed = std::fs::read_to_string(&path).unwrap_or_default();
     assert!(
         committed == generated,
         "docs/scenario.md is not the table generated from src/scenario/schema.rs; rewrite it \
-         with GELCRAWL_BLESS=1 cargo test --release --test scenario_schema"
+         with GELCRAWL_BLESS_SCENARIO=1 cargo test --release --test scenario_schema"
     );
     // every key is in the table, once
     for k in KEYS {

@@ -1836,7 +1836,7 @@ pub fn markdown() -> String {
     let _ = writeln!(o);
     let _ = writeln!(
         o,
-        "<!-- Generated from src/scenario/schema.rs by `GELCRAWL_BLESS=1 cargo test --release \
+        "<!-- Generated from src/scenario/schema.rs by `GELCRAWL_BLESS_SCENARIO=1 cargo test --release \
          --test scenario_schema`; do not edit by hand. -->"
     );
     let _ = writeln!(o);
