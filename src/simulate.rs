@@ -149,7 +149,7 @@ pub enum SimError {
 pub fn problem(
     s: &Scenario,
 ) -> Result<diffsol::OdeSolverProblem<CrawlerEquations>, diffsol::DiffsolError> {
-    problem_of(&Physics::new(s), SolverParameters::default())
+    problem_of(&Physics::new(s), s.numerics.parameters)
 }
 
 /// Build the diffsol problem of resolved physics (its scenario's numerics) with the velocity
@@ -412,16 +412,18 @@ pub fn run(
 
 /// [`run`] of a scenario whose physics is already resolved (the bundle carries its scenario),
 /// so that a caller that also needs the bundle (a sweep row, a comparison) resolves it once.
+/// The solver's knobs are the scenario's (`[numerics]`, [`crate::scenario::Numerics::parameters`]).
 pub fn run_physics(
     physics: &Physics,
     observer: &mut dyn StepObserver,
     stop: &dyn Fn() -> bool,
 ) -> Result<RunResult, SimError> {
-    run_with_parameters(physics, SolverParameters::default(), observer, stop)
+    let params = physics.scenario().numerics.parameters;
+    run_with_parameters(physics, params, observer, stop)
 }
 
 /// [`run_physics`] with the velocity solve's and the integrator's knobs `params` instead of
-/// the defaults (docs/model.md §11).
+/// the scenario's (docs/model.md §11).
 pub fn run_with_parameters(
     physics: &Physics,
     params: SolverParameters,

@@ -446,4 +446,30 @@ fn solver_parameters_reach_the_velocity_solve() {
         }
         other => panic!("a one-iteration velocity budget must fail the run: {other:?}"),
     }
+    // the same knobs from the scenario file (`[numerics]`, docs/scenario.md) reach the solve
+    // through the ordinary `run`
+    let from_file = scenario(&[
+        "schedule.cycles=2",
+        "numerics.elements=30",
+        "friction.stick=regularised",
+        "numerics.velocity_tol=1e-12",
+    ]);
+    let tight_file = run(&from_file, &mut quiet, &|| false).expect("velocity_tol from the file");
+    assert_eq!(
+        tight_file.solver.velocity_iterations, tight.solver.velocity_iterations,
+        "numerics.velocity_tol = 1e-12 from the file runs as SolverParameters {{ velocity_tol: 1e-12 }}"
+    );
+    let starved_file = scenario(&[
+        "schedule.cycles=2",
+        "numerics.elements=30",
+        "friction.stick=regularised",
+        "numerics.velocity_max_iterations=1",
+    ]);
+    assert!(
+        matches!(
+            run(&starved_file, &mut quiet, &|| false),
+            Err(SimError::Solver { .. })
+        ),
+        "numerics.velocity_max_iterations = 1 from the file must fail the run"
+    );
 }

@@ -202,7 +202,13 @@ fn classify<const FACE: bool>(
         } else {
             lambda + c_scale * diag0[i] * x
         };
-        let code = NodeState::of_sign(i8::from(t > cp) - i8::from(t < -cm));
+        let code = if t > cp {
+            NodeState::Forward
+        } else if t < -cm {
+            NodeState::Backward
+        } else {
+            NodeState::Stuck
+        };
         changed |= code != active[i];
         active[i] = code;
         rhs[i] = row_rhs(code, lambda, cp, cm, x);
@@ -383,13 +389,10 @@ fn rest_force(c: &Coefficients, j: usize, vl: f64, vr: f64) -> f64 {
 /// formula for the classification, the front walk and the reversal placement.
 #[inline(always)]
 fn row_rhs(code: NodeState, lambda: f64, cap_plus: f64, cap_minus: f64, v: f64) -> f64 {
-    // a compare chain: callgrind counted more instructions for a match on the enum here
-    if code == NodeState::Forward {
-        lambda - cap_plus
-    } else if code == NodeState::Backward {
-        lambda + cap_minus
-    } else {
-        -v
+    match code {
+        NodeState::Forward => lambda - cap_plus,
+        NodeState::Backward => lambda + cap_minus,
+        NodeState::Stuck => -v,
     }
 }
 
@@ -398,7 +401,13 @@ fn row_rhs(code: NodeState, lambda: f64, cap_plus: f64, cap_minus: f64, v: f64) 
 #[inline(always)]
 fn release_code(lambda: f64, cp: f64, cm: f64) -> NodeState {
     let margin = WALK_MARGIN * (cp + cm);
-    NodeState::of_sign(i8::from(lambda > cp + margin) - i8::from(lambda < -cm - margin))
+    if lambda > cp + margin {
+        NodeState::Forward
+    } else if lambda < -cm - margin {
+        NodeState::Backward
+    } else {
+        NodeState::Stuck
+    }
 }
 
 /// Front walking (docs/friction.md): move every stick/slip front of the classification `active`

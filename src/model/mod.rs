@@ -184,7 +184,7 @@ impl Crawler {
     /// [`SolverParameters`], resolving its physics (see [`Crawler::from_physics`] when the
     /// bundle is at hand).
     pub fn new(s: &Scenario) -> Crawler {
-        Crawler::from_physics(&Physics::new(s), SolverParameters::default())
+        Crawler::from_physics(&Physics::new(s), s.numerics.parameters)
     }
 
     /// The crawler of resolved physics on its scenario's `numerics.elements` elements, with the

@@ -9,7 +9,6 @@
 //! [`super`] are differences of two applications.
 
 use crate::counters::Counters;
-use crate::model::SolverParameters;
 use crate::model::equations::CrawlerEquations;
 use crate::physics::Physics;
 use crate::scenario::Scenario;
@@ -94,7 +93,8 @@ impl PeriodMap {
             reason: e.to_string(),
             hint: "could not set up the period integration".into(),
         };
-        let problem = problem_of(&self.physics, SolverParameters::default()).map_err(setup)?;
+        let problem = problem_of(&self.physics, self.physics.scenario().numerics.parameters)
+            .map_err(setup)?;
         let out = with_solver(
             s.numerics.solver,
             &problem,
