@@ -6,6 +6,9 @@
 //! masked. `GELCRAWL_BLESS=1` rewrites the golden files (only for a change that alters results
 //! on purpose, in its own commit, with the reason).
 
+mod common;
+use common::split_args;
+
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -19,36 +22,6 @@ struct Case {
     name: String,
     args: Vec<String>,
     files: Vec<String>,
-}
-
-/// Splits on spaces; "double quotes" group words.
-fn split_args(s: &str) -> Vec<String> {
-    let mut out = Vec::new();
-    let mut cur = String::new();
-    let mut quoted = false;
-    let mut any = false;
-    for ch in s.chars() {
-        match ch {
-            '"' => {
-                quoted = !quoted;
-                any = true;
-            }
-            ' ' if !quoted => {
-                if any {
-                    out.push(std::mem::take(&mut cur));
-                    any = false;
-                }
-            }
-            c => {
-                cur.push(c);
-                any = true;
-            }
-        }
-    }
-    if any {
-        out.push(cur);
-    }
-    out
 }
 
 fn cases() -> Vec<Case> {

@@ -35,6 +35,9 @@
 //! rewrites it (review the diff: it must only lose lines). docs/scenario.md is generated and
 //! left to its generator.
 
+mod common;
+use common::split_args;
+
 use std::collections::{BTreeMap, HashMap};
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -181,35 +184,6 @@ fn table(path: &str) -> Vec<Vec<String>> {
         .filter(|l| !l.trim().is_empty() && !l.starts_with('#'))
         .map(|l| l.split('|').map(|c| c.trim().to_string()).collect())
         .collect()
-}
-
-/// Splits on spaces; "double quotes" group words (as tests/golden.rs).
-fn split_args(s: &str) -> Vec<String> {
-    let mut out = Vec::new();
-    let mut cur = String::new();
-    let (mut quoted, mut any) = (false, false);
-    for ch in s.chars() {
-        match ch {
-            '"' => {
-                quoted = !quoted;
-                any = true;
-            }
-            ' ' if !quoted => {
-                if any {
-                    out.push(std::mem::take(&mut cur));
-                    any = false;
-                }
-            }
-            c => {
-                cur.push(c);
-                any = true;
-            }
-        }
-    }
-    if any {
-        out.push(cur);
-    }
-    out
 }
 
 /// Every source a tag may name, loaded once: golden outputs, the runs of tests/quoted/runs.txt

@@ -49,19 +49,25 @@ pub struct SolverParameters {
     pub coulomb: super::coulomb::CoulombParameters,
 }
 
+impl SolverParameters {
+    /// The defaults (each field's comment says why), also the scenario schema's defaults of the
+    /// `[numerics]` solver keys (docs/scenario.md).
+    pub const DEFAULT: SolverParameters = SolverParameters {
+        velocity_tol: 1e-10,
+        velocity_max_iterations: 200,
+        velocity_halving_step: 1e-3,
+        velocity_line_search_halvings: 60,
+        velocity_armijo: 1e-4,
+        velocity_quadratic_stop: 0.01,
+        initial_step: 1e-3,
+        cycle_end_tol: 1e-9,
+        sample_time_tol: 1e-12,
+        coulomb: super::coulomb::COULOMB,
+    };
+}
+
 impl Default for SolverParameters {
     fn default() -> Self {
-        SolverParameters {
-            velocity_tol: 1e-10,
-            velocity_max_iterations: 200,
-            velocity_halving_step: 1e-3,
-            velocity_line_search_halvings: 60,
-            velocity_armijo: 1e-4,
-            velocity_quadratic_stop: 0.01,
-            initial_step: 1e-3,
-            cycle_end_tol: 1e-9,
-            sample_time_tol: 1e-12,
-            coulomb: super::coulomb::COULOMB,
-        }
+        SolverParameters::DEFAULT
     }
 }

@@ -636,18 +636,7 @@ const SCHEDULE_TABLE: &[Column] = &[
     },
 ];
 
-const DEFAULT_PARAMETERS: crate::model::SolverParameters = crate::model::SolverParameters {
-    velocity_tol: 1e-10,
-    velocity_max_iterations: 200,
-    velocity_halving_step: 1e-3,
-    velocity_line_search_halvings: 60,
-    velocity_armijo: 1e-4,
-    velocity_quadratic_stop: 0.01,
-    initial_step: 1e-3,
-    cycle_end_tol: 1e-9,
-    sample_time_tol: 1e-12,
-    coulomb: crate::model::coulomb::COULOMB,
-};
+const DEFAULT_PARAMETERS: crate::model::SolverParameters = crate::model::SolverParameters::DEFAULT;
 
 /// Every key, in file order (the order of the resolved TOML and of docs/scenario.md). The
 /// defaults are the paper's experiment (sources in docs/model.md §10); the embedded default
