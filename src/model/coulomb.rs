@@ -132,9 +132,11 @@ impl NodeState {
         f64::from(self as i8)
     }
 
-    /// The state of sliding direction `sign` (+1 forward, -1 backward, 0 at rest). Built from
-    /// comparisons as `i8::from(a) - i8::from(b)` it compiles without branches, as the bare
-    /// codes did (the classification runs once per node and iteration of the exact solve).
+    /// The state of sliding direction `sign` (+1 forward, -1 backward, 0 at rest). The
+    /// classification pass does not build its states this way: it picks the variant and the
+    /// row's right-hand side in one compare chain, as the bare i8 codes compiled (a state built
+    /// from comparison signs, then matched again for the row, cost +3 % instructions on the
+    /// default run at N = 100; callgrind).
     #[inline(always)]
     pub fn of_sign(sign: i8) -> NodeState {
         match sign {
@@ -202,16 +204,18 @@ fn classify<const FACE: bool>(
         } else {
             lambda + c_scale * diag0[i] * x
         };
-        let code = if t > cp {
-            NodeState::Forward
+        // the code and its row's right-hand side from the one compare chain (dispatching
+        // again on the stored code cost instructions on the default run; callgrind)
+        let (code, row) = if t > cp {
+            (NodeState::Forward, lambda - cp)
         } else if t < -cm {
-            NodeState::Backward
+            (NodeState::Backward, lambda + cm)
         } else {
-            NodeState::Stuck
+            (NodeState::Stuck, -x)
         };
-        changed |= code != active[i];
+        changed |= code as i8 != active[i] as i8;
         active[i] = code;
-        rhs[i] = row_rhs(code, lambda, cp, cm, x);
+        rhs[i] = row;
         left_force = right_force;
     }
     let scale = fmax(fmax(scale, scale_force), f64::MIN_POSITIVE);
@@ -385,14 +389,17 @@ fn rest_force(c: &Coefficients, j: usize, vl: f64, vr: f64) -> f64 {
 }
 
 /// The active-set system's right-hand side of a node classified `code` (docs/friction.md):
-/// the residual lambda -+ cap of its sliding equation, or -v for a node held at rest. The one
-/// formula for the classification, the front walk and the reversal placement.
+/// the residual lambda -+ cap of its sliding equation, or -v for a node held at rest: for the
+/// front walk and the reversal placement (the classification writes it in its compare chain).
 #[inline(always)]
 fn row_rhs(code: NodeState, lambda: f64, cap_plus: f64, cap_minus: f64, v: f64) -> f64 {
-    match code {
-        NodeState::Forward => lambda - cap_plus,
-        NodeState::Backward => lambda + cap_minus,
-        NodeState::Stuck => -v,
+    // a compare chain: callgrind counted more instructions for a match on the enum here
+    if code == NodeState::Forward {
+        lambda - cap_plus
+    } else if code == NodeState::Backward {
+        lambda + cap_minus
+    } else {
+        -v
     }
 }
 
