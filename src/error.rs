@@ -266,6 +266,8 @@ interruption_from!(
 /// error (TOML, CSV, a number that does not parse, an OS error reading an input) becomes bad
 /// input ([`Error::input`]) — an output's OS error takes [`Error::io`] instead.
 pub(crate) trait Context<T> {
+    // its callers are in the optional modules (parallel, plot, record)
+    #[cfg_attr(not(any(feature = "parallel", feature = "plot")), allow(dead_code))]
     fn context(self, context: impl Display) -> Result<T>;
     fn with_context<C: Display>(self, f: impl FnOnce() -> C) -> Result<T>;
 }
@@ -386,6 +388,7 @@ impl From<crate::record::RecordError> for Error {
 
 impl Error {
     /// This error's kind with `message` as its whole text (a specific error's own wording).
+    #[cfg(feature = "record")]
     fn context_replaced(self, message: String) -> Error {
         match self.kind() {
             ErrorKind::Input => Error::input(message),

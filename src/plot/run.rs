@@ -5,12 +5,14 @@ use super::output::CsvTable;
 use super::render;
 use super::render::{Figure, OrMsg, Rendered};
 use super::theme::{BAND_ALPHA, COLD_BAND, Dash, INK, Look, Marker, Scale, palette};
+use crate::error::{Result, bail};
 use crate::format::cell;
-use crate::observe::{AnchorPoint, least_squares_slope, phase_anchor};
+use crate::observe::least_squares_slope;
+#[cfg(feature = "record")]
+use crate::observe::{AnchorPoint, phase_anchor};
 use crate::physics::Physics;
 use crate::quasistatic::{QuasiStatic, Swelling, closed_form};
 // reading a recording (`plot run --mcap`) needs the `record` feature
-use crate::error::{Result, bail};
 #[cfg(feature = "record")]
 use crate::record::{
     inspect::inspect_recording, messages::RecordKind, read::read_file_visiting,
@@ -22,7 +24,9 @@ use crate::simulate::{self, RunResult, StepEvent, StepObserver};
 use crate::trajectory::{SampleSink, Trajectory as Samples};
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use std::path::{Path, PathBuf};
+#[cfg(feature = "record")]
+use std::path::Path;
+use std::path::PathBuf;
 
 /// What `plot run` draws: a recording, or the scenario file (None: the embedded default) with
 /// overrides, simulated.
