@@ -12,19 +12,7 @@
 
 mod common;
 
-use common::zip_eq;
-use gelcrawl::scenario::{DEFAULT_SCENARIO_TOML, Scenario, load_scenario};
-use gelcrawl::simulate::{RunResult, StepEvent, run};
-
-fn scenario(overrides: &[&str]) -> Scenario {
-    let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
-    load_scenario(DEFAULT_SCENARIO_TOML, "test", &o).expect("valid test scenario")
-}
-
-fn simulate(s: &Scenario) -> RunResult {
-    let mut obs = |_: &StepEvent| -> gelcrawl::Result<()> { Ok(()) };
-    run(s, &mut obs, &|| false).expect("run succeeds")
-}
+use common::{scenario, simulate, zip_eq};
 
 const STICKS: [&str; 2] = ["exact", "regularised"];
 const GRIDS: [usize; 4] = [25, 50, 100, 200];

@@ -3,23 +3,13 @@
 // the CLI's maths (the libm crate), so in-process numbers equal the binary's (docs/model.md §11)
 use gelcrawl_portable_math as _;
 mod common;
-use common::zip_eq;
+use common::{scenario, simulate, zip_eq};
 
 use gelcrawl::geometry::Confined;
 use gelcrawl::model::{Crawler, SolverParameters};
 use gelcrawl::physics::Physics;
-use gelcrawl::scenario::{DEFAULT_SCENARIO_TOML, FrictionLaw, Scenario, load_scenario};
+use gelcrawl::scenario::{FrictionLaw, Scenario, load_scenario};
 use gelcrawl::simulate::{RunResult, SimError, StepEvent, run, run_physics, run_with_parameters};
-
-fn scenario(overrides: &[&str]) -> Scenario {
-    let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
-    load_scenario(DEFAULT_SCENARIO_TOML, "test", &o).expect("valid test scenario")
-}
-
-fn simulate(s: &Scenario) -> RunResult {
-    let mut obs = |_: &StepEvent| -> gelcrawl::Result<()> { Ok(()) };
-    run(s, &mut obs, &|| false).expect("run succeeds")
-}
 
 fn steps(r: &RunResult) -> Vec<f64> {
     r.cycles.iter().map(|c| c.step_m).collect()

@@ -1784,16 +1784,10 @@ fn kind_text(k: &Key) -> String {
 }
 
 fn dim_name(d: Dim) -> &'static str {
+    // Dim::name reads "dimensionless number" in messages; the tables say "dimensionless"
     match d {
-        Dim::Length => "length",
-        Dim::Time => "time",
-        Dim::Pressure => "pressure",
-        Dim::Temperature => "temperature",
-        Dim::TemperatureDifference => "temperature difference",
-        Dim::Velocity => "velocity",
-        Dim::Viscosity => "viscosity",
-        Dim::Volume => "volume",
         Dim::Dimensionless => "dimensionless",
+        d => d.name(),
     }
 }
 

@@ -94,3 +94,16 @@ pub fn split_args(s: &str) -> Vec<String> {
     }
     out
 }
+
+/// The embedded default scenario with `--set`-style overrides (the in-process tests).
+pub fn scenario(overrides: &[&str]) -> gelcrawl::scenario::Scenario {
+    let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+    gelcrawl::scenario::load_scenario(gelcrawl::scenario::DEFAULT_SCENARIO_TOML, "test", &o)
+        .expect("valid test scenario")
+}
+
+/// Runs `s` with no observer.
+pub fn simulate(s: &gelcrawl::scenario::Scenario) -> gelcrawl::simulate::RunResult {
+    let mut obs = |_: &gelcrawl::simulate::StepEvent| -> gelcrawl::Result<()> { Ok(()) };
+    gelcrawl::simulate::run(s, &mut obs, &|| false).expect("run succeeds")
+}
