@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Dependency scoping and the maths library (docs/model.md §11), checked without building
-# anything new: run after a `cargo build --release` (the main job of .ci/run).
+# anything new: run after a `cargo build --release` (.ci/run runs one just before it; `cargo run`
+# alone leaves the library rlib only in target/release/deps).
 #
 # 1. `cargo tree` of the library without default features and of the web crate for wasm32 has
 #    none of the CLI's crates (clap, indicatif, ctrlc) nor tempfile; the wasm32 graph no rayon.
