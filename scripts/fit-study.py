@@ -16,11 +16,14 @@
 Extra --set overrides apply to every run (e.g. --set friction.stick=exact). The friction law
 used is printed; docs/fit.md runs the study with the law named both ways (--set
 friction.stick=exact and --set friction.stick=regularised), since the default may change.
-Prints a Markdown table on stdout; standard library only.
+Prints a Markdown table on stdout; `--csv PATH` also writes the rows (full precision) to a CSV,
+the committed result files docs/results/fit-study-*.csv that docs/fit.md quotes (listed in
+tests/quoted/files.txt). Standard library only.
 """
 
 import argparse
 import concurrent.futures
+import csv
 import json
 import math
 import os
@@ -106,6 +109,7 @@ def study_point(exe, label, point, extra, tmp):
         "mu_inf": mu,
         "se": se,
         "converged": fit["converged"],
+        "iterations": fit["iterations"],
         "mean_step_05_cm": fit["observations"][0]["model"][0] * 100,
         "step_03_cm": s03 * 100,
         "locked_03": r03["locked"],
@@ -147,6 +151,7 @@ def main():
     ap.add_argument("--gelcrawl", default=os.path.join(ROOT, "target", "release", "gelcrawl"))
     ap.add_argument("--set", action="append", default=[], dest="extra")
     ap.add_argument("--jobs", type=int, default=os.cpu_count() or 1)
+    ap.add_argument("--csv", help="also write the rows (and the paper calibration) to this CSV")
     a = ap.parse_args()
     t0 = time.time()
     cal = os.path.join(ROOT, "scenarios", "paper-calibration.fit.toml")
@@ -185,6 +190,42 @@ def main():
     for l in allok:
         print(f"  - {l}")
     print(f"\n{sum(r['calls'] for r in rows)} runs, {time.time() - t0:.0f} s")
+    if a.csv:
+        write_csv(a.csv, fit, rows)
+
+
+CSV_COLUMNS = ["label", "stick", "mu_inf", "se", "converged", "iterations", "runs",
+               "step_03_cm", "locked_03", "step_05_cm", "mean_step_05_cm", "c_star",
+               "step_star_cm", "A", "B", "C"]
+
+
+def write_csv(path, fit, rows):
+    """The paper calibration (label "paper calibration") and every scan point, one row each."""
+    p = fit["parameters"][0]
+    cal = {
+        "label": "paper calibration",
+        "stick": rows[0]["stick"] if rows else "",
+        "mu_inf": p["estimate"],
+        "se": p["standard_error"],
+        "converged": fit["converged"],
+        "iterations": fit["iterations"],
+        "runs": fit["simulator_calls"],
+        "mean_step_05_cm": fit["observations"][0]["model"][0] * 100,
+    }
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f, lineterminator="\n")
+        w.writerow(CSV_COLUMNS)
+        for r in [cal] + rows:
+            r = dict(r, runs=r.get("runs", r.get("calls", "")))
+            w.writerow([fmt(r.get(k, "")) for k in CSV_COLUMNS])
+
+
+def fmt(x):
+    if isinstance(x, bool):
+        return "1" if x else "0"
+    if isinstance(x, float):
+        return repr(x)
+    return str(x)
 
 
 if __name__ == "__main__":
