@@ -31,17 +31,18 @@ import os
 import tempfile
 import warnings
 from dataclasses import dataclass, field
-from typing import Any, Callable, Dict, Iterable, List, Mapping, Optional, Sequence, Union
+from typing import Any, Callable, Dict, Iterable, List, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
 from . import _gelcrawl
-from ._gelcrawl import SolverError
+from ._gelcrawl import SolverError, UnknownKeyError
 
 __all__ = [
     "Scenario",
     "RunResult",
     "SolverError",
+    "UnknownKeyError",
     "PointsFailedWarning",
     "run",
     "read_recording",
@@ -109,16 +110,40 @@ def _override_value(v: Any) -> str:
     return str(v)
 
 
-def _overrides(overrides: Overrides) -> List[str]:
-    """``{"friction.s_over_w": 0.3, "schedule.t_cold": "3 min"}`` or ``["key=value", ...]``
-    into the ``--set KEY=VALUE`` strings of the CLI."""
+def _typed(values: Mapping[str, Any]) -> List[Tuple[str, Any]]:
+    """A dict of dotted keys into the typed values of :meth:`Scenario.with_values`: ``(key,
+    value)`` pairs in order, numpy scalars and arrays as Python numbers and lists; None, NaN
+    and infinities refused with a ValueError naming the key and the value."""
+    out = []
+    for k, v in values.items():
+        if isinstance(v, (list, tuple)) or (isinstance(v, np.ndarray) and v.ndim > 0):
+            out.append((str(k), _plain_tree(v, str(k))))
+        else:
+            out.append((str(k), _plain(v, str(k))))
+    return out
+
+
+def _overrides(overrides: Overrides) -> List[Union[str, Tuple[str, Any]]]:
+    """``{"friction.s_over_w": 0.3, "schedule.t_cold": "3 min"}`` into typed values (``(key,
+    value)`` pairs, :func:`_typed`), ``["key=value", ...]`` (or one string) into the ``--set
+    KEY=VALUE`` strings of the CLI, as given."""
     if overrides is None:
         return []
     if isinstance(overrides, str):
         return [overrides]
     if isinstance(overrides, Mapping):
-        return [f"{k}={_override_value(_plain(v, k))}" for k, v in overrides.items()]
+        return list(_typed(overrides))
     return [str(o) for o in overrides]
+
+
+def _apply(s: "_gelcrawl.Scenario", overrides: Overrides) -> "_gelcrawl.Scenario":
+    """``s`` with ``overrides``: a dict as typed values (``Scenario::with``), strings as
+    ``--set`` overrides."""
+    if isinstance(overrides, Mapping):
+        typed = _typed(overrides)
+        return s.with_values(typed) if typed else s
+    strings = [o for o in _overrides(overrides) if isinstance(o, str)]
+    return s.with_overrides(strings) if strings else s
 
 
 def _axes(axes: Union[Mapping[str, Any], Sequence[str], None]) -> List[str]:
@@ -171,25 +196,29 @@ def _columns(rows: Sequence[Mapping[str, Any]]) -> Dict[str, np.ndarray]:
 
 class Scenario:
     """A scenario: the embedded default, a TOML file, or a dict laid out like one, with
-    overrides in the ``--set`` syntax.
+    ``--set`` overrides and typed values.
 
     ``Scenario()`` is the paper's experiment (c = 0.67, s/w = 0.5); ``Scenario("my.toml")``
     reads a file; ``Scenario({"friction": {"s_over_w": 0.3}})`` takes a dict (every key is
     optional, as in a file; quantities as SI numbers or unit strings like ``"3 min"``).
     ``overrides`` is a dict of dotted keys (``{"friction.s_over_w": 0.3, "schedule.t_cold":
-    "3 min"}``) or a list of ``"key=value"`` strings. Bad input raises ``ValueError`` with the
-    CLI's message, naming the field, the value and the valid range.
+    "3 min"}``: typed values, as :meth:`with_values` sets them) or a list of ``"key=value"``
+    strings (the CLI's ``--set`` syntax). Bad input raises ``ValueError`` with the CLI's
+    message, naming the field, the value and the valid range; an unknown key
+    :class:`UnknownKeyError`.
     """
 
     def __init__(self, source: Union[PathLike, Mapping[str, Any], None] = None, overrides: Overrides = None):
+        strings = [] if isinstance(overrides, Mapping) else _overrides(overrides)
         if isinstance(source, _gelcrawl.Scenario):
-            self._s = source.with_overrides(_overrides(overrides))
+            s = source.with_overrides(strings)
         elif isinstance(source, Mapping):
             text = json.dumps(_plain_tree(source, ""), allow_nan=False)
-            self._s = _gelcrawl.Scenario.from_json(text, _overrides(overrides))
+            s = _gelcrawl.Scenario.from_json(text, strings)
         else:
             path = None if source is None else os.fspath(source)
-            self._s = _gelcrawl.Scenario(path, _overrides(overrides))
+            s = _gelcrawl.Scenario(path, strings)
+        self._s = _apply(s, overrides) if isinstance(overrides, Mapping) else s
 
     @classmethod
     def default(cls) -> "Scenario":
@@ -207,10 +236,46 @@ class Scenario:
         return cls(d, overrides)
 
     def with_overrides(self, overrides: Overrides = None, **kwargs: Any) -> "Scenario":
-        """A copy with more overrides (a dict of dotted keys or ``"key=value"`` strings)."""
+        """A copy with more overrides: a dict of dotted keys (typed values, as
+        :meth:`with_values`) or ``"key=value"`` strings (the CLI's ``--set``)."""
         new = object.__new__(Scenario)
-        new._s = self._s.with_overrides(_overrides(overrides) + _overrides(kwargs or None))
+        new._s = _apply(_apply(self._s, overrides), kwargs or None)
         return new
+
+    def with_values(self, values: Optional[Mapping[str, Any]] = None, **kwargs: Any) -> "Scenario":
+        """A copy with typed values set, in order, by the library's ``Scenario::with`` (no text
+        in between): ``{"friction.s_over_w": 0.3, "schedule.t_cold": "3 min",
+        "schedule.waveform": "sine"}``. A float or int is a number in SI units, a str a choice,
+        a name or a quantity with its unit, a list of rows of numbers a table (e.g.
+        ``schedule.table``, rows in SI units). The scenario, and the first error, are those of
+        ``--set`` overrides of the same values: a value out of range is a ``ValueError`` naming
+        the key, the value and the range; a bool or another type a ``TypeError`` naming the key;
+        an unknown key :class:`UnknownKeyError` (with the library's "did you mean"). Typed values
+        apply after the string overrides, whatever the order of the calls."""
+        new = object.__new__(Scenario)
+        new._s = self._s.with_values(_typed(dict(values or {}, **kwargs)))
+        return new
+
+    def get(self, key: str) -> Any:
+        """The value of the dotted key ``key`` (``"friction.s_over_w"``) in the resolved
+        scenario: a float in SI units (an int for a count such as ``schedule.cycles``), a str
+        (a choice or a name), a list of rows (a table), or None when the scenario does not use
+        the key (``friction.mu_plus`` under the ratchet law). An unknown key raises
+        :class:`UnknownKeyError` (a ``KeyError`` and a ``ValueError``) with the library's "did
+        you mean"."""
+        return self._s.get(key)
+
+    @property
+    def values(self) -> Dict[str, Any]:
+        """The typed values set (:meth:`with_values`, dict overrides), in order, as given to the
+        library: numbers in SI units, texts, tables."""
+        return dict(self._s.values)
+
+    def set_args(self) -> List[str]:
+        """The overrides and the typed values as the ``--set KEY=VALUE`` texts of ``gelcrawl run
+        FILE --set ...`` that give exactly this scenario (numbers in their shortest exact form,
+        texts as TOML strings)."""
+        return list(self._s.set_args())
 
     @property
     def name(self) -> str:
@@ -225,7 +290,8 @@ class Scenario:
 
     @property
     def overrides(self) -> List[str]:
-        """The overrides applied, as ``"key=value"`` strings."""
+        """The ``"key=value"`` string overrides applied, in order (dict overrides are typed
+        values: :attr:`values`)."""
         return list(self._s.overrides)
 
     @property
@@ -542,7 +608,7 @@ def compare(
     if isinstance(scenario, Scenario):
         if scenario._s.source == "<dict>":
             raise ValueError("compare takes a scenario file or the default, not a dict: write it to a TOML file")
-        file, base = scenario.path, scenario.overrides
+        file, base = scenario.path, scenario.set_args()
     elif scenario is not None:
         file = os.fspath(scenario)
     try:

@@ -15,13 +15,15 @@
 use gelcrawl_portable_math as _;
 
 use gelcrawl::error::Interruption;
-use gelcrawl::scenario::{self, ScenarioError};
+use gelcrawl::scenario::schema::Kind;
+use gelcrawl::scenario::{self, ScenarioError, Value};
 use gelcrawl::simulate::{self, SimError, StepEvent, StepObserver};
 use gelcrawl::trajectory::{Sample, SampleSink, Trajectory};
 use numpy::{PyArray1, PyArrayMethods};
-use pyo3::exceptions::{PyKeyboardInterrupt, PyOSError, PyRuntimeError, PyValueError};
+use pyo3::IntoPyObjectExt;
+use pyo3::exceptions::{PyKeyboardInterrupt, PyOSError, PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
@@ -105,7 +107,8 @@ fn to_json(value: &impl serde::Serialize) -> PyResult<String> {
 }
 
 /// A scenario: TOML text (a file's, the embedded default's or a dict's) with `--set`
-/// overrides, resolved and validated by the library.
+/// overrides, resolved and validated by the library, then typed values set on it
+/// (`Scenario::with`, docs/python.md "Typed values").
 #[pyclass(module = "gelcrawl._gelcrawl", frozen, name = "Scenario")]
 #[derive(Clone)]
 struct PyScenario {
@@ -116,6 +119,9 @@ struct PyScenario {
     /// The file, if the text is one's.
     path: Option<PathBuf>,
     overrides: Vec<String>,
+    /// The typed values, in the order they were set: `scenario` is the text with the overrides,
+    /// then these set by `Scenario::with`.
+    values: Vec<(String, Value)>,
     scenario: scenario::Scenario,
 }
 
@@ -127,6 +133,196 @@ fn resolve(
     let mut table = scenario::file::parse_toml(text, source)?;
     scenario::file::apply_overrides_noting(&mut table, overrides)?;
     scenario::file::scenario_from_table(table)
+}
+
+/// `scenario` with the typed `values` set (`Scenario::with`, validated); bad input is a
+/// ValueError with the library's message.
+fn with_values(
+    scenario: &scenario::Scenario,
+    values: &[(String, Value)],
+) -> PyResult<scenario::Scenario> {
+    if values.is_empty() {
+        return Ok(scenario.clone());
+    }
+    let values: Vec<(&str, Value)> = values
+        .iter()
+        .map(|(k, v)| (k.as_str(), v.clone()))
+        .collect();
+    scenario.with(&values).map_err(value_error)
+}
+
+/// The exception of an unknown key: `gelcrawl.UnknownKeyError` (a KeyError and a ValueError),
+/// with the library's message (the "did you mean" and the valid keys).
+fn unknown_key(py: Python<'_>, key: &str) -> PyErr {
+    let message = scenario::schema::unknown_key(key).to_string();
+    match py
+        .import("gelcrawl._gelcrawl")
+        .and_then(|m| m.getattr("UnknownKeyError"))
+        .and_then(|cls| cls.call1((message.clone(),)))
+    {
+        Ok(e) => PyErr::from_value(e),
+        Err(_) => PyValueError::new_err(message),
+    }
+}
+
+/// The typed value of `key` from a Python object: a float or int (not a bool) a number in SI
+/// units, a str a text (a choice, a name, or a quantity with a unit such as "3 min"), a list or
+/// tuple of lists or tuples of numbers a table (rows in SI units). Anything else is a TypeError
+/// naming the key; a NaN or an infinity a ValueError naming it.
+fn value_of(key: &str, obj: &Bound<'_, PyAny>) -> PyResult<Value> {
+    let type_name = || {
+        obj.get_type()
+            .name()
+            .map(|n| n.to_string())
+            .unwrap_or_else(|_| "?".to_string())
+    };
+    let number = |x: &Bound<'_, PyAny>, at: &str| -> PyResult<Option<f64>> {
+        if x.is_instance_of::<PyBool>()
+            || !(x.is_instance_of::<PyFloat>() || x.is_instance_of::<PyInt>())
+        {
+            return Ok(None);
+        }
+        let v: f64 = x.extract()?;
+        if !v.is_finite() {
+            let shown = x.repr().map(|r| r.to_string()).unwrap_or_default();
+            return Err(PyValueError::new_err(format!(
+                "{at} = {shown}: expected a finite number"
+            )));
+        }
+        Ok(Some(v))
+    };
+    if obj.is_instance_of::<PyString>() {
+        return Ok(Value::Text(obj.extract()?));
+    }
+    if let Some(x) = number(obj, key)? {
+        return Ok(Value::Number(x));
+    }
+    let sequence =
+        |x: &Bound<'_, PyAny>| x.is_instance_of::<PyList>() || x.is_instance_of::<PyTuple>();
+    if !obj.is_instance_of::<PyBool>() && sequence(obj) {
+        let mut rows = Vec::new();
+        for (i, row) in obj.try_iter()?.enumerate() {
+            let row = row?;
+            if !sequence(&row) {
+                return Err(PyTypeError::new_err(format!(
+                    "{key}[{i}]: expected a row (a list of numbers in SI units), found {}",
+                    row.get_type().name()?
+                )));
+            }
+            let mut cells = Vec::new();
+            for (j, x) in row.try_iter()?.enumerate() {
+                let x = x?;
+                match number(&x, &format!("{key}[{i}][{j}]"))? {
+                    Some(v) => cells.push(v),
+                    None => {
+                        return Err(PyTypeError::new_err(format!(
+                            "{key}[{i}][{j}]: expected a number in SI units, found {}",
+                            x.get_type().name()?
+                        )));
+                    }
+                }
+            }
+            rows.push(cells);
+        }
+        return Ok(Value::Table(rows));
+    }
+    Err(PyTypeError::new_err(format!(
+        "{key}: expected a number (SI units), a string (a choice, a name or a quantity with a \
+         unit, e.g. \"3 min\") or a list of rows of numbers, found {}",
+        type_name()
+    )))
+}
+
+/// The typed values of a dict `{key: value}` or a sequence of `(key, value)` pairs, in order;
+/// an unknown key is an UnknownKeyError.
+fn typed_values(py: Python<'_>, values: &Bound<'_, PyAny>) -> PyResult<Vec<(String, Value)>> {
+    let items = match values.cast::<PyDict>() {
+        Ok(d) => d.items().into_any(),
+        Err(_) => values.clone(),
+    };
+    let mut out = Vec::new();
+    for item in items.try_iter()? {
+        let (key, value): (String, Bound<'_, PyAny>) = item?.extract()?;
+        if scenario::schema::lookup(&key).is_none() {
+            return Err(unknown_key(py, &key));
+        }
+        let value = value_of(&key, &value)?;
+        out.push((key, value));
+    }
+    Ok(out)
+}
+
+/// A typed value as a Python object: a float (an int for a count), a str, a list of lists.
+fn py_value(py: Python<'_>, key: &str, value: &Value) -> PyResult<Py<PyAny>> {
+    let count = scenario::schema::lookup(key).is_some_and(|k| matches!(k.kind, Kind::Count { .. }));
+    match value {
+        Value::Number(x) if count && x.fract() == 0.0 && *x >= 0.0 && *x <= u64::MAX as f64 => {
+            (*x as u64).into_py_any(py)
+        }
+        Value::Number(x) => x.into_py_any(py),
+        Value::Text(t) => t.into_py_any(py),
+        Value::Table(rows) => rows.into_py_any(py),
+    }
+}
+
+/// A typed value as the `--set KEY=VALUE` text that reads back as exactly it: a number by the
+/// library's override formatter (`gelcrawl::format::shortest`), a text as a TOML string, a table
+/// as a TOML array of rows. Only for the library's entry points that take `--set` texts
+/// (`CompareOptions::overrides`, `fit::Calibration::from_file`).
+fn set_text(key: &str, value: &Value) -> String {
+    use gelcrawl::format::shortest;
+    let text = match value {
+        Value::Number(x) => shortest(*x),
+        Value::Text(t) => toml::Value::String(t.clone()).to_string(),
+        Value::Table(rows) => {
+            let rows: Vec<String> = rows
+                .iter()
+                .map(|r| {
+                    format!(
+                        "[{}]",
+                        r.iter()
+                            .map(|x| shortest(*x))
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    )
+                })
+                .collect();
+            format!("[{}]", rows.join(", "))
+        }
+    };
+    format!("{key}={text}")
+}
+
+/// `--set` texts from a sequence of strings (as given) and `(key, value)` pairs (typed values,
+/// [`set_text`]), in order.
+fn set_texts(py: Python<'_>, items: &Bound<'_, PyAny>) -> PyResult<Vec<String>> {
+    let mut out = Vec::new();
+    for item in items.try_iter()? {
+        let item = item?;
+        if item.is_instance_of::<PyString>() {
+            out.push(item.extract()?);
+        } else {
+            let one = PyList::new(py, [item])?;
+            for (k, v) in typed_values(py, one.as_any())? {
+                out.push(set_text(&k, &v));
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// Whether the `--set` text `text` sets `key` or a key exclusive with it.
+fn sets_key(text: &str, key: &str) -> bool {
+    let set = text.split_once('=').map_or(text, |(k, _)| k).trim();
+    if set == key {
+        return true;
+    }
+    match (set.split_once('.'), key.split_once('.')) {
+        (Some((s1, n1)), Some((s2, n2))) if s1 == s2 => {
+            scenario::file::exclusive_with(s1, n1).contains(&n2)
+        }
+        _ => false,
+    }
 }
 
 #[pymethods]
@@ -144,6 +340,7 @@ impl PyScenario {
             text: source.text,
             path,
             overrides,
+            values: Vec::new(),
             scenario,
         })
     }
@@ -164,20 +361,83 @@ impl PyScenario {
             source,
             path: None,
             overrides,
+            values: Vec::new(),
             scenario,
         })
     }
 
-    /// This scenario with more overrides (applied after the present ones).
+    /// This scenario with more overrides (applied after the present ones, to the text; typed
+    /// values stay set after them, so an override of a key a typed value sets, or of a key
+    /// exclusive with it, is refused).
     fn with_overrides(&self, overrides: Vec<String>) -> PyResult<PyScenario> {
+        for o in &overrides {
+            if let Some((key, _)) = self.values.iter().find(|(k, _)| sets_key(o, k)) {
+                return Err(value_error(format!(
+                    "--set {o:?}: {key} is a typed value of this scenario (with_values), which \
+                     applies after the overrides: set it with with_values"
+                )));
+            }
+        }
         let mut all = self.overrides.clone();
         all.extend(overrides);
         let scenario = resolve(&self.text, &self.source, &all).map_err(value_error)?;
+        let scenario = with_values(&scenario, &self.values)?;
         Ok(PyScenario {
             overrides: all,
             scenario,
             ..self.clone()
         })
+    }
+
+    /// This scenario with typed values set, in order (`Scenario::with`, then validated): a dict
+    /// `{key: value}` or `(key, value)` pairs; a float or int is a number in SI units, a str a
+    /// choice, a name or a quantity with a unit ("3 min"), a list of rows of numbers a table.
+    /// The same scenario, and the same first error, as `--set` overrides of the same values.
+    /// An unknown key raises UnknownKeyError, a value of another type TypeError, a value out of
+    /// range ValueError (the library's message: the key, the value and the range).
+    fn with_values(&self, py: Python<'_>, values: &Bound<'_, PyAny>) -> PyResult<PyScenario> {
+        let new = typed_values(py, values)?;
+        let scenario = with_values(&self.scenario, &new)?;
+        let mut all = self.values.clone();
+        all.extend(new);
+        Ok(PyScenario {
+            values: all,
+            scenario,
+            ..self.clone()
+        })
+    }
+
+    /// The value of the dotted key `key` in the resolved scenario: a float in SI units (an int
+    /// for a count), a str (a choice or a name), a list of rows (a table), or None when the
+    /// scenario does not use the key (`friction.mu_plus` under the ratchet law). An unknown key
+    /// raises UnknownKeyError with the library's "did you mean".
+    fn get(&self, py: Python<'_>, key: &str) -> PyResult<Option<Py<PyAny>>> {
+        if scenario::schema::lookup(key).is_none() {
+            return Err(unknown_key(py, key));
+        }
+        match self.scenario.get(key).map_err(value_error)? {
+            Some(v) => py_value(py, key, &v).map(Some),
+            None => Ok(None),
+        }
+    }
+
+    /// The typed values set, in order, as (key, value) pairs.
+    #[getter]
+    fn values(&self, py: Python<'_>) -> PyResult<Vec<(String, Py<PyAny>)>> {
+        self.values
+            .iter()
+            .map(|(k, v)| Ok((k.clone(), py_value(py, k, v)?)))
+            .collect()
+    }
+
+    /// The overrides and then the typed values as `--set KEY=VALUE` texts that read back as
+    /// exactly this scenario from its text (a number in the library's shortest form, a text as
+    /// a TOML string): what `gelcrawl run FILE --set ...` takes, and what the library's entry
+    /// points that take texts (compare, fit) receive.
+    fn set_args(&self) -> Vec<String> {
+        let mut out = self.overrides.clone();
+        out.extend(self.values.iter().map(|(k, v)| set_text(k, v)));
+        out
     }
 
     /// The scenario's name.
@@ -243,13 +503,23 @@ impl PyScenario {
 
     fn __repr__(&self) -> String {
         format!(
-            "Scenario({:?} from {}{})",
+            "Scenario({:?} from {}{}{})",
             self.scenario.name,
             self.source,
             if self.overrides.is_empty() {
                 String::new()
             } else {
                 format!(", overrides {:?}", self.overrides)
+            },
+            if self.values.is_empty() {
+                String::new()
+            } else {
+                let v: Vec<String> = self
+                    .values
+                    .iter()
+                    .map(|(k, v)| format!("{k} = {v}"))
+                    .collect();
+                format!(", values [{}]", v.join(", "))
             }
         )
     }
@@ -600,16 +870,21 @@ fn _sweep(
 /// within PROGRESS_EVERY plus one solver step of every running point, its attribute
 /// `partial_json` the document of the points that finished (in grid order, no optima).
 #[pyfunction]
-#[pyo3(signature = (file=None, overrides=Vec::new(), axes=Vec::new(), optimum=false, dynamic=true, jobs=None))]
+#[pyo3(signature = (file=None, overrides=None, axes=Vec::new(), optimum=false, dynamic=true, jobs=None))]
 fn _compare(
     py: Python<'_>,
     file: Option<PathBuf>,
-    overrides: Vec<String>,
+    overrides: Option<Bound<'_, PyAny>>,
     axes: Vec<String>,
     optimum: bool,
     dynamic: bool,
     jobs: Option<usize>,
 ) -> PyResult<(String, Option<String>)> {
+    // the library's comparison takes `--set` texts: typed values cross as their exact texts
+    let overrides = match &overrides {
+        Some(o) => set_texts(py, o)?,
+        None => Vec::new(),
+    };
     let opts = gelcrawl::compare::CompareOptions {
         file,
         axes,
@@ -726,14 +1001,19 @@ fn interruptible<T: Send>(
 /// warnings, iterations and simulator runs; with check_gradient the forward-against-central
 /// comparison at the estimate.
 #[pyfunction]
-#[pyo3(signature = (file, overrides=Vec::new(), check_gradient=false, jobs=None))]
+#[pyo3(signature = (file, overrides=None, check_gradient=false, jobs=None))]
 fn _fit(
     py: Python<'_>,
     file: PathBuf,
-    overrides: Vec<String>,
+    overrides: Option<Bound<'_, PyAny>>,
     check_gradient: bool,
     jobs: Option<usize>,
 ) -> PyResult<String> {
+    // the library's calibration takes `--set` texts: typed values cross as their exact texts
+    let overrides = match &overrides {
+        Some(o) => set_texts(py, o)?,
+        None => Vec::new(),
+    };
     let cal =
         gelcrawl::fit::Calibration::from_file(&file, &overrides).map_err(|e| py_error(py, &e))?;
     let r = interruptible(py, |stop| {
@@ -775,11 +1055,17 @@ fn _optimize(
             "steady = {steady:?} is not a steady state: expected \"lsq\", \"settled\" or \"periodic\""
         ))
     })?;
+    // with typed values the base is the resolved scenario (the library's resolved TOML reads
+    // back as exactly it; optimize sets each design on it as typed values)
+    let (text, overrides) = if scenario.values.is_empty() {
+        (scenario.text.clone(), scenario.overrides.clone())
+    } else {
+        (scenario::to_resolved_toml(&scenario.scenario), Vec::new())
+    };
     let base = scenario::ScenarioSource {
         path: scenario.path.clone(),
-        text: scenario.text.clone(),
+        text,
     };
-    let overrides = scenario.overrides.clone();
     let variables = gelcrawl::optimize::parse_variables(&base, &overrides, &vary)
         .map_err(|e| py_error(py, &e))?;
     let r = interruptible(py, |stop| {
@@ -807,9 +1093,26 @@ fn version() -> &'static str {
     env!("CARGO_PKG_VERSION")
 }
 
+/// The class of [`unknown_key`]'s exception.
+const UNKNOWN_KEY_ERROR: &std::ffi::CStr = c"
+class UnknownKeyError(KeyError, ValueError):
+    '''A scenario key the schema does not know (Scenario.get, Scenario.with_values, a dict of
+    overrides): both a KeyError and a ValueError. The message is the library's, with its
+    \"did you mean\" and the valid keys.'''
+    __module__ = 'gelcrawl'
+
+    def __str__(self):
+        return str(self.args[0]) if self.args else ''
+";
+
 #[pymodule]
 fn _gelcrawl(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyScenario>()?;
+    // both a KeyError (a key the scenario does not have) and a ValueError (bad input, as every
+    // other refusal of the library: docs/layout.md "Errors")
+    let globals = PyDict::new(m.py());
+    m.py().run(UNKNOWN_KEY_ERROR, Some(&globals), None)?;
+    m.add("UnknownKeyError", globals.get_item("UnknownKeyError")?)?;
     m.add("SolverError", m.py().get_type::<SolverError>())?;
     m.add_function(wrap_pyfunction!(_run, m)?)?;
     m.add_function(wrap_pyfunction!(_read_recording, m)?)?;

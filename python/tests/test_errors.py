@@ -92,11 +92,14 @@ def test_numpy_scalars_are_numbers():
         o = gelcrawl.Scenario(overrides={"numerics.elements": to_int(24), "friction.s_over_w": to_float(0.25)})
         # 0.25 is exact in every float type, so each spells the scenario of the Python numbers
         assert d.to_toml() == plain_d.to_toml()
-        assert o.to_toml() == plain_o.to_toml() and o.overrides == plain_o.overrides
+        assert o.to_toml() == plain_o.to_toml() and o.values == plain_o.values
+        assert all(type(v) in (int, float) for v in o.values.values()), o.values
     # a 0-d array is its element; a float32 keeps its own value (0.3f32 is not 0.3)
     o = gelcrawl.Scenario(overrides={"friction.s_over_w": np.array(np.float32(0.3))})
-    assert o.overrides == [f"friction.s_over_w={float(np.float32(0.3))!r}"]
-    assert gelcrawl._overrides({"k": np.bool_(True)}) == ["k=true"]
+    assert o.values == {"friction.s_over_w": float(np.float32(0.3))}
+    # a numpy bool is a bool: not a number of a scenario
+    with pytest.raises(TypeError, match="^friction.s_over_w: expected a number"):
+        gelcrawl.Scenario(overrides={"friction.s_over_w": np.bool_(True)})
     assert gelcrawl._vary({"geometry.confinement": (np.float32(0.25), np.int64(1))}) == ["geometry.confinement=0.25:1"]
 
 
