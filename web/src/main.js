@@ -40,7 +40,8 @@ export const format = {
 // a value in an input: SI converted to the field's unit, without binary noise
 const show = (x) => (x === null || x === undefined ? "" : String(+x.toPrecision(12)));
 
-// ---- the scenario: a base text (a preset or a loaded file) and the fields as --set overrides
+// ---- the scenario: a base text (a preset or a loaded file) and the fields as typed values
+// (set by the library's Scenario::with in the worker), shown as the equivalent --set overrides
 const state = { file: null, text: null, base: null, fields: null, run: null, frame: 0, playing: false };
 const FIELDS = [
   // id, override key, unit appended to a bare number, value of the base scenario's fields
@@ -55,18 +56,34 @@ const FIELDS = [
 ];
 const NUMBER = /^[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$/;
 
-// the --set overrides of the fields that differ from the base scenario's
-function overrides() {
+// the fields that differ from the base scenario's: [key, the text typed, the field's unit]
+function changed() {
   const out = [];
   const kindChanged = $("f-conf-kind").value !== state.base.confinement_key;
   for (const f of FIELDS) {
     const v = $(f.id).value.trim();
-    const changed = f.id === "f-conf" ? kindChanged || v !== f.initial(state.base) : v !== f.initial(state.base);
-    if (!changed) continue;
-    const unit = f.unit();
-    out.push(`${f.key()}=${unit && NUMBER.test(v) ? `${v} ${unit}` : v}`);
+    const differs = f.id === "f-conf" ? kindChanged || v !== f.initial(state.base) : v !== f.initial(state.base);
+    if (differs) out.push([f.key(), v, f.unit()]);
   }
   return out;
+}
+
+// the changed fields as typed values, [key, value] pairs for the library's Scenario::with: a
+// bare number in a field without a unit is a number; with a unit, the quantity "v unit" (read by
+// the library as in a file, so "0.8 cm" is exactly the CLI's 0.008 m); anything else the text
+// as typed (refused by the library with the CLI's message for the same --set)
+function values() {
+  return changed().map(([key, v, unit]) => {
+    if (!NUMBER.test(v)) return [key, v];
+    if (unit) return [key, `${v} ${unit}`];
+    const x = Number(v);
+    return [key, Number.isFinite(x) ? x : v];
+  });
+}
+
+// the same as the --set overrides of the command line shown (`gelcrawl run FILE --set ...`)
+function overrides() {
+  return changed().map(([key, v, unit]) => `${key}=${unit && NUMBER.test(v) ? `${v} ${unit}` : v}`);
 }
 
 function setFields(f) {
@@ -96,7 +113,7 @@ async function validate() {
   const ov = overrides();
   showCommand(ov);
   try {
-    const { fields } = await call("inspect", { text: state.text, file: state.file, overrides: ov });
+    const { fields } = await call("inspect", { text: state.text, file: state.file, values: values() });
     setError(null);
     state.fields = fields;
     return fields;
@@ -109,7 +126,7 @@ async function validate() {
 
 async function loadScenario(file, text) {
   try {
-    const { fields } = await call("inspect", { text, file, overrides: [] });
+    const { fields } = await call("inspect", { text, file, values: [] });
     state.file = file;
     state.text = text;
     state.base = fields;
@@ -127,13 +144,13 @@ async function loadScenario(file, text) {
 async function run() {
   const fields = await validate();
   if (!fields) return;
-  const ov = overrides();
+  const vals = values();
   $("run").disabled = true;
   $("status").textContent = "running…";
   $("status").dataset.state = "running";
   $("progress").value = 0;
   try {
-    const m = await call("run", { text: state.text, file: state.file, overrides: ov }, (f) => {
+    const m = await call("run", { text: state.text, file: state.file, values: vals }, (f) => {
       $("progress").value = f;
     });
     $("progress").value = 1;
@@ -499,5 +516,5 @@ async function start() {
 }
 
 // the test harness (scripts/web/check.mjs) reads the state through this
-window.gelcrawl = { state, format, setFrame, overrides };
+window.gelcrawl = { state, format, setFrame, overrides, values };
 start().catch((e) => setError(e.message));

@@ -2,10 +2,12 @@
 //! quasi-static closed form behind a small wasm-bindgen interface for the explorer page
 //! (web/index.html, run in a Web Worker by web/src/worker.js).
 //!
-//! A scenario reaches the page as its TOML text and file name plus `--set`-style overrides
-//! (`friction.s_over_w=0.3`), read by [`gelcrawl::scenario::ScenarioSource`] exactly as `gelcrawl
-//! run FILE --set ...` reads them, so a bad value is refused with the CLI's message and a run
-//! gives the CLI's numbers. Everything here returns data; the page draws it.
+//! A scenario reaches the page as its TOML text and file name, `--set`-style overrides
+//! (`friction.s_over_w=0.3`, read by [`gelcrawl::scenario::ScenarioSource`] exactly as `gelcrawl
+//! run FILE --set ...` reads them) and the typed values of the page's fields (`[["friction.s_over_w",
+//! 0.3], ["schedule.t_cold", "3 min"]]`, set by the library's `Scenario::with`: the scenario, and
+//! the first error, of the same `--set` strings), so a bad value is refused with the CLI's
+//! message and a run gives the CLI's numbers. Everything here returns data; the page draws it.
 
 // the libm crate's maths natively, as the wasm32 build has them (docs/model.md §11)
 use gelcrawl_portable_math as _;
@@ -13,7 +15,7 @@ use gelcrawl_portable_math as _;
 use gelcrawl::display::{RIDGE_HEIGHT_M, RIDGE_SPACING_M, SHEAR_ARROW_M_PER_PA, StrainScale};
 use gelcrawl::physics::Physics;
 use gelcrawl::quasistatic::{self, Swelling};
-use gelcrawl::scenario::{Confinement, Scenario, ScenarioSource, Waveform};
+use gelcrawl::scenario::{Confinement, Scenario, ScenarioSource, Value, Waveform};
 use gelcrawl::simulate::{self, StepEvent, StepObserver};
 use gelcrawl::trajectory::{SampleSink, Trajectory};
 use serde::Serialize;
@@ -46,17 +48,63 @@ pub fn presets() -> String {
     serde_json::to_string(&list).expect("strings encode as JSON")
 }
 
-/// Loads scenario text named `file` with `overrides`, as `gelcrawl run FILE --set ...` does; the
-/// error is the CLI's message (without its `error: ` prefix).
-pub fn load(text: &str, file: &str, overrides: &[String]) -> Result<Scenario, String> {
+/// Loads scenario text named `file` with `overrides`, as `gelcrawl run FILE --set ...` does,
+/// then sets the typed `values` in order (`Scenario::with`); the error is the CLI's message
+/// (without its `error: ` prefix).
+pub fn load(
+    text: &str,
+    file: &str,
+    overrides: &[String],
+    values: &[(String, Value)],
+) -> Result<Scenario, String> {
     let source = ScenarioSource {
         path: Some(PathBuf::from(file)),
         text: text.to_string(),
     };
-    source
-        .scenario(overrides)
-        .map(|(s, _)| s)
-        .map_err(|e| e.to_string())
+    let (s, _) = source.scenario(overrides).map_err(|e| e.to_string())?;
+    if values.is_empty() {
+        return Ok(s);
+    }
+    let values: Vec<(&str, Value)> = values
+        .iter()
+        .map(|(k, v)| (k.as_str(), v.clone()))
+        .collect();
+    s.with(&values).map_err(|e| e.to_string())
+}
+
+/// The typed values of the page's fields from their JSON, an array of `[key, value]` pairs in
+/// the order they are set: a number is a number in SI units, a string a choice, a name or a
+/// quantity with its unit (`"3 min"`, converted by the library as in a file), an array of
+/// arrays of numbers a table (rows in SI units).
+pub fn parse_values(json: &str) -> Result<Vec<(String, Value)>, String> {
+    use serde_json::Value as J;
+    let pairs: Vec<(String, J)> = serde_json::from_str(json)
+        .map_err(|e| format!("the page's values are not [key, value] pairs: {e}"))?;
+    pairs
+        .into_iter()
+        .map(|(key, v)| {
+            let value = match &v {
+                J::Number(n) => n.as_f64().map(Value::Number),
+                J::String(t) => Some(Value::Text(t.clone())),
+                J::Array(rows) => rows
+                    .iter()
+                    .map(|r| {
+                        r.as_array()?
+                            .iter()
+                            .map(J::as_f64)
+                            .collect::<Option<Vec<f64>>>()
+                    })
+                    .collect::<Option<Vec<Vec<f64>>>>()
+                    .map(Value::Table),
+                _ => None,
+            };
+            value.map(|x| (key.clone(), x)).ok_or_else(|| {
+                format!(
+                    "{key}: expected a number (SI units), a string or rows of numbers, found {v}"
+                )
+            })
+        })
+        .collect()
 }
 
 /// The inputs of the page, read from a resolved scenario (SI units; the page shows cm and min).
@@ -106,10 +154,17 @@ impl Fields {
     }
 }
 
-/// The page's inputs of a scenario as JSON ([`Fields`]), or the CLI's message.
+/// The page's inputs of a scenario (text named `file`, with `overrides`, then the typed
+/// `values`, [`parse_values`]) as JSON ([`Fields`]), or the CLI's message.
 #[wasm_bindgen]
-pub fn inspect(text: &str, file: &str, overrides: Vec<String>) -> Result<String, JsError> {
-    let s = load(text, file, &overrides).map_err(|e| JsError::new(&e))?;
+pub fn inspect(
+    text: &str,
+    file: &str,
+    overrides: Vec<String>,
+    values: &str,
+) -> Result<String, JsError> {
+    let values = parse_values(values).map_err(|e| JsError::new(&e))?;
+    let s = load(text, file, &overrides, &values).map_err(|e| JsError::new(&e))?;
     Ok(serde_json::to_string(&Fields::of(&s)).expect("fields encode as JSON"))
 }
 
@@ -261,15 +316,17 @@ pub fn frame_stride(n: usize) -> usize {
     3 + (n + 1) + n + 3 * n + 2 * (n + 1)
 }
 
-/// Runs a scenario (text named `file`, with `overrides`), calling `progress(fraction)` as the
-/// simulated time advances. The error is the CLI's message: the scenario's, or the solver's.
+/// Runs a scenario (text named `file`, with `overrides`, then the typed `values`), calling
+/// `progress(fraction)` as the simulated time advances. The error is the CLI's message: the
+/// scenario's, or the solver's.
 pub fn run_scenario(
     text: &str,
     file: &str,
     overrides: &[String],
+    values: &[(String, Value)],
     progress: &mut dyn FnMut(f64),
 ) -> Result<(String, Vec<f64>), String> {
-    let s = load(text, file, overrides)?;
+    let s = load(text, file, overrides, values)?;
     let physics = Physics::new(&s);
     let derived = gelcrawl::derived::Derived::from_physics(&physics);
     let scale = StrainScale::new(derived.eps_collapsed, derived.eps_swollen);
@@ -333,20 +390,22 @@ pub fn run_scenario(
     Ok((summary, frame_numbers(&c.frames, &scale)))
 }
 
-/// [`run_scenario`] for JavaScript: `progress` is called with the fraction of simulated time
-/// done.
+/// [`run_scenario`] for JavaScript: `values` is the JSON of [`parse_values`]; `progress` is
+/// called with the fraction of simulated time done.
 #[wasm_bindgen]
 pub fn run(
     text: &str,
     file: &str,
     overrides: Vec<String>,
+    values: &str,
     progress: &js_sys::Function,
 ) -> Result<Run, JsError> {
     let mut report = |f: f64| {
         let _ = progress.call1(&JsValue::NULL, &JsValue::from_f64(f));
     };
+    let values = parse_values(values).map_err(|e| JsError::new(&e))?;
     let (summary, frames) =
-        run_scenario(text, file, &overrides, &mut report).map_err(|e| JsError::new(&e))?;
+        run_scenario(text, file, &overrides, &values, &mut report).map_err(|e| JsError::new(&e))?;
     Ok(Run { summary, frames })
 }
 
@@ -363,7 +422,7 @@ mod tests {
         assert!(PRESETS.len() >= 5, "{}", PRESETS.len());
         for (file, text) in PRESETS {
             assert!(file.starts_with("paper-"), "{file}");
-            load(text, file, &[]).unwrap_or_else(|e| panic!("{file}: {e}"));
+            load(text, file, &[], &[]).unwrap_or_else(|e| panic!("{file}: {e}"));
         }
     }
 
@@ -371,7 +430,7 @@ mod tests {
     fn a_bad_override_gives_the_loaders_message() {
         let text = preset("paper-c0.67-sw0.5.toml");
         let bad = ["friction.s_over_w=-1".to_string()];
-        let e = load(text, "paper-c0.67-sw0.5.toml", &bad).unwrap_err();
+        let e = load(text, "paper-c0.67-sw0.5.toml", &bad, &[]).unwrap_err();
         let direct = ScenarioSource {
             path: Some("paper-c0.67-sw0.5.toml".into()),
             text: text.into(),
@@ -393,7 +452,7 @@ mod tests {
             last = f;
         };
         let (summary, frames) =
-            run_scenario(text, "paper-c0.67-sw0.5.toml", &ov, &mut report).unwrap();
+            run_scenario(text, "paper-c0.67-sw0.5.toml", &ov, &[], &mut report).unwrap();
         let v: serde_json::Value = serde_json::from_str(&summary).unwrap();
         let scene = &v["scene"];
         let stride = scene["frame_stride"].as_u64().unwrap() as usize;
@@ -411,7 +470,7 @@ mod tests {
         assert_eq!(*times.last().unwrap(), 2.0 * 480.0);
         assert!(frames.iter().all(|x| x.is_finite()));
         // the run is the library's: same steps as simulate::run on the same scenario
-        let s = load(text, "paper-c0.67-sw0.5.toml", &ov).unwrap();
+        let s = load(text, "paper-c0.67-sw0.5.toml", &ov, &[]).unwrap();
         let mut obs = |_: &StepEvent| -> gelcrawl::Result<()> { Ok(()) };
         let direct = simulate::run(&s, &mut obs, &|| false).unwrap();
         let j: serde_json::Value = serde_json::from_str(v["run_json"].as_str().unwrap()).unwrap();
@@ -433,7 +492,7 @@ mod tests {
         let text = preset("paper-c0.67-sw0.5.toml");
         let file = "paper-c0.67-sw0.5.toml";
         let ov = ["numerics.elements=20", "friction.s_over_w=0.3"].map(String::from);
-        let (summary, frames) = run_scenario(text, file, &ov, &mut |_| {}).unwrap();
+        let (summary, frames) = run_scenario(text, file, &ov, &[], &mut |_| {}).unwrap();
         let v: serde_json::Value = serde_json::from_str(&summary).unwrap();
         let j: serde_json::Value = serde_json::from_str(v["run_json"].as_str().unwrap()).unwrap();
         assert!(j["locked"].as_bool().unwrap());
@@ -447,7 +506,7 @@ mod tests {
         assert_eq!(scene["frame_stride"].as_u64().unwrap() as usize, stride);
         let count = scene["frame_count"].as_u64().unwrap() as usize;
         // the library's values at every accepted step, by time
-        let s = load(text, file, &ov).unwrap();
+        let s = load(text, file, &ov, &[]).unwrap();
         // (t, stuck flags, wall shears, velocities) of each accepted step
         type Step = (f64, Vec<f64>, Vec<f64>, Vec<f64>);
         let mut by_time: Vec<Step> = Vec::new();
@@ -481,5 +540,135 @@ mod tests {
             stuck_total += flags.iter().sum::<f64>();
         }
         assert!(stuck_total > 0.0);
+    }
+
+    /// The page's fields as typed values: the same scenario as the `--set` strings the page
+    /// shows (`gelcrawl run FILE --set ...`), for every kind of field (a bare number, a number
+    /// with the field's unit, a count, the confinement switched to the channel radius).
+    #[test]
+    fn typed_values_give_the_scenario_of_the_equivalent_set_strings() {
+        let file = "paper-c0.67-sw0.5.toml";
+        let text = preset(file);
+        let cases: &[(&str, &[&str])] = &[
+            (
+                r#"[["friction.s_over_w", 0.3], ["geometry.dry_length", "0.8 cm"]]"#,
+                &["friction.s_over_w=0.3", "geometry.dry_length=0.8 cm"],
+            ),
+            (
+                r#"[["schedule.t_cold", "3 min"], ["schedule.t_hot", "5.5 min"], ["schedule.cycles", 4]]"#,
+                &[
+                    "schedule.t_cold=3 min",
+                    "schedule.t_hot=5.5 min",
+                    "schedule.cycles=4",
+                ],
+            ),
+            (
+                r#"[["geometry.channel_radius", "0.28 cm"]]"#,
+                &["geometry.channel_radius=0.28 cm"],
+            ),
+            (
+                r#"[["geometry.confinement", 0.43], ["friction.s_over_w", 0.1]]"#,
+                &["geometry.confinement=0.43", "friction.s_over_w=0.1"],
+            ),
+        ];
+        let base = load(text, file, &[], &[]).unwrap();
+        for (json, strings) in cases {
+            let values = parse_values(json).unwrap();
+            let strings: Vec<String> = strings.iter().map(|s| s.to_string()).collect();
+            let typed = load(text, file, &[], &values).unwrap();
+            let set = load(text, file, &strings, &[]).unwrap();
+            assert_eq!(typed, set, "{json}");
+            assert_eq!(
+                Fields::of(&typed),
+                Fields::of(&set),
+                "{json}: the page's fields"
+            );
+            // the case is not vacuous: the values change the scenario
+            assert_ne!(typed, base, "{json}");
+        }
+        let p = load(
+            text,
+            file,
+            &[],
+            &parse_values(r#"[["geometry.channel_radius", "0.28 cm"]]"#).unwrap(),
+        )
+        .unwrap();
+        assert_eq!(Fields::of(&p).confinement_key, "channel_radius");
+    }
+
+    /// A typed run is the run of the `--set` strings, to the bit (the exported JSON).
+    #[test]
+    fn a_typed_run_equals_the_run_of_the_set_strings() {
+        let file = "paper-c0.67-sw0.5.toml";
+        let text = preset(file);
+        let strings = [
+            "numerics.elements=20",
+            "schedule.cycles=2",
+            "friction.s_over_w=0.3",
+        ]
+        .map(String::from);
+        let values = parse_values(
+            r#"[["numerics.elements", 20], ["schedule.cycles", 2], ["friction.s_over_w", 0.3]]"#,
+        )
+        .unwrap();
+        let (typed, typed_frames) = run_scenario(text, file, &[], &values, &mut |_| {}).unwrap();
+        let (set, set_frames) = run_scenario(text, file, &strings, &[], &mut |_| {}).unwrap();
+        let run_json = |s: &str| {
+            let v: serde_json::Value = serde_json::from_str(s).unwrap();
+            let mut j: serde_json::Value =
+                serde_json::from_str(v["run_json"].as_str().unwrap()).unwrap();
+            j["solver"]["wall_time_s"] = serde_json::Value::Null;
+            j
+        };
+        assert_eq!(run_json(&typed), run_json(&set));
+        assert_eq!(typed_frames, set_frames);
+    }
+
+    /// Bad input in a field: the typed value is refused with the message of the same `--set`
+    /// (the cases of web/test/check.mjs, which compares the page's message with the CLI's).
+    #[test]
+    fn a_bad_typed_value_gives_the_message_of_the_same_set_string() {
+        let file = "paper-c0.67-sw0.5.toml";
+        let text = preset(file);
+        for (json, set) in [
+            (r#"[["friction.s_over_w", -1]]"#, "friction.s_over_w=-1"),
+            (
+                r#"[["geometry.dry_length", "0.8 furlong"]]"#,
+                "geometry.dry_length=0.8 furlong",
+            ),
+            (r#"[["schedule.cycles", 2.5]]"#, "schedule.cycles=2.5"),
+            (
+                r#"[["schedule.t_cold", "-2 min"]]"#,
+                "schedule.t_cold=-2 min",
+            ),
+            (r#"[["friction.s_over_ww", 0.3]]"#, "friction.s_over_ww=0.3"),
+        ] {
+            let typed = load(text, file, &[], &parse_values(json).unwrap()).unwrap_err();
+            let strings = load(text, file, &[set.to_string()], &[]).unwrap_err();
+            assert_eq!(typed, strings, "{json}");
+        }
+    }
+
+    #[test]
+    fn values_of_another_type_name_the_key() {
+        assert_eq!(
+            parse_values(r#"[["schedule.table", [[0, 315.15], [120, 295.15]]]]"#).unwrap(),
+            vec![(
+                "schedule.table".to_string(),
+                Value::Table(vec![vec![0.0, 315.15], vec![120.0, 295.15]])
+            )]
+        );
+        for (json, key) in [
+            (r#"[["friction.s_over_w", true]]"#, "friction.s_over_w"),
+            (r#"[["friction.s_over_w", null]]"#, "friction.s_over_w"),
+            (
+                r#"[["schedule.table", [[0, "42 degC"]]]]"#,
+                "schedule.table",
+            ),
+        ] {
+            let e = parse_values(json).unwrap_err();
+            assert!(e.starts_with(&format!("{key}: expected a number")), "{e}");
+        }
+        assert!(parse_values(r#"{"friction.s_over_w": 0.3}"#).is_err());
     }
 }
