@@ -102,14 +102,6 @@ def _plain_tree(d: Any, key: str) -> Any:
     return _plain(d, key or "the scenario")
 
 
-def _override_value(v: Any) -> str:
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, float):
-        return repr(v)
-    return str(v)
-
-
 def _typed(values: Mapping[str, Any]) -> List[Tuple[str, Any]]:
     """A dict of dotted keys into the typed values of :meth:`Scenario.with_values`: ``(key,
     value)`` pairs in order, numpy scalars and arrays as Python numbers and lists; None, NaN
@@ -146,24 +138,24 @@ def _apply(s: "_gelcrawl.Scenario", overrides: Overrides) -> "_gelcrawl.Scenario
     return s.with_overrides(strings) if strings else s
 
 
-def _axes(axes: Union[Mapping[str, Any], Sequence[str], None]) -> List[str]:
+def _axes(axes: Union[Mapping[str, Any], Sequence[str], None]) -> List[Union[str, Tuple[str, Any]]]:
     """``{"geometry.confinement": [0.25, 0.5]}`` (a list, tuple or array of values; or the
-    CLI's value text such as ``"0.25,0.5"`` or ``"0.1:1:10"``) or ``["KEY=VALUES", ...]`` into
-    the CLI's ``--axis KEY=VALUES`` strings."""
+    CLI's value text such as ``"0.25,0.5"`` or ``"0.1:1:10"``) into ``(key, values)`` pairs of
+    Python numbers and strings, which the extension writes as the CLI's ``--axis KEY=VALUES``
+    (numbers in the library's shortest exact form); ``["KEY=VALUES", ...]`` as given."""
     if axes is None:
         return []
     if isinstance(axes, str):
         return [axes]
     if isinstance(axes, Mapping):
-        out = []
+        out: List[Union[str, Tuple[str, Any]]] = []
         for k, v in axes.items():
             if isinstance(v, (list, tuple)) or (isinstance(v, np.ndarray) and v.ndim > 0):
                 if len(v) == 0:
                     raise ValueError(f"axes[{k!r}] is empty: expected at least one value")
-                text = ",".join(_override_value(_plain(x, f"axes[{k!r}][{i}]")) for i, x in enumerate(v))
+                out.append((str(k), [_plain(x, f"axes[{k!r}][{i}]") for i, x in enumerate(v)]))
             else:
-                text = _override_value(_plain(v, f"axes[{k!r}]"))
-            out.append(f"{k}={text}")
+                out.append((str(k), _plain(v, f"axes[{k!r}]")))
         return out
     return [str(a) for a in axes]
 
@@ -676,18 +668,20 @@ def fit(
     )
 
 
-def _vary(vary: Union[Mapping[str, Any], Sequence[str], str]) -> List[str]:
-    """``{"geometry.confinement": (0.05, 1), "schedule.t_cold": ("1 min", "4 min")}`` or
-    ``["KEY=MIN:MAX", ...]`` into the CLI's ``--vary KEY=MIN:MAX`` strings."""
+def _vary(vary: Union[Mapping[str, Any], Sequence[str], str]) -> List[Union[str, Tuple[str, Any]]]:
+    """``{"geometry.confinement": (0.05, 1), "schedule.t_cold": ("1 min", "4 min")}`` into
+    ``(key, (min, max))`` pairs of Python numbers and strings, which the extension writes as the
+    CLI's ``--vary KEY=MIN:MAX`` (numbers in the library's shortest exact form); ``["KEY=MIN:MAX",
+    ...]`` as given."""
     if isinstance(vary, str):
         return [vary]
     if isinstance(vary, Mapping):
-        out = []
+        out: List[Union[str, Tuple[str, Any]]] = []
         for k, v in vary.items():
             if isinstance(v, str) or len(v) != 2:
                 raise ValueError(f"vary[{k!r}] = {v!r}: expected the bounds (min, max)")
-            lo, hi = (_override_value(_plain(b, f"vary[{k!r}][{i}]")) for i, b in enumerate(v))
-            out.append(f"{k}={lo}:{hi}")
+            lo, hi = (_plain(b, f"vary[{k!r}][{i}]") for i, b in enumerate(v))
+            out.append((str(k), (lo, hi)))
         return out
     return [str(v) for v in vary]
 

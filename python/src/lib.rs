@@ -311,6 +311,69 @@ fn set_texts(py: Python<'_>, items: &Bound<'_, PyAny>) -> PyResult<Vec<String>> 
     Ok(out)
 }
 
+/// A bound or an axis value as the CLI's text: a str as given (a quantity with its unit, or the
+/// CLI's own value text), a number (not a bool) in the library's shortest exact form
+/// (`gelcrawl::format::shortest`); anything else a TypeError naming `at`.
+fn cli_value(at: &str, obj: &Bound<'_, PyAny>) -> PyResult<String> {
+    if obj.is_instance_of::<PyString>() {
+        return obj.extract();
+    }
+    if !obj.is_instance_of::<PyBool>()
+        && (obj.is_instance_of::<PyFloat>() || obj.is_instance_of::<PyInt>())
+    {
+        let x: f64 = obj.extract()?;
+        return Ok(gelcrawl::format::shortest(x));
+    }
+    Err(PyTypeError::new_err(format!(
+        "{at}: expected a number (SI units) or a string, found {}",
+        obj.get_type().name()?
+    )))
+}
+
+/// The CLI's `--axis KEY=VALUES` texts of a sequence of strings (as given) and `(key, values)`
+/// pairs (a list of values joined by commas, or one value; [`cli_value`]). The library's grid
+/// parser (`gelcrawl::grid::parse_axis`) reads them, as the CLI's.
+fn axis_texts(items: &Bound<'_, PyAny>) -> PyResult<Vec<String>> {
+    let mut out = Vec::new();
+    for item in items.try_iter()? {
+        let item = item?;
+        if item.is_instance_of::<PyString>() {
+            out.push(item.extract()?);
+            continue;
+        }
+        let (key, values): (String, Bound<'_, PyAny>) = item.extract()?;
+        let text = if values.is_instance_of::<PyList>() || values.is_instance_of::<PyTuple>() {
+            let mut texts = Vec::new();
+            for (i, v) in values.try_iter()?.enumerate() {
+                texts.push(cli_value(&format!("axes[{key:?}][{i}]"), &v?)?);
+            }
+            texts.join(",")
+        } else {
+            cli_value(&format!("axes[{key:?}]"), &values)?
+        };
+        out.push(format!("{key}={text}"));
+    }
+    Ok(out)
+}
+
+/// The CLI's `--vary KEY=MIN:MAX` texts of a sequence of strings (as given) and `(key, (min,
+/// max))` pairs ([`cli_value`]), read by `gelcrawl::optimize::parse_variables` as the CLI's.
+fn vary_texts(items: &Bound<'_, PyAny>) -> PyResult<Vec<String>> {
+    let mut out = Vec::new();
+    for item in items.try_iter()? {
+        let item = item?;
+        if item.is_instance_of::<PyString>() {
+            out.push(item.extract()?);
+            continue;
+        }
+        let (key, (lo, hi)): (String, (Bound<'_, PyAny>, Bound<'_, PyAny>)) = item.extract()?;
+        let lo = cli_value(&format!("vary[{key:?}][0]"), &lo)?;
+        let hi = cli_value(&format!("vary[{key:?}][1]"), &hi)?;
+        out.push(format!("{key}={lo}:{hi}"));
+    }
+    Ok(out)
+}
+
 /// Whether the `--set` text `text` sets `key` or a key exclusive with it.
 fn sets_key(text: &str, key: &str) -> bool {
     let set = text.split_once('=').map_or(text, |(k, _)| k).trim();
@@ -870,12 +933,12 @@ fn _sweep(
 /// within PROGRESS_EVERY plus one solver step of every running point, its attribute
 /// `partial_json` the document of the points that finished (in grid order, no optima).
 #[pyfunction]
-#[pyo3(signature = (file=None, overrides=None, axes=Vec::new(), optimum=false, dynamic=true, jobs=None))]
+#[pyo3(signature = (file=None, overrides=None, axes=None, optimum=false, dynamic=true, jobs=None))]
 fn _compare(
     py: Python<'_>,
     file: Option<PathBuf>,
     overrides: Option<Bound<'_, PyAny>>,
-    axes: Vec<String>,
+    axes: Option<Bound<'_, PyAny>>,
     optimum: bool,
     dynamic: bool,
     jobs: Option<usize>,
@@ -883,6 +946,11 @@ fn _compare(
     // the library's comparison takes `--set` texts: typed values cross as their exact texts
     let overrides = match &overrides {
         Some(o) => set_texts(py, o)?,
+        None => Vec::new(),
+    };
+    // and its grid axes: numbers as the library's shortest texts
+    let axes = match &axes {
+        Some(a) => axis_texts(a)?,
         None => Vec::new(),
     };
     let opts = gelcrawl::compare::CompareOptions {
@@ -1036,7 +1104,7 @@ fn _fit(
 fn _optimize(
     py: Python<'_>,
     scenario: &PyScenario,
-    vary: Vec<String>,
+    vary: Bound<'_, PyAny>,
     goal: &str,
     steady: &str,
     grid: usize,
@@ -1045,6 +1113,8 @@ fn _optimize(
     jobs: Option<usize>,
 ) -> PyResult<String> {
     use gelcrawl::optimize::{Goal, OptimizeOptions, Steady};
+    // the library parses `--vary` texts: numbers as its shortest texts
+    let vary = vary_texts(&vary)?;
     let goal = Goal::parse(goal).ok_or_else(|| {
         value_error(format!(
             "goal = {goal:?} is not a goal: expected \"step\" or \"speed\""

@@ -100,7 +100,8 @@ def test_numpy_scalars_are_numbers():
     # a numpy bool is a bool: not a number of a scenario
     with pytest.raises(TypeError, match="^friction.s_over_w: expected a number"):
         gelcrawl.Scenario(overrides={"friction.s_over_w": np.bool_(True)})
-    assert gelcrawl._vary({"geometry.confinement": (np.float32(0.25), np.int64(1))}) == ["geometry.confinement=0.25:1"]
+    assert gelcrawl._vary({"geometry.confinement": (np.float32(0.25), np.int64(1))}) == [("geometry.confinement", (0.25, 1))]
+    assert all(type(b) in (int, float) for b in gelcrawl._vary({"k": (np.float32(0.25), np.int64(1))})[0][1])
 
 
 def test_axis_values_as_lists_tuples_and_arrays():
