@@ -17,11 +17,22 @@ class SolverError(RuntimeError):
     reason: str
     hint: str
 
+class UnknownKeyError(KeyError, ValueError):
+    """A scenario key the schema does not know; the message is the library's "did you mean"."""
+
+# a typed value: a float or int (SI units), a str, or rows of numbers (SI units)
+_Value = Union[float, int, str, Sequence[Sequence[float]]]
+
 class Scenario:
     def __init__(self, path: Optional[_Path] = None, overrides: Sequence[str] = ()) -> None: ...
     @staticmethod
     def from_json(json: str, overrides: Sequence[str] = ()) -> Scenario: ...
     def with_overrides(self, overrides: Sequence[str]) -> Scenario: ...
+    def with_values(self, values: Union[Mapping[str, _Value], Sequence[Tuple[str, _Value]]]) -> Scenario: ...
+    def get(self, key: str) -> Union[float, int, str, List[List[float]], None]: ...
+    @property
+    def values(self) -> List[Tuple[str, Any]]: ...
+    def set_args(self) -> List[str]: ...
     @property
     def name(self) -> str: ...
     @property
@@ -54,9 +65,10 @@ def _sweep(
     retry_failed: bool = False,
     progress: Optional[Callable[[int, Optional[int]], Any]] = None,
 ) -> Tuple[str, Optional[str]]: ...
+# overrides: --set strings and (key, typed value) pairs, in order
 def _compare(
     file: Optional[_Path] = None,
-    overrides: Sequence[str] = (),
+    overrides: Optional[Sequence[Union[str, Tuple[str, _Value]]]] = None,
     axes: Sequence[str] = (),
     optimum: bool = False,
     dynamic: bool = True,
@@ -65,7 +77,7 @@ def _compare(
 def _periodic(scenario: Scenario) -> str: ...
 def _fit(
     file: _Path,
-    overrides: Sequence[str] = (),
+    overrides: Optional[Sequence[Union[str, Tuple[str, _Value]]]] = None,
     check_gradient: bool = False,
     jobs: Optional[int] = None,
 ) -> str: ...
