@@ -312,6 +312,17 @@ class Scenario:
     def __repr__(self) -> str:
         return repr(self._s)
 
+    def __reduce__(self):
+        # pickling: the source text (not the file read again), the overrides and the typed values
+        return (_restore_scenario, tuple(self._s.state()))
+
+
+def _restore_scenario(text: str, source: str, path: Any, overrides: List[str], values: Any) -> Scenario:
+    """The :class:`Scenario` of a pickled state (``Scenario.__reduce__``)."""
+    new = object.__new__(Scenario)
+    new._s = _gelcrawl.Scenario.restore(text, source, path, overrides, values)
+    return new
+
 
 @dataclass
 class RunResult:

@@ -429,6 +429,52 @@ impl PyScenario {
         })
     }
 
+    /// What `restore` takes to rebuild this scenario (pickling): (text, source, path,
+    /// overrides, values as (key, value) pairs).
+    #[allow(clippy::type_complexity)]
+    fn state(
+        &self,
+        py: Python<'_>,
+    ) -> PyResult<(
+        String,
+        String,
+        Option<PathBuf>,
+        Vec<String>,
+        Vec<(String, Py<PyAny>)>,
+    )> {
+        Ok((
+            self.text.clone(),
+            self.source.clone(),
+            self.path.clone(),
+            self.overrides.clone(),
+            self.values(py)?,
+        ))
+    }
+
+    /// The scenario of a `state()`: its text (not the file read again) with its overrides, then
+    /// its typed values.
+    #[staticmethod]
+    fn restore(
+        py: Python<'_>,
+        text: String,
+        source: String,
+        path: Option<PathBuf>,
+        overrides: Vec<String>,
+        values: &Bound<'_, PyAny>,
+    ) -> PyResult<PyScenario> {
+        let values = typed_values(py, values)?;
+        let scenario = resolve(&text, &source, &overrides).map_err(value_error)?;
+        let scenario = with_values(&scenario, &values)?;
+        Ok(PyScenario {
+            text,
+            source,
+            path,
+            overrides,
+            values,
+            scenario,
+        })
+    }
+
     /// This scenario with more overrides (applied after the present ones, to the text; typed
     /// values stay set after them, so an override of a key a typed value sets, or of a key
     /// exclusive with it, is refused).

@@ -187,3 +187,15 @@ def test_compare_takes_a_scenario_with_typed_values():
     b = gelcrawl.compare(strings, axes, dynamic=False).summary
     assert a == b and a["overrides"] == ["friction.s_over_w=0.3"]
     assert json.dumps(a) == json.dumps(gelcrawl.compare(None, axes, {"friction.s_over_w": 0.3}, dynamic=False).summary)
+
+
+def test_a_pickled_scenario_keeps_its_overrides_and_typed_values(tmp_path):
+    import pickle
+
+    f = tmp_path / "s.toml"
+    f.write_text('[friction]\ns_over_w = 0.4\n')
+    s = gelcrawl.Scenario(f, ["numerics.elements=30"]).with_values({"schedule.t_cold": "3 min", "friction.s_over_w": 0.3})
+    f.write_text('[friction]\ns_over_w = 0.1\n')  # the pickle holds the text it was read from
+    t = pickle.loads(pickle.dumps(s))
+    assert t.to_toml() == s.to_toml() and t.get("friction.s_over_w") == 0.3
+    assert (t.overrides, t.values, t.path, repr(t)) == (s.overrides, s.values, s.path, repr(s))
