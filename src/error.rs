@@ -77,7 +77,8 @@ pub enum InputError {
 /// A failed simulation (exit status 1).
 #[derive(Debug, thiserror::Error)]
 pub enum SimulationError {
-    /// The time integration failed, or its observer did.
+    /// The time integration failed ([`SimError::Solver`]; an observer's failure is of the
+    /// observer's kind, `From<SimError>`).
     #[error(transparent)]
     Run(SimError),
     /// The velocity solve of a state failed (outside a run).
@@ -179,7 +180,8 @@ impl Error {
         }
     }
 
-    /// The failed run's [`SimError`] (solver or observer), when this error is one.
+    /// The failed or interrupted run's [`SimError`], when this error is one (an observer's
+    /// failure is the observer's own error instead, `From<SimError>`).
     pub fn sim_error(&self) -> Option<&SimError> {
         match self.root() {
             Error::Simulation(SimulationError::Run(e))
@@ -209,11 +211,17 @@ impl From<UnitError> for Error {
     }
 }
 
+/// A run's error: an interruption, a solver failure, or its observer's error of the observer's
+/// own kind under the context "observer failed at t = ... min" (a recorder's full disk stays
+/// [`Error::Io`] with its path: exit 1 and Python's `OSError`, docs/layout.md "Errors").
 impl From<SimError> for Error {
     fn from(e: SimError) -> Error {
         match e {
             SimError::Interrupted { .. } => Error::Interrupted(Interruption::Run(e)),
-            _ => Error::Simulation(SimulationError::Run(e)),
+            SimError::Observer { t_min, source } => {
+                (*source).context(format_args!("observer failed at t = {t_min:.3} min"))
+            }
+            SimError::Solver { .. } => Error::Simulation(SimulationError::Run(e)),
         }
     }
 }
@@ -387,17 +395,78 @@ impl From<crate::record::RecordError> for Error {
 }
 
 impl Error {
-    /// This error's kind with `message` as its whole text (a specific error's own wording).
+    /// This error's kind with `message` as its whole text (a specific error's own wording); an
+    /// I/O error keeps its path.
     #[cfg(feature = "record")]
     fn context_replaced(self, message: String) -> Error {
         match self.kind() {
             ErrorKind::Input => Error::input(message),
             ErrorKind::Simulation => Error::failed(message),
             ErrorKind::Io => Error::Io {
-                path: None,
+                path: match self.root() {
+                    Error::Io { path, .. } => path.clone(),
+                    _ => None,
+                },
                 message,
             },
             ErrorKind::Interrupted => Error::Interrupted(Interruption::Stopped(message)),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn disk_full() -> Error {
+        Error::io(
+            "rec.mcap",
+            "cannot write rec.mcap",
+            &std::io::Error::from_raw_os_error(28),
+        )
+    }
+
+    /// An observer's failure is of the observer's kind (issue 23): a full disk stays I/O with
+    /// its path (exit 1, Python's OSError), an interrupted FIFO wait an interruption (exit
+    /// 130), bad input bad input (exit 2); the message keeps the step loop's wording.
+    #[test]
+    fn an_observer_failure_keeps_the_observer_error() {
+        let observer = |source: Error| SimError::Observer {
+            t_min: 1.5,
+            source: Box::new(source),
+        };
+        let e = Error::from(observer(disk_full()));
+        assert_eq!(e.kind(), ErrorKind::Io);
+        assert!(
+            matches!(e.root(), Error::Io { path: Some(p), .. } if p == std::path::Path::new("rec.mcap")),
+            "{e:?}"
+        );
+        assert!(e.sim_error().is_none());
+        let m = e.to_string();
+        assert!(
+            m.starts_with("observer failed at t = 1.500 min: cannot write rec.mcap: ")
+                && m.contains("(os error 28)"),
+            "{m}"
+        );
+        let fifo = Error::Interrupted(Interruption::Fifo(FileError {
+            kind: FileErrorKind::Interrupted,
+            message: "interrupted while waiting".into(),
+        }));
+        assert_eq!(Error::from(observer(fifo)).kind(), ErrorKind::Interrupted);
+        assert_eq!(
+            Error::from(observer(Error::input("x = 2 is out of range"))).kind(),
+            ErrorKind::Input
+        );
+        // the solver's own failure is still a simulation failure carrying its SimError
+        let solver = Error::from(SimError::Solver {
+            method: "bdf".into(),
+            t_min: 2.0,
+            cycle: 1,
+            phase: "swell".into(),
+            reason: "step size too small".into(),
+            hint: String::new(),
+        });
+        assert_eq!(solver.kind(), ErrorKind::Simulation);
+        assert!(solver.sim_error().is_some());
     }
 }

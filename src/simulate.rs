@@ -126,7 +126,8 @@ pub struct RunResult {
     pub stick: Stick,
 }
 
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+/// Why a run failed: the solver (where, why, what to try), its observer, or its `stop` poll.
+#[derive(Debug, thiserror::Error)]
 pub enum SimError {
     #[error(
         "the {method} solver failed at t = {t_min:.3} min (cycle {cycle}, {phase} phase): {reason}. {hint}"
@@ -139,8 +140,13 @@ pub enum SimError {
         reason: String,
         hint: String,
     },
-    #[error("observer failed at t = {t_min:.3} min: {message}")]
-    Observer { t_min: f64, message: String },
+    /// The observer returned `source` (a recorder's full disk is [`crate::Error::Io`] with its
+    /// path): the run's error is of the observer's kind (docs/layout.md "Errors").
+    #[error("observer failed at t = {t_min:.3} min: {source}")]
+    Observer {
+        t_min: f64,
+        source: Box<crate::Error>,
+    },
     #[error("interrupted at t = {t_min:.3} min (cycle {cycle})")]
     Interrupted { t_min: f64, cycle: usize },
 }
@@ -590,7 +596,7 @@ impl Sampler {
         };
         observer.sample(&sample).map_err(|e| SimError::Observer {
             t_min: ts / 60.0,
-            message: e.to_string(),
+            source: Box::new(e),
         })
     }
 
@@ -882,7 +888,7 @@ fn integrate<'a, S: OdeSolverMethod<'a, CrawlerEquations>>(
                 };
                 observer.step(&event).map_err(|e| SimError::Observer {
                     t_min: t / 60.0,
-                    message: e.to_string(),
+                    source: Box::new(e),
                 })?;
                 Ok(if settled_stop {
                     Flow::Finish

@@ -68,8 +68,8 @@ fn py_error(py: Python<'_>, e: &gelcrawl::Error) -> PyErr {
     }
 }
 
-/// The SolverError (or KeyboardInterrupt, OSError) of a failed run, with `message` (the
-/// error's, with any context).
+/// The SolverError (or KeyboardInterrupt; for an observer's failure the exception of the
+/// observer's error) of a failed run, with `message` (the error's, with any context).
 fn sim_error(py: Python<'_>, e: &SimError, message: String) -> PyErr {
     match e {
         SimError::Solver {
@@ -92,7 +92,17 @@ fn sim_error(py: Python<'_>, e: &SimError, message: String) -> PyErr {
             err
         }
         SimError::Interrupted { .. } => PyKeyboardInterrupt::new_err(message),
-        SimError::Observer { .. } => PyOSError::new_err(message),
+        // `gelcrawl::Error::from` turns an observer's failure into the observer's own error
+        // (py_error maps it: a full disk OSError); a SimError wrapped by hand gets the same
+        SimError::Observer { source, .. } => match source.kind() {
+            gelcrawl::ErrorKind::Input => PyValueError::new_err(message),
+            gelcrawl::ErrorKind::Io => PyOSError::new_err(message),
+            gelcrawl::ErrorKind::Interrupted => PyKeyboardInterrupt::new_err(message),
+            gelcrawl::ErrorKind::Simulation => match source.sim_error() {
+                Some(s) => sim_error(py, s, message),
+                None => SolverError::new_err(message),
+            },
+        },
     }
 }
 

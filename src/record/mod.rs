@@ -82,6 +82,8 @@ struct Channel {
 /// the run is kept) and forwards every step to `inner`.
 struct Recorder<'a, W: Write + std::io::Seek> {
     writer: mcap::Writer<W>,
+    /// The recording's path: the path of a failed write's I/O error ([`Recorder::write_failed`]).
+    path: PathBuf,
     inner: &'a mut dyn StepObserver,
     channels: [Channel; 4],
     counts: [u64; 4],
@@ -135,6 +137,7 @@ fn mcap_err(e: mcap::McapError) -> String {
 impl<'a, W: Write + std::io::Seek> Recorder<'a, W> {
     fn new(
         w: W,
+        path: &Path,
         s: &Scenario,
         physics: &Physics,
         cfg: &RecordConfig,
@@ -190,6 +193,7 @@ impl<'a, W: Write + std::io::Seek> Recorder<'a, W> {
         let d = Derived::from_physics(physics);
         Ok(Recorder {
             writer,
+            path: path.to_path_buf(),
             inner,
             channels: ids.map(|id| Channel { id, sequence: 0 }),
             counts: [0; 4],
@@ -246,6 +250,16 @@ impl<'a, W: Write + std::io::Seek> Recorder<'a, W> {
         self.write_json(LOG, t, &msg)
     }
 
+    /// A failed write (the mcap writer's message, with the OS error): an I/O failure of the
+    /// recording's path, which the run's error carries out of the observer (`SimError::Observer`)
+    /// to the exit code 1 and Python's `OSError`.
+    fn write_failed(&self, message: String) -> crate::Error {
+        crate::Error::Io {
+            path: Some(self.path.clone()),
+            message,
+        }
+    }
+
     fn finish(mut self) -> Result<(W, BTreeMap<String, u64>), String> {
         self.writer.finish().map_err(mcap_err)?;
         let counts = TOPICS
@@ -263,7 +277,8 @@ impl<W: Write + std::io::Seek> StepObserver for Recorder<'_, W> {
         let t = e.snapshot.t;
         if let Some(c) = e.finished_cycle {
             let state = StateMessage::new(&e.as_sample(), RecordKind::CycleEnd, Some(c));
-            self.write_json(STATE, t, &state).map_err(write_failed)?;
+            self.write_json(STATE, t, &state)
+                .map_err(|m| self.write_failed(m))?;
             self.log(
                 t,
                 format!(
@@ -275,7 +290,7 @@ impl<W: Write + std::io::Seek> StepObserver for Recorder<'_, W> {
                     c.centre_m * 100.0,
                     c.length_m * 100.0
                 ),
-            ).map_err(write_failed)?;
+            ).map_err(|m| self.write_failed(m))?;
         }
         // the phase just after this step: a switch is logged at the step that reaches it
         if t < self.end * (1.0 - 1e-12) {
@@ -293,7 +308,7 @@ impl<W: Write + std::io::Seek> StepObserver for Recorder<'_, W> {
                         self.cycles
                     ),
                 )
-                .map_err(write_failed)?;
+                .map_err(|m| self.write_failed(m))?;
             }
         }
         Ok(())
@@ -321,11 +336,12 @@ impl<W: Write + std::io::Seek> StepObserver for Recorder<'_, W> {
                     e.bath_temperature - 273.15
                 ),
             )
-            .map_err(write_failed)?;
+            .map_err(|m| self.write_failed(m))?;
         }
         // the sampler labels a sample at a cycle end as the ending cycle's (crate::trajectory)
         let state = StateMessage::new(e, RecordKind::Sample, None);
-        self.write_json(STATE, t, &state).map_err(write_failed)?;
+        self.write_json(STATE, t, &state)
+            .map_err(|m| self.write_failed(m))?;
         self.profile.fill(e);
         let mut profile = std::mem::take(&mut self.buf);
         profile.clear();
@@ -333,7 +349,7 @@ impl<W: Write + std::io::Seek> StepObserver for Recorder<'_, W> {
             .map_err(|e| format!("JSON encoding: {e}"));
         let written = encoded.and_then(|()| self.write_bytes(PROFILE, t, &profile));
         self.buf = profile;
-        written.map_err(write_failed)?;
+        written.map_err(|m| self.write_failed(m))?;
         let label = Label {
             cycle: e.cycle + 1,
             phase: e.phase,
@@ -341,15 +357,8 @@ impl<W: Write + std::io::Seek> StepObserver for Recorder<'_, W> {
         };
         let ns = log_time_ns(t, self.time_scale);
         let scene = scene::scene_update(e, ns, &self.scale, &label.text(t, self.cycles));
-        self.write_json(SCENE, t, &scene).map_err(write_failed)
-    }
-}
-
-/// A recorder's failed write (the mcap writer's message, with the OS error): an I/O failure.
-fn write_failed(message: String) -> crate::Error {
-    crate::Error::Io {
-        path: None,
-        message,
+        self.write_json(SCENE, t, &scene)
+            .map_err(|m| self.write_failed(m))
     }
 }
 
@@ -409,7 +418,7 @@ pub fn record_run(
         .map_err(|e| output_error(path, e.to_string()))?;
     // the physics resolved once, for the recording's strain scale and the run
     let physics = Physics::new(s);
-    let mut recorder = Recorder::new(BufWriter::new(file), s, &physics, cfg, inner)
+    let mut recorder = Recorder::new(BufWriter::new(file), path, s, &physics, cfg, inner)
         .map_err(|m| output_error(path, m))?;
     let result = simulate::run_physics(&physics, &mut recorder, stop);
     // on any error `out` is dropped here, which deletes the temporary file
@@ -431,4 +440,81 @@ pub fn record_run(
             messages,
         },
     ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A seekable writer on a disk that fills after `room` bytes: writes beyond fail with the
+    /// OS's "No space left on device".
+    struct Full {
+        data: std::io::Cursor<Vec<u8>>,
+        room: u64,
+    }
+
+    impl Write for Full {
+        fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+            if self.data.position() + buf.len() as u64 > self.room {
+                return Err(std::io::Error::from_raw_os_error(28));
+            }
+            self.data.write(buf)
+        }
+        fn flush(&mut self) -> std::io::Result<()> {
+            Ok(())
+        }
+    }
+
+    impl std::io::Seek for Full {
+        fn seek(&mut self, pos: std::io::SeekFrom) -> std::io::Result<u64> {
+            self.data.seek(pos)
+        }
+    }
+
+    /// The recorder's write failure mid-run comes out of the step loop as the recorder's own
+    /// I/O error with the recording's path (issue 23; it used to become a string, and a
+    /// simulation failure): through `SimError::Observer` and `record_run`'s `RecordError::Run`
+    /// into `gelcrawl::Error`, of kind I/O (exit 1, Python's OSError).
+    #[test]
+    fn a_full_disk_mid_run_is_an_io_error_of_the_recording() {
+        let s = crate::scenario::load(None, &["schedule.cycles=2".to_string()])
+            .unwrap()
+            .scenario;
+        let physics = Physics::new(&s);
+        let cfg = RecordConfig {
+            command_line: "test".into(),
+            scenario_file_name: "s.toml".into(),
+        };
+        let path = Path::new("dir/rec.mcap");
+        let mut quiet = |_: &StepEvent| -> crate::Result<()> { Ok(()) };
+        // room for the header, metadata and attachment; the first chunk does not fit
+        let w = Full {
+            data: Default::default(),
+            room: 32 << 10,
+        };
+        let mut recorder = Recorder::new(BufWriter::new(w), path, &s, &physics, &cfg, &mut quiet)
+            .expect("the header fits");
+        let source = simulate::run_physics(&physics, &mut recorder, &|| false)
+            .expect_err("the disk fills during the run");
+        assert!(
+            matches!(&source, SimError::Observer { t_min, .. } if *t_min > 0.0),
+            "{source:?}"
+        );
+        let e = crate::Error::from(RecordError::Run {
+            path: path.to_path_buf(),
+            source: Box::new(source),
+        });
+        assert_eq!(e.kind(), crate::ErrorKind::Io, "{e:?}");
+        assert!(
+            matches!(e.root(), crate::Error::Io { path: Some(p), .. } if p == path),
+            "{e:?}"
+        );
+        let m = e.to_string();
+        assert!(
+            m.starts_with("observer failed at t = ")
+                && m.contains("No space left on device (os error 28)")
+                && m.ends_with("; the recording dir/rec.mcap was not written"),
+            "{m}"
+        );
+    }
 }
