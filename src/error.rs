@@ -145,6 +145,25 @@ impl Error {
         }
     }
 
+    /// This error with `path` as the path of an [`Error::Io`] that has none (a [`FileError`]
+    /// names its path in its message only); any other error unchanged.
+    pub fn at_path(self, path: &std::path::Path) -> Error {
+        match self {
+            Error::Io {
+                path: None,
+                message,
+            } => Error::Io {
+                path: Some(path.to_path_buf()),
+                message,
+            },
+            Error::Context { context, source } => Error::Context {
+                context,
+                source: Box::new(source.at_path(path)),
+            },
+            e => e,
+        }
+    }
+
     /// Wraps this error as `context: self`, of the same kind.
     pub fn context(self, context: impl Display) -> Error {
         Error::Context {
@@ -334,8 +353,6 @@ impl Cause for std::io::Error {
     }
 }
 
-#[cfg(feature = "plot")]
-foreign_cause!(png::EncodingError);
 #[cfg(feature = "parallel")]
 foreign_cause!(rayon::ThreadPoolBuildError);
 
@@ -468,5 +485,31 @@ mod tests {
         });
         assert_eq!(solver.kind(), ErrorKind::Simulation);
         assert!(solver.sim_error().is_some());
+    }
+
+    /// `at_path` gives a path-less I/O error (a [`FileError`]'s) its path, under any context,
+    /// and leaves every other error and an existing path alone.
+    #[test]
+    fn at_path_fills_only_a_missing_io_path() {
+        let file = Error::from(FileError::io("cannot write a.svg: No space left on device"));
+        let e = file.context("plot").at_path(std::path::Path::new("a.svg"));
+        assert_eq!(e.kind(), ErrorKind::Io);
+        assert!(
+            matches!(e.root(), Error::Io { path: Some(p), .. } if p == std::path::Path::new("a.svg"))
+        );
+        assert_eq!(
+            e.to_string(),
+            "plot: cannot write a.svg: No space left on device"
+        );
+        let kept = disk_full().at_path(std::path::Path::new("other"));
+        assert!(
+            matches!(kept.root(), Error::Io { path: Some(p), .. } if p == std::path::Path::new("rec.mcap"))
+        );
+        assert_eq!(
+            Error::input("bad")
+                .at_path(std::path::Path::new("a.svg"))
+                .kind(),
+            ErrorKind::Input
+        );
     }
 }

@@ -6,7 +6,7 @@
 
 use super::output::CsvTable;
 use super::render;
-use super::render::{Figure, OrMsg, Rendered};
+use super::render::{Drawn, Figure, Rendered};
 use super::theme::{Dash, INK, Look, Marker, Scale, palette};
 use crate::error::Result;
 use crate::fit::{FitResult, ObservationFit};
@@ -26,11 +26,7 @@ struct FitFigure {
 }
 
 impl Figure for FitFigure {
-    fn draw<DB: DrawingBackend>(
-        &self,
-        root: &DrawingArea<DB, Shift>,
-        k: Scale,
-    ) -> std::result::Result<(), String> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>, k: Scale) -> Result<()> {
         let mut legend = Vec::new();
         for (i, (name, _)) in self.series.iter().enumerate() {
             let label = if name.is_empty() {
@@ -73,7 +69,7 @@ impl Figure for FitFigure {
                         vec![(p[0], p[1] - p[2]), (p[0], p[1] + p[2])],
                         k.stroke(INK, 1.5),
                     )))
-                    .m()?;
+                    .drawn()?;
             }
             let obs: Vec<(f64, f64)> = pts.iter().map(|p| (p[0], p[1])).collect();
             render::series(
@@ -90,7 +86,7 @@ impl Figure for FitFigure {
             };
             render::series(&mut chart, k, &look, &model)?;
         }
-        chart.plotting_area().present().m()
+        chart.plotting_area().present().drawn()
     }
 }
 

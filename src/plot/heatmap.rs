@@ -4,7 +4,7 @@
 
 use super::output::CsvTable;
 use super::render;
-use super::render::{Figure, OrMsg, Rendered};
+use super::render::{Drawn, Figure, Rendered};
 use super::sweep::{ColumnDisplay, SweepCells, quantity};
 use super::theme::{Look, MISSING, Scale, viridis};
 use crate::error::{Result, bail};
@@ -225,11 +225,7 @@ const MARK: RGBColor = RGBColor(220, 30, 30);
 struct HeatFigure<'a>(&'a Heat);
 
 impl Figure for HeatFigure<'_> {
-    fn draw<DB: DrawingBackend>(
-        &self,
-        root: &DrawingArea<DB, Shift>,
-        k: Scale,
-    ) -> Result<(), String> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>, k: Scale) -> Result<()> {
         let h = self.0;
         let any_missing = h.cells.iter().flatten().any(Option::is_none);
         let mut legend = if any_missing {
@@ -291,7 +287,7 @@ impl Figure for HeatFigure<'_> {
                 ));
             }
         }
-        chart.draw_series(rects).m()?;
+        chart.draw_series(rects).drawn()?;
         // the grid values as thin white cell borders
         chart
             .draw_series(h.cells.iter().enumerate().flat_map(|(iy, row)| {
@@ -303,7 +299,7 @@ impl Figure for HeatFigure<'_> {
                     )
                 })
             }))
-            .m()?;
+            .drawn()?;
         if let Some((mx, my, _)) = h.marked {
             chart
                 .draw_series(std::iter::once(Circle::new(
@@ -311,10 +307,10 @@ impl Figure for HeatFigure<'_> {
                     k.px(9.0),
                     MARK.stroke_width(k.upx(3.0)),
                 )))
-                .m()?;
+                .drawn()?;
         }
         render::colour_bar(&bar, k, range, &h.value.label)?;
-        root.present().m()
+        root.present().drawn()
     }
 }
 

@@ -14,7 +14,7 @@
 
 use super::output::CsvTable;
 use super::render;
-use super::render::{Figure, OrMsg, Rendered};
+use super::render::{Drawn, Figure, Rendered};
 use super::theme::{Dash, INK, Look, Marker, Scale, palette, viridis};
 use crate::error::{Result, bail};
 use crate::optimize::{Goal, OptimizeResult, Variable};
@@ -104,7 +104,7 @@ impl OptimizeFigure {
         &self,
         root: &DrawingArea<DB, Shift>,
         k: Scale,
-    ) -> std::result::Result<(), String> {
+    ) -> Result<()> {
         let j = self.shown[0];
         let mut legend = Vec::new();
         if self.line {
@@ -172,15 +172,11 @@ impl OptimizeFigure {
                 k.px(10.0),
                 MARK.stroke_width(k.upx(3.0)),
             )))
-            .m()?;
-        chart.plotting_area().present().m()
+            .drawn()?;
+        chart.plotting_area().present().drawn()
     }
 
-    fn draw_map<DB: DrawingBackend>(
-        &self,
-        root: &DrawingArea<DB, Shift>,
-        k: Scale,
-    ) -> std::result::Result<(), String> {
+    fn draw_map<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>, k: Scale) -> Result<()> {
         let (a, b) = (self.shown[0], self.shown[1]);
         let mut legend = Vec::new();
         for (stage, label, m) in STAGES {
@@ -223,7 +219,7 @@ impl OptimizeFigure {
                         k.px(9.0),
                         LOCKED.stroke_width(k.upx(1.5)),
                     )))
-                    .m()?;
+                    .drawn()?;
             }
         }
         chart
@@ -232,18 +228,14 @@ impl OptimizeFigure {
                 k.px(11.0),
                 MARK.stroke_width(k.upx(3.0)),
             )))
-            .m()?;
+            .drawn()?;
         render::colour_bar(&bar, k, range, &self.y_label)?;
-        root.present().m()
+        root.present().drawn()
     }
 }
 
 impl Figure for OptimizeFigure {
-    fn draw<DB: DrawingBackend>(
-        &self,
-        root: &DrawingArea<DB, Shift>,
-        k: Scale,
-    ) -> std::result::Result<(), String> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>, k: Scale) -> Result<()> {
         if self.shown.len() == 2 {
             self.draw_map(root, k)
         } else {

@@ -83,8 +83,17 @@ pub fn write_all(
     figures: &[Rendered],
     inputs: &[&Path],
 ) -> Result<Vec<PathBuf>> {
-    std::fs::create_dir_all(dir)
-        .with_context(|| format!("cannot create the output directory {}", dir.display()))?;
+    // a path through a file is refused (bad input, as crate::atomic refuses an output path);
+    // any other OS error creating the directory (no permission, a full disk) is an I/O failure
+    std::fs::create_dir_all(dir).map_err(|e| {
+        let what = format!("cannot create the output directory {}", dir.display());
+        match e.kind() {
+            std::io::ErrorKind::AlreadyExists | std::io::ErrorKind::NotADirectory => {
+                crate::error::input!("{what}: {e}")
+            }
+            _ => crate::Error::io(dir, what, &e),
+        }
+    })?;
     // encode every CSV first: nothing is written unless everything is ready
     let mut files: Vec<(PathBuf, std::borrow::Cow<[u8]>)> = Vec::new();
     for f in figures {
@@ -106,8 +115,37 @@ pub fn write_all(
     }
     let mut staged = crate::atomic::Staged::new();
     for (path, bytes) in &files {
-        staged.add(path, bytes)?;
+        staged
+            .add(path, bytes)
+            .map_err(|e| crate::Error::from(e).at_path(path))?;
     }
     staged.commit()?;
     Ok(files.into_iter().map(|(p, _)| p).collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// An output directory through a regular file is refused as bad input (exit 2, as
+    /// crate::atomic refuses such a path), with the directory and the OS error named; nothing
+    /// is written.
+    #[test]
+    fn an_output_directory_through_a_file_is_bad_input() {
+        let d = tempfile::tempdir().unwrap();
+        let file = d.path().join("notes.txt");
+        std::fs::write(&file, "mine").unwrap();
+        let dir = file.join("figs");
+        let e = write_all(&dir, "", &[], &[]).unwrap_err();
+        assert_eq!(e.kind(), crate::ErrorKind::Input, "{e}");
+        let m = e.to_string();
+        assert!(
+            m.starts_with(&format!(
+                "cannot create the output directory {}: ",
+                dir.display()
+            )) && m.contains("(os error 20)"),
+            "{m}"
+        );
+        assert_eq!(std::fs::read_to_string(&file).unwrap(), "mine");
+    }
 }

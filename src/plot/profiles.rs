@@ -3,7 +3,7 @@
 //! parallel.
 
 use super::output::CsvTable;
-use super::render::{Figure, OrMsg, Rendered};
+use super::render::{Drawn, Figure, Rendered};
 use super::theme::{Dash, Look, Marker, Scale, palette};
 use super::{render, theme};
 use crate::error::{Context, Result, bail};
@@ -207,11 +207,7 @@ struct ProfilesFigure<'a> {
 }
 
 impl Figure for ProfilesFigure<'_> {
-    fn draw<DB: DrawingBackend>(
-        &self,
-        root: &DrawingArea<DB, Shift>,
-        k: Scale,
-    ) -> Result<(), String> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>, k: Scale) -> Result<()> {
         let looks: Vec<Look> = self
             .profiles
             .iter()
@@ -268,7 +264,7 @@ impl Figure for ProfilesFigure<'_> {
                 )?;
             }
         }
-        chart.plotting_area().present().m()
+        chart.plotting_area().present().drawn()
     }
 }
 

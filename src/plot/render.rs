@@ -6,7 +6,7 @@ use super::theme::{
     BAND_ALPHA, Dash, GRID, HEIGHT, INK, Look, Marker, PNG_SCALE, Scale, WIDTH, register_fonts,
     viridis,
 };
-use crate::error::{Context, Result};
+use crate::error::Result;
 use crate::format::tick_in;
 use plotters::coord::Shift;
 use plotters::coord::types::RangedCoordf64;
@@ -15,24 +15,27 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 use std::ops::Range;
 
-/// A drawing error (from either backend) as text.
-pub trait OrMsg<T> {
-    fn m(self) -> Result<T, String>;
+/// A drawing error of either backend as the library's error. The backends draw into memory
+/// (an SVG string, a bitmap buffer), so their failure (a font, a layout, the backend) is
+/// neither bad input, which the figures refuse before drawing, nor a file's: it is a figure
+/// that could not be drawn, [`crate::Error::failed`] (exit 1). Files are written afterwards by
+/// [`super::output::write_all`], whose OS errors are [`crate::Error::Io`] with the path
+/// (docs/layout.md "Errors").
+pub trait Drawn<T> {
+    fn drawn(self) -> Result<T>;
 }
 
-impl<T, E: std::fmt::Display> OrMsg<T> for std::result::Result<T, E> {
-    fn m(self) -> Result<T, String> {
-        self.map_err(|e| e.to_string())
+impl<T, E: std::error::Error + Send + Sync> Drawn<T>
+    for std::result::Result<T, DrawingAreaErrorKind<E>>
+{
+    fn drawn(self) -> Result<T> {
+        self.map_err(|e| crate::Error::failed(e.to_string()))
     }
 }
 
 /// One figure: the same code draws it on the SVG and on the PNG backend.
 pub trait Figure {
-    fn draw<DB: DrawingBackend>(
-        &self,
-        root: &DrawingArea<DB, Shift>,
-        k: Scale,
-    ) -> std::result::Result<(), String>;
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>, k: Scale) -> Result<()>;
 }
 
 pub fn render_svg(fig: &impl Figure) -> Result<String> {
@@ -40,10 +43,10 @@ pub fn render_svg(fig: &impl Figure) -> Result<String> {
     let mut text = String::new();
     {
         let root = SVGBackend::with_string(&mut text, (WIDTH, HEIGHT)).into_drawing_area();
-        root.fill(&WHITE).m().map_err(crate::Error::input)?;
+        root.fill(&WHITE).drawn()?;
         fig.draw(&root, Scale(1.0))
-            .map_err(|e| crate::error::input!("drawing the SVG failed: {e}"))?;
-        root.present().m().map_err(crate::Error::input)?;
+            .map_err(|e| e.context("drawing the SVG failed"))?;
+        root.present().drawn()?;
     }
     Ok(text)
 }
@@ -63,10 +66,10 @@ pub fn render_png(fig: &impl Figure) -> Result<Vec<u8>> {
     let mut big = vec![0u8; bw * bh * 3];
     {
         let root = BitMapBackend::with_buffer(&mut big, (bw as u32, bh as u32)).into_drawing_area();
-        root.fill(&WHITE).m().map_err(crate::Error::input)?;
+        root.fill(&WHITE).drawn()?;
         fig.draw(&root, Scale(PNG_SCALE * n as f64))
-            .map_err(|e| crate::error::input!("drawing the PNG failed: {e}"))?;
-        root.present().m().map_err(crate::Error::input)?;
+            .map_err(|e| e.context("drawing the PNG failed"))?;
+        root.present().drawn()?;
     }
     let mut rgb = vec![0u8; w * h * 3];
     for y in 0..h {
@@ -92,11 +95,19 @@ pub fn render_png(fig: &impl Figure) -> Result<Vec<u8>> {
             "Software".into(),
             format!("gelcrawl {}", env!("CARGO_PKG_VERSION")),
         )
-        .context("PNG metadata")?;
-        let mut wr = enc.write_header().context("PNG header")?;
-        wr.write_image_data(&rgb).context("PNG encoding")?;
+        .map_err(|e| png_failed("PNG metadata", e))?;
+        let mut wr = enc
+            .write_header()
+            .map_err(|e| png_failed("PNG header", e))?;
+        wr.write_image_data(&rgb)
+            .map_err(|e| png_failed("PNG encoding", e))?;
     }
     Ok(out)
+}
+
+/// The PNG encoder's failure (into memory, like the drawing: [`Drawn`]) at `stage`.
+fn png_failed(stage: &str, e: png::EncodingError) -> crate::Error {
+    crate::Error::failed(format!("{stage}: {e}"))
 }
 
 /// A rendered figure and its data, ready to be written.
@@ -145,7 +156,7 @@ pub fn frame<DB: DrawingBackend>(
     title: &str,
     subtitle: &str,
     legend: &[Look],
-) -> std::result::Result<DrawingArea<DB, Shift>, String> {
+) -> Result<DrawingArea<DB, Shift>> {
     let (w, _) = root.dim_in_pixel();
     // the subtitle wraps at word boundaries to the width
     let sub_font = k.font(17.0).color(&RGBColor(70, 70, 70));
@@ -156,7 +167,7 @@ pub fn frame<DB: DrawingBackend>(
             Some(l) => format!("{l} {word}"),
             None => word.to_string(),
         };
-        let (cw, _) = root.estimate_text_size(&candidate, &sub_font).m()?;
+        let (cw, _) = root.estimate_text_size(&candidate, &sub_font).drawn()?;
         match lines.last_mut() {
             Some(l) if cw as i32 <= max_w => *l = candidate,
             None => lines.push(candidate),
@@ -171,14 +182,14 @@ pub fn frame<DB: DrawingBackend>(
         (k.px(24.0), k.px(12.0)),
         k.bold(24.0),
     ))
-    .m()?;
+    .drawn()?;
     for (i, line) in lines.iter().enumerate() {
         top.draw(&Text::new(
             line.clone(),
             (k.px(24.0), k.px(44.0) + line_h * i as i32),
             sub_font.clone(),
         ))
-        .m()?;
+        .drawn()?;
     }
     if legend.is_empty() {
         return Ok(rest);
@@ -192,7 +203,7 @@ pub fn frame<DB: DrawingBackend>(
     let mut rows: Vec<Vec<(i32, &Look)>> = vec![Vec::new()];
     let mut x = left;
     for l in legend {
-        let (tw, _) = root.estimate_text_size(&l.label, &font).m()?;
+        let (tw, _) = root.estimate_text_size(&l.label, &font).drawn()?;
         let width = sample + k.px(8.0) + tw as i32;
         if x + width > right && !rows.last().is_some_and(|r| r.is_empty()) {
             rows.push(Vec::new());
@@ -213,7 +224,7 @@ pub fn frame<DB: DrawingBackend>(
                     (x + sample + k.px(8.0), y - k.px(10.0)),
                     font.clone(),
                 ))
-                .m()?;
+                .drawn()?;
         }
     }
     Ok(chart_area)
@@ -225,26 +236,26 @@ fn legend_sample<DB: DrawingBackend>(
     l: &Look,
     (x, y): (i32, i32),
     len: i32,
-) -> std::result::Result<(), String> {
+) -> Result<()> {
     if l.patch {
         area.draw(&Rectangle::new(
             [(x, y - k.px(9.0)), (x + len, y + k.px(9.0))],
             l.color.mix(l.alpha).filled(),
         ))
-        .m()?;
+        .drawn()?;
         return Ok(());
     }
     if let Some(d) = l.dash {
         let pts = vec![(x, y), (x + len, y)];
         let style = k.stroke(l.color, l.width);
         match d {
-            Dash::Solid => area.draw(&PathElement::new(pts, style)).m()?,
+            Dash::Solid => area.draw(&PathElement::new(pts, style)).drawn()?,
             Dash::Dashed => area
                 .draw(&DashedPathElement::new(pts, k.px(8.0), k.px(5.0), style))
-                .m()?,
+                .drawn()?,
             Dash::Dotted => area
                 .draw(&DashedPathElement::new(pts, k.px(2.5), k.px(4.0), style))
-                .m()?,
+                .drawn()?,
         }
     }
     if let Some(m) = l.marker {
@@ -261,14 +272,14 @@ pub(crate) fn marker_at<DB: DrawingBackend>(
     color: RGBColor,
     size: f64,
     (x, y): (i32, i32),
-) -> std::result::Result<(), String> {
+) -> Result<()> {
     let r = k.px(size);
     let fill = color.filled();
     match m {
-        Marker::Circle => area.draw(&Circle::new((x, y), r, fill)).m(),
+        Marker::Circle => area.draw(&Circle::new((x, y), r, fill)).drawn(),
         Marker::Square => area
             .draw(&Rectangle::new([(x - r, y - r), (x + r, y + r)], fill))
-            .m(),
+            .drawn(),
         Marker::Triangle => area
             .draw(&Polygon::new(
                 vec![
@@ -278,7 +289,7 @@ pub(crate) fn marker_at<DB: DrawingBackend>(
                 ],
                 fill,
             ))
-            .m(),
+            .drawn(),
         Marker::Diamond => area
             .draw(&Polygon::new(
                 vec![
@@ -289,13 +300,13 @@ pub(crate) fn marker_at<DB: DrawingBackend>(
                 ],
                 fill,
             ))
-            .m(),
+            .drawn(),
         Marker::Cross => {
             let s = k.stroke(color, 2.5);
             area.draw(&PathElement::new(vec![(x - r, y - r), (x + r, y + r)], s))
-                .m()?;
+                .drawn()?;
             area.draw(&PathElement::new(vec![(x - r, y + r), (x + r, y - r)], s))
-                .m()
+                .drawn()
         }
     }
 }
@@ -308,7 +319,7 @@ pub fn chart<'a, DB: DrawingBackend>(
     y: Range<f64>,
     x_label: &str,
     y_label: &str,
-) -> std::result::Result<Chart<'a, DB>, String> {
+) -> Result<Chart<'a, DB>> {
     chart_with_ticks(area, k, (x, None), (y, None), (x_label, y_label))
 }
 
@@ -320,7 +331,7 @@ pub fn chart_with_ticks<'a, DB: DrawingBackend>(
     (x, x_ticks): (Range<f64>, Option<&[f64]>),
     (y, y_ticks): (Range<f64>, Option<&[f64]>),
     (x_label, y_label): (&str, &str),
-) -> std::result::Result<Chart<'a, DB>, String> {
+) -> Result<Chart<'a, DB>> {
     let (xs, ys) = (x.end - x.start, y.end - y.start);
     let (x0, y0) = (x.start, y.start);
     let mut c = ChartBuilder::on(area)
@@ -331,7 +342,7 @@ pub fn chart_with_ticks<'a, DB: DrawingBackend>(
         .x_label_area_size(k.px(64.0))
         .y_label_area_size(k.px(92.0))
         .build_cartesian_2d(x, y)
-        .m()?;
+        .drawn()?;
     c.configure_mesh()
         .x_desc(x_label)
         .y_desc(y_label)
@@ -346,7 +357,7 @@ pub fn chart_with_ticks<'a, DB: DrawingBackend>(
         .axis_style(INK.stroke_width(k.upx(1.5)))
         .set_all_tick_mark_size(k.px(6.0))
         .draw()
-        .m()?;
+        .drawn()?;
     // explicit ticks: a mark and a label at each value, drawn in the parent area's pixels
     let (ox, oy) = area.get_base_pixel();
     let font = k.font(16.0);
@@ -357,13 +368,13 @@ pub fn chart_with_ticks<'a, DB: DrawingBackend>(
             vec![(px, py), (px, py + k.px(6.0))],
             INK.stroke_width(k.upx(1.5)),
         ))
-        .m()?;
+        .drawn()?;
         area.draw(&Text::new(
             tick_in(v, xs),
             (px, py + k.px(12.0)),
             font.clone().pos(Pos::new(HPos::Center, VPos::Top)),
         ))
-        .m()?;
+        .drawn()?;
     }
     for &v in y_ticks.unwrap_or(&[]) {
         let (px, py) = c.backend_coord(&(x0, v));
@@ -372,13 +383,13 @@ pub fn chart_with_ticks<'a, DB: DrawingBackend>(
             vec![(px - k.px(6.0), py), (px, py)],
             INK.stroke_width(k.upx(1.5)),
         ))
-        .m()?;
+        .drawn()?;
         area.draw(&Text::new(
             tick_in(v, ys),
             (px - k.px(12.0), py),
             font.clone().pos(Pos::new(HPos::Right, VPos::Center)),
         ))
-        .m()?;
+        .drawn()?;
     }
     Ok(c)
 }
@@ -408,13 +419,13 @@ pub fn series<DB: DrawingBackend>(
     k: Scale,
     look: &Look,
     points: &[(f64, f64)],
-) -> std::result::Result<(), String> {
+) -> Result<()> {
     let style = k.stroke(look.color, look.width);
     match look.dash {
         Some(Dash::Solid) => {
             chart
                 .draw_series(LineSeries::new(points.iter().copied(), style))
-                .m()?;
+                .drawn()?;
         }
         Some(Dash::Dashed) => {
             chart
@@ -424,7 +435,7 @@ pub fn series<DB: DrawingBackend>(
                     k.px(6.0),
                     style,
                 ))
-                .m()?;
+                .drawn()?;
         }
         Some(Dash::Dotted) => {
             chart
@@ -434,7 +445,7 @@ pub fn series<DB: DrawingBackend>(
                     k.px(5.0),
                     style,
                 ))
-                .m()?;
+                .drawn()?;
         }
         None => {}
     }
@@ -463,7 +474,7 @@ pub fn bands<DB: DrawingBackend>(
     chart: &mut Chart<'_, DB>,
     bands: &[(f64, f64)],
     color: RGBColor,
-) -> std::result::Result<(), String> {
+) -> Result<()> {
     let (y0, y1) = {
         let r = chart.y_range();
         (r.start, r.end)
@@ -474,7 +485,7 @@ pub fn bands<DB: DrawingBackend>(
                 .iter()
                 .map(|&(a, b)| Rectangle::new([(a, y0), (b, y1)], color.mix(BAND_ALPHA).filled())),
         )
-        .m()?;
+        .drawn()?;
     Ok(())
 }
 
@@ -485,7 +496,7 @@ pub fn colour_bar<DB: DrawingBackend>(
     k: Scale,
     range: Range<f64>,
     label: &str,
-) -> Result<(), String> {
+) -> Result<()> {
     let span = range.end - range.start;
     let mut cb = ChartBuilder::on(bar)
         .margin_top(k.px(10.0))
@@ -494,7 +505,7 @@ pub fn colour_bar<DB: DrawingBackend>(
         .margin_right(k.px(30.0))
         .right_y_label_area_size(k.px(100.0))
         .build_cartesian_2d(0.0..1.0, range.clone())
-        .m()?;
+        .drawn()?;
     cb.configure_mesh()
         .disable_x_mesh()
         .disable_x_axis()
@@ -507,7 +518,7 @@ pub fn colour_bar<DB: DrawingBackend>(
         .y_label_formatter(&|v| tick_in(*v, span))
         .axis_style(INK.stroke_width(k.upx(1.5)))
         .draw()
-        .m()?;
+        .drawn()?;
     let steps = 128;
     let dv = span / steps as f64;
     cb.draw_series((0..steps).map(|i| {
@@ -517,7 +528,7 @@ pub fn colour_bar<DB: DrawingBackend>(
             viridis((i as f64 + 0.5) / steps as f64).filled(),
         )
     }))
-    .m()?;
+    .drawn()?;
     Ok(())
 }
 
@@ -542,6 +553,35 @@ mod tests {
                 vec![(2.0, 2.0)],
                 vec![(4.0, 3.0), (5.0, 4.0)]
             ]
+        );
+    }
+
+    /// A figure's own error keeps its kind through the renderer (the backend's is a failed
+    /// figure, [`Drawn`]), with the renderer's context.
+    #[test]
+    fn drawing_errors_keep_their_kind() {
+        struct Refuses;
+        impl Figure for Refuses {
+            fn draw<DB: DrawingBackend>(&self, _: &DrawingArea<DB, Shift>, _: Scale) -> Result<()> {
+                Err(crate::Error::input("nothing to plot: every point failed"))
+            }
+        }
+        let e = render_svg(&Refuses).unwrap_err();
+        assert_eq!(e.kind(), crate::ErrorKind::Input);
+        assert_eq!(
+            e.to_string(),
+            "drawing the SVG failed: nothing to plot: every point failed"
+        );
+        let e = render_png(&Refuses).unwrap_err();
+        assert_eq!(e.kind(), crate::ErrorKind::Input);
+        assert!(e.to_string().starts_with("drawing the PNG failed: "), "{e}");
+        let backend: std::result::Result<(), DrawingAreaErrorKind<std::io::Error>> =
+            Err(DrawingAreaErrorKind::LayoutError);
+        let e = backend.drawn().unwrap_err();
+        assert_eq!(e.kind(), crate::ErrorKind::Simulation);
+        assert_eq!(
+            e.to_string(),
+            DrawingAreaErrorKind::<std::io::Error>::LayoutError.to_string()
         );
     }
 

@@ -3,7 +3,7 @@
 
 use super::output::CsvTable;
 use super::render;
-use super::render::{Figure, OrMsg, Rendered};
+use super::render::{Drawn, Figure, Rendered};
 use super::theme::{BAND_ALPHA, COLD_BAND, Dash, INK, Look, Marker, Scale, palette};
 use crate::error::{Result, bail};
 use crate::format::cell;
@@ -384,11 +384,7 @@ fn time_range(r: &RunSeries) -> std::ops::Range<f64> {
 struct Trajectory<'a>(&'a RunSeries);
 
 impl Figure for Trajectory<'_> {
-    fn draw<DB: DrawingBackend>(
-        &self,
-        root: &DrawingArea<DB, Shift>,
-        k: Scale,
-    ) -> Result<(), String> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>, k: Scale) -> Result<()> {
         let r = self.0;
         let front = Look::line("front x_N", palette(1), Dash::Solid).width(2.0);
         let centre = Look::line("centre (x₀ + x_N)/2", INK, Dash::Solid).width(3.0);
@@ -440,18 +436,14 @@ impl Figure for Trajectory<'_> {
             .map(|s| (s.t_s / 60.0, s.centre_m * 100.0))
             .collect();
         render::series(&mut chart, k, &ends, &end_points)?;
-        chart.plotting_area().present().m()
+        chart.plotting_area().present().drawn()
     }
 }
 
 struct Anchor<'a>(&'a RunSeries);
 
 impl Figure for Anchor<'_> {
-    fn draw<DB: DrawingBackend>(
-        &self,
-        root: &DrawingArea<DB, Shift>,
-        k: Scale,
-    ) -> Result<(), String> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>, k: Scale) -> Result<()> {
         let r = self.0;
         let swell = Look::line("extension AP (swelling)", palette(0), Dash::Solid).width(2.0);
         let deswell = Look::line("contraction AP (shrinking)", palette(1), Dash::Solid).width(2.0);
@@ -499,7 +491,7 @@ impl Figure for Anchor<'_> {
                 render::series(&mut chart, k, look, &[(x.start, a), (x.end, a)])?;
             }
         }
-        chart.plotting_area().present().m()
+        chart.plotting_area().present().drawn()
     }
 }
 

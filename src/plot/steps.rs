@@ -11,7 +11,7 @@
 
 use super::output::CsvTable;
 use super::render;
-use super::render::{Figure, OrMsg, Rendered};
+use super::render::{Drawn, Figure, Rendered};
 use super::sweep::SweepCells;
 use super::theme::{Dash, GREEN, INK, Look, MARKERS, Marker, Scale, palette};
 use crate::compare::optimum::MIN_STEP_M;
@@ -349,11 +349,7 @@ fn optimum_look(m: usize) -> Look {
 }
 
 impl Figure for StepsFigure<'_> {
-    fn draw<DB: DrawingBackend>(
-        &self,
-        root: &DrawingArea<DB, Shift>,
-        k: Scale,
-    ) -> Result<(), String> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>, k: Scale) -> Result<()> {
         let d = self.0;
         let grey = RGBColor(90, 90, 90);
         let mut legend: Vec<Look> = d
@@ -460,7 +456,7 @@ impl Figure for StepsFigure<'_> {
             let pts: Vec<(f64, f64)> = m.iter().map(|&(c, s)| (c, s * 100.0)).collect();
             render::series(&mut chart, k, &look, &pts)?;
         }
-        chart.plotting_area().present().m()
+        chart.plotting_area().present().drawn()
     }
 }
 
