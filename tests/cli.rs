@@ -1,5 +1,6 @@
 //! The command line: outputs, and one clear message with exit code 2 for every class of bad
-//! input (exit code 1 for a solver failure).
+//! input; exit code 1 for a solver failure and for a recording that cannot be written mid-run,
+//! 130 for an interrupted run (README "Exit status"; tests/exit_codes.rs runs the whole table).
 
 // the CLI's maths (the libm crate), so in-process numbers equal the binary's (docs/model.md §11)
 use gelcrawl_portable_math as _;
@@ -287,6 +288,68 @@ fn solver_failure_says_where_and_exits_1() {
     for n in ["t = ", "cycle 1", "phase", "numerics.max_steps"] {
         assert!(msg.contains(n), "{msg}");
     }
+}
+
+/// Exit 1 for an I/O failure inside the run: the recorder's write failing mid-run comes out
+/// of the step loop as the recorder's own I/O error (`SimError::Observer` carries it, issue 23),
+/// naming the recording, and nothing is left behind. The write fails through a file size limit
+/// (`ulimit -f`, SIGXFSZ ignored so that write returns EFBIG), which needs no root, unlike a
+/// full tmpfs (tests/files.rs): the header, metadata and attachment fit in its 32 kB, the
+/// first chunk does not (`-o /dev/full` would not do: a device is written from a temporary
+/// file at the end, src/atomic.rs, so its write fails after the run, not in the observer).
+#[test]
+fn a_recording_write_failure_mid_run_exits_1_naming_the_recording() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = Command::new("sh")
+        .arg("-c")
+        .arg("trap '' XFSZ; ulimit -f 64; exec \"$0\" \"$@\"")
+        .arg(env!("CARGO_BIN_EXE_gelcrawl"))
+        .args(["run", "-q", "-o", "rec.mcap"])
+        .current_dir(dir.path())
+        .output()
+        .unwrap();
+    let msg = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{msg}");
+    for n in [
+        "observer failed at t = ",
+        "File too large (os error 27)",
+        "the recording rec.mcap was not written",
+    ] {
+        assert!(msg.contains(n), "{n:?} not in {msg}");
+    }
+    assert_eq!(msg.trim().lines().count(), 1, "one line: {msg}");
+    let left: Vec<_> = std::fs::read_dir(dir.path()).unwrap().collect();
+    assert!(left.is_empty(), "left behind: {left:?}");
+}
+
+/// Exit 130 for an interrupted run (SIGINT), with how far it got against the whole run
+/// (tests/exit_codes.rs sends SIGINT and SIGTERM to every long command; this checks the
+/// message).
+#[test]
+fn an_interrupted_run_exits_130_saying_how_far_it_got() {
+    let child = Command::new(env!("CARGO_BIN_EXE_gelcrawl"))
+        .args(["run", "-q", "--set", "schedule.cycles=10000"])
+        .stdin(std::process::Stdio::null())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(500));
+    let kill = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(kill.success());
+    let o = child.wait_with_output().unwrap();
+    let msg = stderr(&o);
+    assert_eq!(o.status.code(), Some(130), "{msg}");
+    assert!(
+        msg.contains("interrupted at t = ")
+            && msg.contains(" min of 80000.000 min (cycle ")
+            && msg.contains(" of 10000)"),
+        "{msg}"
+    );
+    assert!(o.stdout.is_empty(), "no report of an interrupted run");
 }
 
 #[test]
