@@ -51,16 +51,13 @@ pub struct Inspection {
     pub mean_step_m: Option<f64>,
 }
 
-fn bad(msg: impl std::fmt::Display) -> String {
-    format!("not a readable gelcrawl recording: {msg}")
+/// A recording whose records contradict each other: bad input.
+fn bad(msg: impl std::fmt::Display) -> crate::Error {
+    crate::error::input!("not a readable gelcrawl recording: {msg}")
 }
 
 /// Summarises a recording read by [`read`](super::read).
 pub fn inspect_recording(r: &Recording) -> crate::Result<Inspection> {
-    inspect(r).map_err(crate::Error::input)
-}
-
-fn inspect(r: &Recording) -> Result<Inspection, String> {
     let (mut t0, mut t1) = (f64::INFINITY, f64::NEG_INFINITY);
     let mut initial_centre: Option<f64> = None;
     let mut ends: Vec<(usize, f64, f64)> = Vec::new();

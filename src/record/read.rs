@@ -3,6 +3,7 @@
 
 use super::messages::{LogMessage, ProfileMessage, StateMessage};
 use super::schemas::{METADATA_NAME, TOPIC_LOG, TOPIC_PROFILE, TOPIC_SCENE, TOPIC_STATE};
+use crate::error::Context;
 use crate::limits::{MAX_CHUNK_RATIO, MAX_RECORD_BYTES};
 use std::collections::BTreeMap;
 use std::io::{Read, Seek, SeekFrom};
@@ -73,11 +74,12 @@ pub struct Recording {
     pub log_end_ns: u64,
 }
 
-fn bad(msg: impl std::fmt::Display) -> String {
-    format!("not a readable gelcrawl recording: {msg}")
+/// A file that is not a readable recording: bad input.
+fn bad(msg: impl std::fmt::Display) -> crate::Error {
+    crate::error::input!("not a readable gelcrawl recording: {msg}")
 }
 
-fn decode<T: serde::de::DeserializeOwned>(topic: &str, data: &[u8]) -> Result<T, String> {
+fn decode<T: serde::de::DeserializeOwned>(topic: &str, data: &[u8]) -> crate::Result<T> {
     serde_json::from_slice(data).map_err(|e| bad(format!("a {topic} message: {e}")))
 }
 
@@ -87,7 +89,7 @@ pub type ProfileVisitor<'a> = &'a mut dyn FnMut(Stamped<ProfileMessage>) -> crat
 
 /// Reads a recording from its bytes. Every message on a gelcrawl topic must decode to its type.
 pub fn read_bytes(data: &[u8], opts: ReadOptions) -> crate::Result<Recording> {
-    read_from(std::io::Cursor::new(data), opts, None).map_err(crate::Error::input)
+    read_from(std::io::Cursor::new(data), opts, None)
 }
 
 /// Reads a recording from a file, streaming it: the messages are decoded chunk by chunk through
@@ -95,7 +97,7 @@ pub fn read_bytes(data: &[u8], opts: ReadOptions) -> crate::Result<Recording> {
 /// them, so memory holds the decoded states and logs (and the profiles, if asked for), never
 /// the file (README, "Recording").
 pub fn read_file(path: &std::path::Path, opts: ReadOptions) -> crate::Result<Recording> {
-    read_path(path, opts, None).map_err(crate::Error::input)
+    read_path(path, opts, None)
 }
 
 /// [`read_file`] handing every profile to `on_profile` instead of keeping them.
@@ -103,17 +105,18 @@ pub fn read_file_visiting(
     path: &std::path::Path,
     on_profile: ProfileVisitor,
 ) -> crate::Result<Recording> {
-    read_path(path, ReadOptions { profiles: true }, Some(on_profile)).map_err(crate::Error::input)
+    read_path(path, ReadOptions { profiles: true }, Some(on_profile))
 }
 
 fn read_path(
     path: &std::path::Path,
     opts: ReadOptions,
     on_profile: Option<ProfileVisitor>,
-) -> Result<Recording, String> {
+) -> crate::Result<Recording> {
+    // an OS error opening the input is bad input (or the interruption of a FIFO wait)
     let file = crate::atomic::open_read(path)
-        .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-    read_from(file, opts, on_profile).map_err(|e| format!("{}: {e}", path.display()))
+        .with_context(|| format!("cannot read {}", path.display()))?;
+    read_from(file, opts, on_profile).map_err(|e| e.context(path.display()))
 }
 
 /// The bytes `[offset, offset + len)` of the source.
@@ -122,7 +125,7 @@ fn read_range<R: Read + Seek>(
     size: u64,
     offset: u64,
     len: u64,
-) -> Result<Vec<u8>, String> {
+) -> crate::Result<Vec<u8>> {
     if offset.checked_add(len).is_none_or(|end| end > size) {
         return Err(bad("an index points past the end of the file"));
     }
@@ -138,7 +141,7 @@ fn message_index_entries<R: Read + Seek>(
     size: u64,
     offset: u64,
     channel: u16,
-) -> Result<usize, String> {
+) -> crate::Result<usize> {
     let head = read_range(src, size, offset, 9)?;
     let len = u64::from_le_bytes(head[1..9].try_into().expect("8 bytes"));
     if head[0] != mcap::records::op::MESSAGE_INDEX {
@@ -161,7 +164,7 @@ fn message_index_entries<R: Read + Seek>(
 /// claimed length, before reading them). Returns the largest length seen (a record's, or a
 /// chunk's uncompressed size): no record inside a chunk can be longer, so it bounds the mcap
 /// reader's record length limit.
-fn check_lengths<R: Read + Seek>(src: &mut R, size: u64) -> Result<u64, String> {
+fn check_lengths<R: Read + Seek>(src: &mut R, size: u64) -> crate::Result<u64> {
     use mcap::records::op;
     let magic = mcap::MAGIC.len() as u64;
     let end = size.saturating_sub(magic);
@@ -228,7 +231,7 @@ fn check_lengths<R: Read + Seek>(src: &mut R, size: u64) -> Result<u64, String> 
 }
 
 /// The summary section, read by seeking to it (mcap's sans-io summary reader).
-fn read_summary<R: Read + Seek>(src: &mut R, size: u64) -> Result<Option<mcap::Summary>, String> {
+fn read_summary<R: Read + Seek>(src: &mut R, size: u64) -> crate::Result<Option<mcap::Summary>> {
     use mcap::sans_io::{SummaryReadEvent, SummaryReader, SummaryReaderOptions};
     let mut reader = SummaryReader::new_with_options(
         SummaryReaderOptions::default()
@@ -254,7 +257,7 @@ fn read_from<R: Read + Seek>(
     mut src: R,
     opts: ReadOptions,
     mut on_profile: Option<ProfileVisitor>,
-) -> Result<Recording, String> {
+) -> crate::Result<Recording> {
     let size = src.seek(SeekFrom::End(0)).map_err(bad)?;
     src.seek(SeekFrom::Start(0)).map_err(bad)?;
     let mut magic = [0u8; 8];
@@ -306,7 +309,8 @@ fn read_from<R: Read + Seek>(
                     message: decode(TOPIC_PROFILE, &m.data)?,
                 };
                 match on_profile.as_mut() {
-                    Some(visit) => visit(p).map_err(|e| e.to_string())?,
+                    // the visitor's error keeps its kind
+                    Some(visit) => visit(p)?,
                     None => profiles.push(p),
                 }
             }
