@@ -2,7 +2,7 @@
 //! scenario of every grid point: what compare, sweep, fit, optimize and plot share.
 
 use crate::error::{Context, Result, bail};
-use crate::scenario::{Scenario, ScenarioSource};
+use crate::scenario::{Scenario, ScenarioSource, Value};
 
 /// One axis of the grid: a scenario key and the values it takes (as override texts).
 #[derive(Debug, Clone, PartialEq)]
@@ -260,24 +260,42 @@ pub fn build_points_within(
     load_points(source, overrides, cartesian(&dims))
 }
 
-/// Loads the scenario of every label set (common `overrides` first, then the labels).
+/// Loads the scenario of every label set: the base scenario with the common `overrides`,
+/// resolved once, then each point's labels set on it as typed values ([`Scenario::with`], the
+/// labels as their override texts, e.g. "3 min"): the same scenario, and the same first error,
+/// as `--set` overrides of the common overrides and the labels on the file.
 pub fn load_points(
     source: &ScenarioSource,
     overrides: &[String],
     combos: Vec<Labels>,
 ) -> Result<Vec<Point>> {
+    let context = |labels: &Labels| {
+        if labels.is_empty() {
+            "in the scenario".to_string()
+        } else {
+            format!("at grid point {}", describe(labels))
+        }
+    };
+    let base = match source.scenario(overrides) {
+        Ok((base, _)) => base,
+        // every point fails with it: named as the first point's
+        Err(e) => {
+            let first = combos.first().cloned().unwrap_or_default();
+            return Err(e).with_context(|| context(&first));
+        }
+    };
     combos
         .into_iter()
         .map(|labels| {
-            let mut ovr = overrides.to_vec();
-            ovr.extend(labels.iter().map(|(k, v)| format!("{k}={v}")));
-            let (scenario, _) = source.scenario(&ovr).with_context(|| {
-                if labels.is_empty() {
-                    "in the scenario".to_string()
-                } else {
-                    format!("at grid point {}", describe(&labels))
-                }
-            })?;
+            let values: Vec<(&str, Value)> = labels
+                .iter()
+                .map(|(k, v)| (k.as_str(), Value::Text(v.clone())))
+                .collect();
+            let scenario = if values.is_empty() {
+                base.clone()
+            } else {
+                base.with(&values).with_context(|| context(&labels))?
+            };
             Ok(Point { labels, scenario })
         })
         .collect()

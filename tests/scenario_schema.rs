@@ -135,7 +135,7 @@ fn typed_set_equals_the_string_override() {
         .unwrap_err()
         .to_string();
     assert!(
-        e.contains("schedule.period") && e.contains("\"sine\""),
+        e.contains("period only applies to waveform = \"sine\""),
         "{e}"
     );
     let e = base
@@ -158,12 +158,28 @@ fn typed_set_equals_the_string_override() {
             mu_minus: 1.1
         }
     );
-    // one of the pair alone is refused by the validation, naming the other
+    // one of the pair alone is refused, naming the other, as in a file
     let e = base
         .with(&[("friction.mu_plus", 0.2.into())])
         .unwrap_err()
         .to_string();
-    assert!(e.contains("friction.mu_minus"), "{e}");
+    assert!(e.contains("mu_plus is given without mu_minus"), "{e}");
+    // a choice that switches the variant: the keys it adds take their defaults, the keys of
+    // the other variants go (as a --set of the file does)
+    let sine = base.with(&[("schedule.waveform", "sine".into())]).unwrap();
+    assert_eq!(
+        sine.get("schedule.period").unwrap(),
+        Some(Value::Number(480.0))
+    );
+    assert_eq!(sine.get("schedule.t_cold").unwrap(), None);
+    let afroze = base.with(&[("material.chi_law", "afroze".into())]).unwrap();
+    assert_eq!(
+        afroze.get("material.afroze_b1").unwrap(),
+        Some(Value::Number(-0.0569))
+    );
+    let mut set = base.clone();
+    set.set("schedule.waveform", "sine").unwrap();
+    assert_eq!(set, sine);
 }
 
 /// The velocity-solve knobs of schema version 2 (src/model/params.rs) parse with units,
@@ -280,8 +296,12 @@ fn scenario_of(c: &Choices) -> Scenario {
         pick(&mut s, "geometry.confinement", 0.67.into());
     }
     if c.explicit {
-        pick(&mut s, "friction.mu_plus", 0.3.into());
-        pick(&mut s, "friction.mu_minus", 1.2.into());
+        s = s
+            .with(&[
+                ("friction.mu_plus", 0.3.into()),
+                ("friction.mu_minus", 1.2.into()),
+            ])
+            .unwrap();
     }
     if c.afroze {
         pick(&mut s, "material.chi_law", "afroze".into());
@@ -295,7 +315,9 @@ fn scenario_of(c: &Choices) -> Scenario {
         }
     }
     let waveform = ["square", "sine", "table"][c.waveform];
-    pick(&mut s, "schedule.waveform", waveform.into());
+    if waveform != "table" {
+        pick(&mut s, "schedule.waveform", waveform.into());
+    }
     if waveform == "sine" {
         pick(&mut s, "schedule.period", 480.0.into());
     }
@@ -306,7 +328,12 @@ fn scenario_of(c: &Choices) -> Scenario {
             t += dt;
             rows.push(vec![t, temp]);
         }
-        pick(&mut s, "schedule.table", Value::Table(rows));
+        s = s
+            .with(&[
+                ("schedule.waveform", "table".into()),
+                ("schedule.table", Value::Table(rows)),
+            ])
+            .unwrap();
     }
     if c.regularised {
         pick(&mut s, "friction.stick", "regularised".into());
@@ -354,4 +381,139 @@ proptest! {
         prop_assert!(back.is_ok(), "{text}\n{back:?}");
         prop_assert_eq!(back.unwrap(), s);
     }
+}
+
+// ------------------------------------------------------------------------------------------------
+// proptest: Scenario::with == --set on the file, for random sequences of overrides
+// ------------------------------------------------------------------------------------------------
+
+/// The scenario files the overrides are applied to: the embedded default (every key of its
+/// variants given), an empty file (none), and the sine/Afroze and table examples.
+fn files() -> Vec<String> {
+    let mut out = vec![
+        gelcrawl::scenario::DEFAULT_SCENARIO_TOML.to_string(),
+        String::new(),
+    ];
+    for name in ["example-sine-afroze.toml", "example-table.toml"] {
+        out.push(std::fs::read_to_string(root().join("scenarios").join(name)).unwrap());
+    }
+    out
+}
+
+/// A unit of the key's dimension for a text value (and a wrong one).
+fn unit_of(k: &schema::Key, pick: usize) -> &'static str {
+    use gelcrawl::units::Dim;
+    let units: &[&str] = match k.dim() {
+        Dim::Length => &["cm", "mm", "um", "m"],
+        Dim::Time => &["min", "s", "ms", "h"],
+        Dim::Temperature => &["degC", "K"],
+        Dim::TemperatureDifference => &["K", "mK"],
+        Dim::Pressure => &["kPa", "Pa", "MPa"],
+        Dim::Velocity => &["m/s", "um/s"],
+        Dim::Viscosity => &["Pa s", "mPa s"],
+        _ => &[""],
+    };
+    // one text in five with a unit of no dimension
+    if pick.is_multiple_of(5) {
+        "furlongs"
+    } else {
+        units[pick % units.len()]
+    }
+}
+
+/// One override: a key of the schema and a value: a number in or out of its range, a number
+/// with a unit, a choice (or a name that is none), a table, or empty (removes the key).
+fn override_of(key: usize, form: usize, u: f64) -> (&'static str, Value) {
+    let k = &KEYS[key % KEYS.len()];
+    let name: &'static str = Box::leak(k.dotted().into_boxed_str());
+    let inside = value_in_range(k, u).unwrap_or(u);
+    let value = match (k.kind, form % 7) {
+        (_, 0) => Value::Text(String::new()),
+        (Kind::Choice(names), f) if f < 5 => {
+            Value::Text(names[(u * 10.0) as usize % names.len()].into())
+        }
+        (Kind::Choice(_), _) => Value::Text("bogus".into()),
+        (Kind::Text, _) => Value::Text(format!("run {}", (u * 100.0) as u32)),
+        (Kind::Table(_), f) if f < 4 => Value::Table(vec![
+            vec![0.0, 300.0],
+            vec![60.0 + 600.0 * u, 320.0],
+            vec![700.0, 300.0],
+        ]),
+        (Kind::Table(_), _) => Value::Table(vec![vec![0.0, 300.0, 1.0]]),
+        (Kind::Count { max, .. }, 1) => Value::Number((max as f64 + 1.0) * u.max(0.5) * 2.0),
+        (Kind::Count { min, max }, _) => {
+            Value::Number((min as f64 + u * (max.min(50) - min) as f64).floor())
+        }
+        (_, 1 | 2) => Value::Number(inside),
+        (_, 3) => Value::Number(-1e3 * u - 1.0),
+        (_, 4) => Value::Number(match k.range {
+            Some(r) if r.hi.is_finite() => r.hi * (1.5 + u),
+            _ => 1e300,
+        }),
+        (_, 5) => Value::Text(format!(
+            "{} {}",
+            gelcrawl::format::shortest(inside),
+            unit_of(k, (u * 97.0) as usize)
+        )),
+        _ => Value::Number(f64::NAN),
+    };
+    (name, value)
+}
+
+/// The text of a `--set` of `value`.
+fn override_text(key: &str, value: &Value) -> String {
+    let text = match value {
+        Value::Number(x) => gelcrawl::format::shortest(*x),
+        Value::Text(t) => t.clone(),
+        Value::Table(rows) => toml::Value::Array(
+            rows.iter()
+                .map(|r| toml::Value::Array(r.iter().map(|x| toml::Value::Float(*x)).collect()))
+                .collect(),
+        )
+        .to_string(),
+    };
+    format!("{key}={text}")
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 400, ..ProptestConfig::default() })]
+    #[test]
+    fn typed_overrides_equal_the_file_overrides(
+        file in 0..4usize,
+        draws in prop::collection::vec((0..10_000usize, 0..7usize, 0.0..1.0f64), 1..6),
+    ) {
+        let text = &files()[file];
+        let source = gelcrawl::scenario::ScenarioSource { path: None, text: text.clone() };
+        let base = source.scenario(&[]).unwrap().0;
+        let values: Vec<(&str, Value)> =
+            draws.iter().map(|&(k, f, u)| override_of(k, f, u)).collect();
+        let texts: Vec<String> = values.iter().map(|(k, v)| override_text(k, v)).collect();
+        let typed = base.with(&values);
+        let parsed = source.scenario(&texts).map(|(s, _)| s);
+        match (typed, parsed) {
+            (Ok(a), Ok(b)) => {
+                prop_assert_eq!(to_resolved_toml(&a), to_resolved_toml(&b));
+                prop_assert_eq!(a, b);
+            }
+            (Err(a), Err(b)) => prop_assert_eq!(a.to_string(), b.to_string(), "{:?}", texts),
+            (a, b) => prop_assert!(false, "{texts:?}: typed {a:?}, --set {b:?}"),
+        }
+    }
+}
+
+/// The property above is not vacuous: over a deterministic sample of its draws, both outcomes
+/// occur often (a valid scenario, and each kind of error).
+#[test]
+fn the_override_sample_mixes_valid_scenarios_and_errors() {
+    let base = Scenario::embedded_default();
+    let (mut ok, mut err) = (0, 0);
+    for i in 0..400usize {
+        let u = ((i * 7919) % 1000) as f64 / 1000.0;
+        let v = override_of(i * 31, i % 7, u);
+        match base.with(&[v]) {
+            Ok(_) => ok += 1,
+            Err(_) => err += 1,
+        }
+    }
+    assert!(ok > 100 && err > 100, "{ok} valid, {err} errors");
 }

@@ -200,156 +200,184 @@ fn raw_text(value: &toml::Value) -> String {
     }
 }
 
-/// Names of the keys given among `keys` (for conflict messages).
-fn given<'a>(section: Option<&toml::Table>, keys: &[&'a str]) -> Vec<&'a str> {
-    keys.iter()
-        .copied()
-        .filter(|k| section.is_some_and(|s| s.contains_key(*k)))
-        .collect()
-}
-
 /// `singular` for one key, `plural` for several.
-fn verb<'a>(keys: &[&str], singular: &'a str, plural: &'a str) -> &'a str {
-    if keys.len() == 1 { singular } else { plural }
+fn verb<'a>(n: usize, singular: &'a str, plural: &'a str) -> &'a str {
+    if n == 1 { singular } else { plural }
 }
 
-fn join_keys(keys: &[&str]) -> String {
-    keys.join(", ")
+fn join_names(keys: &[&Key]) -> String {
+    keys.iter().map(|k| k.name).collect::<Vec<_>>().join(", ")
 }
 
 fn section<'a>(table: &'a toml::Table, name: &str) -> Option<&'a toml::Table> {
     table.get(name).and_then(toml::Value::as_table)
 }
 
-/// The keys of a section that cannot be combined, with the messages of each case.
+/// The value of a choice key as given, or its default; and whether that is the default.
+fn chosen(sec: Option<&toml::Table>, k: &Key) -> (String, bool) {
+    let default = match k.default {
+        schema::Default::Text(t) => t,
+        _ => "",
+    };
+    let value = sec
+        .and_then(|s| s.get(k.name))
+        .and_then(toml::Value::as_str)
+        .unwrap_or(default);
+    (value.to_string(), value == default)
+}
+
+/// The keys of a section that cannot be combined, with their messages, all from the schema:
+/// the two sides of an exclusive pair ([`Key::exclusive`], [`Applies::Alternative`]) given
+/// together or a side without a default given in part, keys given that do not apply to the
+/// section's choice ([`Applies::When`]), and a key without a default that the choice needs.
 fn check_conflicts(table: &toml::Table, name: &str) -> Result<(), ScenarioError> {
     let sec = section(table, name);
-    let text = |key: &str| {
-        sec.and_then(|s| s.get(key))
-            .and_then(toml::Value::as_str)
-            .map(str::to_string)
+    let keys: Vec<&'static Key> = schema::KEYS.iter().filter(|k| k.section == name).collect();
+    let given = |k: &Key| sec.is_some_and(|s| s.contains_key(k.name));
+    let found = |ks: &[&Key]| {
+        ks.iter()
+            .filter_map(|k| Some((k.name, sec?.get(k.name)?)))
+            .map(|(n, v)| match v {
+                toml::Value::String(t) => format!("{n} = {t:?}"),
+                v => format!("{n} = {}", raw_text(v)),
+            })
+            .collect::<Vec<_>>()
+            .join(", ")
     };
-    match name {
-        "geometry" => {
-            if let Some(s) = sec
-                && let (Some(c), Some(r)) = (s.get("confinement"), s.get("channel_radius"))
+    // exclusive pairs: each side is the keys excluding the same partners
+    for (i, k) in keys.iter().enumerate() {
+        let Applies::Alternative { side, .. } = k.applies else {
+            continue;
+        };
+        if keys[..i].iter().any(|o| o.exclusive == k.exclusive) {
+            continue; // the side is handled at its first key
+        }
+        let mine: Vec<&Key> = keys
+            .iter()
+            .copied()
+            .filter(|o| o.exclusive == k.exclusive)
+            .collect();
+        let theirs: Vec<&Key> = keys
+            .iter()
+            .copied()
+            .filter(|o| k.exclusive.contains(&o.name))
+            .collect();
+        let Some(Applies::Alternative {
+            side: other_side, ..
+        }) = theirs.first().map(|o| o.applies)
+        else {
+            continue;
+        };
+        // a side whose keys have no default needs all of them once one is given
+        for (ks, what, other) in [(&mine, side, other_side), (&theirs, other_side, side)] {
+            let has: Vec<&Key> = ks.iter().copied().filter(|o| given(o)).collect();
+            let missing: Vec<&Key> = ks.iter().copied().filter(|o| !given(o)).collect();
+            if ks
+                .iter()
+                .all(|o| matches!(o.default, schema::Default::None))
+                && !has.is_empty()
+                && !missing.is_empty()
             {
                 return Err(schema_error(format!(
-                    "geometry: give either confinement (c = R_0/R - 1) or channel_radius, not \
-                     both (found confinement = {} and channel_radius = {:?})",
-                    raw_text(c),
-                    raw_text(r)
+                    "{name}: {} {} given without {}; give {} ({what}) or neither ({other})",
+                    join_names(&has),
+                    verb(has.len(), "is", "are"),
+                    join_names(&missing),
+                    if ks.len() == 2 { "both" } else { "all" },
                 )));
             }
         }
-        "material" => {
-            let law = text("chi_law");
-            let law_text = match law.as_deref() {
-                None => "chi_law is \"two-state\" (the default)",
-                Some("afroze") => "chi_law = \"afroze\"",
-                Some(_) => "chi_law = \"two-state\"",
-            };
-            let afroze = given(sec, &["afroze_a0", "afroze_b0", "afroze_a1", "afroze_b1"]);
-            let two_state = given(sec, &["chi_cold", "chi_hot"]);
-            if law.as_deref() == Some("afroze") {
-                if !two_state.is_empty() {
-                    return Err(schema_error(format!(
-                        "material: {} only {} to chi_law = \"two-state\", but {law_text} \
-                         (which uses afroze_a0, afroze_b0, afroze_a1, afroze_b1); remove {}",
-                        join_keys(&two_state),
-                        verb(&two_state, "applies", "apply"),
-                        verb(&two_state, "it", "them"),
-                    )));
-                }
-            } else if !afroze.is_empty() {
-                return Err(schema_error(format!(
-                    "material: {} only {} to chi_law = \"afroze\", but {law_text}; \
-                     set chi_law = \"afroze\" or remove {}",
-                    join_keys(&afroze),
-                    verb(&afroze, "applies", "apply"),
-                    verb(&afroze, "it", "them"),
-                )));
-            }
+        let has_mine: Vec<&Key> = mine.iter().copied().filter(|o| given(o)).collect();
+        let has_theirs: Vec<&Key> = theirs.iter().copied().filter(|o| given(o)).collect();
+        if i < keys
+            .iter()
+            .position(|o| o.name == theirs[0].name)
+            .unwrap_or(0)
+            && !has_mine.is_empty()
+            && !has_theirs.is_empty()
+        {
+            return Err(schema_error(format!(
+                "{name}: give either {} ({side}) or {} ({other_side}), not both (found {} and \
+                 {}); remove one or the other",
+                join_names(&mine),
+                join_names(&theirs),
+                found(&has_mine),
+                found(&has_theirs),
+            )));
         }
-        "friction" => {
-            let ratchet = given(sec, &RATCHET_KEYS);
-            match given(sec, &EXPLICIT_KEYS).as_slice() {
-                [_, _] if !ratchet.is_empty() => {
-                    return Err(schema_error(format!(
-                        "friction: {} {} the ratchet law (eqs. 4.1-4.2) and cannot be combined \
-                         with explicit mu_plus/mu_minus; remove one or the other",
-                        join_keys(&ratchet),
-                        verb(&ratchet, "sets", "set"),
-                    )));
-                }
-                [has] => {
-                    let missing = if *has == "mu_plus" {
-                        "mu_minus"
-                    } else {
-                        "mu_plus"
-                    };
-                    return Err(schema_error(format!(
-                        "friction: {has} is given without {missing}; give both (explicit \
-                         coefficients) or neither (ratchet law from s_over_w, eqs. 4.1-4.2)"
-                    )));
-                }
-                _ => {}
-            }
+    }
+    // keys that apply to one value of a choice
+    for sel in &keys {
+        let Kind::Choice(names) = sel.kind else {
+            continue;
+        };
+        let dependent: Vec<(&Key, &[&str])> = keys
+            .iter()
+            .filter_map(|k| match k.applies {
+                Applies::When { key, values } if key == sel.name => Some((*k, values)),
+                _ => None,
+            })
+            .collect();
+        if dependent.is_empty() {
+            continue;
         }
-        "schedule" => {
-            let chosen = text("waveform");
-            let waveform = chosen.as_deref().unwrap_or("square");
-            let uses = |w: &str, key: &str| match schema::key("schedule", key).map(|k| k.applies) {
-                Some(Applies::When { values, .. }) => values.contains(&w),
-                _ => true,
-            };
-            let own: Vec<&str> = schema::keys_of("schedule")
-                .into_iter()
-                .filter(|k| {
-                    matches!(
-                        schema::key("schedule", k).map(|k| k.applies),
-                        Some(Applies::When { .. })
-                    ) && uses(waveform, k)
+        let (value, is_default) = chosen(sec, sel);
+        let default = if is_default { " (the default)" } else { "" };
+        let foreign: Vec<&Key> = dependent
+            .iter()
+            .filter(|(k, values)| given(k) && !values.contains(&value.as_str()))
+            .map(|(k, _)| *k)
+            .collect();
+        let own: Vec<&Key> = dependent
+            .iter()
+            .filter(|(_, values)| values.contains(&value.as_str()))
+            .map(|(k, _)| *k)
+            .collect();
+        if !foreign.is_empty() {
+            let owners = names
+                .iter()
+                .filter(|w| {
+                    dependent.iter().any(|(k, values)| {
+                        foreign.iter().any(|f| std::ptr::eq(*f, *k)) && values.contains(w)
+                    })
                 })
-                .collect();
-            let foreign: Vec<&str> = schema::keys_of("schedule")
-                .into_iter()
-                .filter(|k| sec.is_some_and(|s| s.contains_key(*k)) && !uses(waveform, k))
-                .collect();
-            if !foreign.is_empty() {
-                let chosen = if chosen.is_some() {
-                    format!("waveform = \"{waveform}\"")
-                } else {
-                    format!("waveform \"{waveform}\" (the default)")
-                };
-                let names = match schema::key("schedule", "waveform").map(|k| k.kind) {
-                    Some(Kind::Choice(names)) => names,
-                    _ => &[],
-                };
-                let owners = names
-                    .iter()
-                    .filter(|w| foreign.iter().any(|k| uses(w, k)))
-                    .map(|w| format!("\"{w}\""))
-                    .collect::<Vec<_>>()
-                    .join(" or ");
-                return Err(schema_error(format!(
-                    "schedule: {keys} {does} not apply to {chosen}, which takes waveform, \
-                     cycles, {own}; {keys} {belong} to waveform = {owners}",
-                    keys = join_keys(&foreign),
-                    does = verb(&foreign, "does", "do"),
-                    belong = verb(&foreign, "belongs", "belong"),
-                    own = join_keys(&own),
-                )));
-            }
-            if waveform == "table" && !sec.is_some_and(|s| s.contains_key("table")) {
-                return Err(schema_error(
-                    "schedule.table is required when waveform = \"table\": give one period as \
-                     [time, temperature] pairs, e.g. table = [[\"0 min\", \"42 degC\"], \
-                     [\"2 min\", \"22 degC\"], [\"8 min\", \"42 degC\"]]",
-                ));
-            }
+                .map(|w| format!("\"{w}\""))
+                .collect::<Vec<_>>()
+                .join(" or ");
+            let uses = if own.is_empty() {
+                String::new()
+            } else {
+                format!(", which uses {}", join_names(&own))
+            };
+            return Err(schema_error(format!(
+                "{name}: {} only {} to {sel} = {owners}, but {sel} = \"{value}\"{default}{uses}; \
+                 set {sel} = {owners} or remove {}",
+                join_names(&foreign),
+                verb(foreign.len(), "applies", "apply"),
+                verb(foreign.len(), "it", "them"),
+                sel = sel.name,
+            )));
         }
-        _ => {}
+        if let Some(k) = own
+            .iter()
+            .find(|k| matches!(k.default, schema::Default::None) && !given(k))
+        {
+            let doc = k.doc.trim_end_matches('.');
+            let mut doc = doc.to_string();
+            if let Some(first) = doc.get(..1) {
+                doc.replace_range(..1, &first.to_lowercase());
+            }
+            let example = if k.example.is_empty() {
+                String::new()
+            } else {
+                format!(", e.g. {} = {}", k.name, k.example)
+            };
+            return Err(schema_error(format!(
+                "{} is required when {} = \"{value}\": give {doc}{example}",
+                k.dotted(),
+                sel.name
+            )));
+        }
     }
     Ok(())
 }
@@ -471,11 +499,6 @@ fn override_value(text: &str) -> toml::Value {
     toml::Value::String(text.to_string())
 }
 
-/// The ratchet law's keys (eqs. 4.1-4.2) and the explicit coefficients: a file gives one set or
-/// the other, never both.
-const RATCHET_KEYS: [&str; 5] = ["mu_inf", "mu_bar", "b", "c0", "s_over_w"];
-const EXPLICIT_KEYS: [&str; 2] = ["mu_plus", "mu_minus"];
-
 /// The keys of the same section that `section.key` excludes ([`schema::Key::exclusive`]):
 /// confinement and channel_radius exclude each other, as do the ratchet keys and
 /// mu_plus/mu_minus.
@@ -517,100 +540,274 @@ impl fmt::Display for Replaced {
 ///
 /// Setting one of two exclusive keys removes the other ([`exclusive_with`]): `--set
 /// geometry.confinement=0.25` on a file that gives `channel_radius` uses c = 0.25, and
-/// `--set friction.mu_plus=...` drops the ratchet keys. [`apply_overrides_noting`] also returns
-/// what was removed.
+/// `--set friction.mu_plus=...` drops the ratchet keys. Setting (or removing) a choice removes
+/// the keys that only apply to its other values ([`Applies::When`]): `--set
+/// schedule.waveform=sine` drops t_cold, t_hot and t_ramp, and the sine's period takes its
+/// default. [`apply_overrides_noting`] also returns what was removed.
 pub fn apply_overrides(table: &mut toml::Table, overrides: &[String]) -> Result<(), ScenarioError> {
     apply_overrides_noting(table, overrides).map(|_| ())
 }
 
-/// [`apply_overrides`], returning the keys of the table that overrides of exclusive keys removed.
+/// [`apply_overrides`], returning the keys of the table that overrides of exclusive keys (and of
+/// choices) removed.
 pub fn apply_overrides_noting(
     table: &mut toml::Table,
     overrides: &[String],
 ) -> Result<Vec<Replaced>, ScenarioError> {
-    let mut replaced = Vec::new();
-    // the dotted key each override set so far, with its text: a key an earlier override set and
-    // a later one removes came from the command line, not from the scenario text
-    let mut set_by: Vec<(String, &String)> = Vec::new();
+    let mut noted = Noted::default();
     for text in overrides {
-        let fail = |message: String| ScenarioError::Override {
-            text: text.clone(),
-            message,
-        };
         let Some((key, value)) = text.split_once('=') else {
-            return Err(fail(
-                "expected `section.key=value`, e.g. `friction.s_over_w=0.3` or \
-                 `schedule.t_cold=3 min`"
+            return Err(ScenarioError::Override {
+                text: text.clone(),
+                message: "expected `section.key=value`, e.g. `friction.s_over_w=0.3` or \
+                          `schedule.t_cold=3 min`"
                     .to_string(),
-            ));
+            });
         };
-        let path: Vec<&str> = key.split('.').map(str::trim).collect();
-        if path.iter().any(|p| p.is_empty()) {
-            return Err(fail(format!(
-                "the key {:?} has an empty part; expected `section.key=value`",
-                key.trim()
-            )));
-        }
         let value = value.trim();
-        let Some((last, parents)) = path.split_last() else {
-            return Err(fail("empty key".to_string()));
+        let parsed = (!value.is_empty()).then(|| (override_value(value), value));
+        set_in_table(table, key, parsed, text, &mut noted)?;
+    }
+    Ok(noted.replaced)
+}
+
+/// What overrides removed so far, and the dotted key each override set with its text: a key an
+/// earlier override set and a later one removes came from the command line, not from the
+/// scenario text.
+#[derive(Default)]
+struct Noted {
+    replaced: Vec<Replaced>,
+    set_by: Vec<(String, String)>,
+}
+
+impl Noted {
+    fn removed(&mut self, key: &str, removed: String, value: &toml::Value) {
+        let removed_override = self
+            .set_by
+            .iter()
+            .rev()
+            .find(|(k, _)| *k == removed)
+            .map(|(_, t)| t.trim().to_string());
+        self.replaced.push(Replaced {
+            key: key.to_string(),
+            removed,
+            removed_value: value.to_string(),
+            removed_override,
+        });
+    }
+}
+
+/// Sets (`Some((value, its text))`) or removes (`None`) the dotted `key` of `table`, as one
+/// `--set` does; `text` is the override as written, for errors. Setting one of two exclusive
+/// keys removes the other side's keys ([`exclusive_with`]); setting or removing a choice removes
+/// the keys that only apply to its other values ([`Applies::When`]).
+fn set_in_table(
+    table: &mut toml::Table,
+    key: &str,
+    value: Option<(toml::Value, &str)>,
+    text: &str,
+    noted: &mut Noted,
+) -> Result<(), ScenarioError> {
+    let fail = |message: String| ScenarioError::Override {
+        text: text.to_string(),
+        message,
+    };
+    let path: Vec<&str> = key.split('.').map(str::trim).collect();
+    if path.iter().any(|p| p.is_empty()) {
+        return Err(fail(format!(
+            "the key {:?} has an empty part; expected `section.key=value`",
+            key.trim()
+        )));
+    }
+    let Some((last, parents)) = path.split_last() else {
+        return Err(fail("empty key".to_string()));
+    };
+    let dotted = path.join(".");
+    let mut current = &mut *table;
+    for (depth, part) in parents.iter().enumerate() {
+        let entry = current
+            .entry(part.to_string())
+            .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+        let found = type_name(entry);
+        let toml::Value::Table(next) = entry else {
+            return Err(fail(format!(
+                "`{}` holds {found}, not a section, so `{dotted}` cannot be set",
+                path[..=depth].join(".")
+            )));
         };
-        let mut current = &mut *table;
-        for (depth, part) in parents.iter().enumerate() {
-            let entry = current
-                .entry(part.to_string())
-                .or_insert_with(|| toml::Value::Table(toml::Table::new()));
-            let found = type_name(entry);
-            let toml::Value::Table(next) = entry else {
-                return Err(fail(format!(
-                    "`{}` holds {found}, not a section, so `{}` cannot be set",
-                    path[..=depth].join("."),
-                    path.join(".")
-                )));
-            };
-            current = next;
-        }
-        if value.is_empty() {
-            current.remove(*last);
-        } else {
-            if let [section] = parents {
-                for other in exclusive_with(section, last) {
-                    if let Some(v) = current.remove(*other) {
-                        let removed = format!("{section}.{other}");
-                        let removed_override = set_by
-                            .iter()
-                            .rev()
-                            .find(|(k, _)| *k == removed)
-                            .map(|(_, t)| t.trim().to_string());
-                        replaced.push(Replaced {
-                            key: path.join("."),
-                            removed,
-                            removed_value: v.to_string(),
-                            removed_override,
-                        });
-                    }
+        current = next;
+    }
+    let declared = match parents {
+        [section] => schema::key(section, last),
+        _ => None,
+    };
+    // a choice set or removed: the keys of its other values go (the chosen value's stay)
+    if let Some(
+        k @ Key {
+            kind: Kind::Choice(_),
+            ..
+        },
+    ) = declared
+    {
+        let new = match &value {
+            Some((v, _)) => v.as_str().map(str::to_string),
+            None => Some(chosen(None, k).0),
+        };
+        if let Some(new) = new {
+            for dep in schema::KEYS.iter().filter(|d| d.section == k.section) {
+                if let Applies::When { key: sel, values } = dep.applies
+                    && sel == k.name
+                    && !values.contains(&new.as_str())
+                    && let Some(v) = current.remove(dep.name)
+                {
+                    noted.removed(&dotted, dep.dotted(), &v);
                 }
             }
-            let mut parsed = override_value(value);
-            // a table through --set would replace a whole section (or a table key) silently,
-            // dropping every key it does not repeat: refused, keys are set one by one
-            if parsed.is_table() || current.get(*last).is_some_and(toml::Value::is_table) {
-                return Err(fail(format!(
-                    "`{}` is a section: --set takes one key at a time (e.g. `{}.KEY=VALUE`), \
-                     never a table, which would replace the whole section",
-                    path.join("."),
-                    path.join(".")
-                )));
-            }
-            // `name=2024` means the string "2024".
-            if parents.is_empty() && matches!(*last, "name" | "description") && !parsed.is_str() {
-                parsed = toml::Value::String(value.to_string());
-            }
-            current.insert(last.to_string(), parsed);
-            set_by.push((path.join("."), text));
         }
     }
-    Ok(replaced)
+    let Some((mut parsed, raw)) = value else {
+        current.remove(*last);
+        return Ok(());
+    };
+    if let [section] = parents {
+        for other in exclusive_with(section, last) {
+            if let Some(v) = current.remove(*other) {
+                noted.removed(&dotted, format!("{section}.{other}"), &v);
+            }
+        }
+    }
+    // a table through --set would replace a whole section (or a table key) silently,
+    // dropping every key it does not repeat: refused, keys are set one by one
+    if parsed.is_table() || current.get(*last).is_some_and(toml::Value::is_table) {
+        return Err(fail(format!(
+            "`{dotted}` is a section: --set takes one key at a time (e.g. `{dotted}.KEY=VALUE`), \
+             never a table, which would replace the whole section"
+        )));
+    }
+    // `name=2024` means the string "2024".
+    if parents.is_empty() && matches!(*last, "name" | "description") && !parsed.is_str() {
+        parsed = toml::Value::String(raw.to_string());
+    }
+    current.insert(last.to_string(), parsed);
+    noted.set_by.push((dotted, text.to_string()));
+    Ok(())
+}
+
+// ------------------------------------------------------------------------------------------------
+// The typed set: the same resolution as a file's `--set`
+// ------------------------------------------------------------------------------------------------
+
+/// A typed value as the TOML value a `--set` of its text reads: a text as the override text it
+/// is (`"3 min"`, `"0.25"`, `"sine"`), a whole number as an integer, any other number as a float,
+/// a table as an array of rows. `None`: an empty text, which removes the key.
+fn toml_of(value: &Value) -> Option<(toml::Value, String)> {
+    Some(match value {
+        Value::Text(t) => {
+            let t = t.trim();
+            if t.is_empty() {
+                return None;
+            }
+            (override_value(t), t.to_string())
+        }
+        // NaN's text is no TOML number: read as a --set of "NaN" reads it (a unit error)
+        Value::Number(x) if x.is_nan() => {
+            let t = crate::format::shortest(*x);
+            (override_value(&t), t)
+        }
+        Value::Number(x) => (number(*x), crate::format::shortest(*x)),
+        Value::Table(rows) => {
+            let rows = rows
+                .iter()
+                .map(|r| toml::Value::Array(r.iter().map(|x| toml::Value::Float(*x)).collect()))
+                .collect();
+            let v = toml::Value::Array(rows);
+            let text = v.to_string();
+            (v, text)
+        }
+    })
+}
+
+/// A number as TOML reads its shortest text ([`crate::format::shortest`]): whole numbers below
+/// 1e15 are integers (`-0` too, which reads as 0).
+fn number(x: f64) -> toml::Value {
+    if x.fract() == 0.0 && x.abs() < 1e15 {
+        toml::Value::Integer(x as i64)
+    } else {
+        toml::Value::Float(x)
+    }
+}
+
+/// The table of a resolved scenario: every key it uses, with its value in SI units (what the
+/// resolved TOML writes, as values rather than text).
+fn table_of(s: &Scenario) -> toml::Table {
+    let mut table = toml::Table::new();
+    for k in schema::KEYS {
+        let Some(v) = (k.get)(s) else { continue };
+        let v = match (k.kind, v) {
+            (_, Value::Text(t)) => toml::Value::String(t),
+            (Kind::Count { .. }, Value::Number(x)) => number(x),
+            (_, Value::Number(x)) => toml::Value::Float(x),
+            (_, v @ Value::Table(_)) => match toml_of(&v) {
+                Some((v, _)) => v,
+                None => continue,
+            },
+        };
+        if k.section.is_empty() {
+            table.insert(k.name.to_string(), v);
+        } else if let toml::Value::Table(sec) = table
+            .entry(k.section.to_string())
+            .or_insert_with(|| toml::Value::Table(toml::Table::new()))
+        {
+            sec.insert(k.name.to_string(), v);
+        }
+    }
+    table
+}
+
+impl Scenario {
+    /// The table of this scenario with `values` set, in order, as `--set` overrides.
+    fn table_with(&self, values: &[(&str, Value)]) -> Result<toml::Table, ScenarioError> {
+        let mut table = table_of(self);
+        let mut noted = Noted::default();
+        for (key, value) in values {
+            let parsed = toml_of(value);
+            let text = format!("{key}={}", parsed.as_ref().map_or("", |(_, t)| t.as_str()));
+            set_in_table(
+                &mut table,
+                key,
+                parsed.as_ref().map(|(v, t)| (v.clone(), t.as_str())),
+                &text,
+                &mut noted,
+            )?;
+        }
+        Ok(table)
+    }
+
+    /// This scenario with `values` set, in order, and validated: the same scenario, and the
+    /// same first error, as `--set` overrides of the values' texts on the file this scenario
+    /// came from (tests/scenario_schema.rs). A number is in SI units; a text is read as the
+    /// text of a `--set` (`"3 min"`, `"0.25"`, `"sine"`; empty removes the key, so its default
+    /// applies). Setting one of two exclusive keys switches to it (`geometry.confinement`
+    /// replaces `channel_radius`; `friction.mu_plus` switches to explicit coefficients, so set
+    /// `friction.mu_minus` too); a choice switches the variant and the keys it adds take their
+    /// defaults (`schedule.waveform = "sine"`: the period of 8 min), exactly as in a file.
+    pub fn with(&self, values: &[(&str, Value)]) -> Result<Scenario, ScenarioError> {
+        scenario_from_table(self.table_with(values)?)
+    }
+
+    /// Sets one dotted key as [`Scenario::with`] does, checking the key's declared range but not
+    /// the checks between keys (those are [`validate::validate`]'s: call it, or use `with`,
+    /// when every key is set). Errors name the key: unknown (with the same "did you mean" as in
+    /// a file), not applying to the scenario's choice, or out of its range.
+    pub fn set(&mut self, dotted: &str, value: impl Into<Value>) -> Result<(), ScenarioError> {
+        let table = self.table_with(&[(dotted, value.into())])?;
+        let s = schema::resolve(&read_table(&table)?)?;
+        if let Some(k) = schema::lookup(dotted) {
+            validate::check_declared(&s, k)?;
+        }
+        *self = s;
+        Ok(())
+    }
 }
 
 /// Parses a scenario from TOML text, applies `overrides` (see [`apply_overrides`]), resolves

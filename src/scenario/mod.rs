@@ -39,7 +39,7 @@ pub struct Scenario {
     pub output: Output,
 }
 
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
 pub struct Geometry {
     /// Dry radius R_d \[m\].
     pub dry_radius: f64,
@@ -60,7 +60,7 @@ pub enum Confinement {
     ChannelRadius(f64),
 }
 
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
 pub struct Material {
     /// Shear modulus G of the dry network \[Pa\].
     pub shear_modulus: f64,
@@ -82,7 +82,7 @@ pub enum ChiLaw {
     Afroze { a0: f64, b0: f64, a1: f64, b1: f64 },
 }
 
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
 pub struct Kinetics {
     /// Relaxation time when cold (swelling) \[s\].
     pub tau_swell: f64,
@@ -92,7 +92,7 @@ pub struct Kinetics {
     pub thermal_lag: f64,
 }
 
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
 pub struct Friction {
     pub law: FrictionLaw,
     /// How the wall law treats stick (docs/friction.md); default regularised.
@@ -122,9 +122,10 @@ pub enum FrictionLaw {
 
 /// `friction.stick`: the exact set-valued Coulomb stick (at rest the wall shear along +x takes
 /// any value in [-p_n mu+, p_n mu-]), or the regularised law p_n mu v / sqrt(v^2 + v_eps^2) of docs/model.md §6.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum StickLaw {
+    #[default]
     Exact,
     Regularised,
 }
@@ -148,7 +149,7 @@ impl FrictionLaw {
     }
 }
 
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
 pub struct Schedule {
     pub waveform: Waveform,
     /// Number of full temperature cycles (with `settle_rtol`, the most cycles run).
@@ -180,9 +181,10 @@ pub enum Waveform {
     Table { points: Vec<(f64, f64)> },
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum SolverKind {
+    #[default]
     Bdf,
     Esdirk34,
     TrBdf2,
@@ -198,7 +200,7 @@ impl SolverKind {
     }
 }
 
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
 pub struct Numerics {
     /// Number of Lagrangian elements N.
     pub elements: usize,
@@ -216,12 +218,44 @@ pub struct Numerics {
     pub parameters: crate::model::SolverParameters,
 }
 
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
 pub struct Output {
     /// Simulated time between logged samples \[s\].
     pub sample_interval: f64,
     /// Simulated seconds per second of playback.
     pub time_scale: f64,
+}
+
+// The zero values of the variant enums: where schema::resolve starts (a scenario with every
+// field zero, `Scenario::blank`); the choice keys switch the variant as they are set.
+impl Default for Confinement {
+    fn default() -> Confinement {
+        Confinement::Ratio(0.0)
+    }
+}
+
+impl Default for ChiLaw {
+    fn default() -> ChiLaw {
+        ChiLaw::TwoState {
+            chi_cold: 0.0,
+            chi_hot: 0.0,
+        }
+    }
+}
+
+impl Default for FrictionLaw {
+    fn default() -> FrictionLaw {
+        FrictionLaw::Explicit {
+            mu_plus: 0.0,
+            mu_minus: 0.0,
+        }
+    }
+}
+
+impl Default for Waveform {
+    fn default() -> Waveform {
+        Waveform::Table { points: Vec::new() }
+    }
 }
 
 impl Scenario {

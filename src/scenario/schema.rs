@@ -126,17 +126,29 @@ pub enum Default {
     Number(f64),
 }
 
-/// The declared valid range of a numeric key. Unless `custom`, [`Range::check`] is the whole
-/// check and makes the message; `custom` ranges are checked by src/scenario/validate.rs with a
-/// message of their own (the bounds are still declared for the docs, the JSON schema and the
-/// property test).
+/// How a key's declared range is checked (src/scenario/validate.rs runs the checks in file
+/// order).
+#[derive(Debug, Clone, Copy)]
+pub enum Check {
+    /// [`Range::check`]: the declared bounds and their message.
+    Declared,
+    /// A message of the key's own: `Some(what is accepted)` when the value is refused (e.g. a
+    /// temperature that looks like Celsius gets a hint).
+    Own(fn(f64) -> Option<String>),
+    /// Checked together with other keys by src/scenario/validate.rs (`schedule.t_ramp <
+    /// min(t_cold, t_hot)`); the bounds are for the docs, the JSON schema and the property test.
+    WithOtherKeys,
+}
+
+/// The declared valid range of a numeric key, and how it is checked ([`Check`]). The bounds
+/// are also the docs', the JSON schema's and the property test's.
 #[derive(Debug, Clone, Copy)]
 pub struct Range {
     pub lo: f64,
     pub hi: f64,
     pub lo_open: bool,
     pub hi_open: bool,
-    pub custom: bool,
+    pub check: Check,
 }
 
 const fn range(lo: f64, hi: f64, lo_open: bool, hi_open: bool) -> Option<Range> {
@@ -145,7 +157,7 @@ const fn range(lo: f64, hi: f64, lo_open: bool, hi_open: bool) -> Option<Range> 
         hi,
         lo_open,
         hi_open,
-        custom: false,
+        check: Check::Declared,
     })
 }
 
@@ -163,13 +175,18 @@ const fn positive_up_to(hi: f64) -> Option<Range> {
 const fn closed(lo: f64, hi: f64) -> Option<Range> {
     range(lo, hi, false, false)
 }
-const fn custom(lo: f64, hi: f64, lo_open: bool, hi_open: bool) -> Option<Range> {
+/// The bounds checked with the key's own message ([`Check::Own`]).
+const fn own(
+    (lo, hi): (f64, f64),
+    (lo_open, hi_open): (bool, bool),
+    message: fn(f64) -> Option<String>,
+) -> Option<Range> {
     Some(Range {
         lo,
         hi,
         lo_open,
         hi_open,
-        custom: true,
+        check: Check::Own(message),
     })
 }
 
@@ -243,6 +260,8 @@ pub enum Applies {
     /// side's keys is given, inactive when one of the other side's is, else `by_default`.
     Alternative {
         by_default: bool,
+        /// What this side is, for the conflict messages (`"c = R_0/R - 1"`).
+        side: &'static str,
     },
 }
 
@@ -264,6 +283,9 @@ pub struct Key {
     /// Keys of the same section that cannot be given together with this one.
     pub exclusive: &'static [&'static str],
     pub applies: Applies,
+    /// An example value as file text, for the message when a required key is missing
+    /// (`schedule.table`); empty: none.
+    pub example: &'static str,
     /// The schema version that added the key.
     pub since: u32,
     /// The key's value in a resolved scenario; None when the scenario does not use it.
@@ -390,8 +412,9 @@ pub fn check_count(field: &str, x: f64, min: u64, max: u64) -> Result<(), Scenar
 
 // ------------------------------------------------------------------------------------------------
 // Accessors of the resolved types' variants (the setters switch the variant, keeping the fields
-// the two share; a field the new variant adds is NaN until set: resolving fills it with its
-// default, validate rejects a NaN left by a typed set)
+// the two share; a field the new variant adds is NaN until set: [`resolve`] sets every key
+// that applies, from the file or its default, and the typed `Scenario::set` / `with` go
+// through the same resolution, src/scenario/file.rs)
 // ------------------------------------------------------------------------------------------------
 
 fn num(x: f64) -> Option<Value> {
@@ -601,10 +624,96 @@ pub const MAX_CONFINEMENT: f64 = 5.0;
 /// Largest accepted friction coefficient.
 pub const MAX_FRICTION: f64 = 10.0;
 
-const TEMPERATURE: Option<Range> = custom(TEMPERATURE_RANGE.0, TEMPERATURE_RANGE.1, false, false);
+const TEMPERATURE: Option<Range> = own(TEMPERATURE_RANGE, (false, false), temperature_message);
+
+/// What an absolute temperature must be, when `t` is refused: in [`TEMPERATURE_RANGE`], with a
+/// hint when it looks like Celsius.
+pub fn temperature_message(t: f64) -> Option<String> {
+    let (lo, hi) = TEMPERATURE_RANGE;
+    if t.is_finite() && lo <= t && t <= hi {
+        return None;
+    }
+    let mut range = format!("must be in [{lo} K, {hi} K]");
+    if t.is_finite() && (-50.0..=150.0).contains(&t) {
+        let _ = write!(
+            range,
+            " (bare numbers are kelvin; write \"{} degC\" for Celsius)",
+            fmt_num(t)
+        );
+    }
+    Some(range)
+}
+
+fn confinement_message(c: f64) -> Option<String> {
+    if !c.is_finite() {
+        Some("must be a finite number".to_string())
+    } else if c < 0.0 {
+        Some(
+            "must be >= 0 (c < 0 is not supported in v1: the gel would start out of contact \
+             with the channel wall)"
+                .to_string(),
+        )
+    } else if c > MAX_CONFINEMENT {
+        Some(format!("must be in [0, {MAX_CONFINEMENT}]"))
+    } else {
+        None
+    }
+}
+
+/// The channel radius on its own: finite and > 0 (its bounds by R_0 are checked with
+/// `geometry.reference_radius`).
+fn channel_radius_message(r: f64) -> Option<String> {
+    if !r.is_finite() {
+        Some("must be a finite number".to_string())
+    } else if r <= 0.0 {
+        Some("must be > 0 m".to_string())
+    } else {
+        None
+    }
+}
+
+fn v_eps_message(v: f64) -> Option<String> {
+    (!(v.is_finite() && v > 0.0 && v < 1e-3)).then(|| {
+        "must be > 0 m/s and < 1e-3 m/s (it regularises stick and must stay well below the \
+         sliding speeds)"
+            .to_string()
+    })
+}
+
+fn lubrication_viscosity_message(eta: f64) -> Option<String> {
+    let (lo, hi) = LUBRICATION_VISCOSITY_RANGE;
+    (!(eta.is_finite() && (eta == 0.0 || (lo..=hi).contains(&eta)))).then(|| {
+        format!(
+            "must be in [{}, {}] (from a gas to a very viscous oil; 0 with friction.stick = \
+             \"regularised\")",
+            with_unit(lo, "Pa s"),
+            with_unit(hi, "Pa s")
+        )
+    })
+}
+
+fn lubrication_gap_message(h: f64) -> Option<String> {
+    let (lo, hi) = LUBRICATION_GAP_RANGE;
+    (!(h.is_finite() && (lo..=hi).contains(&h))).then(|| {
+        format!(
+            "must be in [{}, {}] (a film from a few molecules thick to a third of the paper's \
+             channel radius)",
+            with_unit(lo, "m"),
+            with_unit(hi, "m")
+        )
+    })
+}
 
 const RATCHET: &[&str] = &["mu_inf", "mu_bar", "b", "c0", "s_over_w"];
 const EXPLICIT: &[&str] = &["mu_plus", "mu_minus"];
+const RATCHET_SIDE: Applies = Applies::Alternative {
+    by_default: true,
+    side: "the ratchet law, eqs. 4.1-4.2",
+};
+const EXPLICIT_SIDE: Applies = Applies::Alternative {
+    by_default: false,
+    side: "explicit coefficients",
+};
 
 /// The template the keys below start from.
 const KEY: Key = Key {
@@ -618,6 +727,7 @@ const KEY: Key = Key {
     doc: "",
     exclusive: &[],
     applies: Applies::Always,
+    example: "",
     since: 1,
     get: |_| None,
     set: |_, _| {},
@@ -700,10 +810,13 @@ pub static KEYS: &[Key] = &[
     Key {
         section: "geometry",
         name: "confinement",
-        range: custom(0.0, MAX_CONFINEMENT, false, false),
+        range: own((0.0, MAX_CONFINEMENT), (false, false), confinement_message),
         doc: "c = R_0/R - 1 (eq. 2.1); or give channel_radius.",
         exclusive: &["channel_radius"],
-        applies: Applies::Alternative { by_default: false },
+        applies: Applies::Alternative {
+            by_default: false,
+            side: "c = R_0/R - 1",
+        },
         get: |s| match s.geometry.confinement {
             Confinement::Ratio(c) => num(c),
             Confinement::ChannelRadius(_) => None,
@@ -719,10 +832,13 @@ pub static KEYS: &[Key] = &[
         // the embedded default's channel (c = 0.5/0.3 - 1 = 0.6667); before, an empty file
         // took c = 0.67 (R = 2.994 mm) while the embedded default gives R = 3 mm
         default: Default::Text("0.3 cm"),
-        range: custom(0.0, f64::INFINITY, true, false),
+        range: own((0.0, f64::INFINITY), (true, false), channel_radius_message),
         doc: "R, the channel radius, in (R_0/6, R_0]; or give confinement.",
         exclusive: &["confinement"],
-        applies: Applies::Alternative { by_default: true },
+        applies: Applies::Alternative {
+            by_default: true,
+            side: "the channel radius R",
+        },
         get: |s| match s.geometry.confinement {
             Confinement::ChannelRadius(r) => num(r),
             Confinement::Ratio(_) => None,
@@ -929,7 +1045,7 @@ pub static KEYS: &[Key] = &[
         range: closed(0.0, MAX_FRICTION),
         doc: "Ratchet law (eqs. 4.1-4.2): mu_inf, calibrated to the 0.32 cm step.",
         exclusive: EXPLICIT,
-        applies: Applies::Alternative { by_default: true },
+        applies: RATCHET_SIDE,
         get: |s| ratchet(s).and_then(|v| num(v[0])),
         set: |s, v| set_ratchet(s, 0, v.number()),
         ..KEY
@@ -941,7 +1057,7 @@ pub static KEYS: &[Key] = &[
         range: closed(0.0, MAX_FRICTION),
         doc: "Ratchet law: mu_bar, the coefficient at c = 0.",
         exclusive: EXPLICIT,
-        applies: Applies::Alternative { by_default: true },
+        applies: RATCHET_SIDE,
         get: |s| ratchet(s).and_then(|v| num(v[1])),
         set: |s, v| set_ratchet(s, 1, v.number()),
         ..KEY
@@ -953,7 +1069,7 @@ pub static KEYS: &[Key] = &[
         range: NON_NEGATIVE,
         doc: "Ratchet law: b, sensitivity to the ratchet asymmetry.",
         exclusive: EXPLICIT,
-        applies: Applies::Alternative { by_default: true },
+        applies: RATCHET_SIDE,
         get: |s| ratchet(s).and_then(|v| num(v[2])),
         set: |s, v| set_ratchet(s, 2, v.number()),
         ..KEY
@@ -965,7 +1081,7 @@ pub static KEYS: &[Key] = &[
         range: POSITIVE,
         doc: "Ratchet law: c0, the critical confinement.",
         exclusive: EXPLICIT,
-        applies: Applies::Alternative { by_default: true },
+        applies: RATCHET_SIDE,
         get: |s| ratchet(s).and_then(|v| num(v[3])),
         set: |s, v| set_ratchet(s, 3, v.number()),
         ..KEY
@@ -974,10 +1090,10 @@ pub static KEYS: &[Key] = &[
         section: "friction",
         name: "s_over_w",
         default: Default::Number(0.5),
-        range: custom(0.0, 1.0, false, true),
+        range: range(0.0, 1.0, false, true),
         doc: "Ratchet law: the ratchet asymmetry s/w (0: symmetric); mu_plus must stay > 0.",
         exclusive: EXPLICIT,
-        applies: Applies::Alternative { by_default: true },
+        applies: RATCHET_SIDE,
         get: |s| ratchet(s).and_then(|v| num(v[4])),
         set: |s, v| set_ratchet(s, 4, v.number()),
         ..KEY
@@ -988,7 +1104,7 @@ pub static KEYS: &[Key] = &[
         range: positive_up_to(MAX_FRICTION),
         doc: "Explicit forward friction coefficient (with mu_minus, instead of the ratchet law).",
         exclusive: RATCHET,
-        applies: Applies::Alternative { by_default: false },
+        applies: EXPLICIT_SIDE,
         get: |s| explicit(s).and_then(|v| num(v[0])),
         set: |s, v| set_explicit(s, 0, v.number()),
         ..KEY
@@ -999,7 +1115,7 @@ pub static KEYS: &[Key] = &[
         range: positive_up_to(MAX_FRICTION),
         doc: "Explicit backward friction coefficient (with mu_plus).",
         exclusive: RATCHET,
-        applies: Applies::Alternative { by_default: false },
+        applies: EXPLICIT_SIDE,
         get: |s| explicit(s).and_then(|v| num(v[1])),
         set: |s, v| set_explicit(s, 1, v.number()),
         ..KEY
@@ -1026,7 +1142,7 @@ pub static KEYS: &[Key] = &[
         kind: Kind::Number(Dim::Velocity),
         unit: "m/s",
         default: Default::Text("1e-8 m/s"),
-        range: custom(0.0, 1e-3, true, true),
+        range: own((0.0, 1e-3), (true, true), v_eps_message),
         doc: "Stick regularisation velocity (regularised law only).",
         get: |s| num(s.friction.v_eps),
         set: |s, v| s.friction.v_eps = v.number(),
@@ -1038,11 +1154,10 @@ pub static KEYS: &[Key] = &[
         kind: Kind::Number(Dim::Viscosity),
         unit: "Pa s",
         default: Default::Text("1e-3 Pa s"),
-        range: custom(
-            LUBRICATION_VISCOSITY_RANGE.0,
-            LUBRICATION_VISCOSITY_RANGE.1,
-            false,
-            false,
+        range: own(
+            LUBRICATION_VISCOSITY_RANGE,
+            (false, false),
+            lubrication_viscosity_message,
         ),
         doc: "eta_w, viscosity of the lubricating film (0 allowed with the regularised law).",
         get: |s| num(s.friction.lubrication_viscosity),
@@ -1055,11 +1170,10 @@ pub static KEYS: &[Key] = &[
         kind: Kind::Number(Dim::Length),
         unit: "m",
         default: Default::Text("1 um"),
-        range: custom(
-            LUBRICATION_GAP_RANGE.0,
-            LUBRICATION_GAP_RANGE.1,
-            false,
-            false,
+        range: own(
+            LUBRICATION_GAP_RANGE,
+            (false, false),
+            lubrication_gap_message,
         ),
         doc: "h_lub, thickness of the lubricating film.",
         get: |s| num(s.friction.lubrication_gap),
@@ -1169,7 +1283,10 @@ pub static KEYS: &[Key] = &[
         kind: Kind::Number(Dim::Time),
         unit: "s",
         default: Default::Text("5 s"),
-        range: custom(0.0, f64::INFINITY, false, true),
+        range: Some(Range {
+            check: Check::WithOtherKeys,
+            ..NON_NEGATIVE.unwrap()
+        }),
         doc: "Linear ramp at the start of each phase; < min(t_cold, t_hot).",
         applies: Applies::When {
             key: "waveform",
@@ -1203,6 +1320,7 @@ pub static KEYS: &[Key] = &[
         name: "table",
         kind: Kind::Table(SCHEDULE_TABLE),
         doc: "One period as [time, temperature] points from time 0, times increasing.",
+        example: "[[\"0 min\", \"42 degC\"], [\"2 min\", \"22 degC\"], [\"8 min\", \"42 degC\"]]",
         applies: Applies::When {
             key: "waveform",
             values: &["table"],
@@ -1513,7 +1631,7 @@ fn applies(k: &Key, s: &Scenario, given: &Given) -> bool {
         Applies::When { key: sel, values } => key(k.section, sel)
             .and_then(|sel| (sel.get)(s))
             .is_some_and(|v| values.contains(&v.text())),
-        Applies::Alternative { by_default } => given.side_given(k).unwrap_or(by_default),
+        Applies::Alternative { by_default, .. } => given.side_given(k).unwrap_or(by_default),
     }
 }
 
@@ -1548,59 +1666,20 @@ pub fn defaults() -> Scenario {
 // ------------------------------------------------------------------------------------------------
 
 impl Scenario {
-    /// A scenario with every field zero (the start of [`resolve`]).
+    /// A scenario with every field zero (the start of [`resolve`]): each section's derived
+    /// `Default`, so a new field needs no edit here. (Not `Scenario: Default`, which would read
+    /// as the default scenario: that is [`defaults`].)
     fn blank() -> Scenario {
         Scenario {
             name: String::new(),
             description: String::new(),
-            geometry: super::Geometry {
-                dry_radius: 0.0,
-                dry_length: 0.0,
-                reference_radius: 0.0,
-                confinement: Confinement::Ratio(0.0),
-            },
-            material: super::Material {
-                shear_modulus: 0.0,
-                solvent_volume: 0.0,
-                lcst: 0.0,
-                transition_width: 0.0,
-                chi_law: ChiLaw::TwoState {
-                    chi_cold: 0.0,
-                    chi_hot: 0.0,
-                },
-            },
-            kinetics: super::Kinetics {
-                tau_swell: 0.0,
-                tau_deswell: 0.0,
-                thermal_lag: 0.0,
-            },
-            friction: super::Friction {
-                law: FrictionLaw::Explicit {
-                    mu_plus: 0.0,
-                    mu_minus: 0.0,
-                },
-                stick: StickLaw::Exact,
-                v_eps: 0.0,
-                lubrication_viscosity: 0.0,
-                lubrication_gap: 0.0,
-            },
-            schedule: Schedule {
-                waveform: Waveform::Table { points: Vec::new() },
-                cycles: 0,
-                settle_rtol: None,
-            },
-            numerics: super::Numerics {
-                elements: 0,
-                solver: SolverKind::Bdf,
-                rtol: 0.0,
-                atol: 0.0,
-                max_steps: 0,
-                parameters: crate::model::SolverParameters::default(),
-            },
-            output: super::Output {
-                sample_interval: 0.0,
-                time_scale: 0.0,
-            },
+            geometry: super::Geometry::default(),
+            material: super::Material::default(),
+            kinetics: super::Kinetics::default(),
+            friction: super::Friction::default(),
+            schedule: super::Schedule::default(),
+            numerics: super::Numerics::default(),
+            output: super::Output::default(),
         }
     }
 
@@ -1610,60 +1689,6 @@ impl Scenario {
     pub fn get(&self, dotted: &str) -> Result<Option<Value>, ScenarioError> {
         let k = lookup(dotted).ok_or_else(|| unknown_key(dotted))?;
         Ok((k.get)(self))
-    }
-
-    /// Sets a dotted key: a number in SI units, or a text (a choice, or a quantity with a unit
-    /// such as `"3 min"`, read exactly as in a file or a `--set`). Setting one of two exclusive
-    /// keys switches to it (`geometry.confinement` replaces `channel_radius`; `friction.mu_plus`
-    /// switches to explicit coefficients, so set `friction.mu_minus` too); a choice switches the
-    /// variant (`schedule.waveform = "sine"`: the keys it adds are unset until given). A key
-    /// that does not apply (`schedule.t_cold` of a sine) and a value outside the key's declared
-    /// range are errors naming the key and the range. The checks between keys are
-    /// [`super::validate::validate`]'s: call it when every key is set.
-    pub fn set(&mut self, dotted: &str, value: impl Into<Value>) -> Result<(), ScenarioError> {
-        let (k, value) = self.prepare(dotted, value.into())?;
-        if let (Some(r), Value::Number(x)) = (k.range, &value) {
-            r.check(&k.dotted(), *x, k.unit)?;
-        }
-        (k.set)(self, &value);
-        Ok(())
-    }
-
-    /// The key of `dotted` and `value` converted to its kind, if the key applies here.
-    fn prepare(&self, dotted: &str, value: Value) -> Result<(&'static Key, Value), ScenarioError> {
-        let k = lookup(dotted).ok_or_else(|| unknown_key(dotted))?;
-        let value = k.convert(value)?;
-        if let Applies::When { key: sel, values } = k.applies {
-            let current = key(k.section, sel).and_then(|s| (s.get)(self));
-            let current = current.as_ref().map_or("", Value::text);
-            if !values.contains(&current) {
-                return Err(schema(format!(
-                    "{dotted} does not apply to {}.{sel} = \"{current}\"; it applies to {sel} = {}",
-                    k.section,
-                    values
-                        .iter()
-                        .map(|v| format!("\"{v}\""))
-                        .collect::<Vec<_>>()
-                        .join(" or ")
-                )));
-            }
-        }
-        Ok((k, value))
-    }
-
-    /// This scenario with `values` set ([`Scenario::set`], in order) and validated: the same
-    /// scenario, and the same first error, as `--set` overrides of the values' texts on the
-    /// file this scenario came from.
-    pub fn with(&self, values: &[(&str, Value)]) -> Result<Scenario, ScenarioError> {
-        let mut s = self.clone();
-        for (key, value) in values {
-            // no range check here: the validation below reports the first violation in file
-            // order, with the messages a file's values get
-            let (k, value) = s.prepare(key, value.clone())?;
-            (k.set)(&mut s, &value);
-        }
-        super::validate::validate(&s)?;
-        Ok(s)
     }
 
     /// The keys of schema version > 1 this scenario sets to other than their default (a sweep

@@ -16,21 +16,35 @@ use super::{ChiLaw, Confinement, FrictionLaw, Scenario, Waveform};
 // plain-number formulas (these modules do not import the scenario types: no import cycle)
 use crate::friction::{ratchet_coefficients, ratchet_max_s_over_w};
 
-/// The declared range check of `section.name` ([`schema::Range::check`], with its message).
-fn declared(s: &Scenario, section: &str, name: &str) -> Result<(), ScenarioError> {
-    let Some(k) = schema::key(section, name) else {
+/// The declared range check of key `k` ([`schema::Check`]: the declared bounds and message, or
+/// the key's own message); a key the scenario does not use, or one checked with other keys
+/// below, passes.
+pub fn check_declared(s: &Scenario, k: &schema::Key) -> Result<(), ScenarioError> {
+    let (Some(r), Some(schema::Value::Number(x))) = (k.range, (k.get)(s)) else {
         return Ok(());
     };
-    match (k.range, (k.get)(s)) {
-        (Some(r), Some(schema::Value::Number(x))) if !r.custom => r.check(&k.dotted(), x, k.unit),
-        _ => Ok(()),
+    match r.check {
+        schema::Check::Declared => r.check(&k.dotted(), x, k.unit),
+        schema::Check::Own(message) => match message(x) {
+            Some(range) => Err(invalid(&k.dotted(), x, k.unit, range)),
+            None => Ok(()),
+        },
+        schema::Check::WithOtherKeys => Ok(()),
     }
 }
 
-/// The declared range checks of every key of `section` without a message of its own.
+/// [`check_declared`] of `section.name`.
+fn declared(s: &Scenario, section: &str, name: &str) -> Result<(), ScenarioError> {
+    match schema::key(section, name) {
+        Some(k) => check_declared(s, k),
+        None => Ok(()),
+    }
+}
+
+/// The declared range checks of every key of `section`, in file order.
 fn declared_section(s: &Scenario, section: &str) -> Result<(), ScenarioError> {
     for k in KEYS.iter().filter(|k| k.section == section) {
-        declared(s, section, k.name)?;
+        check_declared(s, k)?;
     }
     Ok(())
 }
@@ -51,38 +65,12 @@ fn finite(field: &str, x: f64, unit: &str) -> Result<(), ScenarioError> {
     }
 }
 
-/// x > 0 (and finite).
-fn positive(field: &str, x: f64, unit: &str) -> Result<(), ScenarioError> {
-    finite(field, x, unit)?;
-    if x > 0.0 {
-        Ok(())
-    } else {
-        Err(invalid(field, x, unit, format!("must be > 0{}", sp(unit))))
-    }
-}
-
-fn sp(unit: &str) -> String {
-    if unit.is_empty() {
-        String::new()
-    } else {
-        format!(" {unit}")
-    }
-}
-
-/// An absolute temperature in [`TEMPERATURE_RANGE`]; values that look like Celsius get a hint.
+/// An absolute temperature of a table row (the keys' own is declared with them).
 fn temperature(field: &str, t: f64) -> Result<(), ScenarioError> {
-    let (lo, hi) = TEMPERATURE_RANGE;
-    if t.is_finite() && lo <= t && t <= hi {
-        return Ok(());
+    match schema::temperature_message(t) {
+        Some(range) => Err(invalid(field, t, "K", range)),
+        None => Ok(()),
     }
-    let mut range = format!("must be in [{lo} K, {hi} K]");
-    if t.is_finite() && (-50.0..=150.0).contains(&t) {
-        range.push_str(&format!(
-            " (bare numbers are kelvin; write \"{} degC\" for Celsius)",
-            fmt_num(t)
-        ));
-    }
-    Err(invalid(field, t, "K", range))
 }
 
 /// Checks every physical range; returns the first violation.
@@ -422,71 +410,42 @@ fn geometry(s: &Scenario) -> Result<(), ScenarioError> {
             ),
         ));
     }
-    match g.confinement {
-        Confinement::Ratio(c) => {
-            finite("geometry.confinement", c, "")?;
-            if c < 0.0 {
-                return Err(invalid(
-                    "geometry.confinement",
-                    c,
-                    "",
-                    "must be >= 0 (c < 0 is not supported in v1: the gel would start out of \
+    declared(s, "geometry", "confinement")?;
+    declared(s, "geometry", "channel_radius")?;
+    if let Confinement::ChannelRadius(r) = g.confinement {
+        if r > g.reference_radius {
+            return Err(invalid(
+                "geometry.channel_radius",
+                r,
+                "m",
+                format!(
+                    "must be <= geometry.reference_radius = {} (a wider channel means \
+                     c = R_0/R - 1 < 0, not supported in v1: the gel would start out of \
                      contact with the channel wall)",
-                ));
-            }
-            if c > MAX_CONFINEMENT {
-                return Err(invalid(
-                    "geometry.confinement",
-                    c,
-                    "",
-                    format!("must be in [0, {MAX_CONFINEMENT}]"),
-                ));
-            }
+                    with_unit(g.reference_radius, "m")
+                ),
+            ));
         }
-        Confinement::ChannelRadius(r) => {
-            positive("geometry.channel_radius", r, "m")?;
-            if r > g.reference_radius {
-                return Err(invalid(
-                    "geometry.channel_radius",
-                    r,
-                    "m",
-                    format!(
-                        "must be <= geometry.reference_radius = {} (a wider channel means \
-                         c = R_0/R - 1 < 0, not supported in v1: the gel would start out of \
-                         contact with the channel wall)",
-                        with_unit(g.reference_radius, "m")
-                    ),
-                ));
-            }
-            let min_r = g.reference_radius / (1.0 + MAX_CONFINEMENT);
-            if r < min_r {
-                return Err(invalid(
-                    "geometry.channel_radius",
-                    r,
-                    "m",
-                    format!(
-                        "must be >= R_0/{} = {} m (confinement c = R_0/R - 1 must be <= \
-                         {MAX_CONFINEMENT})",
-                        1.0 + MAX_CONFINEMENT,
-                        fmt_approx(min_r)
-                    ),
-                ));
-            }
+        let min_r = g.reference_radius / (1.0 + MAX_CONFINEMENT);
+        if r < min_r {
+            return Err(invalid(
+                "geometry.channel_radius",
+                r,
+                "m",
+                format!(
+                    "must be >= R_0/{} = {} m (confinement c = R_0/R - 1 must be <= \
+                     {MAX_CONFINEMENT})",
+                    1.0 + MAX_CONFINEMENT,
+                    fmt_approx(min_r)
+                ),
+            ));
         }
     }
     Ok(())
 }
 
 fn material(s: &Scenario) -> Result<(), ScenarioError> {
-    // the declared ranges (shear modulus, solvent volume, the chi law's coefficients), then
-    // the LCST (its message hints at Celsius) and the switch width
-    for k in KEYS.iter().filter(|k| k.section == "material") {
-        if k.name == "transition_width" {
-            temperature("material.lcst", s.material.lcst)?;
-        }
-        declared(s, "material", k.name)?;
-    }
-    Ok(())
+    declared_section(s, "material")
 }
 
 fn kinetics(s: &Scenario) -> Result<(), ScenarioError> {
@@ -495,55 +454,21 @@ fn kinetics(s: &Scenario) -> Result<(), ScenarioError> {
 
 fn friction(s: &Scenario) -> Result<(), ScenarioError> {
     let f = &s.friction;
-    match f.law {
-        FrictionLaw::Ratchet {
-            mu_inf,
-            mu_bar,
-            b,
-            c0,
-            s_over_w,
-        } => {
-            for key in ["mu_inf", "mu_bar", "b", "c0"] {
-                declared(s, "friction", key)?;
-            }
-            if !(s_over_w.is_finite() && (0.0..1.0).contains(&s_over_w)) {
-                return Err(invalid(
-                    "friction.s_over_w",
-                    s_over_w,
-                    "",
-                    "must be >= 0 and < 1",
-                ));
-            }
-            ratchet_mu_plus(s, mu_inf, mu_bar, b, c0, s_over_w)?;
-        }
-        FrictionLaw::Explicit { .. } => {
-            declared(s, "friction", "mu_plus")?;
-            declared(s, "friction", "mu_minus")?;
-        }
+    for key in ["mu_inf", "mu_bar", "b", "c0", "s_over_w"] {
+        declared(s, "friction", key)?;
     }
-    if !(f.v_eps.is_finite() && f.v_eps > 0.0 && f.v_eps < 1e-3) {
-        return Err(invalid(
-            "friction.v_eps",
-            f.v_eps,
-            "m/s",
-            "must be > 0 m/s and < 1e-3 m/s (it regularises stick and must stay well below the \
-             sliding speeds)",
-        ));
+    if let FrictionLaw::Ratchet {
+        mu_inf,
+        mu_bar,
+        b,
+        c0,
+        s_over_w,
+    } = f.law
+    {
+        ratchet_mu_plus(s, mu_inf, mu_bar, b, c0, s_over_w)?;
     }
-    let eta = f.lubrication_viscosity;
-    let (lo, hi) = LUBRICATION_VISCOSITY_RANGE;
-    if !(eta.is_finite() && (eta == 0.0 || (lo..=hi).contains(&eta))) {
-        return Err(invalid(
-            "friction.lubrication_viscosity",
-            eta,
-            "Pa s",
-            format!(
-                "must be in [{}, {}] (from a gas to a very viscous oil; 0 with friction.stick = \
-                 \"regularised\")",
-                with_unit(lo, "Pa s"),
-                with_unit(hi, "Pa s")
-            ),
-        ));
+    for key in ["mu_plus", "mu_minus", "v_eps", "lubrication_viscosity"] {
+        declared(s, "friction", key)?;
     }
     if f.stick == super::StickLaw::Exact && f.lubrication_viscosity <= 0.0 {
         // without the drag a fully sliding chain has a singular Hessian (docs/friction.md)
@@ -555,21 +480,7 @@ fn friction(s: &Scenario) -> Result<(), ScenarioError> {
              velocity problem strictly convex), or set friction.stick = \"regularised\"",
         ));
     }
-    let (lo, hi) = LUBRICATION_GAP_RANGE;
-    if !(f.lubrication_gap.is_finite() && (lo..=hi).contains(&f.lubrication_gap)) {
-        return Err(invalid(
-            "friction.lubrication_gap",
-            f.lubrication_gap,
-            "m",
-            format!(
-                "must be in [{}, {}] (a film from a few molecules thick to a third of the paper's \
-                 channel radius)",
-                with_unit(lo, "m"),
-                with_unit(hi, "m")
-            ),
-        ));
-    }
-    Ok(())
+    declared(s, "friction", "lubrication_gap")
 }
 
 /// mu_plus from eqs. (4.1)-(4.2) must be > 0; names the key to change and its admissible range.
@@ -640,7 +551,7 @@ fn schedule(s: &Scenario) -> Result<(), ScenarioError> {
             t_hot,
             t_ramp,
         } => {
-            temperatures(*temp_cold, *temp_hot)?;
+            temperatures(s, *temp_cold, *temp_hot)?;
             declared(s, "schedule", "t_cold")?;
             declared(s, "schedule", "t_hot")?;
             let shortest = t_cold.min(*t_hot);
@@ -661,7 +572,7 @@ fn schedule(s: &Scenario) -> Result<(), ScenarioError> {
             temp_hot,
             ..
         } => {
-            temperatures(*temp_cold, *temp_hot)?;
+            temperatures(s, *temp_cold, *temp_hot)?;
             declared(s, "schedule", "period")?;
         }
         Waveform::Table { points } => {
@@ -710,9 +621,9 @@ fn schedule(s: &Scenario) -> Result<(), ScenarioError> {
     check_count("schedule.cycles", f64::from(sc.cycles), min, max)
 }
 
-fn temperatures(cold: f64, hot: f64) -> Result<(), ScenarioError> {
-    temperature("schedule.temp_cold", cold)?;
-    temperature("schedule.temp_hot", hot)?;
+fn temperatures(s: &Scenario, cold: f64, hot: f64) -> Result<(), ScenarioError> {
+    declared(s, "schedule", "temp_cold")?;
+    declared(s, "schedule", "temp_hot")?;
     if cold < hot {
         Ok(())
     } else {
@@ -732,7 +643,7 @@ fn numerics(s: &Scenario) -> Result<(), ScenarioError> {
         if let (schema::Kind::Count { min, max }, Some(v)) = (k.kind, (k.get)(s)) {
             check_count(&k.dotted(), v.number(), min, max)?;
         }
-        declared(s, "numerics", k.name)?;
+        check_declared(s, k)?;
     }
     Ok(())
 }
