@@ -33,18 +33,20 @@ pub fn check_declared(s: &Scenario, k: &schema::Key) -> Result<(), ScenarioError
     }
 }
 
-/// [`check_declared`] of `section.name`.
-fn declared(s: &Scenario, section: &str, name: &str) -> Result<(), ScenarioError> {
-    match schema::key(section, name) {
-        Some(k) => check_declared(s, k),
-        None => Ok(()),
-    }
-}
-
-/// The declared range checks of every key of `section`, in file order.
-fn declared_section(s: &Scenario, section: &str) -> Result<(), ScenarioError> {
+/// The checks of every key of `section`, in file order: a count's whole-number range, the
+/// declared range ([`check_declared`]), then `after(key)`, the checks between keys that
+/// complete that key's.
+fn section(
+    s: &Scenario,
+    section: &str,
+    after: impl Fn(&str) -> Result<(), ScenarioError>,
+) -> Result<(), ScenarioError> {
     for k in KEYS.iter().filter(|k| k.section == section) {
+        if let (schema::Kind::Count { min, max }, Some(v)) = (k.kind, (k.get)(s)) {
+            check_count(&k.dotted(), v.number(), min, max)?;
+        }
         check_declared(s, k)?;
+        after(k.name)?;
     }
     Ok(())
 }
@@ -395,11 +397,8 @@ fn culprit(
 
 fn geometry(s: &Scenario) -> Result<(), ScenarioError> {
     let g = &s.geometry;
-    for key in ["dry_radius", "dry_length", "reference_radius"] {
-        declared(s, "geometry", key)?;
-    }
-    if g.dry_radius >= g.reference_radius {
-        return Err(invalid(
+    section(s, "geometry", |name| match (name, g.confinement) {
+        ("reference_radius", _) if g.dry_radius >= g.reference_radius => Err(invalid(
             "geometry.dry_radius",
             g.dry_radius,
             "m",
@@ -408,13 +407,9 @@ fn geometry(s: &Scenario) -> Result<(), ScenarioError> {
                  swollen gel, so R_d >= R_0 is unphysical)",
                 with_unit(g.reference_radius, "m")
             ),
-        ));
-    }
-    declared(s, "geometry", "confinement")?;
-    declared(s, "geometry", "channel_radius")?;
-    if let Confinement::ChannelRadius(r) = g.confinement {
-        if r > g.reference_radius {
-            return Err(invalid(
+        )),
+        ("channel_radius", Confinement::ChannelRadius(r)) if r > g.reference_radius => {
+            Err(invalid(
                 "geometry.channel_radius",
                 r,
                 "m",
@@ -424,11 +419,12 @@ fn geometry(s: &Scenario) -> Result<(), ScenarioError> {
                      contact with the channel wall)",
                     with_unit(g.reference_radius, "m")
                 ),
-            ));
+            ))
         }
-        let min_r = g.reference_radius / (1.0 + MAX_CONFINEMENT);
-        if r < min_r {
-            return Err(invalid(
+        ("channel_radius", Confinement::ChannelRadius(r))
+            if r < g.reference_radius / (1.0 + MAX_CONFINEMENT) =>
+        {
+            Err(invalid(
                 "geometry.channel_radius",
                 r,
                 "m",
@@ -436,51 +432,54 @@ fn geometry(s: &Scenario) -> Result<(), ScenarioError> {
                     "must be >= R_0/{} = {} m (confinement c = R_0/R - 1 must be <= \
                      {MAX_CONFINEMENT})",
                     1.0 + MAX_CONFINEMENT,
-                    fmt_approx(min_r)
+                    fmt_approx(g.reference_radius / (1.0 + MAX_CONFINEMENT))
                 ),
-            ));
+            ))
         }
-    }
-    Ok(())
+        _ => Ok(()),
+    })
 }
 
 fn material(s: &Scenario) -> Result<(), ScenarioError> {
-    declared_section(s, "material")
+    section(s, "material", |_| Ok(()))
 }
 
 fn kinetics(s: &Scenario) -> Result<(), ScenarioError> {
-    declared_section(s, "kinetics")
+    section(s, "kinetics", |_| Ok(()))
 }
 
 fn friction(s: &Scenario) -> Result<(), ScenarioError> {
     let f = &s.friction;
-    for key in ["mu_inf", "mu_bar", "b", "c0", "s_over_w"] {
-        declared(s, "friction", key)?;
-    }
-    if let FrictionLaw::Ratchet {
-        mu_inf,
-        mu_bar,
-        b,
-        c0,
-        s_over_w,
-    } = f.law
-    {
-        ratchet_mu_plus(s, mu_inf, mu_bar, b, c0, s_over_w)?;
-    }
-    for key in ["mu_plus", "mu_minus", "v_eps", "lubrication_viscosity"] {
-        declared(s, "friction", key)?;
-    }
-    if f.stick == super::StickLaw::Exact && f.lubrication_viscosity <= 0.0 {
-        // without the drag a fully sliding chain has a singular Hessian (docs/friction.md)
-        return Err(invalid(
-            "friction.lubrication_viscosity",
-            f.lubrication_viscosity,
-            "Pa s",
-            "must be > 0 Pa s with friction.stick = \"exact\" (the lubrication drag keeps the \
-             velocity problem strictly convex), or set friction.stick = \"regularised\"",
-        ));
-    }
-    declared(s, "friction", "lubrication_gap")
+    section(s, "friction", |name| {
+        match (name, f.law) {
+            (
+                "s_over_w",
+                FrictionLaw::Ratchet {
+                    mu_inf,
+                    mu_bar,
+                    b,
+                    c0,
+                    s_over_w,
+                },
+            ) => ratchet_mu_plus(s, mu_inf, mu_bar, b, c0, s_over_w)?,
+            ("lubrication_viscosity", _)
+                if f.stick == super::StickLaw::Exact && f.lubrication_viscosity <= 0.0 =>
+            {
+                // without the drag a fully sliding chain has a singular Hessian
+                // (docs/friction.md)
+                return Err(invalid(
+                    "friction.lubrication_viscosity",
+                    f.lubrication_viscosity,
+                    "Pa s",
+                    "must be > 0 Pa s with friction.stick = \"exact\" (the lubrication drag \
+                     keeps the velocity problem strictly convex), or set friction.stick = \
+                     \"regularised\"",
+                ));
+            }
+            _ => {}
+        }
+        Ok(())
+    })
 }
 
 /// mu_plus from eqs. (4.1)-(4.2) must be > 0; names the key to change and its admissible range.
@@ -542,21 +541,42 @@ fn ratchet_mu_plus(
 }
 
 fn schedule(s: &Scenario) -> Result<(), ScenarioError> {
-    let sc = &s.schedule;
-    match &sc.waveform {
-        Waveform::Square {
-            temp_cold,
-            temp_hot,
-            t_cold,
-            t_hot,
-            t_ramp,
-        } => {
-            temperatures(s, *temp_cold, *temp_hot)?;
-            declared(s, "schedule", "t_cold")?;
-            declared(s, "schedule", "t_hot")?;
+    section(s, "schedule", |name| match (name, &s.schedule.waveform) {
+        (
+            "temp_hot",
+            Waveform::Square {
+                temp_cold,
+                temp_hot,
+                ..
+            }
+            | Waveform::Sine {
+                temp_cold,
+                temp_hot,
+                ..
+            },
+        ) if temp_cold >= temp_hot => Err(invalid(
+            "schedule.temp_cold",
+            *temp_cold,
+            "K",
+            format!(
+                "must be < schedule.temp_hot = {}",
+                with_unit(*temp_hot, "K")
+            ),
+        )),
+        (
+            "t_ramp",
+            Waveform::Square {
+                t_cold,
+                t_hot,
+                t_ramp,
+                ..
+            },
+        ) => {
             let shortest = t_cold.min(*t_hot);
-            if !(t_ramp.is_finite() && *t_ramp >= 0.0 && *t_ramp < shortest) {
-                return Err(invalid(
+            if t_ramp.is_finite() && *t_ramp >= 0.0 && *t_ramp < shortest {
+                Ok(())
+            } else {
+                Err(invalid(
                     "schedule.t_ramp",
                     *t_ramp,
                     "s",
@@ -564,92 +584,64 @@ fn schedule(s: &Scenario) -> Result<(), ScenarioError> {
                         "must be >= 0 s and < min(schedule.t_cold, schedule.t_hot) = {}",
                         with_unit(shortest, "s")
                     ),
+                ))
+            }
+        }
+        ("table", Waveform::Table { points }) => table(points),
+        _ => Ok(()),
+    })
+}
+
+/// The points of `schedule.table`: at least two, from time 0, times increasing strictly,
+/// temperatures in range.
+fn table(points: &[(f64, f64)]) -> Result<(), ScenarioError> {
+    if points.len() < 2 {
+        return Err(ScenarioError::Invalid {
+            field: "schedule.table".to_string(),
+            value: format!(
+                "{} point{}",
+                points.len(),
+                if points.len() == 1 { "" } else { "s" }
+            ),
+            range: "needs at least 2 [time, temperature] points (the first at time 0, \
+                    the last at the period)"
+                .to_string(),
+        });
+    }
+    let mut previous: Option<f64> = None;
+    for (i, &(t, temp)) in points.iter().enumerate() {
+        let field = format!("schedule.table[{i}][0]");
+        finite(&field, t, "s")?;
+        match previous {
+            None if t != 0.0 => {
+                return Err(invalid(&field, t, "s", "the first time must be 0 s"));
+            }
+            Some(p) if t <= p => {
+                return Err(invalid(
+                    &field,
+                    t,
+                    "s",
+                    format!(
+                        "times must increase strictly: must be > {} (schedule.table[{}][0])",
+                        with_unit(p, "s"),
+                        i - 1
+                    ),
                 ));
             }
+            _ => {}
         }
-        Waveform::Sine {
-            temp_cold,
-            temp_hot,
-            ..
-        } => {
-            temperatures(s, *temp_cold, *temp_hot)?;
-            declared(s, "schedule", "period")?;
-        }
-        Waveform::Table { points } => {
-            if points.len() < 2 {
-                return Err(ScenarioError::Invalid {
-                    field: "schedule.table".to_string(),
-                    value: format!(
-                        "{} point{}",
-                        points.len(),
-                        if points.len() == 1 { "" } else { "s" }
-                    ),
-                    range: "needs at least 2 [time, temperature] points (the first at time 0, \
-                            the last at the period)"
-                        .to_string(),
-                });
-            }
-            let mut previous: Option<f64> = None;
-            for (i, &(t, temp)) in points.iter().enumerate() {
-                let field = format!("schedule.table[{i}][0]");
-                finite(&field, t, "s")?;
-                match previous {
-                    None if t != 0.0 => {
-                        return Err(invalid(&field, t, "s", "the first time must be 0 s"));
-                    }
-                    Some(p) if t <= p => {
-                        return Err(invalid(
-                            &field,
-                            t,
-                            "s",
-                            format!(
-                                "times must increase strictly: must be > {} (schedule.table[{}][0])",
-                                with_unit(p, "s"),
-                                i - 1
-                            ),
-                        ));
-                    }
-                    _ => {}
-                }
-                previous = Some(t);
-                temperature(&format!("schedule.table[{i}][1]"), temp)?;
-            }
-        }
-    }
-    declared(s, "schedule", "settle_rtol")?;
-    let (min, max) = CYCLES_RANGE;
-    check_count("schedule.cycles", f64::from(sc.cycles), min, max)
-}
-
-fn temperatures(s: &Scenario, cold: f64, hot: f64) -> Result<(), ScenarioError> {
-    declared(s, "schedule", "temp_cold")?;
-    declared(s, "schedule", "temp_hot")?;
-    if cold < hot {
-        Ok(())
-    } else {
-        Err(invalid(
-            "schedule.temp_cold",
-            cold,
-            "K",
-            format!("must be < schedule.temp_hot = {}", with_unit(hot, "K")),
-        ))
-    }
-}
-
-fn numerics(s: &Scenario) -> Result<(), ScenarioError> {
-    // the counts (elements, max_steps, velocity_max_iterations) with their whole-number check,
-    // the tolerances with their declared ranges
-    for k in KEYS.iter().filter(|k| k.section == "numerics") {
-        if let (schema::Kind::Count { min, max }, Some(v)) = (k.kind, (k.get)(s)) {
-            check_count(&k.dotted(), v.number(), min, max)?;
-        }
-        check_declared(s, k)?;
+        previous = Some(t);
+        temperature(&format!("schedule.table[{i}][1]"), temp)?;
     }
     Ok(())
 }
 
+fn numerics(s: &Scenario) -> Result<(), ScenarioError> {
+    section(s, "numerics", |_| Ok(()))
+}
+
 fn output(s: &Scenario) -> Result<(), ScenarioError> {
-    declared_section(s, "output")
+    section(s, "output", |_| Ok(()))
 }
 
 #[cfg(test)]
