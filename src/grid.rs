@@ -263,7 +263,9 @@ pub fn build_points_within(
 /// Loads the scenario of every label set: the base scenario with the common `overrides`,
 /// resolved once, then each point's labels set on it as typed values ([`Scenario::with`], the
 /// labels as their override texts, e.g. "3 min"): the same scenario, and the same first error,
-/// as `--set` overrides of the common overrides and the labels on the file.
+/// as `--set` overrides of the common overrides and the labels on the file. When the common
+/// overrides alone do not make a scenario (`friction.mu_minus` set for an axis over
+/// `friction.mu_plus`), each point is read from the file with all its overrides.
 pub fn load_points(
     source: &ScenarioSource,
     overrides: &[String],
@@ -276,25 +278,24 @@ pub fn load_points(
             format!("at grid point {}", describe(labels))
         }
     };
-    let base = match source.scenario(overrides) {
-        Ok((base, _)) => base,
-        // every point fails with it: named as the first point's
-        Err(e) => {
-            let first = combos.first().cloned().unwrap_or_default();
-            return Err(e).with_context(|| context(&first));
-        }
-    };
+    let base = source.scenario(overrides).ok().map(|(s, _)| s);
     combos
         .into_iter()
         .map(|labels| {
-            let values: Vec<(&str, Value)> = labels
-                .iter()
-                .map(|(k, v)| (k.as_str(), Value::Text(v.clone())))
-                .collect();
-            let scenario = if values.is_empty() {
-                base.clone()
-            } else {
-                base.with(&values).with_context(|| context(&labels))?
+            let scenario = match &base {
+                Some(base) if labels.is_empty() => base.clone(),
+                Some(base) => {
+                    let values: Vec<(&str, Value)> = labels
+                        .iter()
+                        .map(|(k, v)| (k.as_str(), Value::Text(v.clone())))
+                        .collect();
+                    base.with(&values).with_context(|| context(&labels))?
+                }
+                None => {
+                    let mut all = overrides.to_vec();
+                    all.extend(labels.iter().map(|(k, v)| format!("{k}={v}")));
+                    source.scenario(&all).with_context(|| context(&labels))?.0
+                }
             };
             Ok(Point { labels, scenario })
         })
