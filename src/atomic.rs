@@ -122,7 +122,7 @@ pub fn is_fifo(_: &Path) -> bool {
 /// opened in a helper thread while this one polls [`interrupted`] every 20 ms: Ctrl-C gives an
 /// error of kind Interrupted ([`is_interruption`]) at once. The helper, still blocked, ends
 /// with the process.
-pub fn open_waiting(path: &Path, options: &std::fs::OpenOptions) -> std::io::Result<File> {
+pub(crate) fn open_waiting(path: &Path, options: &std::fs::OpenOptions) -> std::io::Result<File> {
     if !is_fifo(path) {
         return options.open(path);
     }
@@ -151,7 +151,7 @@ pub fn open_waiting(path: &Path, options: &std::fs::OpenOptions) -> std::io::Res
 }
 
 /// Opens `path` for reading (a FIFO through [`open_waiting`]).
-pub fn open_read(path: &Path) -> std::io::Result<File> {
+pub(crate) fn open_read(path: &Path) -> std::io::Result<File> {
     open_waiting(path, std::fs::OpenOptions::new().read(true))
 }
 
@@ -166,7 +166,7 @@ pub fn parent_dir(path: &Path) -> &Path {
 /// A temporary file beside `path` (`.NAME.XXXX.part`), to be renamed over it when complete;
 /// dropped unrenamed, it deletes itself.
 #[cfg(feature = "files")]
-pub fn temp_beside(path: &Path) -> std::io::Result<tempfile::NamedTempFile> {
+pub(crate) fn temp_beside(path: &Path) -> std::io::Result<tempfile::NamedTempFile> {
     let prefix = part_prefix(path);
     // the file gets the permissions of any new file (0666 less the umask), not tempfile's 0600
     part_builder(&prefix, 0o666).tempfile_in(parent_dir(path))

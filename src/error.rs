@@ -87,6 +87,9 @@ pub enum SimulationError {
     /// A quasi-static integration failed.
     #[error(transparent)]
     Ode(#[from] crate::quasistatic::ode::OdeError),
+    /// diffsol refused to set up a problem (`simulate::problem`).
+    #[error("could not set up the diffsol problem: {0}")]
+    Setup(#[from] diffsol::DiffsolError),
     /// Some grid points of a comparison or sweep failed (every row is still written).
     #[error(transparent)]
     PointsFailed(#[from] crate::compare::PointsFailed),
@@ -293,8 +296,8 @@ interruption_from!(
 /// error (TOML, CSV, a number that does not parse, an OS error reading an input) becomes bad
 /// input ([`Error::input`]) — an output's OS error takes [`Error::io`] instead.
 pub(crate) trait Context<T> {
-    // its callers are in the optional modules (parallel, plot, record)
-    #[cfg_attr(not(any(feature = "parallel", feature = "plot")), allow(dead_code))]
+    // its one caller is in an optional module (parallel)
+    #[cfg_attr(not(feature = "parallel"), allow(dead_code))]
     fn context(self, context: impl Display) -> Result<T>;
     fn with_context<C: Display>(self, f: impl FnOnce() -> C) -> Result<T>;
 }

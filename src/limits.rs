@@ -162,7 +162,7 @@ pub fn stiff_time_constants(tau_swell: f64, tau_deswell: f64, period: f64) -> Ve
 pub const MAX_INPUT_BYTES: u64 = 16_000_000;
 
 /// Reads a text input file of at most [`MAX_INPUT_BYTES`].
-pub fn read_input(path: &std::path::Path) -> std::io::Result<String> {
+pub(crate) fn read_input(path: &std::path::Path) -> std::io::Result<String> {
     use std::io::Read;
     let mut bytes = Vec::new();
     crate::atomic::open_read(path)?
@@ -192,7 +192,7 @@ pub const MAX_STREAM_INPUT_BYTES: u64 = 256_000_000;
 
 /// Reads a result file (a sweep CSV, a shard): whole if it is a regular file, else at most
 /// [`MAX_STREAM_INPUT_BYTES`].
-pub fn read_results(path: &std::path::Path) -> std::io::Result<Vec<u8>> {
+pub(crate) fn read_results(path: &std::path::Path) -> std::io::Result<Vec<u8>> {
     use std::io::Read;
     let file = crate::atomic::open_read(path)?;
     if file.metadata()?.is_file() {

@@ -152,9 +152,7 @@ pub enum SimError {
 }
 
 /// Build the diffsol problem of a scenario, with the default [`SolverParameters`].
-pub fn problem(
-    s: &Scenario,
-) -> Result<diffsol::OdeSolverProblem<CrawlerEquations>, diffsol::DiffsolError> {
+pub fn problem(s: &Scenario) -> crate::Result<diffsol::OdeSolverProblem<CrawlerEquations>> {
     problem_of(&Physics::new(s), s.numerics.parameters)
 }
 
@@ -163,7 +161,7 @@ pub fn problem(
 pub fn problem_of(
     physics: &Physics,
     params: SolverParameters,
-) -> Result<diffsol::OdeSolverProblem<CrawlerEquations>, diffsol::DiffsolError> {
+) -> crate::Result<diffsol::OdeSolverProblem<CrawlerEquations>> {
     let s = physics.scenario();
     let crawler = Crawler::from_physics(physics, params);
     let n = crawler.nstates();
@@ -175,7 +173,8 @@ pub fn problem_of(
         .rtol(s.numerics.rtol)
         .atol(atol)
         .h0(crawler.params.initial_step)
-        .build_from_eqn(CrawlerEquations::new(crawler))?;
+        .build_from_eqn(CrawlerEquations::new(crawler))
+        .map_err(crate::error::SimulationError::from)?;
     p.ode_options.max_number_timesteps = step_budget(s);
     Ok(p)
 }

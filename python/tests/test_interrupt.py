@@ -165,7 +165,9 @@ except BaseException as e:
 CALLS = {
     "run": f"gelcrawl.run(None, {{'numerics.elements': 20, 'schedule.cycles': {SLOW_CYCLES}}}, samples=False)",
     "run with samples": f"gelcrawl.run(None, {{'numerics.elements': 20, 'schedule.cycles': {SLOW_CYCLES}}})",
-    "periodic": "gelcrawl.periodic(None, {'numerics.elements': 3000})",
+    # N = 3000 alone solves in 1.6 s on an idle core since the velocity-solve speed-ups, less
+    # than the 1.5 s sleep plus start-up on a fast machine; rtol 1e-9 takes ~9 s
+    "periodic": "gelcrawl.periodic(None, {'numerics.elements': 3000, 'numerics.rtol': 1e-9})",
     "fit": f"gelcrawl.fit({str(ROOT / 'scenarios' / 'paper-calibration.fit.toml')!r}, "
     f"{{'schedule.cycles': {SLOW_CYCLES}}}, jobs=2)",
     "optimize": "gelcrawl.optimize({'geometry.confinement': (0.2, 0.8)}, None, "

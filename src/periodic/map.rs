@@ -85,16 +85,17 @@ impl PeriodMap {
     ) -> Result<PeriodOutcome, SimError> {
         let s = self.physics.scenario();
         let method = s.numerics.solver.name().to_string();
-        let setup = |e: diffsol::DiffsolError| SimError::Solver {
+        let fail = |reason: String| SimError::Solver {
             method: method.clone(),
             t_min: self.period * cycle as f64 / 60.0,
             cycle: cycle as usize + 1,
             phase: Phase::Swell.name().into(),
-            reason: e.to_string(),
+            reason,
             hint: "could not set up the period integration".into(),
         };
+        let setup = |e: diffsol::DiffsolError| fail(e.to_string());
         let problem = problem_of(&self.physics, self.physics.scenario().numerics.parameters)
-            .map_err(setup)?;
+            .map_err(|e| fail(e.to_string()))?;
         let out = with_solver(
             s.numerics.solver,
             &problem,

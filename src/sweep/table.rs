@@ -163,7 +163,7 @@ impl Appender {
         Ok(Appender { w: writer(f) })
     }
 
-    pub fn append(&mut self, row: &SweepRow) -> std::io::Result<()> {
+    pub(crate) fn append(&mut self, row: &SweepRow) -> std::io::Result<()> {
         self.w.serialize(row).map_err(std::io::Error::other)?;
         self.w.flush()
     }
