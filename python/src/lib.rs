@@ -340,48 +340,51 @@ fn cli_value(at: &str, obj: &Bound<'_, PyAny>) -> PyResult<String> {
     )))
 }
 
-/// The CLI's `--axis KEY=VALUES` texts of a sequence of strings (as given) and `(key, values)`
-/// pairs (a list of values joined by commas, or one value; [`cli_value`]). The library's grid
-/// parser (`gelcrawl::grid::parse_axis`) reads them, as the CLI's.
-fn axis_texts(items: &Bound<'_, PyAny>) -> PyResult<Vec<String>> {
+/// The CLI texts of a sequence of strings (kept as given) and `(key, value)` pairs, each pair
+/// written by `text(key, value)`.
+fn cli_texts(
+    items: &Bound<'_, PyAny>,
+    text: impl Fn(&str, &Bound<'_, PyAny>) -> PyResult<String>,
+) -> PyResult<Vec<String>> {
     let mut out = Vec::new();
     for item in items.try_iter()? {
         let item = item?;
         if item.is_instance_of::<PyString>() {
             out.push(item.extract()?);
-            continue;
+        } else {
+            let (key, value): (String, Bound<'_, PyAny>) = item.extract()?;
+            out.push(format!("{key}={}", text(&key, &value)?));
         }
-        let (key, values): (String, Bound<'_, PyAny>) = item.extract()?;
-        let text = if values.is_instance_of::<PyList>() || values.is_instance_of::<PyTuple>() {
+    }
+    Ok(out)
+}
+
+/// The CLI's `--axis KEY=VALUES` texts of a sequence of strings (as given) and `(key, values)`
+/// pairs (a list of values joined by commas, or one value; [`cli_value`]). The library's grid
+/// parser (`gelcrawl::grid::parse_axis`) reads them, as the CLI's.
+fn axis_texts(items: &Bound<'_, PyAny>) -> PyResult<Vec<String>> {
+    cli_texts(items, |key, values| {
+        if values.is_instance_of::<PyList>() || values.is_instance_of::<PyTuple>() {
             let mut texts = Vec::new();
             for (i, v) in values.try_iter()?.enumerate() {
                 texts.push(cli_value(&format!("axes[{key:?}][{i}]"), &v?)?);
             }
-            texts.join(",")
+            Ok(texts.join(","))
         } else {
-            cli_value(&format!("axes[{key:?}]"), &values)?
-        };
-        out.push(format!("{key}={text}"));
-    }
-    Ok(out)
+            cli_value(&format!("axes[{key:?}]"), values)
+        }
+    })
 }
 
 /// The CLI's `--vary KEY=MIN:MAX` texts of a sequence of strings (as given) and `(key, (min,
 /// max))` pairs ([`cli_value`]), read by `gelcrawl::optimize::parse_variables` as the CLI's.
 fn vary_texts(items: &Bound<'_, PyAny>) -> PyResult<Vec<String>> {
-    let mut out = Vec::new();
-    for item in items.try_iter()? {
-        let item = item?;
-        if item.is_instance_of::<PyString>() {
-            out.push(item.extract()?);
-            continue;
-        }
-        let (key, (lo, hi)): (String, (Bound<'_, PyAny>, Bound<'_, PyAny>)) = item.extract()?;
+    cli_texts(items, |key, bounds| {
+        let (lo, hi): (Bound<'_, PyAny>, Bound<'_, PyAny>) = bounds.extract()?;
         let lo = cli_value(&format!("vary[{key:?}][0]"), &lo)?;
         let hi = cli_value(&format!("vary[{key:?}][1]"), &hi)?;
-        out.push(format!("{key}={lo}:{hi}"));
-    }
-    Ok(out)
+        Ok(format!("{lo}:{hi}"))
+    })
 }
 
 /// Whether the `--set` text `text` sets `key` or a key exclusive with it.
