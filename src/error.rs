@@ -446,9 +446,9 @@ mod tests {
         )
     }
 
-    /// An observer's failure is of the observer's kind (issue 23): a full disk stays I/O with
-    /// its path (exit 1, Python's OSError), an interrupted FIFO wait an interruption (exit
-    /// 130), bad input bad input (exit 2); the message keeps the step loop's wording.
+    /// An observer's failure is of the observer's kind: a full disk stays I/O with its path
+    /// (exit 1, Python's OSError), an observer's interruption an interruption (exit 130), bad
+    /// input bad input (exit 2); the message keeps the step loop's wording.
     #[test]
     fn an_observer_failure_keeps_the_observer_error() {
         let observer = |source: Error| SimError::Observer {

@@ -291,7 +291,7 @@ fn solver_failure_says_where_and_exits_1() {
 }
 
 /// Exit 1 for an I/O failure inside the run: the recorder's write failing mid-run comes out
-/// of the step loop as the recorder's own I/O error (`SimError::Observer` carries it, issue 23),
+/// of the step loop as the recorder's own I/O error (`SimError::Observer` carries it),
 /// naming the recording, and nothing is left behind. The write fails through a file size limit
 /// (`ulimit -f`, SIGXFSZ ignored so that write returns EFBIG), which needs no root, unlike a
 /// full tmpfs (tests/files.rs): the header, metadata and attachment fit in its 32 kB, the

@@ -65,7 +65,7 @@ fn every_exit_code_of_the_table() {
     let e = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(1), "{e}");
     assert!(e.contains("No space left on device (os error 28)"), "{e}");
-    // 1: an output file on a full disk (written through the device; exit 2 before issue 22)
+    // 1: an output file on a full disk (written through the device; once exit 2, CHANGELOG.md)
     let (c, e) = code(d, &["compare", "--no-dynamic", "--csv", "/dev/full"]);
     assert_eq!(c, Some(1), "{e}");
     assert!(e.contains("No space left on device (os error 28)"), "{e}");

@@ -656,7 +656,7 @@ fn default_case_regularised_stick() {
     check_case(&["friction.stick=regularised"], false);
 }
 
-/// The locked crawler: most node samples are at rest (issue 22: 51 810), each flagged stuck,
+/// The locked crawler: most node samples are at rest (51 810 of them when this was written), each flagged stuck,
 /// with the static wall reaction that balances its node. Inside the stuck core the stretch
 /// stays at its value from the start of the stroke (uniform, the reference state's in the
 /// first cycle), so neighbouring forces are equal and the reaction is exactly 0 there; it is

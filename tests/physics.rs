@@ -1,4 +1,4 @@
-//! Physical and numerical properties of the dynamic model (issue 2's test list).
+//! Physical and numerical properties of the dynamic model (docs/testing.md lists what each proves).
 
 // the CLI's maths (the libm crate), so in-process numbers equal the binary's (docs/model.md §11)
 use gelcrawl_portable_math as _;

@@ -1053,7 +1053,7 @@ fn derived_quantities_that_overflow_are_refused_and_absurd_ones_warned() {
 /// `numerics.max_steps` is a budget per cycle: a 1200-cycle default run (about 222 000 steps,
 /// more than the 200 000 of the default) is no longer refused for its length; the budget is
 /// still enforced (a budget of 100 steps per cycle fails in the first cycle, naming it, not
-/// after spending the 200 steps of both cycles: issue 22, a stiff run that spends its budget
+/// after spending the 200 steps of both cycles: a stiff run that spends its budget
 /// fails in its first cycle, not after cycles × max_steps steps).
 #[test]
 fn the_step_budget_is_per_cycle() {
@@ -1314,7 +1314,7 @@ fn devices_as_result_inputs_are_bounded_and_a_full_device_reports_the_os_error()
         d,
         &["run", "-q", "--set", "schedule.cycles=1", "-o", "full"],
     );
-    // an I/O failure, not bad input (issue 22)
+    // an I/O failure, not bad input
     io_failure(&o, "No space left on device (os error 28)");
 }
 

@@ -275,32 +275,11 @@ fn py_value(py: Python<'_>, key: &str, value: &Value) -> PyResult<Py<PyAny>> {
     }
 }
 
-/// A typed value as the `--set KEY=VALUE` text that reads back as exactly it: a number by the
-/// library's override formatter (`gelcrawl::format::shortest`), a text as a TOML string, a table
-/// as a TOML array of rows. Only for the library's entry points that take `--set` texts
-/// (`CompareOptions::overrides`, `fit::Calibration::from_file`).
+/// A typed value as the `--set KEY=VALUE` text that reads back as exactly it
+/// (`gelcrawl::scenario::Value::set_text`). Only for the library's entry points that take
+/// `--set` texts (`CompareOptions::overrides`, `fit::Calibration::from_file`).
 fn set_text(key: &str, value: &Value) -> String {
-    use gelcrawl::format::shortest;
-    let text = match value {
-        Value::Number(x) => shortest(*x),
-        Value::Text(t) => toml::Value::String(t.clone()).to_string(),
-        Value::Table(rows) => {
-            let rows: Vec<String> = rows
-                .iter()
-                .map(|r| {
-                    format!(
-                        "[{}]",
-                        r.iter()
-                            .map(|x| shortest(*x))
-                            .collect::<Vec<_>>()
-                            .join(", ")
-                    )
-                })
-                .collect();
-            format!("[{}]", rows.join(", "))
-        }
-    };
-    format!("{key}={text}")
+    format!("{key}={}", value.set_text())
 }
 
 /// `--set` texts from a sequence of strings (as given) and `(key, value)` pairs (typed values,
@@ -387,7 +366,8 @@ fn vary_texts(items: &Bound<'_, PyAny>) -> PyResult<Vec<String>> {
     })
 }
 
-/// Whether the `--set` text `text` sets `key` or a key exclusive with it.
+/// Whether the `--set` text `text` sets `key`, a key exclusive with it, or a key that applies
+/// only under some values of the choice `key` (which a typed set of the choice would drop).
 fn sets_key(text: &str, key: &str) -> bool {
     let set = text.split_once('=').map_or(text, |(k, _)| k).trim();
     if set == key {
@@ -396,6 +376,9 @@ fn sets_key(text: &str, key: &str) -> bool {
     match (set.split_once('.'), key.split_once('.')) {
         (Some((s1, n1)), Some((s2, n2))) if s1 == s2 => {
             scenario::file::exclusive_with(s1, n1).contains(&n2)
+                || scenario::schema::lookup(set).is_some_and(|k| {
+                    matches!(k.applies, scenario::schema::Applies::When { key: choice, .. } if choice == n2)
+                })
         }
         _ => false,
     }

@@ -175,8 +175,27 @@ def test_string_overrides_and_typed_values_combine_in_their_order():
         s.with_overrides(["friction.s_over_w=0.4"])
     with pytest.raises(ValueError, match="geometry.confinement is a typed value"):
         base.with_values({"geometry.confinement": 0.5}).with_overrides(["geometry.channel_radius=0.3 cm"])
+    # ... and so would one of a key that a typed choice drops (t_cold under a typed sine)
+    with pytest.raises(ValueError, match="schedule.waveform is a typed value"):
+        base.with_values({"schedule.waveform": "sine"}).with_overrides(["schedule.t_cold=3 min"])
     # a later typed value replaces an earlier one
     assert s.with_values({"friction.s_over_w": 0.4}).get("friction.s_over_w") == 0.4
+
+
+def test_set_args_reproduce_texts_that_are_not_plain_strings():
+    # a table given as its TOML text and an empty text (which removes the key: its default)
+    # are --set texts as they are, not quoted strings
+    typed = {
+        "schedule.waveform": "table",
+        "schedule.table": "[[0, 295.15], [240, 315.15], [480, 295.15]]",
+        "friction.stick": "regularised",
+        "friction.v_eps": "",
+    }
+    a = gelcrawl.Scenario().with_values(typed)
+    assert a.get("schedule.table") == [[0.0, 295.15], [240.0, 315.15], [480.0, 295.15]]
+    assert a.get("friction.v_eps") == gelcrawl.Scenario(overrides=["friction.stick=regularised"]).get("friction.v_eps")
+    assert "friction.v_eps=" in a.set_args()
+    assert gelcrawl.Scenario(overrides=a.set_args()).to_toml() == a.to_toml()
 
 
 def test_compare_takes_a_scenario_with_typed_values():

@@ -472,8 +472,8 @@ mod tests {
     }
 
     /// The recorder's write failure mid-run comes out of the step loop as the recorder's own
-    /// I/O error with the recording's path (issue 23; it used to become a string, and a
-    /// simulation failure): through `SimError::Observer` and `record_run`'s `RecordError::Run`
+    /// I/O error with the recording's path (it once became a string, and a simulation
+    /// failure; CHANGELOG.md): through `SimError::Observer` and `record_run`'s `RecordError::Run`
     /// into `gelcrawl::Error`, of kind I/O (exit 1, Python's OSError).
     #[test]
     fn a_full_disk_mid_run_is_an_io_error_of_the_recording() {

@@ -727,6 +727,15 @@ fn toml_of(value: &Value) -> Option<(toml::Value, String)> {
     })
 }
 
+impl Value {
+    /// The text of a `--set KEY=TEXT` that reads back as exactly this value (what
+    /// [`Scenario::with`] reads it as): a text trimmed as given (empty: `KEY=`, which removes
+    /// the key), a number in its shortest exact form, a table as a TOML array of rows.
+    pub fn set_text(&self) -> String {
+        toml_of(self).map(|(_, text)| text).unwrap_or_default()
+    }
+}
+
 /// A number as TOML reads its shortest text ([`crate::format::shortest`]): whole numbers below
 /// 1e15 are integers (`-0` too, which reads as 0).
 fn number(x: f64) -> toml::Value {
@@ -795,10 +804,12 @@ impl Scenario {
         scenario_from_table(self.table_with(values)?)
     }
 
-    /// Sets one dotted key as [`Scenario::with`] does, checking the key's declared range but not
-    /// the checks between keys (those are [`validate::validate`]'s: call it, or use `with`,
-    /// when every key is set). Errors name the key: unknown (with the same "did you mean" as in
-    /// a file), not applying to the scenario's choice, or out of its range.
+    /// Sets one dotted key as [`Scenario::with`] does, checking the key's declared range and
+    /// the file's rules for which keys go together (a key of a pair needs its partner:
+    /// `friction.mu_plus` alone on a ratchet scenario is refused, so set the pair with `with`),
+    /// but not the range checks between keys (those are [`validate::validate`]'s: call it, or
+    /// use `with`, when every key is set). Errors name the key: unknown (with the same "did you
+    /// mean" as in a file), not applying to the scenario's choice, or out of its range.
     pub fn set(&mut self, dotted: &str, value: impl Into<Value>) -> Result<(), ScenarioError> {
         let table = self.table_with(&[(dotted, value.into())])?;
         let s = schema::resolve(&read_table(&table)?)?;
@@ -861,6 +872,44 @@ mod tests {
         assert_eq!(line_column(text, 1000), (3, 1));
         // Inside a multi-byte character: rounds down to its start.
         assert_eq!(line_column(text, 12), (2, 6));
+    }
+
+    /// `Value::set_text` is the `--set` text that gives the scenario `with` gives, for each
+    /// kind of value: a number, a unit string, an empty text (the key's default), a table.
+    #[test]
+    fn set_text_reads_back_as_with() {
+        let base = Scenario::embedded_default();
+        let cases: [&[(&str, Value)]; 4] = [
+            &[("friction.s_over_w", Value::Number(0.3))],
+            &[("schedule.t_cold", "3 min".into())],
+            &[
+                ("friction.stick", "regularised".into()),
+                ("friction.v_eps", "".into()),
+            ],
+            &[
+                ("schedule.waveform", "table".into()),
+                (
+                    "schedule.table",
+                    Value::Table(vec![
+                        vec![0.0, 295.15],
+                        vec![240.0, 315.15],
+                        vec![480.0, 295.15],
+                    ]),
+                ),
+            ],
+        ];
+        for values in cases {
+            let typed = base.with(values).unwrap();
+            let texts: Vec<String> = values
+                .iter()
+                .map(|(k, v)| format!("{k}={}", v.set_text()))
+                .collect();
+            let set =
+                load_scenario(super::super::DEFAULT_SCENARIO_TOML, "default", &texts).unwrap();
+            assert_eq!(typed, set, "{texts:?}");
+            assert_ne!(typed, base, "{texts:?} changed nothing");
+        }
+        assert_eq!(Value::Text(" ".into()).set_text(), "");
     }
 
     #[test]
