@@ -113,12 +113,12 @@ def test_bad_values_are_the_clis_message_naming_key_value_and_range(cli, key, va
 
 
 def test_a_bad_choice_names_key_value_and_the_choices(cli):
-    # the library words it differently from --set's (serde's) message: the same facts
+    # the typed value is resolved as the --set text is: the CLI's message, word for word
     code, _, err = cli("run", "--quiet", "--set", "numerics.solver=rk4")
     assert code == 2 and '"rk4"' in err and '"bdf", "esdirk34", "tr-bdf2"' in err
     with pytest.raises(ValueError) as e:
         gelcrawl.Scenario().with_values({"numerics.solver": "rk4"})
-    assert str(e.value) == 'numerics.solver: expected one of "bdf", "esdirk34", "tr-bdf2", found the string "rk4"'
+    assert str(e.value) in err and '"bdf", "esdirk34", "tr-bdf2"' in str(e.value)
 
 
 def test_an_out_of_range_message_names_key_value_and_range():
