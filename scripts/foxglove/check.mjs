@@ -146,7 +146,10 @@ try {
   const at = /gelcrawl\.State @ (\d+)\.(\d{9}) sec/.exec(stateText);
   check(at !== null, `State panel shows a gelcrawl.State with its time`);
   const shownNs = at ? Number(at[1]) * 1e9 + Number(at[2]) : NaN;
-  check(shownNs >= 3e9, `playback went on: the State panel is at ${nsToSec(shownNs)} s`);
+  // 5 s of wall-clock playback from 0.1 s: headless Chromium renders slower than real time and
+  // reaches 2.2-5 s of log time depending on the machine's load (measured 2.2-2.8 s on 2 busy
+  // cores), so the check is that it went well past the start, not how far
+  check(shownNs >= 1e9, `playback went on: the State panel is at ${nsToSec(shownNs)} s`);
   const candidates = statesAt(shownNs);
   check(candidates.length > 0, `the decoder has a state at ${nsToSec(shownNs)} s`);
   // the panel's tree: "key \nvalue" per field
