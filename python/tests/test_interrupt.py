@@ -34,25 +34,34 @@ class Child:
             [sys.executable, "-c", script],
             stdout=subprocess.PIPE,
             stderr=subprocess.PIPE,
-            text=True,
             cwd=ROOT / "python" / "tests",
         )
+        # the bytes read from the pipe but not yet returned as lines: the pipe is read with
+        # os.read, never through a buffered file, so a line that arrived in one chunk with the
+        # one before it is not hidden from the wait below
+        self.pending = b""
 
     def line(self, timeout):
         """The child's next stdout line, or a failure after `timeout` seconds."""
         import selectors
 
+        deadline = time.monotonic() + timeout
+        fd = self.p.stdout.fileno()
         sel = selectors.DefaultSelector()
-        sel.register(self.p.stdout, selectors.EVENT_READ)
-        if not sel.select(timeout):
-            self.p.kill()
-            _, err = self.p.communicate()
-            pytest.fail(f"no output from the child within {timeout} s; stderr: {err}")
-        line = self.p.stdout.readline()
-        if not line:
-            _, err = self.p.communicate()
-            pytest.fail(f"the child ended early (exit {self.p.returncode}): {err}")
-        return line.strip()
+        sel.register(fd, selectors.EVENT_READ)
+        while b"\n" not in self.pending:
+            left = deadline - time.monotonic()
+            if left <= 0 or not sel.select(left):
+                self.p.kill()
+                _, err = self.p.communicate()
+                pytest.fail(f"no output from the child within {timeout} s; stderr: {err.decode()}")
+            chunk = os.read(fd, 65536)
+            if not chunk:
+                _, err = self.p.communicate()
+                pytest.fail(f"the child ended early (exit {self.p.returncode}): {err.decode()}")
+            self.pending += chunk
+        line, self.pending = self.pending.split(b"\n", 1)
+        return line.decode().strip()
 
     def interrupt(self):
         """Sends SIGINT; returns (seconds until the child reported, its report)."""
