@@ -19,6 +19,7 @@ pub mod closed_form;
 pub mod design;
 pub mod ode;
 pub mod profile;
+pub mod reading;
 
 pub use closed_form::{C_BAR, ClosedForm, closed_form};
 pub use design::{
@@ -26,6 +27,7 @@ pub use design::{
     critical_s_over_w, critical_s_over_w_of, locking_margin,
 };
 pub use profile::{QuasiStatic, Regime};
+pub use reading::{EpsAp, Reading, Theory, eps_ap, optimum_confinement};
 
 use crate::geometry::Confined;
 use crate::material::{Gel, Mixing};
@@ -46,6 +48,9 @@ pub struct Swelling {
     pub mu_minus: f64,
     /// Free-end swollen state: s_eq(phi_S) = 0 at the cold temperature.
     pub phi_s: f64,
+    /// Which reading of the paper's equations (docs/model.md §9): it sets L0 (in `gel.geom`)
+    /// and the friction term of the profile's (3.5). [`Swelling::read_as`] switches it.
+    pub reading: Reading,
 }
 
 impl Swelling {
@@ -64,7 +69,24 @@ impl Swelling {
             mu_plus: p.wall.mu_plus,
             mu_minus: p.wall.mu_minus,
             phi_s: p.phi_s,
+            reading: Reading::Corrected,
         }
+    }
+
+    /// The same stroke under another reading of the paper's equations (docs/model.md §9, the
+    /// table of readings). Paper-literal takes appendix A's reference length L0 = L_d R_0/R_d,
+    /// which is (3.9)'s L_d R (1 + c)^3/R_d divided by (1 + c)^2 since R_0 = R (1 + c) (2.1);
+    /// the profile then integrates the printed (3.5) ([`profile::branch`]).
+    pub fn read_as(&self, reading: Reading) -> Swelling {
+        let mut out = Swelling { reading, ..*self };
+        let g = &mut out.gel.geom;
+        let scale = (1.0 + g.c).powi(2);
+        match (self.reading, reading) {
+            (Reading::Corrected, Reading::PaperLiteral) => g.reference_length /= scale,
+            (Reading::PaperLiteral, Reading::Corrected) => g.reference_length *= scale,
+            _ => {}
+        }
+        out
     }
 
     /// The same gel against other friction coefficients.

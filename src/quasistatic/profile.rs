@@ -30,8 +30,8 @@
 //! swell (its friction holds more than swelling can push) and stays at the reference state. The
 //! particle is friction-locked and its quasi-static step is zero.
 
-use super::Swelling;
 use super::ode::{self, OdeError, OdeSolution, Tolerances};
+use super::{Reading, Swelling};
 use crate::geometry::Confined;
 use crate::optim1d::brent_root;
 use serde::Serialize;
@@ -111,18 +111,29 @@ pub struct QuasiStatic {
 
 /// One branch, integrated from a free end with friction coefficient `mu`: the state is
 /// (phi, Q) with Q(xi) = integral of the strain over [0, xi]. Stops where phi reaches phi0.
+/// Under [`Reading::PaperLiteral`] the friction term is the printed (3.5)/(B 4)'s,
+/// (2 mu G / 3R) ((phi_c/phi)^2 - 1): the stretch phi_c/phi of (B 2) and p_n of (3.4) without
+/// its factor phi_c^(1/3) (docs/model.md §12 items 8 and 9, taken literally); the strain Q
+/// integrates is (3.7)'s phi0/phi - 1 in both readings.
 pub fn branch(sw: &Swelling, mu: f64, xi_max: f64) -> Result<OdeSolution<2>, OdeError> {
     let (gel, mix, geom) = (sw.gel, sw.mix, *sw.geom());
     let radius = geom.channel_radius;
+    let literal = sw.reading == Reading::PaperLiteral;
     let rhs = move |_: f64, y: &[f64; 2]| {
         let phi = y[0];
         if !(phi > 0.0 && phi < 1.0) {
             return [f64::NAN; 2]; // outside the material's domain: the step is rejected
         }
-        let lambda = geom.lambda(phi);
-        let (p_n, _) = gel.normal_pressure(phi);
+        let (p_n, lambda) = match literal {
+            true => (
+                gel.normal_pressure(phi).0 / geom.phi_c_cbrt,
+                geom.phi_c / phi,
+            ),
+            false => (gel.normal_pressure(phi).0, geom.lambda(phi)),
+        };
+        let strain = geom.lambda(phi) - 1.0;
         let (_, ds) = gel.stress(&mix, phi);
-        [2.0 * mu * lambda * p_n / (radius * -ds), lambda - 1.0]
+        [2.0 * mu * lambda * p_n / (radius * -ds), strain]
     };
     let phi0 = geom.phi0;
     ode::integrate(
