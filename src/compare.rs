@@ -10,13 +10,13 @@ use crate::grid::{self, Axis, Point, build_points_within, parse_axis_within};
 use crate::parallel::{map, with_jobs};
 use crate::physics::Physics;
 use crate::quasistatic::{
-    ClosedForm, QuasiStatic, Regime, Swelling, closed_form, critical_confinement,
+    ClosedForm, QuasiStatic, Reading, Regime, Swelling, closed_form, critical_confinement,
     critical_friction_scale, critical_length, critical_s_over_w_of,
 };
 use crate::scenario::Scenario;
 use crate::scenario::ScenarioSource;
 use crate::simulate::{self, RunResult, SimError, StepEvent};
-use optimum::{Optimum, StepModel, optimal_confinement_until};
+use optimum::{Optimum, StepModel, optimal_confinement_read_until};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -39,6 +39,9 @@ pub struct CompareOptions {
     pub jobs: Option<usize>,
     /// Refuse a grid of more than this many points (checked before anything is built).
     pub max_points: usize,
+    /// The reading of the paper's equations the closed form and the quasi-static profile use
+    /// (docs/model.md §9, "Two readings of the theory"); the design rules stay corrected.
+    pub reading: Reading,
 }
 
 impl Default for CompareOptions {
@@ -51,6 +54,7 @@ impl Default for CompareOptions {
             no_dynamic: false,
             jobs: None,
             max_points: crate::limits::MAX_GRID_POINTS,
+            reading: Reading::Corrected,
         }
     }
 }
@@ -168,6 +172,17 @@ fn run_dynamic(physics: &Physics, stop: &dyn Fn() -> bool) -> Option<Result<RunR
 /// polling `stop` between steps: None when it stopped the point (or was raised before the
 /// point started).
 pub fn compare_point(point: &Point, dynamic: bool, stop: &dyn Fn() -> bool) -> Option<Row> {
+    compare_point_read(point, dynamic, Reading::Corrected, stop)
+}
+
+/// [`compare_point`] with the closed form and the quasi-static profile under `reading`
+/// (the design rules stay corrected: they are the project's model of locking).
+pub fn compare_point_read(
+    point: &Point,
+    dynamic: bool,
+    reading: Reading,
+    stop: &dyn Fn() -> bool,
+) -> Option<Row> {
     if stop() {
         return None;
     }
@@ -175,8 +190,9 @@ pub fn compare_point(point: &Point, dynamic: bool, stop: &dyn Fn() -> bool) -> O
     // the point's physics, resolved once for every model below
     let physics = Physics::new(s);
     let sw = Swelling::from_physics(&physics);
-    let cf: ClosedForm = closed_form(&sw);
-    let qs = QuasiStatic::solve(&sw);
+    let read = sw.read_as(reading);
+    let cf: ClosedForm = closed_form(&read);
+    let qs = QuasiStatic::solve(&read);
     let dy = match dynamic {
         true => Some(run_dynamic(&physics, stop)?),
         false => None,
@@ -263,8 +279,14 @@ fn optimum_groups(points: &[Point]) -> Vec<&Point> {
     reps
 }
 
-fn group_optimum(p: &Point, dynamic: bool, stop: &(dyn Fn() -> bool + Sync)) -> GroupOptimum {
+fn group_optimum(
+    p: &Point,
+    dynamic: bool,
+    reading: Reading,
+    stop: &(dyn Fn() -> bool + Sync),
+) -> GroupOptimum {
     let s = &p.scenario;
+    let opt = |model| optimal_confinement_read_until(s, model, reading, stop);
     GroupOptimum {
         axes: p
             .labels
@@ -273,9 +295,9 @@ fn group_optimum(p: &Point, dynamic: bool, stop: &(dyn Fn() -> bool + Sync)) -> 
             .cloned()
             .collect(),
         s_over_w: s.friction.law.s_over_w(),
-        closed_form: optimal_confinement_until(s, StepModel::ClosedForm, stop),
-        quasistatic: optimal_confinement_until(s, StepModel::QuasiStatic, stop),
-        dynamic: dynamic.then(|| optimal_confinement_until(s, StepModel::Dynamic, stop)),
+        closed_form: opt(StepModel::ClosedForm),
+        quasistatic: opt(StepModel::QuasiStatic),
+        dynamic: dynamic.then(|| opt(StepModel::Dynamic)),
     }
 }
 
@@ -289,6 +311,9 @@ pub struct Comparison {
     pub axes: Vec<(String, Vec<String>)>,
     pub points: Vec<Row>,
     pub optimum: Option<Vec<GroupOptimum>>,
+    /// The reading of the theories (`compare --reading`); written only when not the default.
+    #[serde(skip_serializing_if = "Reading::is_corrected")]
+    pub reading: Reading,
 }
 
 /// Reads the scenario and the grid, then evaluates every point (and the optima) in parallel.
@@ -320,10 +345,12 @@ pub fn run_comparison_until(
     let points = build_points_within(&source, &args.overrides, &axes, args.max_points)?;
     let dynamic = !args.no_dynamic;
     let work = || {
-        let rows: Vec<Option<Row>> = map(&points, |p| compare_point(p, dynamic, stop));
+        let rows: Vec<Option<Row>> = map(&points, |p| {
+            compare_point_read(p, dynamic, args.reading, stop)
+        });
         let optimum = args.optimum.then(|| {
             map(&optimum_groups(&points), |p| {
-                group_optimum(p, dynamic, stop)
+                group_optimum(p, dynamic, args.reading, stop)
             })
         });
         (rows, optimum)
@@ -339,6 +366,7 @@ pub fn run_comparison_until(
         axes: axes.into_iter().map(|a| (a.key, a.values)).collect(),
         points: rows.into_iter().flatten().collect(),
         optimum,
+        reading: args.reading,
     };
     if interrupted {
         return Err(CompareInterrupted {

@@ -312,3 +312,39 @@ fn study_matches_committed() {
         assert!(!decreasing, "{name}: c* {cs:?} decreases with s/w");
     }
 }
+
+/// `compare --reading paper-literal` (the library's `CompareOptions::reading`): the closed-form
+/// column is the literal one (step ratio (1 + c)^-2 to 1e-12), the quasi-static column the
+/// literal profile's, the JSON says which reading only when it is not the default (so the
+/// default document is unchanged), and the c* of the closed form equals
+/// `optimum_confinement` (the same scan and golden-section search).
+#[test]
+fn compare_takes_the_reading() {
+    use gelcrawl::compare::{CompareOptions, run_comparison};
+    let opts = |reading| CompareOptions {
+        axes: vec!["geometry.confinement=0.25,0.43,0.67".into()],
+        overrides: vec!["friction.s_over_w=0.3".into()],
+        no_dynamic: true,
+        optimum: true,
+        reading,
+        ..Default::default()
+    };
+    let cor = run_comparison(&opts(Reading::Corrected)).unwrap();
+    let lit = run_comparison(&opts(Reading::PaperLiteral)).unwrap();
+    for (p, q) in lit.points.iter().zip(&cor.points) {
+        let c = q.confinement;
+        let ratio = p.closed_form_step_m.unwrap() / q.closed_form_step_m.unwrap();
+        assert!((ratio * (1.0 + c).powi(2) - 1.0).abs() < 1e-12, "c = {c}");
+        let sw = Swelling::new(&at(c, 0.3)).read_as(Reading::PaperLiteral);
+        let qs = QuasiStatic::solve(&sw).unwrap();
+        assert_eq!(p.quasistatic_step_m, qs.step_m);
+    }
+    let json_cor = serde_json::to_value(&cor).unwrap();
+    let json_lit = serde_json::to_value(&lit).unwrap();
+    assert!(json_cor.get("reading").is_none());
+    assert_eq!(json_lit["reading"], "paper-literal");
+    let s = default_scenario(&[]);
+    let opt = &lit.optimum.as_ref().unwrap()[0];
+    let lib = optimum_confinement(Theory::ClosedForm, Reading::PaperLiteral, &s, 0.3).unwrap();
+    assert_eq!(opt.closed_form.confinement, Some(lib));
+}

@@ -595,6 +595,7 @@ def compare(
     optimum: bool = False,
     dynamic: bool = True,
     jobs: Optional[int] = None,
+    reading: str = "corrected",
 ) -> Comparison:
     """Compare the dynamic step with the paper's quasi-static theory and measurements, as
     ``gelcrawl compare``: ``axes`` as ``{"geometry.confinement": [0.25, 0.5], ...}`` (a list,
@@ -605,7 +606,11 @@ def compare(
     A point whose simulation fails is a row with its error in ``dynamic_error``: the call
     returns every row and warns with :class:`PointsFailedWarning` (the CLI's message). Ctrl-C
     raises ``KeyboardInterrupt`` within a second, its ``partial`` attribute the table of the
-    points that finished (the columns of ``points``, grid order)."""
+    points that finished (the columns of ``points``, grid order).
+
+    ``reading`` is the CLI's ``--reading``: ``"corrected"`` (the project's typo fixes) or
+    ``"paper-literal"`` (the closed form and the quasi-static profile as printed where usable:
+    appendix A's L0, the printed (3.5); docs/model.md §9); another value is a ``ValueError``."""
     file = None
     base: List[str] = []
     if isinstance(scenario, Scenario):
@@ -615,7 +620,9 @@ def compare(
     elif scenario is not None:
         file = os.fspath(scenario)
     try:
-        text, failed = _gelcrawl._compare(file, base + _overrides(overrides), _axes(axes), optimum, dynamic, jobs)
+        text, failed = _gelcrawl._compare(
+            file, base + _overrides(overrides), _axes(axes), optimum, dynamic, jobs, reading
+        )
     except KeyboardInterrupt as e:
         partial = getattr(e, "partial_json", None)
         e.partial = _points_table(json.loads(partial)) if partial is not None else _table({})

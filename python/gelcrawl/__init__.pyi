@@ -114,6 +114,7 @@ def compare(
     optimum: bool = False,
     dynamic: bool = True,
     jobs: Optional[int] = None,
+    reading: str = "corrected",
 ) -> Comparison: ...
 
 def periodic(

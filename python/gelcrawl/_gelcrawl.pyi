@@ -76,6 +76,7 @@ def _compare(
     optimum: bool = False,
     dynamic: bool = True,
     jobs: Optional[int] = None,
+    reading: str = "corrected",
 ) -> Tuple[str, Optional[str]]: ...
 def _periodic(scenario: Scenario) -> str: ...
 def _fit(

@@ -968,14 +968,16 @@ fn _sweep(
     Ok((to_json(&summary)?, failed))
 }
 
-/// _compare(file, overrides, axes, optimum, dynamic, jobs) -> (str, str | None): `gelcrawl
-/// compare --json`'s document (the dynamic step against the paper's quasi-static theory and
+/// _compare(file, overrides, axes, optimum, dynamic, jobs, reading) -> (str, str | None):
+/// `gelcrawl compare --json`'s document (`reading` is `--reading`: "corrected" or
+/// "paper-literal", docs/model.md §9) (the dynamic step against the paper's quasi-static theory and
 /// measurements; a point whose simulation failed is a row with its `dynamic_error`) and the
 /// CLI's message listing the failed points (None when none failed). Ctrl-C raises KeyboardInterrupt
 /// within PROGRESS_EVERY plus one solver step of every running point, its attribute
 /// `partial_json` the document of the points that finished (in grid order, no optima).
 #[pyfunction]
-#[pyo3(signature = (file=None, overrides=None, axes=None, optimum=false, dynamic=true, jobs=None))]
+#[pyo3(signature = (file=None, overrides=None, axes=None, optimum=false, dynamic=true, jobs=None, reading="corrected"))]
+#[allow(clippy::too_many_arguments)]
 fn _compare(
     py: Python<'_>,
     file: Option<PathBuf>,
@@ -984,7 +986,9 @@ fn _compare(
     optimum: bool,
     dynamic: bool,
     jobs: Option<usize>,
+    reading: &str,
 ) -> PyResult<(String, Option<String>)> {
+    let reading = gelcrawl::quasistatic::Reading::parse(reading).map_err(|e| py_error(py, &e))?;
     // the library's comparison takes `--set` texts: typed values cross as their exact texts
     let overrides = match &overrides {
         Some(o) => set_texts(py, o)?,
@@ -1002,6 +1006,7 @@ fn _compare(
         optimum,
         no_dynamic: !dynamic,
         jobs,
+        reading,
         ..Default::default()
     };
     let (result, interrupt) = watched(py, |stop| {

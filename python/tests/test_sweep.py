@@ -33,3 +33,27 @@ def test_compare_matches_cli(cli):
     c = gelcrawl.compare(axes=["geometry.confinement=0.43,0.67"], dynamic=False)
     assert c.summary == json.loads(out)
     assert len(c.points) == 2
+
+
+def test_compare_paper_literal_reading(cli):
+    """compare(reading="paper-literal") is `compare --reading paper-literal`; its closed-form
+    step is the corrected one times (1 + c)^-2 (appendix A's L0 against (3.9)'s, docs/model.md
+    §9), to 1e-12 relative (a few roundings); a bad reading is a ValueError naming it."""
+    import json
+
+    import pytest
+
+    axis = ["geometry.confinement=0.25,0.43,0.67"]
+    code, out, err = cli("compare", "--json", "--no-dynamic", "--reading", "paper-literal", "--axis", axis[0])
+    assert code == 0, err
+    lit = gelcrawl.compare(axes=axis, dynamic=False, reading="paper-literal")
+    assert lit.summary == json.loads(out)
+    assert lit.summary["reading"] == "paper-literal"
+    cor = gelcrawl.compare(axes=axis, dynamic=False)
+    assert "reading" not in cor.summary
+    for p, q in zip(lit.summary["points"], cor.summary["points"], strict=True):
+        c = q["confinement"]
+        ratio = p["closed_form_step_m"] / q["closed_form_step_m"]
+        assert abs(ratio * (1 + c) ** 2 - 1) < 1e-12
+    with pytest.raises(ValueError, match="paper_literal"):
+        gelcrawl.compare(dynamic=False, reading="paper_literal")

@@ -3,6 +3,7 @@
 use super::{Failure, Stopper, TimeLimit, emit_json_or};
 use clap::Args;
 use gelcrawl::compare::{CompareOptions, output, points_failed, run_comparison_until};
+use gelcrawl::quasistatic::Reading;
 use std::path::PathBuf;
 
 /// Arguments of `gelcrawl compare`.
@@ -41,8 +42,17 @@ pub(super) struct CompareArgs {
     /// Refuse a grid of more than N points (checked before anything is built).
     #[arg(long, value_name = "N", default_value_t = gelcrawl::limits::MAX_GRID_POINTS)]
     pub max_points: usize,
+    /// The reading of the paper's equations for the closed form and the quasi-static profile:
+    /// "corrected" (the project's typo fixes, docs/model.md §12) or "paper-literal" (as printed
+    /// where usable: appendix A's L0, the printed (3.5); docs/model.md §9).
+    #[arg(long, value_name = "READING", default_value = "corrected", value_parser = parse_reading)]
+    pub reading: Reading,
     #[command(flatten)]
     pub time: TimeLimit,
+}
+
+fn parse_reading(text: &str) -> Result<Reading, String> {
+    Reading::parse(text).map_err(|e| e.to_string())
 }
 
 /// Tables on stdout (or JSON with `--json`), CSV with `--csv` (written atomically, never over
@@ -57,6 +67,7 @@ pub(super) fn compare(args: &CompareArgs) -> Result<(), Failure> {
         no_dynamic: args.no_dynamic,
         jobs: args.jobs,
         max_points: args.max_points,
+        reading: args.reading,
     };
     if let (Some(out), Some(input)) = (&args.csv, &args.file) {
         gelcrawl::atomic::check_outputs(&[("the CSV", out)], &[("the scenario file", input)])?;

@@ -12,7 +12,7 @@
 
 use crate::optim1d::{Rule, maximise};
 use crate::quasistatic::design::with_confinement;
-use crate::quasistatic::{QuasiStatic, Swelling, closed_form};
+use crate::quasistatic::{QuasiStatic, Reading, Swelling, closed_form};
 use crate::scenario::Scenario;
 use crate::simulate::{self, StepEvent};
 use serde::Serialize;
@@ -65,9 +65,16 @@ impl StepModel {
     /// [`StepModel::step`] whose dynamic simulation polls `stop` between steps (NaN once it
     /// returns true).
     pub fn step_until(self, s: &Scenario, stop: &dyn Fn() -> bool) -> f64 {
+        self.step_read_until(s, Reading::Corrected, stop)
+    }
+
+    /// [`StepModel::step_until`] with the two theories under `reading` (docs/model.md §9, "Two
+    /// readings of the theory"); the dynamic model has no reading.
+    pub fn step_read_until(self, s: &Scenario, reading: Reading, stop: &dyn Fn() -> bool) -> f64 {
+        let sw = || Swelling::new(s).read_as(reading);
         match self {
-            StepModel::ClosedForm => closed_form(&Swelling::new(s)).step_m,
-            StepModel::QuasiStatic => QuasiStatic::solve(&Swelling::new(s))
+            StepModel::ClosedForm => closed_form(&sw()).step_m,
+            StepModel::QuasiStatic => QuasiStatic::solve(&sw())
                 .ok()
                 .and_then(|q| q.step_m)
                 .unwrap_or(f64::NAN),
@@ -108,12 +115,22 @@ pub fn optimal_confinement_until(
     model: StepModel,
     stop: &(dyn Fn() -> bool + Sync),
 ) -> Optimum {
+    optimal_confinement_read_until(s, model, Reading::Corrected, stop)
+}
+
+/// [`optimal_confinement_until`] with the theories under `reading` (`compare --reading`).
+pub fn optimal_confinement_read_until(
+    s: &Scenario,
+    model: StepModel,
+    reading: Reading,
+    stop: &(dyn Fn() -> bool + Sync),
+) -> Optimum {
     let (lo, hi) = SEARCH_INTERVAL;
     let n = model.scan_points();
     let grid: Vec<f64> = (0..n)
         .map(|i| lo + (hi - lo) * i as f64 / (n - 1) as f64)
         .collect();
-    let step_at = |c: f64| model.step_until(&with_confinement(s, c), stop);
+    let step_at = |c: f64| model.step_read_until(&with_confinement(s, c), reading, stop);
     let scan: Vec<f64> = crate::parallel::map(&grid, |&c| step_at(c));
     let best = (0..n)
         .filter(|&i| scan[i].is_finite())

@@ -325,6 +325,14 @@ pub fn tables(cmp: &Comparison) -> String {
     for (k, v) in &cmp.axes {
         let _ = writeln!(out, "  --axis {k}={}", v.join(","));
     }
+    if !cmp.reading.is_corrected() {
+        let _ = writeln!(
+            out,
+            "  --reading {}: the closed form and the quasi-static profile as printed where \
+             usable\n  (appendix A's L0, the printed (3.5)); docs/model.md §9",
+            cmp.reading
+        );
+    }
     let _ = writeln!(out);
     out.push_str(&steps_table(cmp));
     let _ = writeln!(out);
