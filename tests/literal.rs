@@ -147,6 +147,29 @@ fn normalised(sw: &Swelling) -> (f64, bool) {
     (q.eps_ap.unwrap() / sw.eps_s(), q.regime.is_locked())
 }
 
+/// The factor k on L0 at which the profile's eps_AP / eps_S equals `target` (bisection in
+/// ln k on [1e-4, 1], 60 halvings: k to ~1e-16 relative; eps_AP falls monotonically with the
+/// length, since both branches follow phi = Phi(mu xi) and the AP sits at mu+ L0/(mu+ + mu-)).
+fn length_factor_for(sw: Swelling, target: f64) -> f64 {
+    let l0 = sw.reference_length();
+    let at = |k: f64| {
+        let mut s = sw;
+        s.gel.geom.reference_length = k * l0;
+        normalised(&s).0 - target
+    };
+    let (mut lo, mut hi) = (1e-4f64.ln(), 0.0f64);
+    assert!(at(lo.exp()) > 0.0 && at(1.0) < 0.0, "no bracket");
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if at(mid.exp()) > 0.0 {
+            lo = mid
+        } else {
+            hi = mid
+        }
+    }
+    (0.5 * (lo + hi)).exp()
+}
+
 /// The least-squares c_bar of ln(eps*) = -c mu+ / c_bar over the points that crawl (None when
 /// none does).
 fn fitted_c_bar(points: &[(f64, f64, bool)]) -> Option<f64> {
@@ -192,6 +215,7 @@ fn study() -> Value {
             fig6c.push(json!({
                 "confinement": c,
                 "s_over_w": s_over_w,
+                "eps_s": sw.eps_s(),
                 "mu_plus": sw.mu_plus,
                 "c_mu_plus": x,
                 "fit_3_11": (-x / 0.9f64).exp(),
@@ -202,6 +226,20 @@ fn study() -> Value {
         }
     }
     let c_bar: Vec<Option<f64>> = fits.iter().map(|f| fitted_c_bar(f)).collect();
+    // the particle length at which each profile would give (3.11)'s value at the point
+    let s = at(0.25, 0.5);
+    let fit = (-0.25 * Swelling::new(&s).mu_plus / 0.9f64).exp();
+    let l0_for_fit = |sw: Swelling| {
+        let l0 = sw.reference_length();
+        let k = length_factor_for(sw, fit);
+        json!({"reference_length_m": k * l0, "over_reference_length": k})
+    };
+    let l0_fit = json!({
+        "confinement": 0.25,
+        "s_over_w": 0.5,
+        "corrected": l0_for_fit(Swelling::new(&s)),
+        "printed_3_5_on_3_9_l0": l0_for_fit(printed_on_corrected_l0(&s)),
+    });
     // fig. 8b: c* of each theory under each reading for the paper's three ratchets
     let s = default_scenario(&[]);
     let mut fig8b = serde_json::Map::new();
@@ -235,6 +273,7 @@ fn study() -> Value {
     json!({
         "about": "tests/literal.rs study_matches_committed (GELCRAWL_BLESS=1 rewrites); docs/model.md §9",
         "fig6c": fig6c,
+        "fig6c_length_for_3_11": l0_fit,
         "fig6c_fitted_c_bar": {
             "corrected": c_bar[0],
             "printed_3_5_on_3_9_l0": c_bar[1],
