@@ -100,7 +100,7 @@ pub struct EpsAp {
 }
 
 fn check_unit_interval(key: &str, v: f64, lo: f64, hi: f64) -> Result<()> {
-    if !(v.is_finite() && v >= lo && v <= hi) {
+    if !v.is_finite() || v < lo || v > hi {
         bail!("{key} = {v} is out of range: expected a number in [{lo}, {hi}]");
     }
     Ok(())
@@ -113,7 +113,7 @@ pub fn eps_ap(reading: Reading, s: &Scenario, c: f64) -> Result<EpsAp> {
     check_unit_interval("geometry.confinement", c, 1e-6, 1.0)?;
     let sw = Swelling::new(&with_confinement(s, c)).read_as(reading);
     let eps_s = sw.eps_s();
-    if !(eps_s > 0.0) {
+    if eps_s.is_nan() || eps_s <= 0.0 {
         bail!(
             "geometry.confinement = {c}: the gel does not swell there (eps_S = {eps_s:.4}), so \
              eps_AP / eps_S is undefined; expected a confinement where eps_S > 0"
