@@ -7,6 +7,9 @@
 //!   s_eq(phi) = S (eq. 3.5) from both free ends, the anchor point placed by continuity of the
 //!   axial stress, and the friction-locked profile when the single-AP one does not exist.
 //!
+//! Each under one of two readings of the paper's equations ([`reading`]): corrected (the
+//! default, docs/model.md §12's typo fixes) or paper-literal (as printed where usable).
+//!
 //! On top of them: the locking design rules ([`design`]); [`ode`] and [`crate::optim1d`] are the
 //! small numerical tools they use. The optimal confinement c* over the three models of the step
 //! (closed form, quasi-static, dynamic) is a driver, [`crate::compare::optimum`].
