@@ -127,6 +127,8 @@ pub mod sweep;
 // calibration against measurements and design optimisation (docs/fit.md)
 pub mod fit;
 pub mod optimize;
+// the paper's checkable claims run on the model (docs/validation.md)
+pub mod validate;
 // figures (SVG, PNG and their CSV data)
 #[cfg(feature = "plot")]
 pub mod plot;

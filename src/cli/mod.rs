@@ -26,6 +26,7 @@ mod plot;
 mod run;
 mod scenario;
 mod sweep;
+mod validate;
 
 use clap::{Args, Parser, Subcommand};
 use gelcrawl::ErrorKind;
@@ -96,6 +97,10 @@ enum Command {
     /// Find the design (confinement, s/w, dry length, t_cold, t_hot, ...) within bounds that
     /// maximises the steady step or speed (see docs/fit.md).
     Optimize(optimize::OptimizeArgs),
+    /// Run the paper's checkable claims on the model and print, per claim, the paper's value,
+    /// the model's under each schedule mode and a verdict by a stated rule (see
+    /// docs/validation.md).
+    Validate(validate::ValidateArgs),
 }
 
 /// The scenario arguments shared by `run`, `check` and `scenario`.
@@ -345,6 +350,7 @@ pub fn main() -> ExitCode {
         Command::Plot(a) => plot::plot(a),
         Command::Fit(a) => fit::fit(a),
         Command::Optimize(a) => optimize::optimize(a),
+        Command::Validate(a) => validate::validate(a),
     };
     match outcome {
         Ok(()) => ExitCode::SUCCESS,
