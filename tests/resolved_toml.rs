@@ -46,7 +46,7 @@ fn every_shipped_scenario_resolves_to_the_recorded_text() {
         assert_eq!(got, expected(&name), "{name}: the resolved TOML changed");
         n += 1;
     }
-    assert_eq!(n, 9, "the shipped scenario files");
+    assert_eq!(n, 10, "the shipped scenario files");
 }
 
 #[test]
