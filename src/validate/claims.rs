@@ -38,6 +38,10 @@ fn q(name: impl Into<String>, value: f64, unit: &'static str) -> Quantity {
     }
 }
 
+fn yes(ok: bool) -> &'static str {
+    if ok { "yes" } else { "no" }
+}
+
 fn steady(r: &RunResult) -> f64 {
     r.mean_step_steady_m.unwrap_or(f64::NAN)
 }
@@ -129,9 +133,9 @@ fn reference_step(modes: &[ModeRuns]) -> Claim {
                 vec![q("step", x, "m")],
                 Verdict::of(ok),
                 format!(
-                    "|step - 0.32 cm| = {} cm {} 0.005 cm (half the paper's last digit)",
+                    "|step - 0.32 cm| = {} cm within 0.005 cm (half the paper's last digit): {}",
                     cm((x - paper).abs()),
-                    if ok { "<=" } else { ">" }
+                    yes(ok)
                 ),
             )
         })
@@ -161,10 +165,7 @@ fn zero_step(modes: &[ModeRuns]) -> Claim {
                     .map(|i| q(format!("step at c = {}", c_label(i)), steps[i], "m"))
                     .collect(),
                 Verdict::of(ok),
-                format!(
-                    "every |step| {} 0.005 cm",
-                    if ok { "<=" } else { "not all <=" }
-                ),
+                format!("every |step| within 0.005 cm: {}", yes(ok)),
             )
         })
         .collect();
@@ -209,7 +210,7 @@ fn grows_with_sw(modes: &[ModeRuns]) -> Claim {
                 format!(
                     "at every c: never falling by more than 0.005 cm and rising by more than 0.005 cm \
                      from s/w = 0 to 0.5: {}",
-                    if ok { "holds" } else { "fails" }
+                    yes(ok)
                 ),
             )
         })
@@ -246,9 +247,10 @@ fn sw03_moves(modes: &[ModeRuns]) -> Claim {
                 ],
                 Verdict::of(ok),
                 format!(
-                    "moves (not locked and above 0.005 cm): {}; less than at s/w = 0.5: {}",
-                    if moves { "yes" } else { "no" },
-                    if a < b { "yes" } else { "no" }
+                    "moves (not locked, above 0.005 cm): {}, less than at s/w = 0.5: {}; both: {}",
+                    yes(moves),
+                    yes(a < b),
+                    yes(ok)
                 ),
             )
         })
@@ -287,7 +289,7 @@ fn cstar_value(mode: &str, o: &Optimum, digits: usize) -> ModelValue {
         format!(
             "c* in [0.2, 0.5] to the search tolerance {}: {}",
             o.tolerance,
-            if ok { "yes" } else { "no" }
+            yes(ok)
         ),
     )
 }
@@ -336,7 +338,7 @@ fn trend_value(mode: &str, optima: &[Optimum], digits: usize) -> ModelValue {
         Verdict::of(ok),
         format!(
             "each c* below the previous by more than the search tolerance {tol}: {}",
-            if ok { "yes" } else { "no" }
+            yes(ok)
         ),
     )
 }
@@ -382,7 +384,7 @@ fn linear_in_length(modes: &[ModeRuns]) -> Claim {
                 Verdict::of(ok),
                 format!(
                     "step/L_d within 20 % of its value at L_d = 0.8 cm for every L_d: {}",
-                    if ok { "yes" } else { "no" }
+                    yes(ok)
                 ),
             )
         })
@@ -450,7 +452,7 @@ fn anchor_sides(modes: &[ModeRuns]) -> Claim {
                 format!(
                     "alpha_swell > 0 (behind the centre) and alpha_deswell < 0 (ahead) at every \
                      crawling grid point: {}",
-                    if ok { "yes" } else { "no" }
+                    yes(ok)
                 ),
             )
         })
@@ -505,7 +507,7 @@ fn alpha_formula(modes: &[ModeRuns]) -> Claim {
                 Verdict::of(ok),
                 format!(
                     "every deviation <= {ALPHA_TOL} (three times alpha's discretisation error): {}",
-                    if ok { "yes" } else { "no" }
+                    yes(ok)
                 ),
             )
         })
@@ -544,7 +546,7 @@ fn symmetric_cycle(modes: &[ModeRuns]) -> Claim {
                 Verdict::of(ok),
                 format!(
                     "every |alpha_swell + alpha_deswell| <= {ALPHA_TOL}: {}",
-                    if ok { "yes" } else { "no" }
+                    yes(ok)
                 ),
             )
         })
@@ -604,7 +606,7 @@ fn eps_ap(modes: &[ModeRuns], theory: &Theory) -> Claim {
             format!(
                 "every ratio within {} % of (3.11): {}",
                 EPS_AP_RTOL * 100.0,
-                if ok { "yes" } else { "no" }
+                yes(ok)
             ),
         )
     };
@@ -699,7 +701,7 @@ pub(super) fn durations_value(mode: &str, d: &[(f64, f64)]) -> ModelValue {
         Verdict::of(ok),
         format!(
             "each mean within a factor {ORDER_FACTOR} of 2 min and 6 min: {}",
-            if ok { "yes" } else { "no" }
+            yes(ok)
         ),
     )
 }
@@ -733,13 +735,13 @@ fn return_to_l0(modes: &[ModeRuns]) -> Claim {
                 ),
                 vec![
                     q("mean cycle-end L/L0 - 1 at c = 0.67", at_ref, "1"),
-                    q("largest |L/L0 - 1|", worst, "1"),
+                    q("L/L0 - 1 farthest from 0", worst, "1"),
                 ],
                 Verdict::of(ok),
                 format!(
                     "every cycle end after the first within {} % of L0 (s/w = 0.5, every c): {}",
                     LENGTH_RTOL * 100.0,
-                    if ok { "yes" } else { "no" }
+                    yes(ok)
                 ),
             )
         })
@@ -754,4 +756,38 @@ fn return_to_l0(modes: &[ModeRuns]) -> Claim {
          past L0 toward its hot equilibrium"
             .into(),
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The rule the protocol mode's measured durations meet: the mean of cycles 2..n within a
+    /// factor 2 of 2 min and 6 min (the first cycle, from the reference state, is left out).
+    #[test]
+    fn durations_rule() {
+        let paper = [(120.0, 360.0); 4];
+        assert_eq!(durations_value("m", &paper).verdict, Verdict::Agrees);
+        // a first cycle far off does not count
+        let first_off = [(1000.0, 10.0), (130.0, 300.0), (110.0, 400.0)];
+        assert_eq!(durations_value("m", &first_off).verdict, Verdict::Agrees);
+        // factor 2 is the edge: 59 s is off, 61 s on
+        assert_eq!(
+            durations_value("m", &[(0.0, 0.0), (59.0, 360.0)]).verdict,
+            Verdict::Disagrees
+        );
+        assert_eq!(
+            durations_value("m", &[(0.0, 0.0), (61.0, 360.0)]).verdict,
+            Verdict::Agrees
+        );
+        assert_eq!(
+            durations_value("m", &[(0.0, 0.0), (120.0, 800.0)]).verdict,
+            Verdict::Disagrees
+        );
+        // one cycle only: nothing steady to judge
+        assert_eq!(
+            durations_value("m", &[(120.0, 360.0)]).verdict,
+            Verdict::Disagrees
+        );
+    }
 }
