@@ -52,6 +52,7 @@ __all__ = [
     "periodic",
     "fit",
     "optimize",
+    "validate",
     "__version__",
 ]
 
@@ -730,3 +731,32 @@ def optimize(
     return json.loads(
         _gelcrawl._optimize(s._s, _vary(vary), goal, steady, grid, xtol, max_local, jobs)
     )
+
+
+def validate(
+    scenario: Union[Scenario, PathLike, None] = None,
+    overrides: Overrides = None,
+    *,
+    jobs: Optional[int] = None,
+) -> List[Dict[str, Any]]:
+    """The paper's checkable claims run on the model, as ``gelcrawl validate --json``
+    (docs/validation.md): one dict per claim with ``id``, ``claim``, ``source`` (section,
+    figure or equation), ``paper`` (its value or statement), ``model`` (a list: per schedule
+    mode of the dynamic model, then the quasi-static theory where it applies, each with
+    ``mode``, ``value`` as printed, ``quantities`` at full precision in SI units, ``verdict``
+    and ``rule``), ``verdict`` (``"agrees"``, ``"disagrees"`` or ``"not_testable"``) and
+    ``note``. The scenario is a file or the default (a :class:`Scenario` brings its file and
+    overrides); each claim changes only its own design variables. Runs on ``jobs`` threads
+    (None: all cores) with the GIL released; Ctrl-C raises KeyboardInterrupt. Raises
+    ``ValueError`` for bad input (the CLI's message) and :class:`SolverError` when a
+    simulation fails."""
+    file = None
+    base: List[str] = []
+    if isinstance(scenario, Scenario):
+        if scenario._s.source == "<dict>":
+            raise ValueError("validate takes a scenario file or the default, not a dict: write it to a TOML file")
+        file, base = scenario.path, scenario.set_args()
+    elif scenario is not None:
+        file = os.fspath(scenario)
+    doc = json.loads(_gelcrawl._validate(file, base + _overrides(overrides), jobs))
+    return doc["claims"]

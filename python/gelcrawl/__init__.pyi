@@ -141,3 +141,10 @@ def optimize(
     max_local: int = 40,
     jobs: Optional[int] = None,
 ) -> Dict[str, Any]: ...
+
+def validate(
+    scenario: Union[Scenario, _Path, None] = None,
+    overrides: Overrides = None,
+    *,
+    jobs: Optional[int] = None,
+) -> List[Dict[str, Any]]: ...

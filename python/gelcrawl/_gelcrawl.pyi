@@ -94,4 +94,9 @@ def _optimize(
     max_local: int = 40,
     jobs: Optional[int] = None,
 ) -> str: ...
+def _validate(
+    file: Optional[_Path] = None,
+    overrides: Optional[Sequence[Union[str, Tuple[str, _Value]]]] = None,
+    jobs: Optional[int] = None,
+) -> str: ...
 def version() -> str: ...

@@ -1199,6 +1199,32 @@ fn _optimize(
     to_json(&r)
 }
 
+/// _validate(file, overrides, jobs) -> str: `gelcrawl validate --json`'s document
+/// (docs/validation.md): the paper's claims, each with the model's values per schedule mode and
+/// a verdict by its rule.
+#[pyfunction]
+#[pyo3(signature = (file=None, overrides=None, jobs=None))]
+fn _validate(
+    py: Python<'_>,
+    file: Option<PathBuf>,
+    overrides: Option<Bound<'_, PyAny>>,
+    jobs: Option<usize>,
+) -> PyResult<String> {
+    // the report loads its scenario from `--set` texts: typed values cross as their exact texts
+    let overrides = match &overrides {
+        Some(o) => set_texts(py, o)?,
+        None => Vec::new(),
+    };
+    let options = gelcrawl::validate::ValidateOptions {
+        file,
+        overrides,
+        jobs,
+    };
+    let r = interruptible(py, |stop| gelcrawl::validate::run_until(&options, stop))?
+        .map_err(|e| py_error(py, &e))?;
+    to_json(&r)
+}
+
 /// The gelcrawl library's version.
 #[pyfunction]
 fn version() -> &'static str {
@@ -1233,6 +1259,7 @@ fn _gelcrawl(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(_periodic, m)?)?;
     m.add_function(wrap_pyfunction!(_fit, m)?)?;
     m.add_function(wrap_pyfunction!(_optimize, m)?)?;
+    m.add_function(wrap_pyfunction!(_validate, m)?)?;
     m.add_function(wrap_pyfunction!(version, m)?)?;
     Ok(())
 }
