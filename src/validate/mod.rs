@@ -39,8 +39,11 @@ pub struct Mode {
     /// The cold and hot phase durations of each cycle \[s\] measured in a run, when the mode
     /// chooses them (None: they are the scenario's inputs, and the "~2 min / ~6 min" claim is
     /// not testable).
-    pub durations: fn(&RunResult) -> Option<Vec<(f64, f64)>>,
+    pub durations: fn(&RunResult) -> Option<PhaseDurations>,
 }
+
+/// The (cold, hot) phase durations \[s\] of each cycle of a run.
+pub type PhaseDurations = Vec<(f64, f64)>;
 
 /// The schedule modes every claim's dynamic value is computed under, in the report's order
 /// (the first is the claim's headline verdict). A new mode is one more entry.
@@ -150,7 +153,7 @@ pub(crate) struct ModeRuns {
     pub lengths: Vec<RunResult>,
     /// Dynamic c* per `CSTAR_S_OVER_W`.
     pub cstar: Vec<Optimum>,
-    pub durations: Option<Vec<(f64, f64)>>,
+    pub durations: Option<PhaseDurations>,
 }
 
 impl ModeRuns {
@@ -262,8 +265,6 @@ fn mode_runs(
         .collect();
     let cstar = cstar(&reference, StepModel::Dynamic, stop)?;
     let durations = (mode.durations)(&grid[REF_C][REF_SW]);
-    debug_assert_eq!(lengths.len(), DRY_LENGTHS_M.len());
-    let _ = REF_L;
     Ok(ModeRuns {
         name: mode.name,
         grid,
