@@ -752,8 +752,8 @@ fn return_to_l0(modes: &[ModeRuns]) -> Claim {
         "§2.2",
         "\"the particle reached ... its original unswollen length during the contraction stage\"",
         model,
-        "at chi_hot = 0.55 (a free choice, docs/validation.md) the fixed hot phase shrinks the gel \
-         past L0 toward its hot equilibrium"
+        "at chi_hot = 0.55 (a free choice, docs/validation.md) a fixed hot phase shrinks the gel past \
+         L0; a schedule that ends the hot phase at L0 meets this by construction"
             .into(),
     )
 }

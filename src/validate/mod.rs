@@ -46,7 +46,9 @@ pub struct Mode {
 pub type PhaseDurations = Vec<(f64, f64)>;
 
 /// The schedule modes every claim's dynamic value is computed under, in the report's order
-/// (the first is the claim's headline verdict). A new mode is one more entry.
+/// (the first is the claim's headline verdict). A new mode is one more entry: its name, the
+/// transform (e.g. `|s| Ok(s.with(&[("schedule.mode", "protocol".into())])?)`) and, when it
+/// chooses the phase durations, how to read them from a run (None: they are inputs).
 pub const MODES: &[Mode] = &[Mode {
     name: "fixed",
     transform: |s| Ok(s.clone()),
