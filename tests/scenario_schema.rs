@@ -60,7 +60,7 @@ fn the_json_schema_accepts_the_shipped_scenarios_and_rejects_bad_ones() {
         assert!(errors.is_empty(), "{name}: {errors:?}");
         n += 1;
     }
-    assert_eq!(n, 9);
+    assert_eq!(n, 10);
     // and the resolved TOML of each kind of scenario
     for text in [
         to_resolved_toml(&Scenario::embedded_default()),
