@@ -762,6 +762,49 @@ fn return_to_l0(modes: &[ModeRuns]) -> Claim {
 mod tests {
     use super::*;
 
+    fn optimum(c: Option<f64>) -> Optimum {
+        Optimum {
+            model: crate::compare::optimum::StepModel::Dynamic,
+            confinement: c,
+            step_m: c.map(|_| 3e-3),
+            tolerance: 1e-2,
+            interval: (0.05, 1.0),
+            evaluations: 18,
+            note: None,
+        }
+    }
+
+    /// fig. 8b's trend: each c* below the previous by more than the search tolerance; a
+    /// missing optimum (no crawling anywhere) or a difference within the tolerance is not a
+    /// decrease.
+    #[test]
+    fn cstar_trend_rule() {
+        let of = |cs: &[Option<f64>]| {
+            let o: Vec<Optimum> = cs.iter().map(|&c| optimum(c)).collect();
+            trend_value("m", &o, 2).verdict
+        };
+        assert_eq!(of(&[Some(0.6), Some(0.5), Some(0.4)]), Verdict::Agrees);
+        assert_eq!(
+            of(&[Some(0.07), Some(0.12), Some(0.45)]),
+            Verdict::Disagrees
+        );
+        assert_eq!(of(&[Some(0.6), Some(0.595), Some(0.4)]), Verdict::Disagrees);
+        assert_eq!(of(&[None, Some(0.5), Some(0.4)]), Verdict::Disagrees);
+        // the optimum's window [0.2, 0.5] widened by the tolerance
+        assert_eq!(
+            cstar_value("m", &optimum(Some(0.505)), 2).verdict,
+            Verdict::Agrees
+        );
+        assert_eq!(
+            cstar_value("m", &optimum(Some(0.52)), 2).verdict,
+            Verdict::Disagrees
+        );
+        assert_eq!(
+            cstar_value("m", &optimum(None), 2).verdict,
+            Verdict::Disagrees
+        );
+    }
+
     /// The rule the protocol mode's measured durations meet: the mean of cycles 2..n within a
     /// factor 2 of 2 min and 6 min (the first cycle, from the reference state, is left out).
     #[test]
