@@ -74,11 +74,38 @@ impl Snapshot<'_> {
             out.push(x);
         }
     }
-    /// Largest strain lambda - 1 along the particle.
+    /// Largest strain lambda - 1 along the particle, reconstructed to second order
+    /// (docs/model.md §8): the element strains are second-order values at the element centres,
+    /// so the maximum of the largest element and its two neighbours is the vertex of the
+    /// parabola through them (clamped to that stencil), and at an end element the linear
+    /// extrapolation of the two end elements to the end node. Never below the largest element.
     pub fn eps_max(&self) -> f64 {
-        self.lambda
-            .iter()
-            .fold(f64::NEG_INFINITY, |m, &l| m.max(l - 1.0))
+        let l = self.lambda;
+        let n = l.len();
+        let (mut i, mut best) = (0, f64::NEG_INFINITY);
+        for (e, &x) in l.iter().enumerate() {
+            if x > best {
+                (i, best) = (e, x);
+            }
+        }
+        if n < 3 {
+            return best - 1.0;
+        }
+        let peak = if i == 0 {
+            1.5 * l[0] - 0.5 * l[1]
+        } else if i == n - 1 {
+            1.5 * l[n - 1] - 0.5 * l[n - 2]
+        } else {
+            let (a, b, c) = (l[i - 1], l[i], l[i + 1]);
+            let curv = a - 2.0 * b + c;
+            if curv < 0.0 {
+                // vertex offset (a - c) / (2 curv) is within [-1/2, 1/2] since b is the largest
+                b - (a - c) * (a - c) / (8.0 * curv)
+            } else {
+                b
+            }
+        };
+        peak.max(best) - 1.0
     }
     /// Strain at reference position X, linear between element centres.
     pub fn strain_at(&self, x_ref: f64) -> f64 {
