@@ -90,6 +90,7 @@ pub mod counters;
 pub mod derived;
 pub mod display;
 pub mod error;
+pub mod estimate;
 pub use error::{Error, ErrorKind, Result};
 pub mod format;
 pub mod friction;

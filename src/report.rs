@@ -441,3 +441,57 @@ pub fn periodic_report(s: &Scenario, r: &PeriodicResult) -> String {
     );
     o
 }
+
+/// Decimals of a value whose error is `err`: down to the error's first significant digit
+/// (docs/model.md §11 "Error estimate"), at most 12.
+pub fn supported_decimals(err: f64) -> usize {
+    if !(err.is_finite() && err > 0.0) {
+        return 12;
+    }
+    (-err.log10().floor()).clamp(0.0, 12.0) as usize
+}
+
+/// The text report of `run --error-estimate`: each output with its estimated error, printed
+/// to the digits the estimate supports.
+pub fn error_estimate_report(e: &crate::estimate::ErrorEstimate) -> String {
+    let mut o = String::new();
+    let _ = writeln!(
+        o,
+        "error estimate                N = {} against N/2 = {}, rtol {:.0e} against {:.0e}; space order \
+         {} ({}), time order {} ({}), safety factor {}",
+        e.elements,
+        e.coarse_elements,
+        e.rtol,
+        e.loose_rtol,
+        e.space_order,
+        e.space_order_source,
+        e.time_order,
+        e.time_order_source,
+        e.safety_factor
+    );
+    let rows: [(&str, &Option<crate::estimate::QuantityError>, f64, &str); 3] = [
+        ("steady step", &e.steady_step_m, 100.0, " cm/cycle"),
+        ("settled step", &e.settled_step_m, 100.0, " cm/cycle"),
+        ("eps_max (last cycle)", &e.eps_max, 1.0, ""),
+    ];
+    for (name, q, k, unit) in rows {
+        match q {
+            None => {
+                let _ = writeln!(o, "  {name:<27} - (not available in this run)");
+            }
+            Some(q) => {
+                let d = supported_decimals(q.total * k);
+                let _ = writeln!(
+                    o,
+                    "  {name:<27} {:.d$}{unit} +- {:.1e} ({:.1e} relative; space {:.1e}, time {:.1e})",
+                    q.value * k,
+                    q.total * k,
+                    q.relative,
+                    q.space * k,
+                    q.time * k
+                );
+            }
+        }
+    }
+    o
+}

@@ -12,6 +12,9 @@
 
 mod common;
 
+// the binary's maths, so the live point equals the CLI's committed row to the last bits
+use gelcrawl_portable_math as _;
+
 use common::{scenario, simulate, zip_eq};
 
 const STICKS: [&str; 2] = ["exact", "regularised"];
@@ -217,4 +220,171 @@ fn steady_step_converges_as_rtol_shrinks() {
         );
     }
     eprintln!("{}", report.join("\n"));
+}
+
+/// The committed study of `run --error-estimate` (scripts/error-estimate-study.py, docs/model.md
+/// §11 "Error estimate"), one row per stick law, N and quantity.
+fn error_estimate_study() -> Vec<std::collections::HashMap<String, String>> {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/docs/results/error-estimate.csv"
+    );
+    let mut r = csv::Reader::from_path(path).expect("docs/results/error-estimate.csv");
+    r.deserialize().map(|row| row.expect("a CSV row")).collect()
+}
+
+fn cell(row: &std::collections::HashMap<String, String>, k: &str) -> f64 {
+    row[k]
+        .parse()
+        .unwrap_or_else(|_| panic!("{k} = {:?}", row[k]))
+}
+
+/// Rows of the study where the estimate is a bound but more than 10x the actual error: the
+/// regularised law's settled step at N = 200, whose actual error (8.1e-8 m, 2.5e-5 relative)
+/// is accidentally small: 1/27 of its N = 100 error, 1/9 of the spread of its last four steps
+/// (docs/model.md §11 "Error estimate").
+const NOT_USEFUL: [(&str, &str, &str); 1] = [("regularised", "200", "settled_step_m")];
+
+/// The error estimate is conservative and useful on the committed study (the criterion of issue
+/// 24): at N = 50, 100, 200 and 400, for the steady step, the settled step and eps_max, actual
+/// <= estimate <= 10 max(actual, 1e-6 |reference|), with actual the error against N = 1600,
+/// rtol 1e-10 (a bound, so no two-sided factor: the errors change sign near N = 100). Every
+/// row of the default exact law passes; of the regularised law, all are bounds and all but the
+/// `NOT_USEFUL` row within 10x.
+#[test]
+fn error_estimate_study_is_conservative_and_useful() {
+    let rows = error_estimate_study();
+    assert_eq!(
+        rows.len(),
+        2 * 4 * 3,
+        "two laws x four grids x three quantities"
+    );
+    for row in &rows {
+        let (value, reference) = (cell(row, "value"), cell(row, "reference"));
+        let actual = (value - reference).abs();
+        // the CSV's actual error is the one recomputed from its full-precision columns
+        assert!((cell(row, "actual_error") - actual).abs() <= 1e-6 * actual + 1e-300);
+        let estimate = cell(row, "estimate");
+        let what = format!(
+            "{} N = {} {}",
+            row["stick"], row["elements"], row["quantity"]
+        );
+        assert!(
+            estimate >= actual,
+            "{what}: estimate {estimate:e} < actual {actual:e}"
+        );
+        let upper = 10.0 * actual.max(1e-6 * reference.abs());
+        let key = (
+            row["stick"].as_str(),
+            row["elements"].as_str(),
+            row["quantity"].as_str(),
+        );
+        assert_eq!(
+            estimate <= upper,
+            !NOT_USEFUL.contains(&key),
+            "{what}: estimate {estimate:e}, 10x bound {upper:e}"
+        );
+    }
+}
+
+/// One cheap live point of the study: the default scenario at N = 50 (exact stick) re-run
+/// with `gelcrawl::estimate::error_estimate` gives its committed row (the runs are
+/// deterministic with the portable maths: values to 1e-12 relative, the estimate to the CSV's
+/// 7 printed digits).
+#[test]
+fn error_estimate_live_point_matches_the_study() {
+    let s = scenario(&["numerics.elements=50"]);
+    let base = simulate(&s);
+    let e = gelcrawl::estimate::error_estimate(&s, &base, &|| false).expect("estimate");
+    let rows = error_estimate_study();
+    let picks = [
+        ("steady_step_m", e.steady_step_m.as_ref()),
+        ("settled_step_m", e.settled_step_m.as_ref()),
+        ("eps_max", e.eps_max.as_ref()),
+    ];
+    for (name, q) in picks {
+        let q = q.unwrap_or_else(|| panic!("{name} estimated"));
+        let row = rows
+            .iter()
+            .find(|r| r["stick"] == "exact" && r["elements"] == "50" && r["quantity"] == name)
+            .expect("the N = 50 exact row");
+        for (k, live, rel) in [
+            ("value", q.value, 1e-12),
+            ("coarse", q.coarse, 1e-12),
+            ("loose", q.loose, 1e-12),
+            ("estimate", q.total, 1e-6),
+        ] {
+            let committed = cell(row, k);
+            assert!(
+                (live - committed).abs() <= rel * committed.abs(),
+                "{name} {k}: live {live:e}, committed {committed:e}"
+            );
+        }
+    }
+}
+
+/// `run --error-estimate`: the JSON is the plain run's document plus an `error_estimate`
+/// object whose parts add up (total = space + time, each non-negative), the text report prints
+/// its lines, and a mesh too small to halve is bad input (exit 2) naming the key and range.
+#[test]
+fn run_error_estimate_cli() {
+    let dir = std::env::temp_dir();
+    let args = ["run", "-q", "--json", "--set", "numerics.elements=20"];
+    let plain = common::gelcrawl_in(&dir, &args);
+    common::ok(&plain);
+    let with = common::gelcrawl_in(&dir, &[&args[..], &["--error-estimate"]].concat());
+    common::ok(&with);
+    let mut a: serde_json::Value = serde_json::from_str(&common::stdout(&plain)).unwrap();
+    let mut b: serde_json::Value = serde_json::from_str(&common::stdout(&with)).unwrap();
+    let e = b
+        .as_object_mut()
+        .unwrap()
+        .remove("error_estimate")
+        .expect("error_estimate");
+    for v in [&mut a, &mut b] {
+        v["solver"].as_object_mut().unwrap().remove("wall_time_s");
+    }
+    assert_eq!(a, b, "the run's own fields are unchanged");
+    assert_eq!(e["coarse_elements"], 10);
+    for q in ["steady_step_m", "settled_step_m", "eps_max"] {
+        let (s, t, total) = (
+            e[q]["space"].as_f64().unwrap(),
+            e[q]["time"].as_f64().unwrap(),
+            e[q]["total"].as_f64().unwrap(),
+        );
+        assert!(s >= 0.0 && t >= 0.0 && total == s + t, "{q}: {}", e[q]);
+    }
+    let text = common::gelcrawl_in(
+        &dir,
+        &[
+            "run",
+            "-q",
+            "--error-estimate",
+            "--set",
+            "numerics.elements=20",
+        ],
+    );
+    common::ok(&text);
+    let out = common::stdout(&text);
+    assert!(
+        out.contains("error estimate                N = 20 against N/2 = 10"),
+        "{out}"
+    );
+    assert!(out.contains("  steady step "), "{out}");
+    let bad = common::gelcrawl_in(
+        &dir,
+        &[
+            "run",
+            "-q",
+            "--error-estimate",
+            "--set",
+            "numerics.elements=7",
+        ],
+    );
+    assert_eq!(bad.status.code(), Some(2), "{}", common::stderr(&bad));
+    let msg = common::stderr(&bad);
+    assert!(
+        msg.contains("numerics.elements = 7") && msg.contains("at least 8"),
+        "{msg}"
+    );
 }

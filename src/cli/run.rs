@@ -46,8 +46,22 @@ pub(super) struct RunArgs {
     /// only if it holds nothing but a previous series.
     #[arg(long, value_name = "DIR")]
     vtk: Option<PathBuf>,
+    /// Also estimate the discretisation error of the steady step, the settled step and the
+    /// last cycle's eps_max: re-runs at N/2 elements and at a 10x looser rtol and atol and
+    /// reports a Richardson estimate, space and time parts (docs/model.md §11 "Error
+    /// estimate"); JSON: an `error_estimate` object.
+    #[arg(long, conflicts_with_all = ["periodic"])]
+    error_estimate: bool,
     #[command(flatten)]
     time: TimeLimit,
+}
+
+/// The JSON of `run --error-estimate`: the run's document with an `error_estimate` object.
+#[derive(serde::Serialize)]
+struct WithEstimate<'a> {
+    #[serde(flatten)]
+    run: &'a gelcrawl::simulate::RunResult,
+    error_estimate: &'a gelcrawl::estimate::ErrorEstimate,
 }
 
 /// The command line, quoted where needed, as stored in a recording.
@@ -124,6 +138,10 @@ pub(super) fn run(args: &RunArgs) -> Result<(), Failure> {
         let r = gelcrawl::periodic::solve(&s, &opts, &stop)
             .map_err(|e| stopper.failure(gelcrawl::Error::from(e).into()))?;
         return emit_json_or(args.json, &r, || gelcrawl::report::periodic_report(&s, &r));
+    }
+    if args.error_estimate {
+        // bad input before the run: a mesh or tolerance that cannot be coarsened
+        gelcrawl::estimate::variants(&s)?;
     }
     if !args.quiet {
         // at the start too: the report that lists it comes only when the run ends
@@ -262,6 +280,20 @@ pub(super) fn run(args: &RunArgs) -> Result<(), Failure> {
                 stats.dir.join(gelcrawl::vtk::PVD_NAME).display()
             );
         }
+    }
+    if args.error_estimate {
+        // the two extra runs cost about 1.5x the run
+        let e = gelcrawl::estimate::error_estimate(&s, &r, &stop)
+            .map_err(|e| stopper.failure(e.into()))?;
+        let doc = WithEstimate {
+            run: &r,
+            error_estimate: &e,
+        };
+        return emit_json_or(args.json, &doc, || {
+            let mut text = gelcrawl::report::run_report(&s, &r);
+            text.push_str(&gelcrawl::report::error_estimate_report(&e));
+            text
+        });
     }
     emit_json_or(args.json, &r, || gelcrawl::report::run_report(&s, &r))
 }
