@@ -149,7 +149,31 @@ pub fn derived_report(s: &Scenario, d: &Derived) -> String {
     o
 }
 
-/// The settled step and the settle criterion's evidence (docs/periodic.md), on one line.
+/// Decimals of the cycle table's columns: the digits the measured error of the default
+/// scenario at N = 100 supports (against N = 1600, rtol 1e-10, cycles 2-8; docs/model.md §11
+/// "Printed digits"): steps, centres and lengths to 1.2e-4, 3.4e-4 and 2.0e-4 cm (3 decimals
+/// of a cm), alpha_swell to 1.8e-3 (2), alpha_deswell to 1.7e-2 (1), eps_max and eps_AP to
+/// 9.6e-5 and 1.6e-4 (3). A last digit is printed when the error is at most half its unit.
+struct CycleDecimals {
+    cm: usize,
+    alpha_swell: usize,
+    alpha_deswell: usize,
+    strain: usize,
+}
+const CYCLE_DECIMALS: CycleDecimals = CycleDecimals {
+    cm: 3,
+    alpha_swell: 2,
+    alpha_deswell: 1,
+    strain: 3,
+};
+
+/// Decimals of a value known to `err`: the last digit's half unit is at least `err`.
+pub fn half_unit_decimals(err: f64) -> usize {
+    supported_decimals(2.0 * err)
+}
+
+/// The settled step and the settle criterion's evidence (docs/periodic.md), on one line: the
+/// step and speed printed to the digits the settle tolerance supports.
 pub fn settle_line(r: &RunResult) -> String {
     let e = &r.settle;
     let change = match e.last_change() {
@@ -157,12 +181,19 @@ pub fn settle_line(r: &RunResult) -> String {
         Some(_) => "not finite".to_string(),
         None => "none, fewer than 2 cycles".to_string(),
     };
+    // the settled step is known to its settle tolerance (relative), not better
+    let d = r
+        .settled_step_m
+        .map_or(5, |step| half_unit_decimals(e.rtol * cm(step.abs())));
     match (e.settled_cycle, r.settled_step_m) {
         (Some(k), Some(step)) => format!(
-            "settled step                  {:.5} cm/cycle, {} cm/min (settled at cycle {k} to \
+            "settled step                  {:.d$} cm/cycle, {} cm/min (settled at cycle {k} to \
              rtol {:.0e}{}; last change {change})",
             cm(step),
-            opt(r.settled_speed_m_per_s.map(|v| cm(v) * 60.0), 5),
+            opt(
+                r.settled_speed_m_per_s.map(|v| cm(v) * 60.0),
+                half_unit_decimals(e.rtol * cm(step.abs()) * 60.0 / r.period_s)
+            ),
             e.rtol,
             if e.stop_when_settled {
                 ", run stopped there"
@@ -236,16 +267,17 @@ pub fn run_report(s: &Scenario, r: &RunResult) -> String {
     for c in &r.cycles {
         let _ = writeln!(
             o,
-            "{:>5} {:>10.4} {:>11.4} {:>11.4} {:>11} {:>13} {:>8.4} {:>8} {:>10.3}",
+            "{:>5} {:>10.d$} {:>11.d$} {:>11.d$} {:>11} {:>13} {:>8.d$} {:>8} {:>10.3}",
             c.index,
             cm(c.step_m),
             cm(c.centre_m),
             cm(c.length_m),
-            opt(c.alpha_swell, 3),
-            opt(c.alpha_deswell, 3),
+            opt(c.alpha_swell, CYCLE_DECIMALS.alpha_swell),
+            opt(c.alpha_deswell, CYCLE_DECIMALS.alpha_deswell),
             c.eps_max,
-            opt(c.eps_ap, 4),
-            cm(c.stuck_length_m)
+            opt(c.eps_ap, CYCLE_DECIMALS.strain),
+            cm(c.stuck_length_m),
+            d = CYCLE_DECIMALS.cm
         );
     }
     let _ = writeln!(o);
@@ -442,13 +474,12 @@ pub fn periodic_report(s: &Scenario, r: &PeriodicResult) -> String {
     o
 }
 
-/// Decimals of a value whose error is `err`: down to the error's first significant digit
-/// (docs/model.md §11 "Error estimate"), at most 12.
+/// Decimals down to the first significant digit of `err` (10^-d <= err), 0 to 12.
 pub fn supported_decimals(err: f64) -> usize {
     if !(err.is_finite() && err > 0.0) {
         return 12;
     }
-    (-err.log10().floor()).clamp(0.0, 12.0) as usize
+    (-err.log10()).floor().clamp(0.0, 12.0) as usize
 }
 
 /// The text report of `run --error-estimate`: each output with its estimated error, printed
@@ -480,7 +511,7 @@ pub fn error_estimate_report(e: &crate::estimate::ErrorEstimate) -> String {
                 let _ = writeln!(o, "  {name:<27} - (not available in this run)");
             }
             Some(q) => {
-                let d = supported_decimals(q.total * k);
+                let d = half_unit_decimals(q.total * k);
                 let _ = writeln!(
                     o,
                     "  {name:<27} {:.d$}{unit} +- {:.1e} ({:.1e} relative; space {:.1e}, time {:.1e})",
