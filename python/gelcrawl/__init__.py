@@ -342,7 +342,9 @@ class RunResult:
     ``cycle`` (1-based), ``phase`` (S), ``reference_x_m`` (N+1) and ``element_x_m`` (N) [m],
     and ``anchor_points`` (a table: sample, time_s, reference_m, position_m, alpha,
     extending). ``json`` is the document ``gelcrawl run --json`` prints (None for a
-    recording); ``vtk`` says what ``run(..., vtk=DIR)`` wrote.
+    recording); ``vtk`` says what ``run(..., vtk=DIR)`` wrote; ``error_estimate`` is
+    ``run(..., error_estimate=True)``'s estimate (the CLI's ``error_estimate`` object), else
+    None.
     """
 
     scenario: str
@@ -359,6 +361,7 @@ class RunResult:
     samples: Optional[Dict[str, Any]] = field(default=None, repr=False)
     anchor_points: Any = field(default=None, repr=False)
     vtk: Optional[Dict[str, Any]] = None
+    error_estimate: Optional[Dict[str, Any]] = None
 
     def __getattr__(self, name: str) -> Any:
         # the sampled arrays as attributes: r.time_s, r.x_m, r.strain...
@@ -402,9 +405,16 @@ def run(
     samples: bool = True,
     vtk: Optional[PathLike] = None,
     progress: Union[bool, Callable[[float, float], Any], None] = False,
+    error_estimate: bool = False,
 ) -> RunResult:
     """Simulate a scenario (a :class:`Scenario`, a path, a dict, or None for the default)
     with optional overrides; returns a :class:`RunResult`.
+
+    ``error_estimate``: also estimate the discretisation error of the steady step, the
+    settled step and the last cycle's eps_max, as ``gelcrawl run --error-estimate``
+    (docs/model.md §11 "Error estimate"): ``RunResult.error_estimate`` is then the CLI's
+    ``error_estimate`` object (a dict), computed from the unsampled run and re-runs at N/2
+    elements and at a 10x looser tolerance (about 2.5 times the run's cost).
 
     ``samples``: also sample the fields every ``output.sample_interval`` (the recording's
     samples; False runs exactly what ``gelcrawl run`` runs, with no sampling). ``vtk``: write
@@ -421,7 +431,10 @@ def run(
         out = _gelcrawl._run(s._s, samples, None if vtk is None else os.fspath(vtk), callback)
     finally:
         close()
-    return _result_of_run(out)
+    result = _result_of_run(out)
+    if error_estimate:
+        result.error_estimate = json.loads(_gelcrawl._error_estimate(s._s))
+    return result
 
 
 def _result_of_run(out: Dict[str, Any]) -> RunResult:

@@ -62,6 +62,7 @@ class RunResult:
     samples: Optional[Dict[str, Any]]
     anchor_points: Table
     vtk: Optional[Dict[str, Any]]
+    error_estimate: Optional[Dict[str, Any]]
     # sampled arrays (S samples, N elements, N + 1 nodes), SI units
     time_s: npt.NDArray[np.float64]  # (S,) s
     x_m: npt.NDArray[np.float64]  # (S, N+1) m
@@ -89,6 +90,7 @@ def run(
     samples: bool = True,
     vtk: Optional[_Path] = None,
     progress: Union[bool, Callable[[float, float], Any], None] = False,
+    error_estimate: bool = False,
 ) -> RunResult: ...
 def read_recording(path: _Path) -> RunResult: ...
 def sweep(

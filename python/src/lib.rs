@@ -1060,6 +1060,25 @@ fn _periodic(py: Python<'_>, scenario: &PyScenario) -> PyResult<String> {
     }
 }
 
+/// _error_estimate(scenario) -> str: the `error_estimate` object of `gelcrawl run
+/// --error-estimate --json` (docs/model.md §11 "Error estimate"): the scenario run as `gelcrawl
+/// run` runs it, then at N/2 and at a 10x looser tolerance; the GIL released, Ctrl-C a
+/// KeyboardInterrupt.
+#[pyfunction]
+fn _error_estimate(py: Python<'_>, scenario: &PyScenario) -> PyResult<String> {
+    let s = &scenario.scenario;
+    gelcrawl::estimate::variants(s).map_err(|e| py_error(py, &e))?;
+    let out = interruptible(py, |stop| {
+        let mut quiet = |_: &gelcrawl::simulate::StepEvent| -> gelcrawl::Result<()> { Ok(()) };
+        let base = gelcrawl::simulate::run(s, &mut quiet, &|| stop())?;
+        gelcrawl::estimate::error_estimate(s, &base, &|| stop())
+    })?;
+    match out {
+        Ok(e) => to_json(&e),
+        Err(e) => Err(py_error(py, &e)),
+    }
+}
+
 /// Runs `work` on a thread of its own with the GIL released, this thread looking at Python's
 /// signals every PROGRESS_EVERY of wall time meanwhile: a KeyboardInterrupt (Ctrl-C) raises the
 /// stop flag `work` polls (the library polls it between steps on every worker thread) and is
@@ -1231,6 +1250,7 @@ fn _gelcrawl(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(_sweep, m)?)?;
     m.add_function(wrap_pyfunction!(_compare, m)?)?;
     m.add_function(wrap_pyfunction!(_periodic, m)?)?;
+    m.add_function(wrap_pyfunction!(_error_estimate, m)?)?;
     m.add_function(wrap_pyfunction!(_fit, m)?)?;
     m.add_function(wrap_pyfunction!(_optimize, m)?)?;
     m.add_function(wrap_pyfunction!(version, m)?)?;

@@ -124,3 +124,19 @@ def test_periodic_equals_cli_json_to_the_last_digit(cli):
     # a forward orbit step below a centimetre, reached within the tolerance it reports
     assert got["converged"] and 0 < got["step_m"] < 0.01
     assert got["cycle_residual"] <= got["tol"]
+
+
+def test_error_estimate_equals_cli_json_to_the_last_digit(cli_json):
+    # run(..., error_estimate=True) carries `run --error-estimate --json`'s error_estimate
+    # object (docs/model.md §11 "Error estimate"); N = 20 keeps the three runs short
+    expected = cli_json("--error-estimate", *SHORT_SET)["error_estimate"]
+    r = gelcrawl.run(overrides=SHORT, samples=False, error_estimate=True)
+    assert r.error_estimate == expected
+    assert gelcrawl.run(overrides=SHORT, samples=False).error_estimate is None
+    # each part of each estimate non-negative, and the total their sum
+    for q in ("steady_step_m", "eps_max"):
+        e = r.error_estimate[q]
+        assert e["space"] >= 0 and e["time"] >= 0 and e["total"] == e["space"] + e["time"]
+    # a mesh that cannot be halved is bad input naming the key
+    with pytest.raises(ValueError, match="numerics.elements = 7"):
+        gelcrawl.run(overrides={"numerics.elements": 7}, samples=False, error_estimate=True)
