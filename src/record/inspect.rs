@@ -217,10 +217,11 @@ pub fn report(path: &Path, i: &Inspection) -> String {
         "{:>5} {:>10} {:>11} {:>10}",
         "cycle", "step [cm]", "centre [cm]", "t [min]"
     );
+    // steps and centres to the digits `run`'s report prints (docs/model.md §11 "Printed digits")
     for c in &i.cycles {
         let _ = writeln!(
             o,
-            "{:>5} {:>10.4} {:>11.4} {:>10.2}",
+            "{:>5} {:>10.3} {:>11.3} {:>10.2}",
             c.index,
             c.step_m * 100.0,
             c.centre_m * 100.0,
