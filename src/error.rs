@@ -243,7 +243,9 @@ impl From<SimError> for Error {
             SimError::Observer { t_min, source } => {
                 (*source).context(format_args!("observer failed at t = {t_min:.3} min"))
             }
-            SimError::Solver { .. } => Error::Simulation(SimulationError::Run(e)),
+            SimError::Solver { .. } | SimError::Protocol { .. } => {
+                Error::Simulation(SimulationError::Run(e))
+            }
         }
     }
 }

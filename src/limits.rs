@@ -71,6 +71,14 @@ pub const MAX_SHOOTING_CYCLE: u32 = crate::scenario::validate::CYCLES_RANGE.1 as
 /// within [`MAX_SHOOTING_CYCLE`] cycles (a lag of thousands of periods keeps the gel near its
 /// start temperature for every practical number of cycles, so no periodic state is reached).
 pub fn check_periodic(s: &Scenario) -> crate::Result<()> {
+    if s.schedule.protocol.is_some() {
+        return Err(crate::error::input!(
+            "schedule.mode = \"protocol\" is not supported by the periodic solver yet: its \
+             period map integrates a fixed period, while the protocol's cycle ends at an event \
+             (docs/model.md §12); run the protocol as an ordinary run (with \
+             schedule.settle_rtol to stop on the settled orbit) or use schedule.mode = \"fixed\""
+        ));
+    }
     crate::periodic::check_rtol(s)?;
     let need = crate::periodic::warm_up_cycles(s);
     if need <= f64::from(MAX_SHOOTING_CYCLE) {

@@ -160,6 +160,16 @@ pub struct CycleRecord {
     pub stuck_fraction: f64,
     /// Largest number of velocity sign changes seen at one instant of the cycle.
     pub max_sign_changes: usize,
+    /// Time at the end of the cycle \[s\].
+    pub end_s: f64,
+    /// Durations of the cold and hot phases \[s\]: the square wave's t_cold and t_hot in fixed
+    /// mode, the measured ones between the events under `schedule.mode = "protocol"`
+    /// (docs/model.md §12); null for a sine or a table.
+    pub cold_s: Option<f64>,
+    pub hot_s: Option<f64>,
+    /// Smallest length at the accepted steps of the cycle \[m\] (with the start's): the
+    /// undershoot below L0 from the ramp and the thermal lag.
+    pub min_length_m: f64,
 }
 
 #[derive(Debug, Clone, Default)]
@@ -207,6 +217,8 @@ pub struct CycleTracker {
     eps_ends: (f64, f64),
     max_sign_changes: usize,
     prev_length: Option<(f64, f64)>,
+    /// Smallest length at the observations of the cycle so far.
+    min_length: f64,
     aps: Vec<AnchorPoint>,
     pub cycles: Vec<CycleRecord>,
 }
@@ -227,6 +239,7 @@ impl CycleTracker {
             eps_ends: (0.0, 0.0),
             max_sign_changes: 0,
             prev_length: Some((initial.t, initial.length())),
+            min_length: initial.length(),
             aps: Vec::new(),
             cycles: Vec::new(),
         };
@@ -248,6 +261,7 @@ impl CycleTracker {
     /// Observe an accepted step ending at `s.t`; `phase` is that of the step's interval.
     pub fn observe(&mut self, s: &Snapshot, phase: Phase) {
         let length = s.length();
+        self.min_length = self.min_length.min(length);
         let rate = match self.prev_length {
             Some((t0, l0)) if s.t > t0 => ((length - l0) / (s.t - t0)).abs() * (s.t - t0),
             _ => 0.0,
@@ -304,7 +318,12 @@ impl CycleTracker {
             stuck_length_m: stuck_nodes.saturating_sub(1) as f64 * self.dx,
             stuck_fraction: stuck_nodes.saturating_sub(1) as f64 * self.dx / s.reference_length(),
             max_sign_changes: self.max_sign_changes,
+            end_s: s.t,
+            cold_s: None,
+            hot_s: None,
+            min_length_m: self.min_length,
         });
+        self.min_length = s.length();
         self.centre_history.push(centre);
         self.cycle_start_centre = centre;
         self.swell.reset(self.n_nodes);
@@ -440,9 +459,38 @@ pub fn least_squares_slope(y: &[f64]) -> Option<f64> {
     Some(sxy / sxx)
 }
 
+/// Least-squares slope of y against x through the points (x, y); None for fewer than two
+/// points or equal x's.
+pub fn least_squares_slope_xy(points: &[(f64, f64)]) -> Option<f64> {
+    let n = points.len();
+    if n < 2 {
+        return None;
+    }
+    let nf = n as f64;
+    let xbar = points.iter().map(|p| p.0).sum::<f64>() / nf;
+    let ybar = points.iter().map(|p| p.1).sum::<f64>() / nf;
+    let (mut sxy, mut sxx) = (0.0, 0.0);
+    for &(x, y) in points {
+        sxy += (x - xbar) * (y - ybar);
+        sxx += (x - xbar) * (x - xbar);
+    }
+    (sxx > 0.0).then(|| sxy / sxx)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn slope_against_time_of_a_line_is_exact() {
+        // uneven times: the slope of centre = 0.1 + 2e-5 t is 2e-5 to round-off
+        let pts: Vec<(f64, f64)> = [0.0, 130.0, 470.0, 500.0, 910.0]
+            .iter()
+            .map(|&t| (t, 0.1 + 2e-5 * t))
+            .collect();
+        assert!((least_squares_slope_xy(&pts).unwrap() - 2e-5).abs() < 1e-18);
+        assert_eq!(least_squares_slope_xy(&[(1.0, 2.0), (1.0, 3.0)]), None);
+    }
 
     #[test]
     fn slope_of_a_line_is_exact() {

@@ -41,6 +41,23 @@ pub fn schedule_line(s: &Scenario) -> String {
         Waveform::Square {
             temp_cold,
             temp_hot,
+            t_ramp,
+            ..
+        } if s.schedule.protocol.is_some() => {
+            let p = s.schedule.protocol.expect("guarded");
+            format!(
+                "square wave {:.1} / {:.1} degC by protocol (cold until maximum swelling, f = {}; \
+                 hot until L0), ramps {:.0} s, phases at most {:.0} min",
+                c(*temp_cold),
+                c(*temp_hot),
+                p.swell_fraction,
+                t_ramp,
+                p.max_phase / 60.0
+            )
+        }
+        Waveform::Square {
+            temp_cold,
+            temp_hot,
             t_cold,
             t_hot,
             t_ramp,
@@ -147,6 +164,32 @@ pub fn derived_report(s: &Scenario, d: &Derived) -> String {
         let _ = writeln!(o, "warning: {w}");
     }
     o
+}
+
+/// The protocol's phase durations (mean and range over the cycles, in min) and the smallest
+/// length of the run (docs/model.md §12), on one line.
+fn protocol_line(r: &RunResult) -> String {
+    let stats = |xs: Vec<f64>| -> String {
+        if xs.is_empty() {
+            return "-".to_string();
+        }
+        let mean = xs.iter().sum::<f64>() / xs.len() as f64;
+        let lo = xs.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = xs.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        format!("{:.2} min ({:.2}-{:.2})", mean / 60.0, lo / 60.0, hi / 60.0)
+    };
+    let cold = stats(r.cycles.iter().filter_map(|c| c.cold_s).collect());
+    let hot = stats(r.cycles.iter().filter_map(|c| c.hot_s).collect());
+    let min_length = r
+        .cycles
+        .iter()
+        .map(|c| c.min_length_m)
+        .fold(f64::INFINITY, f64::min);
+    format!(
+        "protocol phases               cold {cold}, hot {hot}; minimum length {:.4} cm ({:+.2} % of L0)",
+        min_length * 100.0,
+        (min_length / r.derived.reference_length_m - 1.0) * 100.0
+    )
 }
 
 /// The settled step and the settle criterion's evidence (docs/periodic.md), on one line.
@@ -266,14 +309,22 @@ pub fn run_report(s: &Scenario, r: &RunResult) -> String {
         None => {
             let _ = writeln!(
                 o,
-                "speed                         {} cm/min (period {:.2} min)",
+                "speed                         {} cm/min ({} {:.2} min)",
                 opt(r.speed_m_per_s.map(|v| cm(v) * 60.0), 4),
+                if s.schedule.protocol.is_some() {
+                    "mean cycle"
+                } else {
+                    "period"
+                },
                 r.period_s / 60.0
             );
         }
         Some(note) => {
             let _ = writeln!(o, "steady step and speed         - ({note})");
         }
+    }
+    if s.schedule.protocol.is_some() {
+        let _ = writeln!(o, "{}", protocol_line(r));
     }
     let _ = writeln!(o, "{}", settle_line(r));
     let l = &r.locking;

@@ -60,6 +60,123 @@ pub struct TemperatureSchedule {
     cold_phase: Option<f64>,
     mid: f64,
     breakpoints: Vec<f64>,
+    /// `schedule.mode = "protocol"`: the switches so far (docs/model.md §12); None: fixed.
+    protocol: Option<ProtocolClock>,
+}
+
+/// One switch of the protocol's bath: from `t` the bath ramps linearly over `t_ramp` from
+/// `bath0` to the phase's temperature; `gel` is the gel temperature at `t` and `gel_ramp` at
+/// the ramp's end.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Switch {
+    t: f64,
+    phase: Phase,
+    bath0: f64,
+    gel: f64,
+    gel_ramp: f64,
+}
+
+/// The protocol schedule's switch times, learnt as the run's events fire (docs/model.md §12).
+/// The right-hand side reads the last switch at every call; the list grows only at an event
+/// (its capacity is reserved for every cycle, so no allocation), behind a mutex so that the
+/// resolved physics stays `Sync`.
+#[derive(Debug)]
+pub struct ProtocolClock {
+    temp_cold: f64,
+    temp_hot: f64,
+    t_ramp: f64,
+    /// The scenario's `schedule.swell_fraction` and `schedule.max_phase` \[s\].
+    pub swell_fraction: f64,
+    pub max_phase: f64,
+    switches: std::sync::Mutex<Vec<Switch>>,
+}
+
+impl Clone for ProtocolClock {
+    fn clone(&self) -> Self {
+        ProtocolClock {
+            switches: std::sync::Mutex::new(self.switches_vec()),
+            ..*self
+        }
+    }
+}
+
+impl PartialEq for ProtocolClock {
+    fn eq(&self, other: &Self) -> bool {
+        self.temp_cold == other.temp_cold
+            && self.temp_hot == other.temp_hot
+            && self.t_ramp == other.t_ramp
+            && self.swell_fraction == other.swell_fraction
+            && self.max_phase == other.max_phase
+            && self.switches_vec() == other.switches_vec()
+    }
+}
+
+impl ProtocolClock {
+    fn lock(&self) -> std::sync::MutexGuard<'_, Vec<Switch>> {
+        // a panic while holding the lock cannot leave the list half-written (pushes only)
+        self.switches.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
+    fn switches_vec(&self) -> Vec<Switch> {
+        self.lock().clone()
+    }
+
+    fn target(&self, phase: Phase) -> f64 {
+        match phase {
+            Phase::Swell => self.temp_cold,
+            Phase::Deswell => self.temp_hot,
+        }
+    }
+
+    /// The switch of a phase starting at `t` from bath `bath0` and gel `gel`.
+    fn switch(&self, t: f64, phase: Phase, bath0: f64, gel: f64, lag: f64) -> Switch {
+        let target = self.target(phase);
+        let gel_ramp = if self.t_ramp > 0.0 {
+            let slope = (target - bath0) / self.t_ramp;
+            lagged(bath0, slope, gel, lag, self.t_ramp)
+        } else {
+            gel
+        };
+        Switch {
+            t,
+            phase,
+            bath0,
+            gel,
+            gel_ramp,
+        }
+    }
+
+    /// The switch in force at t: the last one at or before t (the first before it).
+    fn at(switches: &[Switch], t: f64) -> Switch {
+        match switches.last() {
+            Some(last) if t >= last.t => *last,
+            _ => {
+                let i = switches.partition_point(|s| s.t <= t);
+                switches[i.saturating_sub(1)]
+            }
+        }
+    }
+
+    fn bath_of(&self, sw: &Switch, t: f64) -> f64 {
+        let target = self.target(sw.phase);
+        let dt = t - sw.t;
+        if dt >= self.t_ramp {
+            target
+        } else {
+            sw.bath0 + (target - sw.bath0) * (dt.max(0.0) / self.t_ramp)
+        }
+    }
+
+    fn gel_of(&self, sw: &Switch, t: f64, lag: f64) -> f64 {
+        let target = self.target(sw.phase);
+        let dt = (t - sw.t).max(0.0);
+        if dt >= self.t_ramp {
+            lagged(target, 0.0, sw.gel_ramp, lag, dt - self.t_ramp)
+        } else {
+            let slope = (target - sw.bath0) / self.t_ramp;
+            lagged(sw.bath0, slope, sw.gel, lag, dt)
+        }
+    }
 }
 
 /// Gel temperature after `dt` on a linear bath ramp starting at `bath0` with `slope`, from gel
@@ -121,6 +238,7 @@ impl TemperatureSchedule {
                     cold_phase: None,
                     mid,
                     breakpoints,
+                    protocol: None,
                 };
             }
         };
@@ -150,6 +268,34 @@ impl TemperatureSchedule {
             *last = end; // exact end time, free of round-off in the offsets
         }
         breakpoints.dedup();
+        let protocol = match (&s.protocol, &s.waveform) {
+            (
+                Some(p),
+                Waveform::Square {
+                    temp_cold,
+                    temp_hot,
+                    t_ramp,
+                    ..
+                },
+            ) => {
+                let clock = ProtocolClock {
+                    temp_cold: *temp_cold,
+                    temp_hot: *temp_hot,
+                    t_ramp: *t_ramp,
+                    swell_fraction: p.swell_fraction,
+                    max_phase: p.max_phase,
+                    switches: std::sync::Mutex::new(Vec::new()),
+                };
+                let first = clock.switch(0.0, Phase::Swell, *temp_hot, *temp_hot, lag);
+                {
+                    let mut v = clock.lock();
+                    v.reserve_exact(2 * s.cycles as usize + 1);
+                    v.push(first);
+                }
+                Some(clock)
+            }
+            _ => None,
+        };
         TemperatureSchedule {
             period,
             cycles: s.cycles,
@@ -158,6 +304,54 @@ impl TemperatureSchedule {
             cold_phase,
             mid,
             breakpoints,
+            protocol,
+        }
+    }
+
+    /// The protocol's clock (`schedule.mode = "protocol"`), None in fixed mode.
+    pub fn protocol(&self) -> Option<&ProtocolClock> {
+        self.protocol.as_ref()
+    }
+
+    /// Protocol: forget every switch but the run's start (a run begins with this).
+    pub fn reset_protocol(&self) {
+        if let Some(p) = &self.protocol {
+            p.lock().truncate(1);
+        }
+    }
+
+    /// Protocol: the bath switches to `phase` at `t` (an event; docs/model.md §12). The gel
+    /// temperature is continuous through the switch.
+    pub fn switch_protocol(&self, t: f64, phase: Phase) {
+        if let Some(p) = &self.protocol {
+            let (bath0, gel) = (self.bath(t), self.gel(t));
+            let sw = p.switch(t, phase, bath0, gel, self.lag);
+            p.lock().push(sw);
+        }
+    }
+
+    /// Protocol: the start times of the phases so far (cold, hot, cold, ...), from t = 0.
+    pub fn protocol_switch_times(&self) -> Vec<f64> {
+        match &self.protocol {
+            Some(p) => p.lock().iter().map(|s| s.t).collect(),
+            None => Vec::new(),
+        }
+    }
+
+    /// The cold and hot phase durations of the 0-based cycle `k` [s]: the square wave's
+    /// t_cold and t_hot in fixed mode (the durations the schedule imposed), the measured ones
+    /// between the events under the protocol (None for a phase not ended), None for a sine or
+    /// a table (whose phases are not durations the schedule sets).
+    pub fn phase_durations(&self, k: usize, waveform: &Waveform) -> (Option<f64>, Option<f64>) {
+        match (&self.protocol, waveform) {
+            (Some(p), _) => {
+                let v = p.lock();
+                let t = |i: usize| v.get(i).map(|s| s.t);
+                let (c0, h, c1) = (t(2 * k), t(2 * k + 1), t(2 * k + 2));
+                (c0.zip(h).map(|(a, b)| b - a), h.zip(c1).map(|(a, b)| b - a))
+            }
+            (None, Waveform::Square { t_cold, t_hot, .. }) => (Some(*t_cold), Some(*t_hot)),
+            (None, _) => (None, None),
         }
     }
 
@@ -169,7 +363,11 @@ impl TemperatureSchedule {
         self.cycles
     }
 
+    /// The end of the run \[s\]; infinite under the protocol, whose end is an event.
     pub fn end(&self) -> f64 {
+        if self.protocol.is_some() {
+            return f64::INFINITY;
+        }
         self.period * self.cycles as f64
     }
 
@@ -186,6 +384,10 @@ impl TemperatureSchedule {
 
     /// Bath temperature at time t \[K\].
     pub fn bath(&self, t: f64) -> f64 {
+        if let Some(p) = &self.protocol {
+            let sw = ProtocolClock::at(&p.lock(), t);
+            return p.bath_of(&sw, t);
+        }
         match &self.shape {
             Shape::Linear(segs) => {
                 if t <= 0.0 {
@@ -200,6 +402,10 @@ impl TemperatureSchedule {
 
     /// Gel temperature at time t \[K\] (equal to the bath's without thermal lag).
     pub fn gel(&self, t: f64) -> f64 {
+        if let Some(p) = &self.protocol {
+            let sw = ProtocolClock::at(&p.lock(), t);
+            return p.gel_of(&sw, t, self.lag);
+        }
         match &self.shape {
             Shape::Linear(segs) => {
                 if t <= 0.0 {
@@ -226,6 +432,15 @@ impl TemperatureSchedule {
     /// Index (0-based) of the cycle containing t; t exactly at a cycle end belongs to the
     /// cycle it ends.
     pub fn cycle_of(&self, t: f64) -> usize {
+        if let Some(p) = &self.protocol {
+            // cycle starts strictly before t: a cycle's end belongs to it
+            let v = p.lock();
+            let begun = v
+                .iter()
+                .filter(|s| s.phase == Phase::Swell && s.t < t)
+                .count();
+            return begun.saturating_sub(1);
+        }
         let k = (t / self.period).ceil() as usize;
         k.saturating_sub(1)
             .min(self.cycles.saturating_sub(1) as usize)
@@ -234,6 +449,9 @@ impl TemperatureSchedule {
     /// Phase at time t: the square wave's explicit cold/hot phases, otherwise whether the bath
     /// is colder than the middle of its range.
     pub fn phase(&self, t: f64) -> Phase {
+        if let Some(p) = &self.protocol {
+            return ProtocolClock::at(&p.lock(), t).phase;
+        }
         match self.cold_phase {
             Some(t_cold) => {
                 let tau = t - self.period * (t / self.period).floor();
@@ -270,6 +488,7 @@ mod tests {
                 },
                 cycles: 3,
                 settle_rtol: None,
+                protocol: None,
             },
             lag,
         )

@@ -9,7 +9,7 @@ use crate::model::equations::CrawlerEquations;
 use crate::model::{Crawler, SolverParameters, VelocityError};
 use crate::observe::{
     AnchorPoint, CycleRecord, CycleTracker, DEFAULT_SETTLE_RTOL, LOCKED_CORE_FRACTION,
-    SettleEvidence, Snapshot, least_squares_slope,
+    SettleEvidence, Snapshot, least_squares_slope, least_squares_slope_xy,
 };
 use crate::physics::{Physics, Stick};
 use crate::scenario::{Scenario, SolverKind};
@@ -146,6 +146,17 @@ pub enum SimError {
     Observer {
         t_min: f64,
         source: Box<crate::Error>,
+    },
+    /// The protocol schedule could not go on (docs/model.md §12): a phase reached
+    /// `schedule.max_phase` without its event, or the gel cannot reach its targets at all.
+    #[error(
+        "the protocol schedule stopped at t = {t_min:.3} min (cycle {cycle}, {phase} phase): {reason}"
+    )]
+    Protocol {
+        t_min: f64,
+        cycle: usize,
+        phase: String,
+        reason: String,
     },
     #[error("interrupted at t = {t_min:.3} min (cycle {cycle})")]
     Interrupted { t_min: f64, cycle: usize },
@@ -316,8 +327,58 @@ pub(crate) fn step_loop<'a, S, O>(
     t_start: f64,
     y: &mut [f64],
     setup: &LoopSetup,
-    mut observe: O,
+    observe: O,
 ) -> Result<(), SimError>
+where
+    S: OdeSolverMethod<'a, CrawlerEquations>,
+    O: FnMut(LoopEvent<'_, S>) -> Result<Flow, SimError>,
+{
+    let mut no_events = |_: &S, _: f64, _: f64, _: &mut [f64]| Ok(None);
+    step_loop_events(
+        solver,
+        eqn,
+        stops,
+        t_start,
+        y,
+        setup,
+        &mut no_events,
+        observe,
+    )
+    .map(|_| ())
+}
+
+/// The event detector of [`step_loop_events`]: (solver, t_prev, t, state at t) to the event
+/// time, if any, the state at the event written into the slice.
+pub(crate) type EventDetector<'d, S> =
+    dyn FnMut(&S, f64, f64, &mut [f64]) -> Result<Option<f64>, SimError> + 'd;
+
+/// How [`step_loop_events`] ended.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum LoopEnd {
+    /// Every stop time was reached.
+    Stops,
+    /// The observer answered [`Flow::Finish`].
+    Finished,
+    /// The event detector found an event at this time; the solver was reset to it.
+    Event(f64),
+}
+
+/// [`step_loop`] with an event detector: after every accepted step in (t_prev, t] (state `y`
+/// at t), `detect(solver, t_prev, t, y)` may return an event time te in [t_prev, t], having
+/// written the state at te (from the dense output) into `y`. The step is then cut at te: the
+/// observer sees it as a step ending at te (`ended`, its samples up to te), the solver's state
+/// is reset to (te, y, dy) and the loop returns [`LoopEnd::Event`] (docs/model.md §12).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn step_loop_events<'a, S, O>(
+    solver: &mut S,
+    eqn: &CrawlerEquations,
+    stops: &[f64],
+    t_start: f64,
+    y: &mut [f64],
+    setup: &LoopSetup,
+    detect: &mut EventDetector<'_, S>,
+    mut observe: O,
+) -> Result<LoopEnd, SimError>
 where
     S: OdeSolverMethod<'a, CrawlerEquations>,
     O: FnMut(LoopEvent<'_, S>) -> Result<Flow, SimError>,
@@ -363,6 +424,11 @@ where
                 (st.t, matches!(reason, OdeSolverStopReason::TstopReached))
             };
             eqn.take_failure(); // failures inside rejected attempts are not errors
+            let event = detect(solver, t_prev, t, y)?;
+            let (t, ended) = match event {
+                Some(te) => (te, true),
+                None => (t, ended),
+            };
             observe(LoopEvent::Stepped {
                 solver,
                 t,
@@ -377,6 +443,14 @@ where
                 )
             })?;
             eqn.record_accepted(t);
+            if event.is_some() {
+                // restart the integration at the event's state (as the period map does)
+                let st = solver.state_mut();
+                st.y.inner_mut().as_mut_slice().copy_from_slice(y);
+                eqn.crawler
+                    .rates(&eqn.inner().v, st.dy.inner_mut().as_mut_slice());
+                *st.t = t;
+            }
             if let Some(n) = setup.per_cycle {
                 let steps = solver.get_statistics().number_of_steps;
                 let begun = schedule.cycle_of(t) + 1;
@@ -394,7 +468,10 @@ where
             })?;
             t_prev = t;
             if flow == Flow::Finish {
-                return Ok(());
+                return Ok(LoopEnd::Finished);
+            }
+            if let Some(te) = event {
+                return Ok(LoopEnd::Event(te));
             }
             if ended {
                 break;
@@ -403,7 +480,7 @@ where
         // the forcing has a kink here: restart the method at order one
         let _ = solver.state_mut();
     }
-    Ok(())
+    Ok(LoopEnd::Stops)
 }
 
 /// Run a scenario to the end. `stop` is polled between steps (for Ctrl-C).
@@ -732,9 +809,236 @@ impl Cycles {
             return false;
         }
         self.tracker.end_cycle(&snap);
+        if let Some(rec) = self.tracker.cycles.last_mut() {
+            let waveform = &crawler.physics.scenario().schedule.waveform;
+            (rec.cold_s, rec.hot_s) = ctx.schedule.phase_durations(self.done, waveform);
+        }
         self.done += 1;
         // the settle criterion as a stop condition (schedule.settle_rtol)
         self.settle.end_cycle(&self.tracker.cycles, self.l0) && self.settle.stop_when_settled
+    }
+}
+
+/// The protocol schedule's event search (docs/model.md §12) over one phase: after the ramp,
+/// the cold phase ends at the first root of g = dL/dt - f max(dL/dt so far in the phase)
+/// (with a positive maximum), the hot phase at the first downward crossing of L = L0. Roots
+/// are bracketed by two accepted steps and located on the solver's dense output by the
+/// Illinois method to `tol` in time. dL/dt = v_N - v_0 needs the velocity solve at the
+/// interpolated state (detached from the integrator's, as a sample's); L = dX sum(lambda)
+/// only the state. Allocation-free per step.
+struct EventSearch<'c> {
+    eqn: &'c CrawlerEquations,
+    f: f64,
+    tol: f64,
+    t_ramp: f64,
+    l0: f64,
+    phase: Phase,
+    ramp_end: f64,
+    /// The largest dL/dt at the accepted steps of the cold phase so far.
+    max_rate: f64,
+    /// g at the last accepted step.
+    g_prev: f64,
+    solve: crate::model::equations::SampleSolve,
+    buf: diffsol::NalgebraVec<f64>,
+    yb: Vec<f64>,
+}
+
+impl<'c> EventSearch<'c> {
+    fn new(
+        eqn: &'c CrawlerEquations,
+        clock: &crate::schedule::ProtocolClock,
+        tol: f64,
+    ) -> EventSearch<'c> {
+        let crawler = &eqn.crawler;
+        let n = crawler.n();
+        let t_ramp = match crawler.physics.scenario().schedule.waveform {
+            crate::scenario::Waveform::Square { t_ramp, .. } => t_ramp,
+            _ => 0.0,
+        };
+        EventSearch {
+            eqn,
+            f: clock.swell_fraction,
+            tol,
+            t_ramp,
+            l0: crawler.geom().reference_length,
+            phase: Phase::Swell,
+            ramp_end: 0.0,
+            max_rate: f64::NEG_INFINITY,
+            g_prev: f64::NAN,
+            solve: crate::model::equations::SampleSolve::new(n),
+            buf: diffsol::NalgebraVec::from_vec(
+                vec![0.0; n + 1],
+                diffsol::NalgebraContext::default(),
+            ),
+            yb: vec![0.0; n + 1],
+        }
+    }
+
+    fn fail(&self, t: f64, reason: String) -> SimError {
+        let schedule = self.eqn.crawler.schedule();
+        SimError::Protocol {
+            t_min: t / 60.0,
+            cycle: schedule.cycle_of(t) + 1,
+            phase: schedule.phase(t).name().into(),
+            reason,
+        }
+    }
+
+    fn length(&self, y: &[f64]) -> f64 {
+        let n = self.eqn.crawler.n();
+        self.eqn.crawler.mesh.dx * y[..n].iter().sum::<f64>()
+    }
+
+    /// dL/dt = v_N - v_0 at (y, t).
+    fn rate(&mut self, y: &[f64], t: f64) -> Result<f64, SimError> {
+        self.eqn.solve_sample(y, t, &mut self.solve).map_err(|e| {
+            self.fail(
+                t,
+                format!("the velocity solve of the event search failed: {e}"),
+            )
+        })?;
+        let n = self.eqn.crawler.n();
+        Ok(self.solve.v[n] - self.solve.v[0])
+    }
+
+    /// The event function at (y, t) with the running maximum `max_rate` (cold phase).
+    fn g(&mut self, y: &[f64], t: f64, max_rate: f64) -> Result<f64, SimError> {
+        Ok(match self.phase {
+            Phase::Swell => {
+                let r = self.rate(y, t)?;
+                r - self.f * max_rate.max(r)
+            }
+            Phase::Deswell => self.length(y) - self.l0,
+        })
+    }
+
+    /// Starts the search of a phase beginning at `t0` in state `y0`.
+    fn begin(&mut self, phase: Phase, t0: f64, y0: &[f64]) -> Result<(), SimError> {
+        self.phase = phase;
+        self.ramp_end = t0 + self.t_ramp;
+        self.max_rate = f64::NEG_INFINITY;
+        if phase == Phase::Swell {
+            self.max_rate = self.rate(y0, t0)?;
+        }
+        self.g_prev = self.g(y0, t0, self.max_rate)?;
+        Ok(())
+    }
+
+    /// Whether g marks the event: at or below zero, and in the cold phase after some swelling.
+    fn fires(&self, g: f64, max_rate: f64) -> bool {
+        g <= 0.0 && (self.phase == Phase::Deswell || max_rate > 0.0)
+    }
+
+    /// The event in the accepted step (t_prev, t] (state `y` at t), if any; then `y` holds the
+    /// state at the event.
+    fn detect<'a, S: OdeSolverMethod<'a, CrawlerEquations>>(
+        &mut self,
+        solver: &S,
+        t_prev: f64,
+        t: f64,
+        y: &mut [f64],
+    ) -> Result<Option<f64>, SimError> {
+        if t < self.ramp_end {
+            if self.phase == Phase::Swell {
+                let r = self.rate(y, t)?;
+                self.max_rate = self.max_rate.max(r);
+            }
+            return Ok(None);
+        }
+        let m_prev = self.max_rate;
+        let g = self.g(y, t, m_prev)?;
+        if self.phase == Phase::Swell {
+            let n = self.eqn.crawler.n();
+            self.max_rate = self.max_rate.max(self.solve.v[n] - self.solve.v[0]);
+        }
+        let g_prev = std::mem::replace(&mut self.g_prev, g);
+        if !self.fires(g, self.max_rate) {
+            return Ok(None);
+        }
+        // at the ramp's end (the step stopped there) or with no sign change to bracket: the
+        // event is this step's end
+        if t_prev < self.ramp_end || g_prev.is_nan() || g_prev <= 0.0 {
+            return Ok(Some(t));
+        }
+        // Illinois on [a, b] with g(a) > 0 >= g(b); the state at b is kept
+        let (mut a, mut fa, mut b, mut fb) = (t_prev, g_prev, t, g);
+        let mut side = 0i8;
+        let mut iterations = 0;
+        while b - a > self.tol && iterations < 200 {
+            iterations += 1;
+            let mut c = b - fb * (b - a) / (fb - fa);
+            if !(c > a && c < b) || iterations % 8 == 0 {
+                c = 0.5 * (a + b); // a safeguard against a stalled secant
+            }
+            solver.interpolate_inplace(c, &mut self.buf).map_err(|e| {
+                self.fail(c, format!("interpolation for the event search failed: {e}"))
+            })?;
+            self.yb.copy_from_slice(self.buf.inner().as_slice());
+            let yb = std::mem::take(&mut self.yb);
+            let fc = self.g(&yb, c, m_prev);
+            self.yb = yb;
+            let fc = fc?;
+            if fc <= 0.0 {
+                b = c;
+                fb = fc;
+                if side == -1 {
+                    fa *= 0.5;
+                }
+                side = -1;
+            } else {
+                a = c;
+                fa = fc;
+                if side == 1 {
+                    fb *= 0.5;
+                }
+                side = 1;
+            }
+        }
+        if b < t {
+            solver.interpolate_inplace(b, &mut self.buf).map_err(|e| {
+                self.fail(b, format!("interpolation for the event search failed: {e}"))
+            })?;
+            y.copy_from_slice(self.buf.inner().as_slice());
+        }
+        Ok(Some(b))
+    }
+
+    /// The guard's error: the phase of 0-based `cycle` reached `schedule.max_phase` (at
+    /// `guard`, state `y`) without its event.
+    fn not_reached(&mut self, cycle: usize, phase: Phase, guard: f64, y: &[f64]) -> SimError {
+        let s = self.eqn.crawler.physics.scenario();
+        let max_phase = s.schedule.protocol.map_or(f64::NAN, |p| p.max_phase);
+        let what = match phase {
+            Phase::Swell => {
+                let rate = self.rate(y, guard).unwrap_or(f64::NAN);
+                format!(
+                    "the maximum swelling was not reached (dL/dt = {:.3e} m/s, the largest so far \
+                     {:.3e} m/s: the event needs dL/dt <= {} of it)",
+                    rate, self.max_rate, self.f
+                )
+            }
+            Phase::Deswell => format!(
+                "the length did not come back down to L0 = {:.4} cm (L = {:.4} cm)",
+                self.l0 * 100.0,
+                self.length(y) * 100.0
+            ),
+        };
+        SimError::Protocol {
+            t_min: guard / 60.0,
+            cycle: cycle + 1,
+            phase: phase.name().into(),
+            reason: format!(
+                "the {} phase of cycle {} lasted schedule.max_phase = {:.4} min and {what}; a \
+                 locked or over-confined crawler, or a gel too slow for the guard (raise \
+                 schedule.max_phase)",
+                match phase {
+                    Phase::Swell => "cold",
+                    Phase::Deswell => "hot",
+                },
+                cycle + 1,
+                max_phase / 60.0,
+            ),
+        }
     }
 }
 
@@ -766,6 +1070,10 @@ fn integrate<'a, S: OdeSolverMethod<'a, CrawlerEquations>>(
         end: schedule.end(),
     };
 
+    if schedule.protocol().is_some() {
+        schedule.reset_protocol();
+        protocol_feasible(physics)?;
+    }
     // consistent initial velocities from the convex solve at t = 0
     eqn.solve_at(&y, 0.0)
         .map_err(|e| ctx.fail(0.0, e.to_string(), "the initial velocity solve failed"))?;
@@ -815,88 +1123,143 @@ fn integrate<'a, S: OdeSolverMethod<'a, CrawlerEquations>>(
         failure_hint: &failure_hint,
         stop,
     };
-    step_loop(
-        &mut solver,
-        eqn,
-        schedule.breakpoints(),
-        0.0,
-        &mut y,
-        &setup,
-        |event| match event {
-            LoopEvent::Stepped {
-                solver,
-                t,
-                t_stop,
-                ended,
-            } => {
-                if let Some(sampler) = &mut sampler {
-                    let ends = ends_cycle(
+    // under the protocol, the phase the last event switched to (read by the cycle ends)
+    let fired: std::cell::Cell<Option<Phase>> = std::cell::Cell::new(None);
+    let protocol = schedule.protocol();
+    let mut observe = |event: LoopEvent<'_, S>| match event {
+        LoopEvent::Stepped {
+            solver,
+            t,
+            t_stop,
+            ended,
+        } => {
+            if let Some(sampler) = &mut sampler {
+                let ends = match protocol {
+                    Some(_) => fired.get() == Some(Phase::Swell),
+                    None => ends_cycle(
                         ended,
                         t_stop,
                         cycles.period,
                         cycles.done,
                         params.cycle_end_tol,
-                    );
-                    sampler.step(
-                        &ctx,
-                        solver,
-                        t,
-                        ends,
-                        params.sample_time_tol,
-                        cycles.tracker.cycles.last(),
-                        observer,
-                        stop,
-                    )?;
-                }
-                Ok(Flow::Continue)
+                    ),
+                };
+                sampler.step(
+                    &ctx,
+                    solver,
+                    t,
+                    ends,
+                    params.sample_time_tol,
+                    cycles.tracker.cycles.last(),
+                    observer,
+                    stop,
+                )?;
             }
-            LoopEvent::Accepted {
-                y,
-                t,
-                t_prev,
-                t_stop,
-                ended,
-            } => {
-                let mid = 0.5 * (t_prev + t);
-                let phase = schedule.phase(mid);
-                let cycle = schedule.cycle_of(mid);
-                let ends = ends_cycle(
+            Ok(Flow::Continue)
+        }
+        LoopEvent::Accepted {
+            y,
+            t,
+            t_prev,
+            t_stop,
+            ended,
+        } => {
+            let mid = 0.5 * (t_prev + t);
+            let phase = schedule.phase(mid);
+            let cycle = schedule.cycle_of(mid);
+            let ends = match protocol {
+                Some(_) => fired.take() == Some(Phase::Swell),
+                None => ends_cycle(
                     ended,
                     t_stop,
                     cycles.period,
                     cycles.done,
                     params.cycle_end_tol,
-                );
-                let settled_stop = cycles.accept(&ctx, y, t, phase, ends);
-                let last_cycle = cycles.tracker.cycles.last();
-                if let Some(sampler) = &mut sampler {
-                    sampler.release(&ctx, phase, cycle, last_cycle, observer)?;
-                }
-                let inner = eqn.inner();
-                let event = StepEvent {
-                    snapshot: ctx.snapshot(t, y, &cycles.v),
-                    phase,
-                    cycle,
-                    bath_temperature: schedule.bath(t),
-                    gel_temperature: schedule.gel(t),
-                    anchor_points: cycles.tracker.last_anchor_points(),
-                    coefficients: &inner.ws.coef,
-                    crawler,
-                    finished_cycle: if ends { last_cycle } else { None },
-                    last_cycle,
-                };
-                observer.step(&event).map_err(|e| SimError::Observer {
-                    t_min: t / 60.0,
-                    source: Box::new(e),
-                })?;
-                Ok(if settled_stop {
-                    Flow::Finish
-                } else {
-                    Flow::Continue
-                })
+                ),
+            };
+            let settled_stop = cycles.accept(&ctx, y, t, phase, ends);
+            let last_cycle = cycles.tracker.cycles.last();
+            if let Some(sampler) = &mut sampler {
+                sampler.release(&ctx, phase, cycle, last_cycle, observer)?;
             }
-        },
-    )?;
+            let inner = eqn.inner();
+            let event = StepEvent {
+                snapshot: ctx.snapshot(t, y, &cycles.v),
+                phase,
+                cycle,
+                bath_temperature: schedule.bath(t),
+                gel_temperature: schedule.gel(t),
+                anchor_points: cycles.tracker.last_anchor_points(),
+                coefficients: &inner.ws.coef,
+                crawler,
+                finished_cycle: if ends { last_cycle } else { None },
+                last_cycle,
+            };
+            observer.step(&event).map_err(|e| SimError::Observer {
+                t_min: t / 60.0,
+                source: Box::new(e),
+            })?;
+            Ok(if settled_stop {
+                Flow::Finish
+            } else {
+                Flow::Continue
+            })
+        }
+    };
+    match protocol {
+        None => {
+            step_loop(
+                &mut solver,
+                eqn,
+                schedule.breakpoints(),
+                0.0,
+                &mut y,
+                &setup,
+                &mut observe,
+            )?;
+        }
+        Some(clock) => {
+            let mut search = EventSearch::new(eqn, clock, params.event_time_tol);
+            let mut t0 = 0.0;
+            'cycles: for cycle in 0..schedule.cycles() as usize {
+                for phase in [Phase::Swell, Phase::Deswell] {
+                    search.begin(phase, t0, &y)?;
+                    let ramp_end = t0 + search.t_ramp;
+                    let guard = t0 + clock.max_phase;
+                    let two = [ramp_end, guard];
+                    let stops: &[f64] = if ramp_end > t0 { &two } else { &two[1..] };
+                    let mut detect = |solver: &S, t_prev: f64, t: f64, y: &mut [f64]| {
+                        let te = search.detect(solver, t_prev, t, y)?;
+                        if let Some(te) = te {
+                            let next = match phase {
+                                Phase::Swell => Phase::Deswell,
+                                Phase::Deswell => Phase::Swell,
+                            };
+                            schedule.switch_protocol(te, next);
+                            fired.set(Some(next));
+                        }
+                        Ok(te)
+                    };
+                    match step_loop_events(
+                        &mut solver,
+                        eqn,
+                        stops,
+                        t0,
+                        &mut y,
+                        &setup,
+                        &mut detect,
+                        &mut observe,
+                    )? {
+                        LoopEnd::Event(te) => t0 = te,
+                        LoopEnd::Finished => break 'cycles,
+                        LoopEnd::Stops => {
+                            return Err(search.not_reached(cycle, phase, guard, &y));
+                        }
+                    }
+                }
+            }
+        }
+    }
 
     let stats = solver.get_statistics();
     let inner = eqn.inner();
@@ -919,6 +1282,41 @@ fn integrate<'a, S: OdeSolverMethod<'a, CrawlerEquations>>(
         cycles.settle,
         solver_stats,
     ))
+}
+
+/// The protocol's targets from the free equilibria, before running (docs/model.md §12): the
+/// cold state must be longer than L0 (eps_S > 0: something to swell) and the hot state shorter
+/// (eps_C < 0: the return to L0 is a downward crossing).
+fn protocol_feasible(physics: &Physics) -> Result<(), SimError> {
+    let (eps_s, eps_c) = (physics.eps_swollen(), physics.eps_collapsed());
+    let refuse = |phase: Phase, reason: String| SimError::Protocol {
+        t_min: 0.0,
+        cycle: 1,
+        phase: phase.name().into(),
+        reason,
+    };
+    if eps_s.is_nan() || eps_s <= 0.0 {
+        return Err(refuse(
+            Phase::Swell,
+            format!(
+                "nothing to swell: the cold free equilibrium has eps_S = {eps_s:.4} <= 0 (the \
+                 gel at the cold temperature is not longer than L0), so the maximum swelling \
+                 would never come; schedule.mode = \"protocol\" needs eps_S > 0 (e.g. \
+                 confinement c < 1)"
+            ),
+        ));
+    }
+    if eps_c.is_nan() || eps_c >= 0.0 {
+        return Err(refuse(
+            Phase::Deswell,
+            format!(
+                "the hot free equilibrium has eps_C = {eps_c:.4} >= 0 (the hot gel is not \
+                 shorter than L0), so the length would never come back down to L0; \
+                 schedule.mode = \"protocol\" needs eps_C < 0"
+            ),
+        ));
+    }
+    Ok(())
 }
 
 /// The velocity scale of the stuck test (crate::observe::STICK_FACTOR): 0 for the exact law,
@@ -956,8 +1354,28 @@ fn summarise(
             centres.len().saturating_sub(1)
         )
     });
-    let period = s.schedule.period();
     let cycles = tracker.cycles.clone();
+    // under the protocol the period varies (docs/model.md §12): period_s is the mean cycle
+    // duration, the speed the least-squares slope of the cycle-end centre against the
+    // cycle-end time over cycles 2..n; fixed mode keeps step / period
+    let protocol = s.schedule.protocol.is_some();
+    let period = match cycles.last() {
+        Some(last) if protocol => last.end_s / cycles.len() as f64,
+        _ => s.schedule.period(),
+    };
+    let speed = match protocol {
+        false => steady.map(|x| x / period),
+        true if cycles.len() >= 2 => {
+            let points: Vec<(f64, f64)> = cycles.iter().map(|c| (c.end_s, c.centre_m)).collect();
+            least_squares_slope_xy(&points)
+        }
+        true => None,
+    };
+    let last_duration = match cycles.as_slice() {
+        [.., a, b] if protocol => b.end_s - a.end_s,
+        [b] if protocol => b.end_s,
+        _ => period,
+    };
     let l0 = derived.reference_length_m;
     let last = cycles.last();
     let stuck = last.map(|c| c.stuck_length_m).unwrap_or(0.0);
@@ -1005,9 +1423,9 @@ fn summarise(
         scenario: s.name.clone(),
         mean_step_m: mean_step,
         mean_step_steady_m: steady,
-        speed_m_per_s: steady.map(|x| x / period),
+        speed_m_per_s: speed,
         settled_step_m: settled_step,
-        settled_speed_m_per_s: settled_step.map(|x| x / period),
+        settled_speed_m_per_s: settled_step.map(|x| x / last_duration),
         settle,
         steady_note,
         period_s: period,

@@ -44,6 +44,11 @@ pub struct SolverParameters {
     /// Relative slack with which a fixed-interval sample time still falls inside the last
     /// accepted step. Default 1e-12 (a few ulps of the time).
     pub sample_time_tol: f64,
+    /// Time tolerance of the protocol schedule's events \[s\] (`schedule.mode = "protocol"`,
+    /// docs/model.md §12): an event (maximum swelling, return to L0) is located on the dense
+    /// output to within this. Default 1e-6 s (the length then misses L0 by at most
+    /// |dL/dt| 1e-6 s, below 1e-9 m for the default gel).
+    pub event_time_tol: f64,
     /// The knobs of the exact-stick (active-set) velocity solve, `friction.stick = "exact"`.
     /// Default [`super::coulomb::COULOMB`] (docs/friction.md).
     pub coulomb: super::coulomb::CoulombParameters,
@@ -62,6 +67,7 @@ impl SolverParameters {
         initial_step: 1e-3,
         cycle_end_tol: 1e-9,
         sample_time_tol: 1e-12,
+        event_time_tol: 1e-6,
         coulomb: super::coulomb::COULOMB,
     };
 }

@@ -887,6 +887,10 @@ fn fallback_integration(
             stuck_length_m: 0.0,
             stuck_fraction: 0.0,
             max_sign_changes: 0,
+            end_s: 0.0,
+            cold_s: None,
+            hot_s: None,
+            min_length_m: 0.0,
         });
         if ev.end_cycle(&cycles, l0) {
             break;

@@ -157,6 +157,20 @@ pub struct Schedule {
     /// Stop the run once the cycle-to-cycle relative change of the step and of the length is
     /// below this for two consecutive cycles (docs/periodic.md); None: run every cycle.
     pub settle_rtol: Option<f64>,
+    /// `schedule.mode = "protocol"`: the switches follow the gel (docs/model.md §12); None:
+    /// the fixed durations of the waveform (`"fixed"`).
+    pub protocol: Option<Protocol>,
+}
+
+/// The protocol schedule's parameters (docs/model.md §12): the cold phase ends at maximum
+/// swelling, the hot phase at the return to L0.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Protocol {
+    /// f: the cold phase ends at the first root, after the cold ramp, of
+    /// dL/dt - f max(dL/dt so far in the phase).
+    pub swell_fraction: f64,
+    /// The longest a phase may last before the run fails \[s\].
+    pub max_phase: f64,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize)]

@@ -16,13 +16,15 @@
 use std::fmt::Write as _;
 
 use super::error::{ScenarioError, fmt_num, schema, with_unit};
-use super::{ChiLaw, Confinement, FrictionLaw, Scenario, Schedule, SolverKind, StickLaw, Waveform};
+use super::{
+    ChiLaw, Confinement, FrictionLaw, Protocol, Scenario, Schedule, SolverKind, StickLaw, Waveform,
+};
 use crate::units::{Dim, parse_quantity};
 
 /// The schema version: keys added later carry their version in [`Key::since`]. The resolved
 /// TOML (and so the sweep-resume hash) omits a key with `since` > 1 while it is at its default,
 /// so adding a key does not change the hash of scenarios that do not set it.
-pub const SCHEMA_VERSION: u32 = 2;
+pub const SCHEMA_VERSION: u32 = 3;
 
 /// A value of a scenario key in SI units (the typed form of a `--set` override).
 #[derive(Debug, Clone, PartialEq)]
@@ -1193,6 +1195,74 @@ pub static KEYS: &[Key] = &[
     },
     Key {
         section: "schedule",
+        name: "mode",
+        kind: Kind::Choice(&["fixed", "protocol"]),
+        default: Default::Text("fixed"),
+        doc: "fixed: the waveform's own durations; protocol: cold until maximum swelling, hot \
+              until the return to L0 (square wave only, docs/model.md §12).",
+        since: 3,
+        get: |s| {
+            text(if s.schedule.protocol.is_some() {
+                "protocol"
+            } else {
+                "fixed"
+            })
+        },
+        set: |s, v| match v.text() {
+            "protocol" if s.schedule.protocol.is_none() => {
+                s.schedule.protocol = Some(Protocol {
+                    swell_fraction: NAN,
+                    max_phase: NAN,
+                })
+            }
+            "fixed" => s.schedule.protocol = None,
+            _ => {}
+        },
+        ..KEY
+    },
+    Key {
+        section: "schedule",
+        name: "swell_fraction",
+        default: Default::Number(0.05),
+        range: range(0.0, 1.0, true, true),
+        doc: "f: the cold phase ends at the first root, after the cold ramp, of dL/dt - f \
+              (largest dL/dt so far in this phase).",
+        applies: Applies::When {
+            key: "mode",
+            values: &["protocol"],
+        },
+        since: 3,
+        get: |s| s.schedule.protocol.and_then(|p| num(p.swell_fraction)),
+        set: |s, v| {
+            if let Some(p) = &mut s.schedule.protocol {
+                p.swell_fraction = v.number();
+            }
+        },
+        ..KEY
+    },
+    Key {
+        section: "schedule",
+        name: "max_phase",
+        kind: Kind::Number(Dim::Time),
+        unit: "s",
+        default: Default::Text("60 min"),
+        range: POSITIVE,
+        doc: "Guard: a protocol phase lasting longer ends the run with an error; > t_ramp.",
+        applies: Applies::When {
+            key: "mode",
+            values: &["protocol"],
+        },
+        since: 3,
+        get: |s| s.schedule.protocol.and_then(|p| num(p.max_phase)),
+        set: |s, v| {
+            if let Some(p) = &mut s.schedule.protocol {
+                p.max_phase = v.number();
+            }
+        },
+        ..KEY
+    },
+    Key {
+        section: "schedule",
         name: "cycles",
         kind: Kind::Count {
             min: CYCLES_RANGE.0,
@@ -1252,7 +1322,7 @@ pub static KEYS: &[Key] = &[
         unit: "s",
         default: Default::Text("2 min"),
         range: POSITIVE,
-        doc: "Cold phase (expansion) of the square wave.",
+        doc: "Cold phase (expansion) of the square wave; not used by mode = protocol.",
         applies: Applies::When {
             key: "waveform",
             values: &["square"],
@@ -1268,7 +1338,7 @@ pub static KEYS: &[Key] = &[
         unit: "s",
         default: Default::Text("6 min"),
         range: POSITIVE,
-        doc: "Hot phase (retraction) of the square wave.",
+        doc: "Hot phase (retraction) of the square wave; not used by mode = protocol.",
         applies: Applies::When {
             key: "waveform",
             values: &["square"],
@@ -1287,7 +1357,7 @@ pub static KEYS: &[Key] = &[
             check: Check::WithOtherKeys,
             ..NON_NEGATIVE.unwrap()
         }),
-        doc: "Linear ramp at the start of each phase; < min(t_cold, t_hot).",
+        doc: "Linear ramp at the start of each phase; < min(t_cold, t_hot) (protocol: < max_phase).",
         applies: Applies::When {
             key: "waveform",
             values: &["square"],

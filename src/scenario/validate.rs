@@ -563,6 +563,40 @@ fn schedule(s: &Scenario) -> Result<(), ScenarioError> {
                 with_unit(*temp_hot, "K")
             ),
         )),
+        ("mode", Waveform::Sine { .. } | Waveform::Table { .. })
+            if s.schedule.protocol.is_some() =>
+        {
+            Err(ScenarioError::Invalid {
+                field: "schedule.mode".to_string(),
+                value: "\"protocol\"".to_string(),
+                range: format!(
+                    "needs schedule.waveform = \"square\" (found \"{}\"): the protocol switches \
+                     a square wave's bath at the gel's events (docs/model.md §12); use \
+                     schedule.mode = \"fixed\" with a sine or a table",
+                    match s.schedule.waveform {
+                        Waveform::Sine { .. } => "sine",
+                        _ => "table",
+                    }
+                ),
+            })
+        }
+        ("t_ramp", Waveform::Square { t_ramp, .. }) if s.schedule.protocol.is_some() => {
+            let max_phase = s.schedule.protocol.map_or(f64::NAN, |p| p.max_phase);
+            if t_ramp.is_finite() && *t_ramp >= 0.0 && *t_ramp < max_phase {
+                Ok(())
+            } else {
+                Err(invalid(
+                    "schedule.t_ramp",
+                    *t_ramp,
+                    "s",
+                    format!(
+                        "must be >= 0 s and < schedule.max_phase = {} (schedule.mode = \
+                         \"protocol\")",
+                        with_unit(max_phase, "s")
+                    ),
+                ))
+            }
+        }
         (
             "t_ramp",
             Waveform::Square {
