@@ -200,7 +200,11 @@ impl<'a, W: Write + std::io::Seek> Recorder<'a, W> {
             time_scale: s.output.time_scale,
             interval: s.output.sample_interval,
             cycles: s.schedule.cycles,
-            end: s.duration(),
+            end: if s.schedule.protocol.is_some() {
+                f64::INFINITY
+            } else {
+                s.duration()
+            },
             scale: StrainScale::new(d.eps_collapsed, d.eps_swollen),
             profile: ProfileMessage::default(),
             phase: None,
@@ -295,10 +299,19 @@ impl<W: Write + std::io::Seek> StepObserver for Recorder<'_, W> {
         // the phase just after this step: a switch is logged at the step that reaches it
         if t < self.end * (1.0 - 1e-12) {
             let sched = e.crawler.schedule();
-            let after = sched.phase(t + 1e-9 * self.end.max(1.0));
-            if self.phase != Some(after) {
+            // under the protocol the end is an event (infinite here) and the switch is known
+            // once the step reaching it is accepted (docs/model.md §12)
+            let just = 1e-9
+                * if self.end.is_finite() {
+                    self.end.max(1.0)
+                } else {
+                    t.max(1.0)
+                };
+            let after = sched.phase(t + just);
+            let cycle = sched.cycle_of(t + just) + 1;
+            // (the protocol's last return event switches to a cycle that is not run)
+            if self.phase != Some(after) && cycle as u64 <= u64::from(self.cycles) {
                 self.phase = Some(after);
-                let cycle = sched.cycle_of(t + 1e-9 * self.end.max(1.0)) + 1;
                 self.log(
                     t,
                     format!(

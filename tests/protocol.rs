@@ -1,0 +1,206 @@
+//! The protocol schedule (`schedule.mode = "protocol"`, docs/model.md §12): the cold phase ends
+//! at maximum swelling, the hot phase at the return to L0, each switch located on the dense
+//! output to `SolverParameters::event_time_tol`; an event that would fall inside a ramp; the
+//! guards; the refusals; fixed mode's reported durations.
+
+// the CLI's maths (the libm crate), so in-process numbers equal the binary's (docs/model.md §11)
+use gelcrawl_portable_math as _;
+
+mod common;
+
+use gelcrawl::model::SolverParameters;
+use gelcrawl::schedule::Phase;
+use gelcrawl::simulate::StepEvent;
+
+/// A bound on |dL/dt| of the default gel [m/s]: L0 = 3.97 cm changes by at most 25 % (eps_S)
+/// in a phase whose fastest relaxation takes tens of seconds, about 3e-4 m/s; 1e-3 m/s leaves
+/// a factor of three.
+const MAX_RATE: f64 = 1e-3;
+
+#[test]
+fn every_cycle_ends_its_hot_phase_at_l0_and_reports_its_durations() {
+    let s = common::scenario(&["schedule.mode=protocol"]);
+    let r = common::simulate(&s);
+    let l0 = r.derived.reference_length_m;
+    let tol = SolverParameters::DEFAULT.event_time_tol;
+    assert_eq!(r.cycles.len(), 8);
+    let mut prev_end = 0.0;
+    for c in &r.cycles {
+        // the event is located to tol in time: L misses L0 by at most |dL/dt| tol (and the
+        // bracket's end is on the far side, L <= L0)
+        let miss = c.length_m - l0;
+        assert!(
+            miss <= 0.0 && miss.abs() <= MAX_RATE * tol,
+            "cycle {}: L - L0 = {miss:e} m",
+            c.index
+        );
+        let (cold, hot) = (c.cold_s.unwrap(), c.hot_s.unwrap());
+        // both events come after their 5 s ramps, and the durations add up to the cycle's
+        assert!(
+            cold > 5.0 && hot > 5.0,
+            "cycle {}: {cold} s, {hot} s",
+            c.index
+        );
+        assert!((prev_end + cold + hot - c.end_s).abs() <= 1e-9 * c.end_s);
+        // the hot ramp and the thermal lag overshoot: the cycle dips below L0 before the end
+        assert!(c.min_length_m <= c.length_m);
+        prev_end = c.end_s;
+    }
+    // period_s: the mean cycle duration; the speed: the slope of the cycle-end centre against
+    // the cycle-end time, which for cycles of near-equal duration is close to step / period
+    assert!((r.period_s - prev_end / 8.0).abs() <= 1e-12 * prev_end);
+    let step_over_period = r.mean_step_steady_m.unwrap() / r.period_s;
+    let speed = r.speed_m_per_s.unwrap();
+    assert!(
+        (speed - step_over_period).abs() <= 0.1 * step_over_period,
+        "{speed} vs {step_over_period}"
+    );
+}
+
+#[test]
+fn the_cold_phase_ends_where_dl_dt_falls_to_f_times_its_maximum() {
+    let s = common::scenario(&["schedule.mode=protocol", "schedule.cycles=3"]);
+    let f = s.schedule.protocol.unwrap().swell_fraction;
+    // per cycle: the largest dL/dt of the cold steps, and dL/dt at the last cold step's end
+    let mut max_rate = [f64::NEG_INFINITY; 3];
+    let mut last = [(0.0, f64::NAN); 3];
+    let mut obs = |e: &StepEvent| -> gelcrawl::Result<()> {
+        if e.phase == Phase::Swell {
+            let v = e.snapshot.v;
+            let rate = v[v.len() - 1] - v[0];
+            max_rate[e.cycle] = max_rate[e.cycle].max(rate);
+            last[e.cycle] = (e.snapshot.t, rate);
+        }
+        Ok(())
+    };
+    let r = gelcrawl::simulate::run(&s, &mut obs, &|| false).unwrap();
+    for k in 0..3 {
+        let (t, rate) = last[k];
+        let start = if k == 0 { 0.0 } else { r.cycles[k - 1].end_s };
+        assert!((t - start - r.cycles[k].cold_s.unwrap()).abs() < 1e-9 * t.max(1.0));
+        // at the event g = dL/dt - f max = 0 to |dg/dt| tol (negligible) and the velocity
+        // solves' tolerance (1e-10 relative): 1e-6 of the maximum is a wide margin
+        let g = rate - f * max_rate[k];
+        assert!(
+            g <= 0.0 && g.abs() <= 1e-6 * max_rate[k],
+            "cycle {}: g = {g:e}, max dL/dt = {:e}",
+            k + 1,
+            max_rate[k]
+        );
+    }
+}
+
+#[test]
+fn an_event_that_would_fall_inside_the_ramp_fires_at_the_ramp_end() {
+    // the cold phase's event comes about 70 s after its start with 5 s ramps: with 3 min
+    // ramps the swelling rate has fallen below f of its peak before the ramp ends, so the
+    // rule ("the first root after the ramp") fires at the ramp's end; the hot phase's
+    // crossing of L0 still comes after its ramp
+    let s = common::scenario(&["schedule.mode=protocol", "schedule.t_ramp=3 min"]);
+    let r = common::simulate(&s);
+    let l0 = r.derived.reference_length_m;
+    for c in &r.cycles {
+        let cold = c.cold_s.unwrap();
+        assert!(
+            (cold - 180.0).abs() <= 1e-12 * c.end_s,
+            "cycle {}: {cold}",
+            c.index
+        );
+        assert!(c.hot_s.unwrap() > 180.0);
+        assert!((c.length_m - l0).abs() <= MAX_RATE * SolverParameters::DEFAULT.event_time_tol);
+    }
+}
+
+#[test]
+fn a_target_never_reached_ends_the_run_with_a_clear_message_and_exit_code_1() {
+    let dir = tempfile::tempdir().unwrap();
+    // the cold phase of the default gel needs about 70 s: a 30 s guard stops it
+    let o = common::gelcrawl_in(
+        dir.path(),
+        &[
+            "run",
+            "--set",
+            "schedule.mode=protocol",
+            "--set",
+            "schedule.max_phase=30 s",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(1), "{}", common::stderr(&o));
+    let e = common::stderr(&o);
+    for needle in [
+        "cold phase of cycle 1",
+        "schedule.max_phase = 0.5000 min",
+        "the maximum swelling was not reached",
+    ] {
+        assert!(e.contains(needle), "{needle:?} not in {e}");
+    }
+    // c = 1: the cold gel is not longer than L0, refused before running
+    let o = common::gelcrawl_in(
+        dir.path(),
+        &[
+            "run",
+            &format!(
+                "{}/scenarios/paper-c1-sw0.5.toml",
+                env!("CARGO_MANIFEST_DIR")
+            ),
+            "--set",
+            "schedule.mode=protocol",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(1), "{}", common::stderr(&o));
+    let e = common::stderr(&o);
+    assert!(
+        e.contains("nothing to swell") && e.contains("eps_S = -"),
+        "{e}"
+    );
+}
+
+#[test]
+fn the_protocol_is_refused_with_a_sine_or_a_table_and_by_the_periodic_solver() {
+    let dir = tempfile::tempdir().unwrap();
+    for waveform in ["sine", "table"] {
+        let mut args = vec![
+            "run".to_string(),
+            "--set".into(),
+            "schedule.mode=protocol".into(),
+            "--set".into(),
+            format!("schedule.waveform={waveform}"),
+        ];
+        if waveform == "table" {
+            args.push("--set".into());
+            args.push("schedule.table=[[\"0 min\", \"42 degC\"], [\"8 min\", \"22 degC\"]]".into());
+        }
+        let a: Vec<&str> = args.iter().map(String::as_str).collect();
+        let o = common::gelcrawl_in(dir.path(), &a);
+        assert_eq!(o.status.code(), Some(2), "{}", common::stderr(&o));
+        let e = common::stderr(&o);
+        assert!(
+            e.contains("schedule.mode")
+                && e.contains("needs schedule.waveform = \"square\"")
+                && e.contains(&format!("found \"{waveform}\"")),
+            "{e}"
+        );
+    }
+    let o = common::gelcrawl_in(
+        dir.path(),
+        &["run", "--periodic", "--set", "schedule.mode=protocol"],
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", common::stderr(&o));
+    assert!(common::stderr(&o).contains("not supported by the periodic solver"));
+}
+
+#[test]
+fn fixed_mode_reports_the_fixed_durations_and_step_over_period() {
+    let s = common::scenario(&[]);
+    let r = common::simulate(&s);
+    let l0 = r.derived.reference_length_m;
+    for (k, c) in r.cycles.iter().enumerate() {
+        assert_eq!((c.cold_s, c.hot_s), (Some(120.0), Some(360.0)));
+        assert!((c.end_s - 480.0 * (k + 1) as f64).abs() <= 1e-9 * c.end_s);
+        // the default gel ends its hot phase below L0 (docs/model.md §12): the minimum is the
+        // cycle's end or before it, below L0
+        assert!(c.min_length_m <= c.length_m && c.min_length_m < l0);
+    }
+    assert_eq!(r.period_s, 480.0);
+    assert_eq!(r.speed_m_per_s, r.mean_step_steady_m.map(|x| x / 480.0));
+}
