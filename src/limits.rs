@@ -75,7 +75,7 @@ pub fn check_periodic(s: &Scenario) -> crate::Result<()> {
         return Err(crate::error::input!(
             "schedule.mode = \"protocol\" is not supported by the periodic solver yet: its \
              period map integrates a fixed period, while the protocol's cycle ends at an event \
-             (docs/model.md §12); run the protocol as an ordinary run (with \
+             (docs/model.md §13); run the protocol as an ordinary run (with \
              schedule.settle_rtol to stop on the settled orbit) or use schedule.mode = \"fixed\""
         ));
     }

@@ -164,7 +164,7 @@ pub struct CycleRecord {
     pub end_s: f64,
     /// Durations of the cold and hot phases \[s\]: the square wave's t_cold and t_hot in fixed
     /// mode, the measured ones between the events under `schedule.mode = "protocol"`
-    /// (docs/model.md §12); null for a sine or a table.
+    /// (docs/model.md §13); null for a sine or a table.
     pub cold_s: Option<f64>,
     pub hot_s: Option<f64>,
     /// Smallest length at the accepted steps of the cycle \[m\] (with the start's): the

@@ -167,7 +167,7 @@ pub fn derived_report(s: &Scenario, d: &Derived) -> String {
 }
 
 /// The protocol's phase durations (mean and range over the cycles, in min) and the smallest
-/// length of the run (docs/model.md §12), on one line.
+/// length of the run (docs/model.md §13), on one line.
 fn protocol_line(r: &RunResult) -> String {
     let stats = |xs: Vec<f64>| -> String {
         if xs.is_empty() {

@@ -60,7 +60,7 @@ pub struct TemperatureSchedule {
     cold_phase: Option<f64>,
     mid: f64,
     breakpoints: Vec<f64>,
-    /// `schedule.mode = "protocol"`: the switches so far (docs/model.md §12); None: fixed.
+    /// `schedule.mode = "protocol"`: the switches so far (docs/model.md §13); None: fixed.
     protocol: Option<ProtocolClock>,
 }
 
@@ -76,7 +76,7 @@ struct Switch {
     gel_ramp: f64,
 }
 
-/// The protocol schedule's switch times, learnt as the run's events fire (docs/model.md §12).
+/// The protocol schedule's switch times, learnt as the run's events fire (docs/model.md §13).
 /// The right-hand side reads the last switch at every call; the list grows only at an event
 /// (its capacity is reserved for every cycle, so no allocation), behind a mutex so that the
 /// resolved physics stays `Sync`.
@@ -320,7 +320,7 @@ impl TemperatureSchedule {
         }
     }
 
-    /// Protocol: the bath switches to `phase` at `t` (an event; docs/model.md §12). The gel
+    /// Protocol: the bath switches to `phase` at `t` (an event; docs/model.md §13). The gel
     /// temperature is continuous through the switch.
     pub fn switch_protocol(&self, t: f64, phase: Phase) {
         if let Some(p) = &self.protocol {

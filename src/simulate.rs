@@ -147,7 +147,7 @@ pub enum SimError {
         t_min: f64,
         source: Box<crate::Error>,
     },
-    /// The protocol schedule could not go on (docs/model.md §12): a phase reached
+    /// The protocol schedule could not go on (docs/model.md §13): a phase reached
     /// `schedule.max_phase` without its event, or the gel cannot reach its targets at all.
     #[error(
         "the protocol schedule stopped at t = {t_min:.3} min (cycle {cycle}, {phase} phase): {reason}"
@@ -367,7 +367,7 @@ pub(crate) enum LoopEnd {
 /// at t), `detect(solver, t_prev, t, y)` may return an event time te in [t_prev, t], having
 /// written the state at te (from the dense output) into `y`. The step is then cut at te: the
 /// observer sees it as a step ending at te (`ended`, its samples up to te), the solver's state
-/// is reset to (te, y, dy) and the loop returns [`LoopEnd::Event`] (docs/model.md §12).
+/// is reset to (te, y, dy) and the loop returns [`LoopEnd::Event`] (docs/model.md §13).
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn step_loop_events<'a, S, O>(
     solver: &mut S,
@@ -819,7 +819,7 @@ impl Cycles {
     }
 }
 
-/// The protocol schedule's event search (docs/model.md §12) over one phase: after the ramp,
+/// The protocol schedule's event search (docs/model.md §13) over one phase: after the ramp,
 /// the cold phase ends at the first root of g = dL/dt - f max(dL/dt so far in the phase)
 /// (with a positive maximum), the hot phase at the first downward crossing of L = L0. Roots
 /// are bracketed by two accepted steps and located on the solver's dense output by the
@@ -1284,7 +1284,7 @@ fn integrate<'a, S: OdeSolverMethod<'a, CrawlerEquations>>(
     ))
 }
 
-/// The protocol's targets from the free equilibria, before running (docs/model.md §12): the
+/// The protocol's targets from the free equilibria, before running (docs/model.md §13): the
 /// cold state must be longer than L0 (eps_S > 0: something to swell) and the hot state shorter
 /// (eps_C < 0: the return to L0 is a downward crossing).
 fn protocol_feasible(physics: &Physics) -> Result<(), SimError> {
@@ -1355,7 +1355,7 @@ fn summarise(
         )
     });
     let cycles = tracker.cycles.clone();
-    // under the protocol the period varies (docs/model.md §12): period_s is the mean cycle
+    // under the protocol the period varies (docs/model.md §13): period_s is the mean cycle
     // duration, the speed the least-squares slope of the cycle-end centre against the
     // cycle-end time over cycles 2..n; fixed mode keeps step / period
     let protocol = s.schedule.protocol.is_some();

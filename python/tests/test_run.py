@@ -124,3 +124,20 @@ def test_periodic_equals_cli_json_to_the_last_digit(cli):
     # a forward orbit step below a centimetre, reached within the tolerance it reports
     assert got["converged"] and 0 < got["step_m"] < 0.01
     assert got["cycle_residual"] <= got["tol"]
+
+
+def test_protocol_run_equals_cli_json_and_reports_the_phase_durations(cli_json):
+    # schedule.mode = "protocol" (docs/model.md §13): the new cycle fields reach Python's
+    # results, and every cycle ends its hot phase at L0 to the event tolerance (1e-6 s times
+    # |dL/dt| < 1e-3 m/s: 1e-9 m)
+    overrides = {"schedule.mode": "protocol", "schedule.cycles": 3}
+    expected = without_wall_clock(cli_json(*[a for k, v in overrides.items() for a in ("--set", f"{k}={v}")]))
+    r = gelcrawl.run(gelcrawl.Scenario(overrides=overrides), samples=False)
+    assert without_wall_clock(r.to_dict()) == expected
+    l0 = expected["derived"]["reference_length_m"]
+    assert len(r.cycles["cold_s"]) == 3
+    assert np.all(r.cycles["cold_s"] > 5.0) and np.all(r.cycles["hot_s"] > 5.0)
+    assert np.all(np.abs(r.cycles["length_m"] - l0) <= 1e-9)
+    assert np.all(r.cycles["min_length_m"] <= r.cycles["length_m"])
+    ends = np.cumsum(r.cycles["cold_s"] + r.cycles["hot_s"])
+    assert np.allclose(ends, r.cycles["end_s"], rtol=1e-12)

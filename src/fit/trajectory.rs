@@ -240,6 +240,24 @@ pub fn simulate_at(
         steps: &mut no_steps,
     };
     let run = simulate::run(s, &mut sampled, stop)?;
+    // under the protocol the run's end is its last return event, not the nominal duration
+    // checked against the observations (docs/model.md §13): observations past it would be
+    // read at the end's value
+    if let (Some(&last), Some(c)) = (times.last(), run.cycles.last())
+        && s.schedule.protocol.is_some()
+        && last > c.end_s * (1.0 + 1e-12)
+    {
+        return Err(SimError::Protocol {
+            t_min: c.end_s / 60.0,
+            cycle: c.index,
+            phase: crate::schedule::Phase::Deswell.name().into(),
+            reason: format!(
+                "the observed trajectory runs to t = {:.3} min, past the protocol run's end at \
+                 its last return event: raise schedule.cycles",
+                last / 60.0
+            ),
+        });
+    }
     let tr = &sampled.sink;
     let out = points
         .iter()

@@ -45,7 +45,7 @@ pub struct SolverParameters {
     /// accepted step. Default 1e-12 (a few ulps of the time).
     pub sample_time_tol: f64,
     /// Time tolerance of the protocol schedule's events \[s\] (`schedule.mode = "protocol"`,
-    /// docs/model.md §12): an event (maximum swelling, return to L0) is located on the dense
+    /// docs/model.md §13): an event (maximum swelling, return to L0) is located on the dense
     /// output to within this. Default 1e-6 s (the length then misses L0 by at most
     /// |dL/dt| 1e-6 s, below 1e-9 m for the default gel).
     pub event_time_tol: f64,

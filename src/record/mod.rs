@@ -300,7 +300,7 @@ impl<W: Write + std::io::Seek> StepObserver for Recorder<'_, W> {
         if t < self.end * (1.0 - 1e-12) {
             let sched = e.crawler.schedule();
             // under the protocol the end is an event (infinite here) and the switch is known
-            // once the step reaching it is accepted (docs/model.md §12)
+            // once the step reaching it is accepted (docs/model.md §13)
             let just = 1e-9
                 * if self.end.is_finite() {
                     self.end.max(1.0)

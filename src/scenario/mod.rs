@@ -157,12 +157,12 @@ pub struct Schedule {
     /// Stop the run once the cycle-to-cycle relative change of the step and of the length is
     /// below this for two consecutive cycles (docs/periodic.md); None: run every cycle.
     pub settle_rtol: Option<f64>,
-    /// `schedule.mode = "protocol"`: the switches follow the gel (docs/model.md §12); None:
+    /// `schedule.mode = "protocol"`: the switches follow the gel (docs/model.md §13); None:
     /// the fixed durations of the waveform (`"fixed"`).
     pub protocol: Option<Protocol>,
 }
 
-/// The protocol schedule's parameters (docs/model.md §12): the cold phase ends at maximum
+/// The protocol schedule's parameters (docs/model.md §13): the cold phase ends at maximum
 /// swelling, the hot phase at the return to L0.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Protocol {

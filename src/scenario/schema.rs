@@ -1199,7 +1199,7 @@ pub static KEYS: &[Key] = &[
         kind: Kind::Choice(&["fixed", "protocol"]),
         default: Default::Text("fixed"),
         doc: "fixed: the waveform's own durations; protocol: cold until maximum swelling, hot \
-              until the return to L0 (square wave only, docs/model.md §12).",
+              until the return to L0 (square wave only, docs/model.md §13).",
         since: 3,
         get: |s| {
             text(if s.schedule.protocol.is_some() {

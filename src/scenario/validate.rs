@@ -571,7 +571,7 @@ fn schedule(s: &Scenario) -> Result<(), ScenarioError> {
                 value: "\"protocol\"".to_string(),
                 range: format!(
                     "needs schedule.waveform = \"square\" (found \"{}\"): the protocol switches \
-                     a square wave's bath at the gel's events (docs/model.md §12); use \
+                     a square wave's bath at the gel's events (docs/model.md §13); use \
                      schedule.mode = \"fixed\" with a sine or a table",
                     match s.schedule.waveform {
                         Waveform::Sine { .. } => "sine",
