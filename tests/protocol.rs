@@ -1,4 +1,4 @@
-//! The protocol schedule (`schedule.mode = "protocol"`, docs/model.md §12): the cold phase ends
+//! The protocol schedule (`schedule.mode = "protocol"`, docs/model.md §13): the cold phase ends
 //! at maximum swelling, the hot phase at the return to L0, each switch located on the dense
 //! output to `SolverParameters::event_time_tol`; an event that would fall inside a ramp; the
 //! guards; the refusals; fixed mode's reported durations.
@@ -197,10 +197,71 @@ fn fixed_mode_reports_the_fixed_durations_and_step_over_period() {
     for (k, c) in r.cycles.iter().enumerate() {
         assert_eq!((c.cold_s, c.hot_s), (Some(120.0), Some(360.0)));
         assert!((c.end_s - 480.0 * (k + 1) as f64).abs() <= 1e-9 * c.end_s);
-        // the default gel ends its hot phase below L0 (docs/model.md §12): the minimum is the
+        // the default gel ends its hot phase below L0 (docs/model.md §13): the minimum is the
         // cycle's end or before it, below L0
         assert!(c.min_length_m <= c.length_m && c.min_length_m < l0);
     }
     assert_eq!(r.period_s, 480.0);
     assert_eq!(r.speed_m_per_s, r.mean_step_steady_m.map(|x| x / 480.0));
+}
+
+/// Collects the samples' (t, phase, cycle, bath temperature) at a fixed interval.
+struct Labels {
+    dt: f64,
+    seen: Vec<(f64, Phase, usize, f64)>,
+}
+
+impl gelcrawl::simulate::StepObserver for Labels {
+    fn step(&mut self, _: &StepEvent) -> gelcrawl::Result<()> {
+        Ok(())
+    }
+    fn sample_interval(&self) -> Option<f64> {
+        Some(self.dt)
+    }
+    fn sample(&mut self, s: &gelcrawl::simulate::Sample) -> gelcrawl::Result<()> {
+        self.seen
+            .push((s.snapshot.t, s.phase, s.cycle, s.bath_temperature));
+        Ok(())
+    }
+}
+
+#[test]
+fn samples_are_labelled_by_the_events_not_by_the_nominal_period() {
+    // what the MCAP recorder and the ParaView series receive: under the protocol a sample
+    // inside (cycle start, cold event) is cold, inside (cold event, return event) hot, with
+    // the bath at the phase's temperature once its ramp is over; the nominal period (8 min)
+    // would label most of them wrongly (the protocol's cycles last under 3 min)
+    let s = common::scenario(&["schedule.mode=protocol", "schedule.cycles=3"]);
+    let mut labels = Labels {
+        dt: 2.0,
+        seen: Vec::new(),
+    };
+    let r = gelcrawl::simulate::run(&s, &mut labels, &|| false).unwrap();
+    let (cold_t, hot_t) = (295.15, 315.15);
+    let mut start = 0.0;
+    let mut checked = 0;
+    for (k, c) in r.cycles.iter().enumerate() {
+        let switch = start + c.cold_s.unwrap();
+        for &(t, phase, cycle, bath) in &labels.seen {
+            // away from the switches by more than the ramp (5 s) and a sample interval
+            if t > start + 7.0 && t < switch - 1.0 {
+                assert_eq!((phase, cycle), (Phase::Swell, k), "t = {t}");
+                assert!((bath - cold_t).abs() < 1e-9, "t = {t}: {bath}");
+                checked += 1;
+            } else if t > switch + 7.0 && t < c.end_s - 1.0 {
+                assert_eq!((phase, cycle), (Phase::Deswell, k), "t = {t}");
+                assert!((bath - hot_t).abs() < 1e-9, "t = {t}: {bath}");
+                checked += 1;
+            }
+        }
+        start = c.end_s;
+    }
+    // no sample after the last return event, and most samples were checked
+    let last = labels.seen.last().unwrap().0;
+    assert!(last <= start * (1.0 + 1e-12), "{last} > {start}");
+    assert!(
+        checked * 10 >= labels.seen.len() * 7,
+        "{checked} of {}",
+        labels.seen.len()
+    );
 }
