@@ -81,6 +81,28 @@ fn value(
     }
 }
 
+/// Each mode's value of a claim by `f`; a mode that could not run a point `f` needs gives
+/// "not testable" with the reason (the point and why its schedule stopped).
+fn per_mode(
+    modes: &[ModeRuns],
+    f: impl Fn(&ModeRuns) -> Result<ModelValue, String>,
+) -> Vec<ModelValue> {
+    modes
+        .iter()
+        .map(|m| {
+            f(m).unwrap_or_else(|why| {
+                value(
+                    m.name,
+                    "no value: a point did not complete its cycles".into(),
+                    Vec::new(),
+                    Verdict::NotTestable,
+                    why,
+                )
+            })
+        })
+        .collect()
+}
+
 fn claim(
     id: &'static str,
     text: &'static str,
@@ -122,24 +144,21 @@ pub(super) fn all(s: &Scenario, modes: &[ModeRuns], theory: &Theory) -> Vec<Clai
 
 fn reference_step(modes: &[ModeRuns]) -> Claim {
     let paper = 0.0032;
-    let model = modes
-        .iter()
-        .map(|m| {
-            let x = steady(m.reference());
-            let ok = (x - paper).abs() <= STEP_RESOLUTION_M;
-            value(
-                m.name,
-                format!("{} cm", cm(x)),
-                vec![q("step", x, "m")],
-                Verdict::of(ok),
-                format!(
-                    "|step - 0.32 cm| = {} cm within 0.005 cm (half the paper's last digit): {}",
-                    cm((x - paper).abs()),
-                    yes(ok)
-                ),
-            )
-        })
-        .collect();
+    let model = per_mode(modes, |m| {
+        let x = steady(m.reference()?);
+        let ok = (x - paper).abs() <= STEP_RESOLUTION_M;
+        Ok(value(
+            m.name,
+            format!("{} cm", cm(x)),
+            vec![q("step", x, "m")],
+            Verdict::of(ok),
+            format!(
+                "|step - 0.32 cm| = {} cm within 0.005 cm (half the paper's last digit): {}",
+                cm((x - paper).abs()),
+                yes(ok)
+            ),
+        ))
+    });
     claim(
         "step-c0.67-sw0.5",
         "the step at c = 0.67, s/w = 0.5",
@@ -152,23 +171,22 @@ fn reference_step(modes: &[ModeRuns]) -> Claim {
 }
 
 fn zero_step(modes: &[ModeRuns]) -> Claim {
-    let model = modes
-        .iter()
-        .map(|m| {
-            let steps: Vec<f64> = m.grid.iter().map(|row| steady(&row[0])).collect();
-            let worst = steps.iter().fold(0.0f64, |a, &x| a.max(x.abs()));
-            let ok = steps.iter().all(|x| x.abs() <= STEP_RESOLUTION_M);
-            value(
-                m.name,
-                format!("largest |step| {} cm over c = 0.25 to 1", cm(worst)),
-                (0..steps.len())
-                    .map(|i| q(format!("step at c = {}", c_label(i)), steps[i], "m"))
-                    .collect(),
-                Verdict::of(ok),
-                format!("every |step| within 0.005 cm: {}", yes(ok)),
-            )
-        })
-        .collect();
+    let model = per_mode(modes, |m| {
+        let steps: Vec<f64> = (0..m.grid.len())
+            .map(|i| Ok(steady(m.at(i, 0)?)))
+            .collect::<Result<_, String>>()?;
+        let worst = steps.iter().fold(0.0f64, |a, &x| a.max(x.abs()));
+        let ok = steps.iter().all(|x| x.abs() <= STEP_RESOLUTION_M);
+        Ok(value(
+            m.name,
+            format!("largest |step| {} cm over c = 0.25 to 1", cm(worst)),
+            (0..steps.len())
+                .map(|i| q(format!("step at c = {}", c_label(i)), steps[i], "m"))
+                .collect(),
+            Verdict::of(ok),
+            format!("every |step| within 0.005 cm: {}", yes(ok)),
+        ))
+    });
     claim(
         "zero-step-sw0",
         "symmetric ridges (s/w = 0) give no net step",
@@ -180,41 +198,42 @@ fn zero_step(modes: &[ModeRuns]) -> Claim {
 }
 
 fn grows_with_sw(modes: &[ModeRuns]) -> Claim {
-    let model = modes
-        .iter()
-        .map(|m| {
-            let mut ok = true;
-            let mut rows = Vec::new();
-            let mut qs = Vec::new();
-            for (i, row) in m.grid.iter().enumerate() {
-                let steps: Vec<f64> = row.iter().map(steady).collect();
-                let monotone = steps
-                    .windows(2)
-                    .all(|w| w[1] >= w[0] - STEP_RESOLUTION_M);
-                let rises = steps[steps.len() - 1] - steps[0] > STEP_RESOLUTION_M;
-                ok &= monotone && rises;
-                rows.push(format!(
-                    "c = {}: {}",
-                    c_label(i),
-                    steps.iter().map(|&x| cm(x)).collect::<Vec<_>>().join(", ")
+    let model = per_mode(modes, |m| {
+        let mut ok = true;
+        let mut rows = Vec::new();
+        let mut qs = Vec::new();
+        for i in 0..m.grid.len() {
+            let steps: Vec<f64> = (0..S_OVER_W.len())
+                .map(|j| Ok(steady(m.at(i, j)?)))
+                .collect::<Result<_, String>>()?;
+            let monotone = steps.windows(2).all(|w| w[1] >= w[0] - STEP_RESOLUTION_M);
+            let rises = steps[steps.len() - 1] - steps[0] > STEP_RESOLUTION_M;
+            ok &= monotone && rises;
+            rows.push(format!(
+                "c = {}: {}",
+                c_label(i),
+                steps.iter().map(|&x| cm(x)).collect::<Vec<_>>().join(", ")
+            ));
+            for (j, &x) in steps.iter().enumerate() {
+                qs.push(q(
+                    format!("step at c = {}, s/w = {}", c_label(i), S_OVER_W[j]),
+                    x,
+                    "m",
                 ));
-                for (j, &x) in steps.iter().enumerate() {
-                    qs.push(q(format!("step at c = {}, s/w = {}", c_label(i), S_OVER_W[j]), x, "m"));
-                }
             }
-            value(
-                m.name,
-                format!("steps [cm] at s/w = 0, 0.2, 0.3, 0.5: {}", rows.join("; ")),
-                qs,
-                Verdict::of(ok),
-                format!(
-                    "at every c: never falling by more than 0.005 cm and rising by more than 0.005 cm \
+        }
+        Ok(value(
+            m.name,
+            format!("steps [cm] at s/w = 0, 0.2, 0.3, 0.5: {}", rows.join("; ")),
+            qs,
+            Verdict::of(ok),
+            format!(
+                "at every c: never falling by more than 0.005 cm and rising by more than 0.005 cm \
                      from s/w = 0 to 0.5: {}",
-                    yes(ok)
-                ),
-            )
-        })
-        .collect();
+                yes(ok)
+            ),
+        ))
+    });
     claim(
         "step-grows-with-sw",
         "the step grows with the ratchet asymmetry s/w at every confinement",
@@ -226,35 +245,32 @@ fn grows_with_sw(modes: &[ModeRuns]) -> Claim {
 }
 
 fn sw03_moves(modes: &[ModeRuns]) -> Claim {
-    let model = modes
-        .iter()
-        .map(|m| {
-            let (r3, r5) = (&m.grid[REF_C][2], &m.grid[REF_C][REF_SW]);
-            let (a, b) = (steady(r3), steady(r5));
-            let moves = !r3.locked && a > STEP_RESOLUTION_M;
-            let ok = moves && a < b;
-            value(
-                m.name,
-                format!(
-                    "{} cm{} (s/w = 0.5: {} cm)",
-                    cm(a),
-                    if r3.locked { ", friction-locked" } else { "" },
-                    cm(b)
-                ),
-                vec![
-                    q("step at s/w = 0.3", a, "m"),
-                    q("step at s/w = 0.5", b, "m"),
-                ],
-                Verdict::of(ok),
-                format!(
-                    "moves (not locked, above 0.005 cm): {}, less than at s/w = 0.5: {}; both: {}",
-                    yes(moves),
-                    yes(a < b),
-                    yes(ok)
-                ),
-            )
-        })
-        .collect();
+    let model = per_mode(modes, |m| {
+        let (r3, r5) = (m.at(REF_C, 2)?, m.reference()?);
+        let (a, b) = (steady(r3), steady(r5));
+        let moves = !r3.locked && a > STEP_RESOLUTION_M;
+        let ok = moves && a < b;
+        Ok(value(
+            m.name,
+            format!(
+                "{} cm{} (s/w = 0.5: {} cm)",
+                cm(a),
+                if r3.locked { ", friction-locked" } else { "" },
+                cm(b)
+            ),
+            vec![
+                q("step at s/w = 0.3", a, "m"),
+                q("step at s/w = 0.5", b, "m"),
+            ],
+            Verdict::of(ok),
+            format!(
+                "moves (not locked, above 0.005 cm): {}, less than at s/w = 0.5: {}; both: {}",
+                yes(moves),
+                yes(a < b),
+                yes(ok)
+            ),
+        ))
+    });
     claim(
         "sw0.3-moves",
         "at c = 0.67, s/w = 0.3 moves, less than s/w = 0.5",
@@ -302,6 +318,16 @@ fn optimum_c(modes: &[ModeRuns], theory: &Theory) -> Claim {
         .collect();
     model.push(cstar_value("quasi-static", &theory.cstar_qs[k], 3));
     model.push(cstar_value("closed form", &theory.cstar_cf[k], 3));
+    model.push(cstar_value(
+        "quasi-static, paper-literal",
+        &theory.cstar_qs_literal[k],
+        3,
+    ));
+    model.push(cstar_value(
+        "closed form, paper-literal",
+        &theory.cstar_cf_literal[k],
+        3,
+    ));
     claim(
         "optimum-c",
         "an optimal confinement maximises the step (s/w = 0.5)",
@@ -350,45 +376,55 @@ fn cstar_trend(modes: &[ModeRuns], theory: &Theory) -> Claim {
         .collect();
     model.push(trend_value("quasi-static", &theory.cstar_qs, 3));
     model.push(trend_value("closed form", &theory.cstar_cf, 3));
+    model.push(trend_value(
+        "quasi-static, paper-literal",
+        &theory.cstar_qs_literal,
+        3,
+    ));
+    model.push(trend_value(
+        "closed form, paper-literal",
+        &theory.cstar_cf_literal,
+        3,
+    ));
     claim(
         "cstar-decreases",
         "the optimal confinement decreases with the ratchet asymmetry",
         "§4.2, fig. 8b",
         "\"optimum confinement decreases nonlinearly with substrate asymmetry\"",
         model,
-        "the paper's c* line is its closed form (3.8)-(3.11); the project's closed form takes the \
-         calibrated mu_inf = 0.89 and mu_bar = 1.0 (docs/validation.md)"
+        "the paper's c* line is its closed form (3.8)-(3.11), computed here under both readings \
+         (docs/model.md §9) with the calibrated mu_inf and mu_bar; the dynamic model's c* is \
+         computed under each schedule mode (docs/validation.md)"
             .into(),
     )
 }
 
 fn linear_in_length(modes: &[ModeRuns]) -> Claim {
-    let model = modes
-        .iter()
-        .map(|m| {
-            let steps: Vec<f64> = m.lengths.iter().map(steady).collect();
-            let per = |i: usize| steps[i] / DRY_LENGTHS_M[i];
-            let reference = per(REF_L);
-            let ok = (0..steps.len()).all(|i| (per(i) / reference - 1.0).abs() <= LINEAR_RTOL);
-            value(
-                m.name,
-                format!(
-                    "steps {} cm at L_d = 0.4, 0.8, 1.2, 2.4 cm",
-                    steps.iter().map(|&x| cm(x)).collect::<Vec<_>>().join(", ")
-                ),
-                DRY_LENGTHS_M
-                    .iter()
-                    .zip(&steps)
-                    .map(|(l, &x)| q(format!("step at L_d = {l} m"), x, "m"))
-                    .collect(),
-                Verdict::of(ok),
-                format!(
-                    "step/L_d within 20 % of its value at L_d = 0.8 cm for every L_d: {}",
-                    yes(ok)
-                ),
-            )
-        })
-        .collect();
+    let model = per_mode(modes, |m| {
+        let steps: Vec<f64> = (0..m.lengths.len())
+            .map(|k| Ok(steady(m.length(k)?)))
+            .collect::<Result<_, String>>()?;
+        let per = |i: usize| steps[i] / DRY_LENGTHS_M[i];
+        let reference = per(REF_L);
+        let ok = (0..steps.len()).all(|i| (per(i) / reference - 1.0).abs() <= LINEAR_RTOL);
+        Ok(value(
+            m.name,
+            format!(
+                "steps {} cm at L_d = 0.4, 0.8, 1.2, 2.4 cm",
+                steps.iter().map(|&x| cm(x)).collect::<Vec<_>>().join(", ")
+            ),
+            DRY_LENGTHS_M
+                .iter()
+                .zip(&steps)
+                .map(|(l, &x)| q(format!("step at L_d = {l} m"), x, "m"))
+                .collect(),
+            Verdict::of(ok),
+            format!(
+                "step/L_d within 20 % of its value at L_d = 0.8 cm for every L_d: {}",
+                yes(ok)
+            ),
+        ))
+    });
     claim(
         "step-linear-in-length",
         "the step scales linearly with the particle length",
@@ -413,10 +449,12 @@ fn crawling_at(m: &ModeRuns) -> impl Iterator<Item = (String, &RunResult)> {
         .iter()
         .enumerate()
         .flat_map(|(i, row)| {
-            row.iter()
-                .enumerate()
-                .skip(1)
-                .map(move |(j, r)| (format!("c = {}, s/w = {}", c_label(i), S_OVER_W[j]), r))
+            row.iter().enumerate().skip(1).filter_map(move |(j, r)| {
+                Some((
+                    format!("c = {}, s/w = {}", c_label(i), S_OVER_W[j]),
+                    r.as_ref().ok()?,
+                ))
+            })
         })
         .filter(|(_, r)| !r.locked && steady(r) > STEP_RESOLUTION_M)
 }
@@ -430,33 +468,30 @@ fn worst_at(m: &ModeRuns, f: impl Fn(&RunResult) -> f64) -> (String, f64) {
 }
 
 fn anchor_sides(modes: &[ModeRuns]) -> Claim {
-    let model = modes
-        .iter()
-        .map(|m| {
-            let n = crawling(m).count();
-            let (at_sw, lo) = worst_at(m, |r| -steady_mean(r, |c| c.alpha_swell));
-            let (at_de, hi) = worst_at(m, |r| steady_mean(r, |c| c.alpha_deswell));
-            let lo = -lo;
-            let ok = n > 0 && lo > 0.0 && hi < 0.0;
-            value(
-                m.name,
-                format!(
-                    "smallest alpha_swell {lo:.2} ({at_sw}), largest alpha_deswell {hi:.2} ({at_de}) \
+    let model = per_mode(modes, |m| {
+        let n = crawling(m).count();
+        let (at_sw, lo) = worst_at(m, |r| -steady_mean(r, |c| c.alpha_swell));
+        let (at_de, hi) = worst_at(m, |r| steady_mean(r, |c| c.alpha_deswell));
+        let lo = -lo;
+        let ok = n > 0 && lo > 0.0 && hi < 0.0;
+        Ok(value(
+            m.name,
+            format!(
+                "smallest alpha_swell {lo:.2} ({at_sw}), largest alpha_deswell {hi:.2} ({at_de}) \
                      over the {n} crawling points"
-                ),
-                vec![
-                    q("smallest alpha_swell", lo, "1"),
-                    q("largest alpha_deswell", hi, "1"),
-                ],
-                Verdict::of(ok),
-                format!(
-                    "alpha_swell > 0 (behind the centre) and alpha_deswell < 0 (ahead) at every \
+            ),
+            vec![
+                q("smallest alpha_swell", lo, "1"),
+                q("largest alpha_deswell", hi, "1"),
+            ],
+            Verdict::of(ok),
+            format!(
+                "alpha_swell > 0 (behind the centre) and alpha_deswell < 0 (ahead) at every \
                      crawling grid point: {}",
-                    yes(ok)
-                ),
-            )
-        })
-        .collect();
+                yes(ok)
+            ),
+        ))
+    });
     claim(
         "anchor-back-front",
         "the anchor point sits at the back while swelling and at the front while deswelling",
@@ -483,35 +518,32 @@ fn alphas(m: &ModeRuns) -> Vec<(f64, f64, f64)> {
 }
 
 fn alpha_formula(modes: &[ModeRuns]) -> Claim {
-    let model = modes
-        .iter()
-        .map(|m| {
-            let a = alphas(m);
-            let worst = a
-                .iter()
-                .map(|(f, s, _)| (s - f).abs())
-                .fold(f64::NEG_INFINITY, f64::max);
-            let ok = !a.is_empty() && worst <= ALPHA_TOL;
-            let reference = &m.grid[REF_C][REF_SW];
-            let r = reference.derived.mu_plus / reference.derived.mu_minus;
-            value(
-                m.name,
-                format!(
-                    "largest |alpha_swell - (1 - r)/(1 + r)| = {worst:.2} over {} crawling points \
+    let model = per_mode(modes, |m| {
+        let a = alphas(m);
+        let worst = a
+            .iter()
+            .map(|(f, s, _)| (s - f).abs())
+            .fold(f64::NEG_INFINITY, f64::max);
+        let ok = !a.is_empty() && worst <= ALPHA_TOL;
+        let reference = m.reference()?;
+        let r = reference.derived.mu_plus / reference.derived.mu_minus;
+        Ok(value(
+            m.name,
+            format!(
+                "largest |alpha_swell - (1 - r)/(1 + r)| = {worst:.2} over {} crawling points \
                      (c = 0.67, s/w = 0.5: {:.2} against {:.2})",
-                    a.len(),
-                    steady_mean(reference, |c| c.alpha_swell),
-                    (1.0 - r) / (1.0 + r)
-                ),
-                vec![q("largest deviation", worst, "1")],
-                Verdict::of(ok),
-                format!(
-                    "every deviation <= {ALPHA_TOL} (three times alpha's discretisation error): {}",
-                    yes(ok)
-                ),
-            )
-        })
-        .collect();
+                a.len(),
+                steady_mean(reference, |c| c.alpha_swell),
+                (1.0 - r) / (1.0 + r)
+            ),
+            vec![q("largest deviation", worst, "1")],
+            Verdict::of(ok),
+            format!(
+                "every deviation <= {ALPHA_TOL} (three times alpha's discretisation error): {}",
+                yes(ok)
+            ),
+        ))
+    });
     claim(
         "alpha-formula",
         "the anchor point of the swelling stroke is at alpha = (1 - r)/(1 + r)",
@@ -524,33 +556,30 @@ fn alpha_formula(modes: &[ModeRuns]) -> Claim {
 }
 
 fn symmetric_cycle(modes: &[ModeRuns]) -> Claim {
-    let model = modes
-        .iter()
-        .map(|m| {
-            let a = alphas(m);
-            let worst = a
-                .iter()
-                .map(|(_, s, d)| (s + d).abs())
-                .fold(f64::NEG_INFINITY, f64::max);
-            let ok = !a.is_empty() && worst <= ALPHA_TOL;
-            let reference = &m.grid[REF_C][REF_SW];
-            value(
-                m.name,
-                format!(
-                    "largest |alpha_swell + alpha_deswell| = {worst:.2} (c = 0.67, s/w = 0.5: \
+    let model = per_mode(modes, |m| {
+        let a = alphas(m);
+        let worst = a
+            .iter()
+            .map(|(_, s, d)| (s + d).abs())
+            .fold(f64::NEG_INFINITY, f64::max);
+        let ok = !a.is_empty() && worst <= ALPHA_TOL;
+        let reference = m.reference()?;
+        Ok(value(
+            m.name,
+            format!(
+                "largest |alpha_swell + alpha_deswell| = {worst:.2} (c = 0.67, s/w = 0.5: \
                      {:.2} and {:.2})",
-                    steady_mean(reference, |c| c.alpha_swell),
-                    steady_mean(reference, |c| c.alpha_deswell)
-                ),
-                vec![q("largest asymmetry", worst, "1")],
-                Verdict::of(ok),
-                format!(
-                    "every |alpha_swell + alpha_deswell| <= {ALPHA_TOL}: {}",
-                    yes(ok)
-                ),
-            )
-        })
-        .collect();
+                steady_mean(reference, |c| c.alpha_swell),
+                steady_mean(reference, |c| c.alpha_deswell)
+            ),
+            vec![q("largest asymmetry", worst, "1")],
+            Verdict::of(ok),
+            format!(
+                "every |alpha_swell + alpha_deswell| <= {ALPHA_TOL}: {}",
+                yes(ok)
+            ),
+        ))
+    });
     claim(
         "symmetric-cycle",
         "the deswelling stroke mirrors the swelling stroke",
@@ -619,17 +648,18 @@ fn eps_ap(modes: &[ModeRuns], theory: &Theory) -> Claim {
                 .map_or(f64::NAN, |e| e / cf.eps_s)
         })
         .collect();
-    let mut model = vec![judge("quasi-static", qs)];
-    for m in modes {
+    let literal: Vec<f64> = idx.iter().map(|&i| theory.eps_ap_literal[i]).collect();
+    let mut model = vec![
+        judge("quasi-static", qs),
+        judge("quasi-static, paper-literal", literal),
+    ];
+    model.extend(per_mode(modes, |m| {
         let ratios = idx
             .iter()
-            .map(|&i| {
-                let r = &m.grid[i][REF_SW];
-                steady_mean(r, |c| c.eps_ap) / theory.points[i].0.eps_s
-            })
-            .collect();
-        model.push(judge(m.name, ratios));
-    }
+            .map(|&i| Ok(steady_mean(m.at(i, REF_SW)?, |c| c.eps_ap) / theory.points[i].0.eps_s))
+            .collect::<Result<_, String>>()?;
+        Ok(judge(m.name, ratios))
+    }));
     claim(
         "eps-ap",
         "the strain at the anchor point decays as eps_S exp(-c mu+/0.9) (s/w = 0.5)",
@@ -649,6 +679,16 @@ fn durations(s: &Scenario, modes: &[ModeRuns]) -> Claim {
         _ => f64::NAN,
     };
     let (t_cold, t_hot) = (input("schedule.t_cold"), input("schedule.t_hot"));
+    // the protocol's swell fraction f (its default when the scenario runs the fixed schedule)
+    let f = s
+        .with(&[(
+            "schedule.mode",
+            crate::scenario::Value::Text("protocol".into()),
+        )])
+        .ok()
+        .and_then(|p| p.schedule.protocol.map(|p| p.swell_fraction))
+        .unwrap_or(f64::NAN);
+    let tau = s.kinetics.tau_swell;
     let model = modes
         .iter()
         .map(|m| match &m.durations {
@@ -672,9 +712,15 @@ fn durations(s: &Scenario, modes: &[ModeRuns]) -> Claim {
         "§2.2",
         "\"the expansion time was on the order of 2 min, while the retraction stage was slower, on the order of 6 min\"",
         model,
-        "a measured duration is partly circular under fitted relaxation times: with f = 0.05 and \
-         tau_swell = 40 s the cold phase is ~2 min by construction"
-            .into(),
+        format!(
+            "a measured duration is partly circular under fitted relaxation times: the protocol's \
+             cold phase is set by f and the fitted tau_swell (a freely relaxing gel reaches \
+             dL/dt = f max dL/dt after ln(1/f) tau_swell = {:.1} min at f = {}, tau_swell = {} s), \
+             so agreement would not test the kinetics",
+            (1.0 / f).ln() * tau / 60.0,
+            crate::format::shortest(f),
+            crate::format::shortest(tau)
+        ),
     )
 }
 
@@ -707,45 +753,42 @@ pub(super) fn durations_value(mode: &str, d: &[(f64, f64)]) -> ModelValue {
 }
 
 fn return_to_l0(modes: &[ModeRuns]) -> Claim {
-    let model = modes
-        .iter()
-        .map(|m| {
-            let mut worst: f64 = 0.0;
-            let mut at_ref = f64::NAN;
-            for (i, row) in m.grid.iter().enumerate() {
-                let r = &row[REF_SW];
-                let l0 = r.derived.reference_length_m;
-                for c in r.cycles.iter().skip(1) {
-                    let dev = c.length_m / l0 - 1.0;
-                    if dev.abs() > worst.abs() || dev.is_nan() {
-                        worst = dev;
-                    }
-                }
-                if i == REF_C {
-                    at_ref = steady_mean(r, |c| Some(c.length_m / l0 - 1.0));
+    let model = per_mode(modes, |m| {
+        let mut worst: f64 = 0.0;
+        let mut at_ref = f64::NAN;
+        for i in 0..m.grid.len() {
+            let r = m.at(i, REF_SW)?;
+            let l0 = r.derived.reference_length_m;
+            for c in r.cycles.iter().skip(1) {
+                let dev = c.length_m / l0 - 1.0;
+                if dev.abs() > worst.abs() || dev.is_nan() {
+                    worst = dev;
                 }
             }
-            let ok = worst.abs() <= LENGTH_RTOL;
-            value(
-                m.name,
-                format!(
-                    "cycle-end length {} of L0 at c = 0.67 (worst over c: {})",
-                    crate::format::percent(Some(at_ref)),
-                    crate::format::percent(Some(worst))
-                ),
-                vec![
-                    q("mean cycle-end L/L0 - 1 at c = 0.67", at_ref, "1"),
-                    q("L/L0 - 1 farthest from 0", worst, "1"),
-                ],
-                Verdict::of(ok),
-                format!(
-                    "every cycle end after the first within {} % of L0 (s/w = 0.5, every c): {}",
-                    LENGTH_RTOL * 100.0,
-                    yes(ok)
-                ),
-            )
-        })
-        .collect();
+            if i == REF_C {
+                at_ref = steady_mean(r, |c| Some(c.length_m / l0 - 1.0));
+            }
+        }
+        let ok = worst.abs() <= LENGTH_RTOL;
+        Ok(value(
+            m.name,
+            format!(
+                "cycle-end length {} of L0 at c = 0.67 (worst over c: {})",
+                crate::format::percent(Some(at_ref)),
+                crate::format::percent(Some(worst))
+            ),
+            vec![
+                q("mean cycle-end L/L0 - 1 at c = 0.67", at_ref, "1"),
+                q("L/L0 - 1 farthest from 0", worst, "1"),
+            ],
+            Verdict::of(ok),
+            format!(
+                "every cycle end after the first within {} % of L0 (s/w = 0.5, every c): {}",
+                LENGTH_RTOL * 100.0,
+                yes(ok)
+            ),
+        ))
+    });
     claim(
         "return-to-l0",
         "the contraction returns the particle to its original length",

@@ -12,9 +12,9 @@
 mod claims;
 pub mod text;
 
-use crate::compare::optimum::{Optimum, StepModel, optimal_confinement_until};
+use crate::compare::optimum::{Optimum, StepModel, optimal_confinement_read_until};
 use crate::error::{Interruption, bail};
-use crate::quasistatic::{ClosedForm, QuasiStatic, Swelling, closed_form};
+use crate::quasistatic::{ClosedForm, QuasiStatic, Reading, Swelling, closed_form};
 use crate::scenario::{Scenario, Value};
 use crate::simulate::{self, RunResult, StepEvent};
 use serde::Serialize;
@@ -49,11 +49,23 @@ pub type PhaseDurations = Vec<(f64, f64)>;
 /// (the first is the claim's headline verdict). A new mode is one more entry: its name, the
 /// transform (e.g. `|s| Ok(s.with(&[("schedule.mode", "protocol".into())])?)`) and, when it
 /// chooses the phase durations, how to read them from a run (None: they are inputs).
-pub const MODES: &[Mode] = &[Mode {
-    name: "fixed",
-    transform: |s| Ok(s.clone()),
-    durations: |_| None,
-}];
+pub const MODES: &[Mode] = &[
+    Mode {
+        name: "fixed",
+        transform: |s| Ok(s.clone()),
+        durations: |_| None,
+    },
+    Mode {
+        name: "protocol",
+        transform: |s| Ok(s.with(&[("schedule.mode", Value::Text("protocol".into()))])?),
+        durations: |r| {
+            r.cycles
+                .iter()
+                .map(|c| Some((c.cold_s?, c.hot_s?)))
+                .collect()
+        },
+    },
+];
 
 /// Channel radii of the paper's experiments \[m\]: c = R_0/R - 1 = 0.25, 0.43, 0.67, 1 for
 /// R_0 = 0.5 cm (§2.1, eq. 2.1).
@@ -146,21 +158,45 @@ pub struct Report {
     pub claims: Vec<Claim>,
 }
 
+/// One run of a mode, or why the mode could not run it: a schedule that cannot complete a
+/// cycle there (the protocol at a locked point, or where the gel does not swell, docs/model.md
+/// §13). A claim that needs a failed point is "not testable" under that mode, with the reason.
+pub(crate) type Point = Result<RunResult, String>;
+
 /// Everything the dynamic model gave under one mode.
 pub(crate) struct ModeRuns {
     pub name: &'static str,
     /// `grid[i][j]`: channel radius `CHANNEL_RADII_M[i]`, s/w `S_OVER_W[j]`.
-    pub grid: Vec<Vec<RunResult>>,
+    pub grid: Vec<Vec<Point>>,
     /// One run per `DRY_LENGTHS_M` (s/w = 0.5, c = 0.67).
-    pub lengths: Vec<RunResult>,
+    pub lengths: Vec<Point>,
     /// Dynamic c* per `CSTAR_S_OVER_W`.
     pub cstar: Vec<Optimum>,
     pub durations: Option<PhaseDurations>,
 }
 
 impl ModeRuns {
-    pub fn reference(&self) -> &RunResult {
-        &self.grid[REF_C][REF_SW]
+    /// The run at channel radius `CHANNEL_RADII_M[i]` and s/w `S_OVER_W[j]`, or why there is
+    /// none (naming the point).
+    pub fn at(&self, i: usize, j: usize) -> Result<&RunResult, String> {
+        self.grid[i][j].as_ref().map_err(|e| {
+            format!(
+                "c = {:.2}, s/w = {}: {e}",
+                0.005 / CHANNEL_RADII_M[i] - 1.0,
+                S_OVER_W[j]
+            )
+        })
+    }
+
+    /// The run of dry length `DRY_LENGTHS_M[k]`, or why there is none.
+    pub fn length(&self, k: usize) -> Result<&RunResult, String> {
+        self.lengths[k]
+            .as_ref()
+            .map_err(|e| format!("L_d = {} cm: {e}", DRY_LENGTHS_M[k] * 100.0))
+    }
+
+    pub fn reference(&self) -> Result<&RunResult, String> {
+        self.at(REF_C, REF_SW)
     }
 }
 
@@ -171,6 +207,13 @@ pub(crate) struct Theory {
     pub points: Vec<(ClosedForm, Option<QuasiStatic>)>,
     pub cstar_qs: Vec<Optimum>,
     pub cstar_cf: Vec<Optimum>,
+    /// The same under the paper-literal reading of (3.5)-(3.11) (docs/model.md §9, "Two
+    /// readings of the theory").
+    pub cstar_qs_literal: Vec<Optimum>,
+    pub cstar_cf_literal: Vec<Optimum>,
+    /// eps_AP / eps_S of the paper-literal profile per `CHANNEL_RADII_M` at s/w = 0.5 (NaN
+    /// where it has no value: eps_S <= 0 or a failed profile).
+    pub eps_ap_literal: Vec<f64>,
 }
 
 fn num(x: f64) -> Value {
@@ -252,21 +295,29 @@ fn mode_runs(
     if stop() {
         return Err(interrupted());
     }
-    let mut done = Vec::with_capacity(runs.len());
+    let mut done: Vec<Point> = Vec::with_capacity(runs.len());
     for ((label, _), r) in points.iter().zip(runs) {
-        let r = r.map_err(|e| crate::Error::Context {
-            context: format!("validate ({} mode, {label})", mode.name),
-            source: Box::new(e.into()),
-        })?;
-        done.push(r);
+        done.push(match r {
+            Ok(r) => Ok(r),
+            // the schedule could not complete a cycle at this point: a finding of the mode,
+            // reported by the claims that need the point
+            Err(e @ simulate::SimError::Protocol { .. }) => Err(e.to_string()),
+            Err(e) => {
+                return Err(crate::Error::Context {
+                    context: format!("validate ({} mode, {label})", mode.name),
+                    source: Box::new(e.into()),
+                });
+            }
+        });
     }
     let lengths = done.split_off(CHANNEL_RADII_M.len() * S_OVER_W.len());
-    let grid: Vec<Vec<RunResult>> = done
-        .chunks(S_OVER_W.len())
-        .map(|row| row.to_vec())
-        .collect();
-    let cstar = cstar(&reference, StepModel::Dynamic, stop)?;
-    let durations = (mode.durations)(&grid[REF_C][REF_SW]);
+    let mut grid: Vec<Vec<Point>> = Vec::new();
+    let mut rest = done.into_iter();
+    for _ in CHANNEL_RADII_M {
+        grid.push(rest.by_ref().take(S_OVER_W.len()).collect());
+    }
+    let cstar = cstar(&reference, StepModel::Dynamic, Reading::Corrected, stop)?;
+    let durations = grid[REF_C][REF_SW].as_ref().ok().and_then(mode.durations);
     Ok(ModeRuns {
         name: mode.name,
         grid,
@@ -276,17 +327,20 @@ fn mode_runs(
     })
 }
 
-/// c* of `model` per `CSTAR_S_OVER_W`, in parallel.
+/// c* of `model` (the quasi-static ones under `reading`) per `CSTAR_S_OVER_W`, in parallel.
 fn cstar(
     s: &Scenario,
     model: StepModel,
+    reading: Reading,
     stop: &(dyn Fn() -> bool + Sync),
 ) -> crate::Result<Vec<Optimum>> {
     let scenarios: Vec<Scenario> = CSTAR_S_OVER_W
         .iter()
         .map(|&sw| Ok(s.with(&[("friction.s_over_w", num(sw))])?))
         .collect::<crate::Result<_>>()?;
-    let out = crate::parallel::map(&scenarios, |p| optimal_confinement_until(p, model, stop));
+    let out = crate::parallel::map(&scenarios, |p| {
+        optimal_confinement_read_until(p, model, reading, stop)
+    });
     if stop() {
         return Err(interrupted());
     }
@@ -295,14 +349,25 @@ fn cstar(
 
 fn theory(s: &Scenario, stop: &(dyn Fn() -> bool + Sync)) -> crate::Result<Theory> {
     let mut points = Vec::new();
+    let mut eps_ap_literal = Vec::new();
     for &r in &CHANNEL_RADII_M {
-        let sw = Swelling::new(&at(s, r, S_OVER_W[REF_SW])?);
+        let p = at(s, r, S_OVER_W[REF_SW])?;
+        let sw = Swelling::new(&p);
         points.push((closed_form(&sw), QuasiStatic::solve(&sw).ok()));
+        let c = p.geometry.confinement_ratio();
+        eps_ap_literal.push(
+            crate::quasistatic::eps_ap(Reading::PaperLiteral, &p, c)
+                .map_or(f64::NAN, |e| e.normalised),
+        );
     }
     let reference = at(s, CHANNEL_RADII_M[REF_C], S_OVER_W[REF_SW])?;
+    let of = |model, reading| cstar(&reference, model, reading, stop);
     Ok(Theory {
         points,
-        cstar_qs: cstar(&reference, StepModel::QuasiStatic, stop)?,
-        cstar_cf: cstar(&reference, StepModel::ClosedForm, stop)?,
+        cstar_qs: of(StepModel::QuasiStatic, Reading::Corrected)?,
+        cstar_cf: of(StepModel::ClosedForm, Reading::Corrected)?,
+        cstar_qs_literal: of(StepModel::QuasiStatic, Reading::PaperLiteral)?,
+        cstar_cf_literal: of(StepModel::ClosedForm, Reading::PaperLiteral)?,
+        eps_ap_literal,
     })
 }
