@@ -71,12 +71,17 @@ pub const MAX_SHOOTING_CYCLE: u32 = crate::scenario::validate::CYCLES_RANGE.1 as
 /// within [`MAX_SHOOTING_CYCLE`] cycles (a lag of thousands of periods keeps the gel near its
 /// start temperature for every practical number of cycles, so no periodic state is reached).
 pub fn check_periodic(s: &Scenario) -> crate::Result<()> {
-    if s.schedule.protocol.is_some() {
+    if s.schedule.protocol.is_some() && s.kinetics.thermal_lag > 0.0 {
+        // the protocol's cycle starts at an event, where a lagging gel's temperature is not
+        // the bath's: it would be a state of the period map (docs/periodic.md)
         return Err(crate::error::input!(
-            "schedule.mode = \"protocol\" is not supported by the periodic solver yet: its \
-             period map integrates a fixed period, while the protocol's cycle ends at an event \
-             (docs/model.md §13); run the protocol as an ordinary run (with \
-             schedule.settle_rtol to stop on the settled orbit) or use schedule.mode = \"fixed\""
+            "kinetics.thermal_lag = {} s is out of range for the periodic solver under \
+             schedule.mode = \"protocol\": expected 0 s. The protocol's cycle starts at the \
+             return to L0, an event, where a lagging gel's temperature differs from the bath's, \
+             so it would be part of the periodic state, which the period map (stretches only) \
+             does not carry (docs/periodic.md); run the protocol as an ordinary run (with \
+             schedule.settle_rtol to stop on the settled orbit) or set kinetics.thermal_lag = 0",
+            crate::format::approx(s.kinetics.thermal_lag)
         ));
     }
     crate::periodic::check_rtol(s)?;

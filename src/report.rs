@@ -473,6 +473,15 @@ pub fn periodic_report(s: &Scenario, r: &PeriodicResult) -> String {
         cm(r.speed_m_per_s) * 60.0,
         r.period_s / 60.0
     );
+    if let (Some(_), Some(cold), Some(hot)) = (&s.schedule.protocol, r.cold_s, r.hot_s) {
+        // to 0.1 s: the orbit's durations agree with a long run's settled ones to 1e-4
+        // relative (docs/periodic.md, "The protocol's period map")
+        let _ = writeln!(
+            o,
+            "cycle (protocol)              {:.1} s: cold {:.1} s to the maximum swelling, hot {:.1} s to the return to L0",
+            r.period_s, cold, hot
+        );
+    }
     let mults: Vec<String> = r
         .multipliers
         .iter()

@@ -1219,45 +1219,17 @@ fn integrate<'a, S: OdeSolverMethod<'a, CrawlerEquations>>(
             )?;
         }
         Some(clock) => {
-            let mut search = EventSearch::new(eqn, clock, params.event_time_tol);
-            let mut t0 = 0.0;
-            'cycles: for cycle in 0..schedule.cycles() as usize {
-                for phase in [Phase::Swell, Phase::Deswell] {
-                    search.begin(phase, t0, &y)?;
-                    let ramp_end = t0 + search.t_ramp;
-                    let guard = t0 + clock.max_phase;
-                    let two = [ramp_end, guard];
-                    let stops: &[f64] = if ramp_end > t0 { &two } else { &two[1..] };
-                    let mut detect = |solver: &S, t_prev: f64, t: f64, y: &mut [f64]| {
-                        let te = search.detect(solver, t_prev, t, y)?;
-                        if let Some(te) = te {
-                            let next = match phase {
-                                Phase::Swell => Phase::Deswell,
-                                Phase::Deswell => Phase::Swell,
-                            };
-                            schedule.switch_protocol(te, next);
-                            fired.set(Some(next));
-                        }
-                        Ok(te)
-                    };
-                    match step_loop_events(
-                        &mut solver,
-                        eqn,
-                        stops,
-                        t0,
-                        &mut y,
-                        &setup,
-                        &mut detect,
-                        &mut observe,
-                    )? {
-                        LoopEnd::Event(te) => t0 = te,
-                        LoopEnd::Finished => break 'cycles,
-                        LoopEnd::Stops => {
-                            return Err(search.not_reached(cycle, phase, guard, &y));
-                        }
-                    }
-                }
-            }
+            protocol_loop(
+                &mut solver,
+                eqn,
+                clock,
+                params.event_time_tol,
+                schedule.cycles() as usize,
+                &mut y,
+                &setup,
+                &fired,
+                &mut observe,
+            )?;
         }
     }
 
@@ -1284,10 +1256,68 @@ fn integrate<'a, S: OdeSolverMethod<'a, CrawlerEquations>>(
     ))
 }
 
+/// The protocol schedule's cycles (docs/model.md §13), from the cycle start at t = 0 in state
+/// `y` (the bath hot, ramping to cold): each phase is stepped through its ramp's end and its
+/// guard (`schedule.max_phase`) by [`step_loop_events`] with the [`EventSearch`] of the phase,
+/// and its event switches the bath (`switch_protocol`, `fired` set to the phase switched to).
+/// The one event loop of the ordinary run and of the periodic solver's period map
+/// (docs/periodic.md). Returns the end time of the last of `cycles` cycles (its return to L0),
+/// or None when the observer finished the run early; a phase that reaches its guard without
+/// its event is the guard's error.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn protocol_loop<'a, S, O>(
+    solver: &mut S,
+    eqn: &CrawlerEquations,
+    clock: &crate::schedule::ProtocolClock,
+    event_time_tol: f64,
+    cycles: usize,
+    y: &mut [f64],
+    setup: &LoopSetup,
+    fired: &std::cell::Cell<Option<Phase>>,
+    mut observe: O,
+) -> Result<Option<f64>, SimError>
+where
+    S: OdeSolverMethod<'a, CrawlerEquations>,
+    O: FnMut(LoopEvent<'_, S>) -> Result<Flow, SimError>,
+{
+    let schedule = setup.schedule;
+    let mut search = EventSearch::new(eqn, clock, event_time_tol);
+    let mut t0 = 0.0;
+    for cycle in 0..cycles {
+        for phase in [Phase::Swell, Phase::Deswell] {
+            search.begin(phase, t0, y)?;
+            let ramp_end = t0 + search.t_ramp;
+            let guard = t0 + clock.max_phase;
+            let two = [ramp_end, guard];
+            let stops: &[f64] = if ramp_end > t0 { &two } else { &two[1..] };
+            let mut detect = |solver: &S, t_prev: f64, t: f64, y: &mut [f64]| {
+                let te = search.detect(solver, t_prev, t, y)?;
+                if let Some(te) = te {
+                    let next = match phase {
+                        Phase::Swell => Phase::Deswell,
+                        Phase::Deswell => Phase::Swell,
+                    };
+                    schedule.switch_protocol(te, next);
+                    fired.set(Some(next));
+                }
+                Ok(te)
+            };
+            match step_loop_events(solver, eqn, stops, t0, y, setup, &mut detect, &mut observe)? {
+                LoopEnd::Event(te) => t0 = te,
+                LoopEnd::Finished => return Ok(None),
+                LoopEnd::Stops => {
+                    return Err(search.not_reached(cycle, phase, guard, y));
+                }
+            }
+        }
+    }
+    Ok(Some(t0))
+}
+
 /// The protocol's targets from the free equilibria, before running (docs/model.md §13): the
 /// cold state must be longer than L0 (eps_S > 0: something to swell) and the hot state shorter
 /// (eps_C < 0: the return to L0 is a downward crossing).
-fn protocol_feasible(physics: &Physics) -> Result<(), SimError> {
+pub(crate) fn protocol_feasible(physics: &Physics) -> Result<(), SimError> {
     let (eps_s, eps_c) = (physics.eps_swollen(), physics.eps_collapsed());
     let refuse = |phase: Phase, reason: String| SimError::Protocol {
         t_min: 0.0,

@@ -1,7 +1,8 @@
 //! The protocol schedule (`schedule.mode = "protocol"`, docs/model.md §13): the cold phase ends
 //! at maximum swelling, the hot phase at the return to L0, each switch located on the dense
 //! output to `SolverParameters::event_time_tol`; an event that would fall inside a ramp; the
-//! guards; the refusals; fixed mode's reported durations.
+//! guards; the refusals; fixed mode's reported durations; the periodic solver under the
+//! protocol (docs/periodic.md).
 
 // the CLI's maths (the libm crate), so in-process numbers equal the binary's (docs/model.md §11)
 use gelcrawl_portable_math as _;
@@ -156,7 +157,7 @@ fn a_target_never_reached_ends_the_run_with_a_clear_message_and_exit_code_1() {
 }
 
 #[test]
-fn the_protocol_is_refused_with_a_sine_or_a_table_and_by_the_periodic_solver() {
+fn the_protocol_is_refused_with_a_sine_or_a_table() {
     let dir = tempfile::tempdir().unwrap();
     for waveform in ["sine", "table"] {
         let mut args = vec![
@@ -181,12 +182,119 @@ fn the_protocol_is_refused_with_a_sine_or_a_table_and_by_the_periodic_solver() {
             "{e}"
         );
     }
+}
+
+/// The relative agreement of the periodic orbit with a long protocol run's settled cycles at
+/// the default rtol 1e-6 (docs/periodic.md, "The protocol's period map"). Measured against the
+/// means of cycles 21-30: the step 1.4e-4 (the run's own steps scatter by up to 4e-4 from cycle
+/// to cycle: the cold event's running maximum of dL/dt is taken at the accepted steps, which
+/// move from cycle to cycle), so 1e-3, seven times the difference; the cold and hot durations
+/// 4.0e-5 and 3.0e-5 and the cycle 3.4e-8, so 2e-4, five times the largest.
+const STEP_RTOL: f64 = 1e-3;
+const DURATION_RTOL: f64 = 2e-4;
+
+#[test]
+fn the_periodic_orbit_under_the_protocol_is_the_long_runs_settled_cycle() {
+    let s = common::scenario(&["schedule.mode=protocol", "schedule.cycles=30"]);
+    let run = common::simulate(&s);
+    let l0 = run.derived.reference_length_m;
+    let settled = &run.cycles[20..];
+    let k = settled.len() as f64;
+    let mean =
+        |f: &dyn Fn(&gelcrawl::observe::CycleRecord) -> f64| settled.iter().map(f).sum::<f64>() / k;
+    let step = mean(&|c| c.step_m);
+    let cold = mean(&|c| c.cold_s.unwrap());
+    let hot = mean(&|c| c.hot_s.unwrap());
+    let duration = (settled[settled.len() - 1].end_s - run.cycles[19].end_s) / k;
+
+    let opts = gelcrawl::periodic::PeriodicOptions::default();
+    let p = gelcrawl::periodic::solve(&s, &opts, &|| false).unwrap();
+    assert!(p.converged && p.cycle_residual <= p.tol, "{p:?}");
+    let (p_cold, p_hot) = (p.cold_s.unwrap(), p.hot_s.unwrap());
+    let rel = |a: f64, b: f64| (a - b).abs() / b.abs();
+    let diffs = [
+        ("step", rel(p.step_m, step), STEP_RTOL),
+        ("cycle", rel(p.period_s, duration), DURATION_RTOL),
+        ("cold", rel(p_cold, cold), DURATION_RTOL),
+        ("hot", rel(p_hot, hot), DURATION_RTOL),
+    ];
+    eprintln!("orbit against cycles 21-30 (relative): {diffs:?}");
+    for (what, d, tol) in diffs {
+        assert!(d <= tol, "{what}: {d:e} > {tol:e} (orbit {p:?})");
+    }
+    // the orbit's durations add up to its cycle, and the speed is step / cycle
+    assert!((p_cold + p_hot - p.period_s).abs() <= 1e-9 * p.period_s);
+    assert_eq!(p.speed_m_per_s, p.step_m / p.period_s);
+
+    // the orbit's cycle ends at L0 to the event tolerance (L <= L0, the bracket's far side),
+    // and the map is a deterministic function of its input: one more period from the orbit
+    // repeats the solver's last image bit for bit
+    let mut map = gelcrawl::periodic::map::PeriodMap::new(&s, p.shooting_cycle + 1);
+    let out = map
+        .apply(&p.orbit_lambda, p.shooting_cycle, &|| false)
+        .unwrap();
+    let miss = out.lambda.iter().sum::<f64>() * map.dx() - l0;
+    let tol = SolverParameters::DEFAULT.event_time_tol;
+    assert!(
+        miss <= 0.0 && miss.abs() <= MAX_RATE * tol,
+        "L - L0 = {miss:e} m"
+    );
+    assert_eq!(out.duration_s, p.period_s);
+    assert_eq!((out.cold_s, out.hot_s), (p.cold_s, p.hot_s));
+    // and it starts there too: the orbit is a fixed point to the solver's tolerance
+    let start = p.orbit_lambda.iter().sum::<f64>() * map.dx();
+    assert!((start - l0).abs() <= p.tol * l0, "{start} vs {l0}");
+}
+
+#[test]
+fn run_periodic_reports_the_protocol_orbits_durations() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = common::gelcrawl_in(
+        dir.path(),
+        &[
+            "run",
+            "--periodic",
+            "--json",
+            "--set",
+            "schedule.mode=protocol",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", common::stderr(&o));
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let (cold, hot, period) = (
+        j["cold_s"].as_f64().unwrap(),
+        j["hot_s"].as_f64().unwrap(),
+        j["period_s"].as_f64().unwrap(),
+    );
+    // an event-set cycle, not the nominal 2 + 6 min
+    assert!(
+        (cold + hot - period).abs() <= 1e-9 * period && period < 400.0,
+        "{j}"
+    );
     let o = common::gelcrawl_in(
         dir.path(),
         &["run", "--periodic", "--set", "schedule.mode=protocol"],
     );
+    let text = String::from_utf8(o.stdout).unwrap();
+    assert!(text.contains("cycle (protocol)"), "{text}");
+    // a lagging gel's temperature at the return to L0 would be part of the periodic state
+    let o = common::gelcrawl_in(
+        dir.path(),
+        &[
+            "run",
+            "--periodic",
+            "--set",
+            "schedule.mode=protocol",
+            "--set",
+            "kinetics.thermal_lag=10 s",
+        ],
+    );
     assert_eq!(o.status.code(), Some(2), "{}", common::stderr(&o));
-    assert!(common::stderr(&o).contains("not supported by the periodic solver"));
+    let e = common::stderr(&o);
+    assert!(
+        e.contains("kinetics.thermal_lag = 10 s") && e.contains("expected 0 s"),
+        "{e}"
+    );
 }
 
 #[test]

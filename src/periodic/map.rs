@@ -4,9 +4,15 @@
 //! equations do not depend on x_0 (the channel is uniform along its axis), so a periodic
 //! motion is a fixed point of the stretch part of the map, and x_0 advances by the step.
 //!
-//! Every application starts a fresh solver and fresh equations (warm-start history included),
-//! so the map is a deterministic function of its input: the Jacobian-vector products of
-//! [`super`] are differences of two applications.
+//! Under `schedule.mode = "protocol"` (docs/model.md §13, docs/periodic.md §"The protocol's
+//! period map") a period is one protocol cycle: from the cycle-start state (the return to L0)
+//! with the cold ramp starting at t = 0, through the maximum-swelling event, to the next
+//! return to L0, located by the ordinary run's event loop ([`protocol_loop`]); the period's
+//! duration is an output of the map.
+//!
+//! Every application starts a fresh solver and fresh equations (warm-start history and the
+//! protocol's switch times included), so the map is a deterministic function of its input:
+//! the Jacobian-vector products of [`super`] are differences of two applications.
 
 use crate::counters::Counters;
 use crate::model::equations::CrawlerEquations;
@@ -14,7 +20,8 @@ use crate::physics::Physics;
 use crate::scenario::Scenario;
 use crate::schedule::Phase;
 use crate::simulate::{
-    Flow, LoopSetup, SimError, SolverTask, problem_of, solver_failure, step_loop, with_solver,
+    Flow, LoopSetup, SimError, SolverTask, problem_of, protocol_loop, solver_failure, step_loop,
+    with_solver,
 };
 use diffsol::{OdeSolverMethod, Vector};
 
@@ -36,6 +43,13 @@ pub struct PeriodOutcome {
     pub lambda: Vec<f64>,
     /// Advance of the back end x_0 over the period \[m\].
     pub back_advance_m: f64,
+    /// The period's duration \[s\]: the schedule's period in fixed mode, the time of the
+    /// return to L0 under the protocol.
+    pub duration_s: f64,
+    /// The cold and hot phase durations \[s\] (the square wave's t_cold and t_hot in fixed
+    /// mode, between the protocol's events; None for a sine or a table).
+    pub cold_s: Option<f64>,
+    pub hot_s: Option<f64>,
 }
 
 impl PeriodMap {
@@ -62,8 +76,15 @@ impl PeriodMap {
         &self.physics
     }
 
+    /// The schedule's period \[s\] (under the protocol its nominal t_cold + t_hot; a protocol
+    /// period's duration is [`PeriodOutcome::duration_s`]).
     pub fn period(&self) -> f64 {
         self.period
+    }
+
+    /// Whether the map integrates protocol cycles (`schedule.mode = "protocol"`).
+    pub fn protocol(&self) -> bool {
+        self.physics.schedule.protocol().is_some()
     }
 
     pub fn elements(&self) -> usize {
@@ -76,7 +97,8 @@ impl PeriodMap {
     }
 
     /// Integrate cycle `cycle` (0-based, within the map's cycles) from stretches `lambda` with
-    /// the back end at 0. `stop` is polled between steps.
+    /// the back end at 0. `stop` is polled between steps. Under the protocol every cycle is
+    /// the same map (its forcing starts afresh at the cycle start), so `cycle` only names it.
     pub fn apply(
         &mut self,
         lambda: &[f64],
@@ -96,6 +118,13 @@ impl PeriodMap {
         let setup = |e: diffsol::DiffsolError| fail(e.to_string());
         let problem = problem_of(&self.physics, self.physics.scenario().numerics.parameters)
             .map_err(|e| fail(e.to_string()))?;
+        // under the protocol every period starts at t = 0 with only the cold ramp's switch
+        problem.eqn.crawler.schedule().reset_protocol();
+        let (t0, t1) = if self.protocol() {
+            (0.0, self.period)
+        } else {
+            (self.period * cycle as f64, self.period * (cycle + 1) as f64)
+        };
         let out = with_solver(
             s.numerics.solver,
             &problem,
@@ -103,8 +132,8 @@ impl PeriodMap {
             Advance {
                 problem: &problem,
                 lambda,
-                t0: self.period * cycle as f64,
-                t1: self.period * (cycle + 1) as f64,
+                t0,
+                t1,
                 method: &method,
                 max_steps: s.numerics.max_steps,
                 stop,
@@ -181,15 +210,6 @@ impl<'a> SolverTask<'a> for Advance<'a, '_> {
             *st.t = t0;
             *st.h = crawler.params.initial_step;
         }
-        // breakpoints strictly inside (t0, t1], then t1 itself
-        let tol = 1e-9 * t1.abs().max(1.0);
-        let mut stops: Vec<f64> = schedule
-            .breakpoints()
-            .iter()
-            .copied()
-            .filter(|&t| t > t0 + tol && t < t1 - tol)
-            .collect();
-        stops.push(t1);
         let budget_failure = |_: usize| {
             (
                 format!("reached numerics.max_steps = {max_steps} time steps in one period"),
@@ -208,10 +228,45 @@ impl<'a> SolverTask<'a> for Advance<'a, '_> {
             failure_hint: &failure_hint,
             stop,
         };
+        let waveform = &crawler.physics.scenario().schedule.waveform;
         // nothing to observe: the period's end state is all the map returns
-        step_loop(&mut solver, eqn, &stops, t0, &mut y, &setup, |_| {
-            Ok(Flow::Continue)
-        })?;
+        let (duration_s, (cold_s, hot_s)) = match schedule.protocol() {
+            None => {
+                // breakpoints strictly inside (t0, t1], then t1 itself
+                let tol = 1e-9 * t1.abs().max(1.0);
+                let mut stops: Vec<f64> = schedule
+                    .breakpoints()
+                    .iter()
+                    .copied()
+                    .filter(|&t| t > t0 + tol && t < t1 - tol)
+                    .collect();
+                stops.push(t1);
+                step_loop(&mut solver, eqn, &stops, t0, &mut y, &setup, |_| {
+                    Ok(Flow::Continue)
+                })?;
+                (t1 - t0, schedule.phase_durations(0, waveform))
+            }
+            Some(clock) => {
+                // one cycle from t0 = 0: the cold ramp, the maximum swelling, the hot phase,
+                // the return to L0 (the same event loop as the run's, simulate::protocol_loop)
+                let fired = std::cell::Cell::new(None);
+                let end = protocol_loop(
+                    &mut solver,
+                    eqn,
+                    clock,
+                    crawler.params.event_time_tol,
+                    1,
+                    &mut y,
+                    &setup,
+                    &fired,
+                    |_| Ok(Flow::Continue),
+                )?;
+                let end = end.ok_or_else(|| {
+                    fail(t0, "the period ended early".into(), "an internal error")
+                })?;
+                (end - t0, schedule.phase_durations(0, waveform))
+            }
+        };
         let st = solver.get_statistics();
         let stats = [
             st.number_of_steps,
@@ -226,6 +281,9 @@ impl<'a> SolverTask<'a> for Advance<'a, '_> {
             PeriodOutcome {
                 lambda: y,
                 back_advance_m: back,
+                duration_s,
+                cold_s,
+                hot_s,
             },
             stats,
         ))

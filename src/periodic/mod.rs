@@ -160,7 +160,15 @@ pub struct PeriodicResult {
     /// Step of the orbit: displacement of the centre over one period \[m\].
     pub step_m: f64,
     pub speed_m_per_s: f64,
+    /// The orbit's cycle duration \[s\]: the schedule's period in fixed mode; under the
+    /// protocol the time from the cycle start (a return to L0) to the next return, set by the
+    /// events (docs/periodic.md).
     pub period_s: f64,
+    /// The orbit's cold and hot phase durations \[s\]: the square wave's t_cold and t_hot in
+    /// fixed mode, the protocol's measured ones (docs/model.md §13); None for a sine or a
+    /// table.
+    pub cold_s: Option<f64>,
+    pub hot_s: Option<f64>,
     /// Length of the crawler at the period's start on the orbit \[m\].
     pub length_m: f64,
     /// ||Phi(u) - u||_inf reached (stretches, dimensionless), and the tolerance.
@@ -325,6 +333,10 @@ pub fn solve(
     let start_time = Instant::now();
     let mut setup = Setup::new(s, opts);
     let mut sh = setup.shooter(s, stop);
+    if sh.map.protocol() {
+        // the protocol's targets, refused as the ordinary run refuses them
+        crate::simulate::protocol_feasible(sh.map.physics())?;
+    }
     let started = start(&mut sh, &setup, opts, stop)?;
     let mut newton = newton_krylov(&mut sh, &setup, opts, started)?;
     let multipliers = floquet_multipliers(&mut sh, &setup, opts, &mut newton)?;
@@ -341,7 +353,14 @@ pub fn solve(
         let (step, settle) = fallback_integration(&mut sh, &setup, opts, &mut newton)?;
         (step, "integration", Some(settle))
     };
-    let period = sh.map.period();
+    // the orbit's cycle: a protocol period's duration is the map's output (the events')
+    let f = &newton.f_base;
+    let (cold_s, hot_s) = (f.cold_s, f.hot_s);
+    let period = if sh.map.protocol() {
+        f.duration_s
+    } else {
+        sh.map.period()
+    };
     let length = newton.base.iter().sum::<f64>() * setup.dx;
     let newton_iterations = newton.history.len().saturating_sub(1);
     Ok(PeriodicResult {
@@ -354,6 +373,8 @@ pub fn solve(
         step_m: step,
         speed_m_per_s: step / period,
         period_s: period,
+        cold_s,
+        hot_s,
         length_m: length,
         cycle_residual: newton.res,
         tol: setup.tol,
@@ -900,6 +921,7 @@ fn fallback_integration(
     }
     nk.base = u;
     nk.res = inf_norm(&residual(&nk.base, &f));
+    nk.f_base = f;
     Ok((step, ev))
 }
 
