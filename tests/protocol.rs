@@ -186,7 +186,7 @@ fn the_protocol_is_refused_with_a_sine_or_a_table() {
 
 /// The relative agreement of the periodic orbit with a long protocol run's settled cycles at
 /// the default rtol 1e-6 (docs/periodic.md, "The protocol's period map"). Measured against the
-/// means of cycles 21-30: the step 1.4e-4 (the run's own steps scatter by up to 4e-4 from cycle
+/// means of cycles 21-30: the step 1.4e-4 (the run's own steps scatter by up to 7e-4 from cycle
 /// to cycle: the cold event's running maximum of dL/dt is taken at the accepted steps, which
 /// move from cycle to cycle), so 1e-3, seven times the difference; the cold and hot durations
 /// 4.0e-5 and 3.0e-5 and the cycle 3.4e-8, so 2e-4, five times the largest.

@@ -663,8 +663,9 @@ def periodic(
 ) -> Dict[str, Any]:
     """Solve the periodic steady state directly, as ``gelcrawl run --periodic --json``
     (Newton-Krylov shooting on the period map of the stretches, docs/periodic.md). Returns the
-    CLI's JSON document as a dict: the orbit's step [m] and speed [m/s], the cycle residual, the
-    dominant Floquet multipliers, the period integrations spent, whether it converged (and the
+    CLI's JSON document as a dict: the orbit's step [m] and speed [m/s], its cycle ``period_s``
+    and phase durations ``cold_s``, ``hot_s`` [s] (under ``schedule.mode = "protocol"`` set by
+    the events, docs/model.md §13), the cycle residual, the dominant Floquet multipliers, the period integrations spent, whether it converged (and the
     fallback to integration with its reason when it did not). The GIL is released while it
     integrates; Ctrl-C raises KeyboardInterrupt. Raises ``ValueError`` for bad input and
     :class:`SolverError` when an integration fails.
