@@ -94,6 +94,23 @@ fn sim_error(py: Python<'_>, e: &SimError, message: String) -> PyErr {
             err
         }
         SimError::Interrupted { .. } => PyKeyboardInterrupt::new_err(message),
+        // the protocol schedule could not go on (docs/model.md §13): a phase's guard or an
+        // unreachable target, a failed simulation with where it stopped
+        SimError::Protocol {
+            t_min,
+            cycle,
+            phase,
+            reason,
+        } => {
+            let err = SolverError::new_err(message);
+            let v = err.value(py);
+            let _ = v.setattr("t_min", *t_min);
+            let _ = v.setattr("t_s", *t_min * 60.0);
+            let _ = v.setattr("cycle", *cycle);
+            let _ = v.setattr("phase", phase.as_str());
+            let _ = v.setattr("reason", reason.as_str());
+            err
+        }
         // `gelcrawl::Error::from` turns an observer's failure into the observer's own error
         // (py_error maps it: a full disk OSError); a SimError wrapped by hand gets the same
         SimError::Observer { source, .. } => match source.kind() {
