@@ -73,6 +73,17 @@ fn py_error(py: Python<'_>, e: &gelcrawl::Error) -> PyErr {
 /// The SolverError (or KeyboardInterrupt; for an observer's failure the exception of the
 /// observer's error) of a failed run, with `message` (the error's, with any context).
 fn sim_error(py: Python<'_>, e: &SimError, message: String) -> PyErr {
+    // a failed simulation with where it stopped: the time, cycle, phase and reason as attributes
+    let located = |t_min: f64, cycle: usize, phase: &str, reason: &str| {
+        let err = SolverError::new_err(message.clone());
+        let v = err.value(py);
+        let _ = v.setattr("t_min", t_min);
+        let _ = v.setattr("t_s", t_min * 60.0);
+        let _ = v.setattr("cycle", cycle);
+        let _ = v.setattr("phase", phase);
+        let _ = v.setattr("reason", reason);
+        err
+    };
     match e {
         SimError::Solver {
             method,
@@ -82,14 +93,9 @@ fn sim_error(py: Python<'_>, e: &SimError, message: String) -> PyErr {
             reason,
             hint,
         } => {
-            let err = SolverError::new_err(message);
+            let err = located(*t_min, *cycle, phase, reason);
             let v = err.value(py);
-            let _ = v.setattr("t_min", *t_min);
-            let _ = v.setattr("t_s", *t_min * 60.0);
-            let _ = v.setattr("cycle", *cycle);
-            let _ = v.setattr("phase", phase.as_str());
             let _ = v.setattr("method", method.as_str());
-            let _ = v.setattr("reason", reason.as_str());
             let _ = v.setattr("hint", hint.as_str());
             err
         }
@@ -101,16 +107,7 @@ fn sim_error(py: Python<'_>, e: &SimError, message: String) -> PyErr {
             cycle,
             phase,
             reason,
-        } => {
-            let err = SolverError::new_err(message);
-            let v = err.value(py);
-            let _ = v.setattr("t_min", *t_min);
-            let _ = v.setattr("t_s", *t_min * 60.0);
-            let _ = v.setattr("cycle", *cycle);
-            let _ = v.setattr("phase", phase.as_str());
-            let _ = v.setattr("reason", reason.as_str());
-            err
-        }
+        } => located(*t_min, *cycle, phase, reason),
         // `gelcrawl::Error::from` turns an observer's failure into the observer's own error
         // (py_error maps it: a full disk OSError); a SimError wrapped by hand gets the same
         SimError::Observer { source, .. } => match source.kind() {

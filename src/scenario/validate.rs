@@ -580,23 +580,6 @@ fn schedule(s: &Scenario) -> Result<(), ScenarioError> {
                 ),
             })
         }
-        ("t_ramp", Waveform::Square { t_ramp, .. }) if s.schedule.protocol.is_some() => {
-            let max_phase = s.schedule.protocol.map_or(f64::NAN, |p| p.max_phase);
-            if t_ramp.is_finite() && *t_ramp >= 0.0 && *t_ramp < max_phase {
-                Ok(())
-            } else {
-                Err(invalid(
-                    "schedule.t_ramp",
-                    *t_ramp,
-                    "s",
-                    format!(
-                        "must be >= 0 s and < schedule.max_phase = {} (schedule.mode = \
-                         \"protocol\")",
-                        with_unit(max_phase, "s")
-                    ),
-                ))
-            }
-        }
         (
             "t_ramp",
             Waveform::Square {
@@ -606,8 +589,19 @@ fn schedule(s: &Scenario) -> Result<(), ScenarioError> {
                 ..
             },
         ) => {
-            let shortest = t_cold.min(*t_hot);
-            if t_ramp.is_finite() && *t_ramp >= 0.0 && *t_ramp < shortest {
+            // a ramp shorter than the phase it starts: the fixed phases, or the protocol's
+            // guard on a phase (docs/model.md §13)
+            let (bound, (name, mode)) = match s.schedule.protocol {
+                Some(p) => (
+                    p.max_phase,
+                    ("schedule.max_phase", " (schedule.mode = \"protocol\")"),
+                ),
+                None => (
+                    t_cold.min(*t_hot),
+                    ("min(schedule.t_cold, schedule.t_hot)", ""),
+                ),
+            };
+            if t_ramp.is_finite() && *t_ramp >= 0.0 && *t_ramp < bound {
                 Ok(())
             } else {
                 Err(invalid(
@@ -615,8 +609,8 @@ fn schedule(s: &Scenario) -> Result<(), ScenarioError> {
                     *t_ramp,
                     "s",
                     format!(
-                        "must be >= 0 s and < min(schedule.t_cold, schedule.t_hot) = {}",
-                        with_unit(shortest, "s")
+                        "must be >= 0 s and < {name} = {}{mode}",
+                        with_unit(bound, "s")
                     ),
                 ))
             }
