@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# The real-client check of a gelcrawl recording: replays the default run and a friction-locked
-# one (--set friction.s_over_w=0.3) in Foxglove Studio 1.48 (the npm package
+# The real-client check of a gelcrawl recording: replays the default run, a friction-locked
+# one (--set friction.s_over_w=0.3) and one under the protocol schedule (--set
+# schedule.mode=protocol: phases end at events, docs/model.md §13) in Foxglove Studio 1.48 (the npm package
 # @foxglove/studio-base, its prebuilt app) in headless Chromium with foxglove/layout.json, and
 # compares what the app shows with what the PyPI `mcap` reader decodes (scripts/foxglove/).
 #
@@ -25,7 +26,7 @@ done
 
 cache="${CARGO_TARGET_DIR:-$root/target}/foxglove-check"
 mkdir -p "$cache"
-cp "$root"/scripts/foxglove/{package.json,package-lock.json,check.mjs,serve.mjs,boot.js,index.html,expected.py} "$cache/"
+cp "$root"/scripts/foxglove/{package.json,package-lock.json,check.mjs,serve.mjs,boot.js,index.html,expected.py,protocol.py} "$cache/"
 if ! cmp -s "$cache/package-lock.json" "$cache/node_modules/.gelcrawl-lock" 2> /dev/null; then
     (cd "$cache" && npm ci --no-audit --no-fund --loglevel=error)
     cp "$cache/package-lock.json" "$cache/node_modules/.gelcrawl-lock"
@@ -51,4 +52,9 @@ check() { # name, screenshot or "", gelcrawl run arguments...
 }
 check default "${FOXGLOVE_SCREENSHOT:-}"
 check locked "" --set friction.s_over_w=0.3
+check protocol "" --set schedule.mode=protocol
+# the protocol's switches are events: the recording's labels and log lines must sit at the run's
+# own event times (scripts/foxglove/protocol.py)
+"$bin" run --quiet --json --set schedule.mode=protocol > "$work/protocol-run.json"
+"$venv/bin/python" "$cache/protocol.py" "$work/protocol.json" "$work/protocol-run.json" || status=1
 exit "$status"
