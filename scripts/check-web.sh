@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The browser explorer's check: builds the page (scripts/build-web.sh, unless WEB_DIST names a
 # built one), serves it on loopback and drives it in headless Chromium with playwright-core
-# (web/test/check.mjs): the default and a friction-locked run against `gelcrawl run --json`
+# (web/test/check.mjs): the default, a friction-locked and a protocol run against `gelcrawl run --json`
 # on the same scenario files, the exported JSON, the downloaded and reloaded scenario, the
 # animation, the CLI's messages for bad input, and the default run's time in the browser.
 #

@@ -50,6 +50,7 @@ const FIELDS = [
     initial: (f) => $("f-conf-kind").value === "channel_radius" ? show(cm(f.channel_radius_m)) : show(f.confinement) },
   { id: "f-sw", key: () => "friction.s_over_w", unit: () => "", initial: (f) => show(f.s_over_w) },
   { id: "f-dry", key: () => "geometry.dry_length", unit: () => "cm", initial: (f) => show(cm(f.dry_length_m)) },
+  { id: "f-mode", key: () => "schedule.mode", unit: () => "", initial: (f) => f.schedule_mode },
   { id: "f-tcold", key: () => "schedule.t_cold", unit: () => "min", initial: (f) => show(f.t_cold_s === null ? null : f.t_cold_s / 60) },
   { id: "f-thot", key: () => "schedule.t_hot", unit: () => "min", initial: (f) => show(f.t_hot_s === null ? null : f.t_hot_s / 60) },
   { id: "f-cycles", key: () => "schedule.cycles", unit: () => "", initial: (f) => show(f.cycles) },
@@ -92,9 +93,24 @@ function setFields(f) {
     $(x.id).value = x.initial(f);
   }
   $("f-sw").disabled = f.s_over_w === null;
-  $("f-tcold").disabled = f.t_cold_s === null;
-  $("f-thot").disabled = f.t_hot_s === null;
+  timingFields();
   $("description").textContent = f.description;
+}
+
+// t_cold and t_hot are not used under the protocol (docs/model.md §13), nor without a square wave
+function timingFields() {
+  const f = state.fields || state.base;
+  const protocol = $("f-mode").value === "protocol";
+  $("f-tcold").disabled = f.t_cold_s === null || protocol;
+  $("f-thot").disabled = f.t_hot_s === null || protocol;
+  $("f-mode").disabled = f.t_cold_s === null && !protocol;
+}
+
+// the cycle (1-based) at time t: the first whose end is after t (under the protocol the
+// cycles have different lengths, so not t / period)
+function cycleAt(r, t) {
+  const k = r.cycles.findIndex((c) => t < c.end_s);
+  return k < 0 ? r.cycles.length : k + 1;
 }
 
 const quote = (a) => (/^[\w.,:/=+-]+$/.test(a) ? a : `'${a.replace(/'/g, "'\\''")}'`);
@@ -197,7 +213,8 @@ function showResults(run) {
   for (const c of r.cycles) {
     const tr = document.createElement("tr");
     for (const [cls, text] of [["cycle", String(c.index)], ["step", format.step(c.step_m)], ["centre", format.step(c.centre_m)],
-      ["eps-max", fixed(c.eps_max, 4)], ["stuck", format.stuck(c.stuck_length_m)]]) {
+      ["eps-max", fixed(c.eps_max, 4)], ["stuck", format.stuck(c.stuck_length_m)],
+      ["cold", fixed(c.cold_s / 60, 2)], ["hot", fixed(c.hot_s / 60, 2)]]) {
       const td = document.createElement("td");
       td.className = cls;
       td.textContent = text;
@@ -423,7 +440,7 @@ function drawFrame(run, k) {
   ctx.fillRect(xc - 1, cy + R + h + 20, 2, 10);
   ctx.font = "14px sans-serif";
   ctx.fillText(
-    `t = ${(t / 60).toFixed(2)} min · cycle ${Math.min(run.result.cycles.length, Math.floor(t / run.result.period_s) + 1)} · ` +
+    `t = ${(t / 60).toFixed(2)} min · cycle ${cycleAt(run.result, t)} · ` +
       `${phase === 0 ? "cold: swelling" : "hot: shrinking"} · bath ${(bathK - 273.15).toFixed(1)} °C · ` +
       `centre ${(cm(0.5 * (x[0] + x[n]))).toFixed(3)} cm`,
     12, 20);
@@ -495,6 +512,7 @@ async function start() {
     ev.target.value = "";
   };
   for (const f of FIELDS) $(f.id).addEventListener("change", validate);
+  $("f-mode").addEventListener("change", timingFields);
   $("f-conf-kind").onchange = () => {
     // show the value of the other key of the same channel
     const b = state.fields || state.base;

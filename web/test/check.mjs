@@ -138,6 +138,8 @@ async function runPage(label) {
     signChanges: await text("sign-changes"),
     stepRatio: await text("step-ratio"),
     cycleSteps: await page.locator("#cycle-steps td.step").allTextContents(),
+    cycleCold: await page.locator("#cycle-steps td.cold").allTextContents(),
+    cycleHot: await page.locator("#cycle-steps td.hot").allTextContents(),
     command: await text("cli"),
     ms: await page.evaluate(() => window.gelcrawl.state.run.ms),
     progress: await page.evaluate(() => document.getElementById("progress").value),
@@ -157,6 +159,8 @@ function compare(label, shown, exportedText, ref, refText, closedForm) {
   eq(shown.signChanges, String(ref.locking.max_sign_changes), "velocity sign changes");
   eq(shown.stepRatio, digits.ratio(ref.locking.step_ratio_last_first), "last/first step");
   eq(shown.cycleSteps.join(" "), ref.cycles.map((c) => digits.step(c.step_m)).join(" "), "steps per cycle [cm]");
+  eq(shown.cycleCold.join(" "), ref.cycles.map((c) => (c.cold_s / 60).toFixed(2)).join(" "), "cold phase per cycle [min]");
+  eq(shown.cycleHot.join(" "), ref.cycles.map((c) => (c.hot_s / 60).toFixed(2)).join(" "), "hot phase per cycle [min]");
   const n = exactDifferences(exportedText, refText);
   const first = n.leaves.slice(0, 3).map(([p, x, y]) => `${p}: ${JSON.stringify(x)} vs ${JSON.stringify(y)}`).join("; ");
   check(n.leaves.length === 0, `${label}: every value of the exported JSON is bit-equal to gelcrawl run --json's ` +
@@ -256,7 +260,23 @@ const reloaded = await runPage("loaded file");
 check(reloaded.cycleSteps.join(" ") === locked.shown.cycleSteps.join(" ") && reloaded.verdict === locked.shown.verdict,
   `load: the loaded file runs to the same steps (${reloaded.cycleSteps.join(" ")}) and verdict (${reloaded.verdict})`);
 
-// 5. bad input: the CLI's message for the same --set on the same file
+// 5. the protocol schedule chosen in its select (docs/model.md §13): phases end at events, so
+// the per-cycle durations are outputs; t_cold and t_hot are not used and are disabled
+await page.selectOption("#preset", "paper-c0.67-sw0.5.toml");
+await page.waitForFunction(() => document.getElementById("source").textContent === "paper-c0.67-sw0.5.toml", null, { timeout: 5000 }).catch(() => {});
+const protocol = await scenarioCase("protocol", async () => {
+  const before = await text("cli");
+  await page.selectOption("#f-mode", "protocol");
+  await page.waitForFunction((cmd) => document.getElementById("cli").textContent !== cmd, before, { timeout: 2000 }).catch(() => {});
+  await page.waitForTimeout(150);
+  check(await page.isDisabled("#f-tcold") && await page.isDisabled("#f-thot"), "protocol: the t_cold and t_hot fields are disabled");
+  check((await text("cli")).includes("schedule.mode=protocol"), `protocol: the command line says so (${await text("cli")})`);
+}, false);
+const durations = new Set(protocol.ref.cycles.map((c) => c.hot_s.toFixed(3)));
+check(durations.size > 1, `protocol: the hot phases differ between cycles (${protocol.shown.cycleHot.join(" ")} min)`);
+await page.selectOption("#f-mode", "fixed");
+
+// 6. bad input: the CLI's message for the same --set on the same file
 await page.selectOption("#preset", "paper-c0.67-sw0.5.toml");
 await page.waitForFunction(() => document.getElementById("source").textContent === "paper-c0.67-sw0.5.toml");
 for (const [id, value, set] of [

@@ -119,6 +119,8 @@ pub struct Fields {
     /// None when the friction coefficients are given directly.
     pub s_over_w: Option<f64>,
     pub dry_length_m: f64,
+    /// "fixed" or "protocol" (`schedule.mode`, docs/model.md §13).
+    pub schedule_mode: &'static str,
     /// None unless the schedule is a square wave.
     pub t_cold_s: Option<f64>,
     pub t_hot_s: Option<f64>,
@@ -146,6 +148,11 @@ impl Fields {
             channel_radius_m: r,
             s_over_w: s.friction.law.s_over_w(),
             dry_length_m: s.geometry.dry_length,
+            schedule_mode: if s.schedule.protocol.is_some() {
+                "protocol"
+            } else {
+                "fixed"
+            },
             t_cold_s,
             t_hot_s,
             cycles: s.schedule.cycles,
