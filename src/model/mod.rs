@@ -261,8 +261,13 @@ impl Crawler {
     /// see [`Coefficients`]). Returns false if some lambda is not admissible (non-finite, or so
     /// compressed that phi >= 1).
     pub fn coefficients(&self, lambda: &[f64], f: &Forcing, c: &mut Coefficients) -> bool {
-        let g = self.geom();
-        let n = self.mesh.n;
+        // local copies of the constants: `Crawler` holds the protocol's switch times behind a
+        // Mutex, so `&self` is not `Freeze` and the compiler must assume the stores below may
+        // change what it points to; reading them through `self` in the loop stopped their
+        // hoisting out of it (+1.6 % instructions of a default run, docs/performance.md)
+        let g = *self.geom();
+        let (gel, mixing, zeta) = (self.physics.gel, f.mixing, f.zeta);
+        let (n, dx) = (self.mesh.n, self.mesh.dx);
         let lambda = &lambda[..n];
         c.mixing = f.mixing;
         {
@@ -279,14 +284,14 @@ impl Crawler {
                     return false;
                 }
                 let a = g.area(phi).0;
-                let s = self.physics.gel.stress(&f.mixing, phi).0;
+                let s = gel.stress(&mixing, phi).0;
                 let k = g.k(phi);
                 phi_o[e] = phi;
                 area_o[e] = a;
                 s_o[e] = s;
-                pn_o[e] = self.physics.gel.normal_pressure(phi).0;
+                pn_o[e] = gel.normal_pressure(phi).0;
                 k_o[e] = k;
-                visc_o[e] = a * f.zeta * k / (l * self.mesh.dx);
+                visc_o[e] = a * zeta * k / (l * dx);
                 force0_o[e] = a * s;
             }
         }
@@ -299,12 +304,12 @@ impl Crawler {
         let (node_drag, diag0) = (&mut c.node_drag[..=n], &mut c.diag0[..=n]);
         for i in 0..=n {
             let (len, p, visc_sum) = if i == 0 {
-                (0.5 * lambda[0] * self.mesh.dx, pn[0], visc[0])
+                (0.5 * lambda[0] * dx, pn[0], visc[0])
             } else if i == n {
-                (0.5 * lambda[n - 1] * self.mesh.dx, pn[n - 1], visc[n - 1])
+                (0.5 * lambda[n - 1] * dx, pn[n - 1], visc[n - 1])
             } else {
                 (
-                    0.5 * (lambda[i - 1] + lambda[i]) * self.mesh.dx,
+                    0.5 * (lambda[i - 1] + lambda[i]) * dx,
                     0.5 * (pn[i - 1] + pn[i]),
                     visc[i - 1] + visc[i],
                 )
@@ -323,13 +328,14 @@ impl Crawler {
     /// Fill the lambda-derivatives of the element coefficients (dphi, dA, ds_eq, dp_n) at the
     /// stretches the last [`Self::coefficients`] call used.
     pub fn coefficient_derivatives(&self, lambda: &[f64], c: &mut Coefficients) {
-        let g = self.geom();
+        // local copies, as in `coefficients`
+        let (g, gel, mixing) = (*self.geom(), self.physics.gel, c.mixing);
         for e in 0..self.mesh.n {
             let (phi, dphi) = g.phi(lambda[e]);
             c.dphi[e] = dphi;
             c.darea[e] = g.area(phi).1;
-            c.ds[e] = self.physics.gel.stress(&c.mixing, phi).1;
-            c.dpn[e] = self.physics.gel.normal_pressure(phi).1;
+            c.ds[e] = gel.stress(&mixing, phi).1;
+            c.dpn[e] = gel.normal_pressure(phi).1;
         }
     }
 
