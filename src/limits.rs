@@ -70,20 +70,9 @@ pub const MAX_SHOOTING_CYCLE: u32 = crate::scenario::validate::CYCLES_RANGE.1 as
 /// ([`crate::periodic::check_rtol`]) and that the thermal lag's start-up transient decays
 /// within [`MAX_SHOOTING_CYCLE`] cycles (a lag of thousands of periods keeps the gel near its
 /// start temperature for every practical number of cycles, so no periodic state is reached).
+/// Under the protocol a thermal lag is accepted: the gel temperature at the cycle start is a
+/// component of the periodic state (docs/periodic.md, "The protocol's period map").
 pub fn check_periodic(s: &Scenario) -> crate::Result<()> {
-    if s.schedule.protocol.is_some() && s.kinetics.thermal_lag > 0.0 {
-        // the protocol's cycle starts at an event, where a lagging gel's temperature is not
-        // the bath's: it would be a state of the period map (docs/periodic.md)
-        return Err(crate::error::input!(
-            "kinetics.thermal_lag = {} s is out of range for the periodic solver under \
-             schedule.mode = \"protocol\": expected 0 s. The protocol's cycle starts at the \
-             return to L0, an event, where a lagging gel's temperature differs from the bath's, \
-             so it would be part of the periodic state, which the period map (stretches only) \
-             does not carry (docs/periodic.md); run the protocol as an ordinary run (with \
-             schedule.settle_rtol to stop on the settled orbit) or set kinetics.thermal_lag = 0",
-            crate::format::approx(s.kinetics.thermal_lag)
-        ));
-    }
     crate::periodic::check_rtol(s)?;
     let need = crate::periodic::warm_up_cycles(s);
     if need <= f64::from(MAX_SHOOTING_CYCLE) {

@@ -434,10 +434,15 @@ pub fn periodic_report(s: &Scenario, r: &PeriodicResult) -> String {
         None => {
             let _ = writeln!(
                 o,
-                "converged                     yes: cycle residual {:.2e} {} {:.0e} (max |Phi(u) - u| of the stretches){}",
+                "converged                     yes: cycle residual {:.2e} {} {:.0e} (max |Phi(u) - u| of the stretches{}){}",
                 r.cycle_residual,
                 if r.cycle_residual <= r.tol { "<=" } else { ">" },
                 r.tol,
+                if r.gel_temperature_k.is_some() {
+                    " and the gel temperature's coordinate"
+                } else {
+                    ""
+                },
                 if r.cycle_residual <= r.tol {
                     ""
                 } else {
@@ -480,6 +485,17 @@ pub fn periodic_report(s: &Scenario, r: &PeriodicResult) -> String {
             o,
             "cycle (protocol)              {:.1} s: cold {:.1} s to the maximum swelling, hot {:.1} s to the return to L0",
             r.period_s, cold, hot
+        );
+    }
+    if let Some(t) = r.gel_temperature_k {
+        // to 1 mK: the orbit's gel temperature agrees with a 40-cycle run's to 3e-5 K at
+        // rtol 1e-6 and moves by 2e-5 K from rtol 1e-6 to 1e-8 (docs/periodic.md, "The
+        // protocol's period map")
+        let _ = writeln!(
+            o,
+            "gel at cycle start            {:.3} degC (thermal lag {} s; part of the periodic state)",
+            t - 273.15,
+            crate::format::approx(s.kinetics.thermal_lag)
         );
     }
     let mults: Vec<String> = r

@@ -320,6 +320,31 @@ impl TemperatureSchedule {
         }
     }
 
+    /// Protocol: forget every switch but the cycle start at t = 0 (the bath hot, ramping to
+    /// cold), with the gel at `gel` \[K\] there: the start of the periodic solver's protocol
+    /// cycle under a thermal lag, where the gel temperature is part of the periodic state
+    /// (docs/periodic.md, "The protocol's period map"). `gel` = `schedule.temp_hot` is
+    /// [`Self::reset_protocol`].
+    pub fn reset_protocol_from(&self, gel: f64) {
+        if let Some(p) = &self.protocol {
+            let first = p.switch(0.0, Phase::Swell, p.temp_hot, gel, self.lag);
+            let mut v = p.lock();
+            v.truncate(1);
+            match v.first_mut() {
+                Some(start) => *start = first,
+                None => v.push(first),
+            }
+        }
+    }
+
+    /// Protocol: the gel temperature \[K\] at the last switch (the last event's, or the start),
+    /// None in fixed mode.
+    pub fn protocol_last_gel(&self) -> Option<f64> {
+        self.protocol
+            .as_ref()
+            .and_then(|p| p.lock().last().map(|s| s.gel))
+    }
+
     /// Protocol: the bath switches to `phase` at `t` (an event; docs/model.md §13). The gel
     /// temperature is continuous through the switch.
     pub fn switch_protocol(&self, t: f64, phase: Phase) {

@@ -2,7 +2,8 @@
 //! at maximum swelling, the hot phase at the return to L0, each switch located on the dense
 //! output to `SolverParameters::event_time_tol`; an event that would fall inside a ramp; the
 //! guards; the refusals; fixed mode's reported durations; the periodic solver under the
-//! protocol (docs/periodic.md).
+//! protocol, also with a thermal lag, whose gel temperature at the cycle start is then part
+//! of the periodic state (docs/periodic.md).
 
 // the CLI's maths (the libm crate), so in-process numbers equal the binary's (docs/model.md §11)
 use gelcrawl_portable_math as _;
@@ -277,23 +278,31 @@ fn run_periodic_reports_the_protocol_orbits_durations() {
     );
     let text = String::from_utf8(o.stdout).unwrap();
     assert!(text.contains("cycle (protocol)"), "{text}");
-    // a lagging gel's temperature at the return to L0 would be part of the periodic state
-    let o = common::gelcrawl_in(
-        dir.path(),
-        &[
-            "run",
-            "--periodic",
-            "--set",
-            "schedule.mode=protocol",
-            "--set",
-            "kinetics.thermal_lag=10 s",
-        ],
-    );
-    assert_eq!(o.status.code(), Some(2), "{}", common::stderr(&o));
-    let e = common::stderr(&o);
+    // without a lag the gel temperature is the bath's and not part of the state: no key
+    assert!(j.get("gel_temperature_k").is_none(), "{j}");
+    // with a lag the gel temperature at the return to L0 is part of the periodic state:
+    // reported in the JSON (a kelvin value below the hot bath) and in the text
+    let lagged = [
+        "run",
+        "--periodic",
+        "--set",
+        "schedule.mode=protocol",
+        "--set",
+        "kinetics.thermal_lag=10 s",
+    ];
+    let mut json = lagged.to_vec();
+    json.push("--json");
+    let o = common::gelcrawl_in(dir.path(), &json);
+    assert_eq!(o.status.code(), Some(0), "{}", common::stderr(&o));
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let t0 = j["gel_temperature_k"].as_f64().unwrap();
+    assert!(t0 < 315.15 && t0 > 295.15, "{j}");
+    let o = common::gelcrawl_in(dir.path(), &lagged);
+    assert_eq!(o.status.code(), Some(0), "{}", common::stderr(&o));
+    let text = String::from_utf8(o.stdout).unwrap();
     assert!(
-        e.contains("kinetics.thermal_lag = 10 s") && e.contains("expected 0 s"),
-        "{e}"
+        text.contains("gel at cycle start") && text.contains("thermal lag 10 s"),
+        "{text}"
     );
 }
 
@@ -372,4 +381,120 @@ fn samples_are_labelled_by_the_events_not_by_the_nominal_period() {
         "{checked} of {}",
         labels.seen.len()
     );
+}
+
+/// The gel temperature at the start of each cycle after the first (the return events) of a
+/// protocol run, from the step at each cycle end.
+fn run_with_cycle_start_gel(
+    s: &gelcrawl::scenario::Scenario,
+) -> (gelcrawl::simulate::RunResult, Vec<f64>) {
+    let mut gel = Vec::new();
+    let mut obs = |e: &StepEvent| -> gelcrawl::Result<()> {
+        if let Some(c) = e.finished_cycle {
+            // the step that ends a cycle ends exactly at its return event
+            assert_eq!(e.snapshot.t, c.end_s);
+            gel.push(e.gel_temperature);
+        }
+        Ok(())
+    };
+    let r = gelcrawl::simulate::run(s, &mut obs, &|| false).expect("run succeeds");
+    (r, gel)
+}
+
+/// Under the protocol with a thermal lag the gel temperature at the cycle start (a return to
+/// L0) is a component of the periodic state (docs/periodic.md, "The protocol's period map"):
+/// the orbit's step, durations and gel temperature against a 40-cycle run's settled cycles
+/// (the means of cycles 31-40, and the gel at the start of the last cold phase), for the
+/// heat-diffusion lag of a bare cylinder (11 s) and a larger one (40 s).
+///
+/// At rtol 1e-7, not the default 1e-6: the orbit then converges to 100 rtol = 1e-5 in every
+/// state coordinate, and with its dominant multiplier below 0.15 its start is within
+/// 1e-5 / (1 - 0.15) of the fixed point, so the orbit's own error is well below the run's
+/// cycle-to-cycle scatter and the lag-free test's tolerances apply (STEP_RTOL, DURATION_RTOL,
+/// measured differences at most 2.9e-5 on the step and 5.5e-5 on the durations). At rtol 1e-6
+/// the 40 s orbit stopped at a residual of 9.6e-5, just below its tolerance, and its cold
+/// phase was 2.0e-4 from the run's, at DURATION_RTOL itself.
+/// The gel temperature: the orbit's coordinate is converged to tol, which is tol times
+/// `GelCoordinate::kelvin_per_unit` in kelvin (0.6 mK here); the direct multiplier of the gel
+/// temperature is exp(-cycle / lag) < 0.02, so that bounds the orbit's error; measured
+/// differences 2.6e-7 K (11 s) and 2.6e-5 K (40 s) at rtol 1e-6, below the run's own scatter.
+#[test]
+fn the_periodic_orbit_under_the_protocol_with_a_thermal_lag_is_the_long_runs_settled_cycle() {
+    for lag in ["11 s", "40 s"] {
+        let lag_set = format!("kinetics.thermal_lag={lag}");
+        let s = common::scenario(&[
+            "schedule.mode=protocol",
+            "schedule.cycles=40",
+            "numerics.rtol=1e-7",
+            &lag_set,
+        ]);
+        let (run, gel) = run_with_cycle_start_gel(&s);
+        assert_eq!(gel.len(), 40);
+        let settled = &run.cycles[30..];
+        let k = settled.len() as f64;
+        let mean = |f: &dyn Fn(&gelcrawl::observe::CycleRecord) -> f64| {
+            settled.iter().map(f).sum::<f64>() / k
+        };
+        let step = mean(&|c| c.step_m);
+        let cold = mean(&|c| c.cold_s.unwrap());
+        let hot = mean(&|c| c.hot_s.unwrap());
+        let duration = (settled[settled.len() - 1].end_s - run.cycles[29].end_s) / k;
+        // the gel temperature at the start of the run's last cold phase (the end of cycle 39)
+        let gel_last = gel[38];
+
+        let opts = gelcrawl::periodic::PeriodicOptions::default();
+        let p = gelcrawl::periodic::solve(&s, &opts, &|| false).unwrap();
+        let t0 = p
+            .gel_temperature_k
+            .expect("the gel temperature is part of the state");
+        let map = gelcrawl::periodic::map::PeriodMap::new(&s, p.shooting_cycle + 1);
+        let gel_tol = p.tol * map.gel_coordinate().unwrap().kelvin_per_unit;
+        let rel = |a: f64, b: f64| (a - b).abs() / b.abs();
+        let diffs = [
+            ("step", rel(p.step_m, step), STEP_RTOL),
+            ("cycle", rel(p.period_s, duration), DURATION_RTOL),
+            ("cold", rel(p.cold_s.unwrap(), cold), DURATION_RTOL),
+            ("hot", rel(p.hot_s.unwrap(), hot), DURATION_RTOL),
+            ("gel [K]", (t0 - gel_last).abs(), gel_tol),
+        ];
+        eprintln!(
+            "lag {lag}: orbit against cycles 31-40: {diffs:?}; T_gel0 {t0} K vs {gel_last} K, \
+             scatter of the run's last 10: {:e} K; multipliers {:?}; {} integrations, \
+             residual {:e}",
+            gel[29..]
+                .iter()
+                .fold(0.0f64, |m, g| m.max((g - gel_last).abs())),
+            p.multipliers,
+            p.period_integrations,
+            p.cycle_residual
+        );
+        assert!(p.converged && p.cycle_residual <= p.tol, "{p:?}");
+        for (what, d, tol) in diffs {
+            assert!(d <= tol, "lag {lag}, {what}: {d:e} > {tol:e} (orbit {p:?})");
+        }
+        // the gel is still warming at the return (below the hot bath), more so for the larger
+        // lag; the multipliers are reported as without a lag: an isolated, contracting orbit
+        let below = 315.15 - t0;
+        assert!(below > 0.0 && below < 20.0, "{t0}");
+        assert_eq!(p.reading, gelcrawl::periodic::Reading::Isolated, "{p:?}");
+        let mu = p.multipliers.first().expect("a multiplier");
+        assert!(mu.modulus > 0.0 && mu.modulus < 1.0, "{mu:?}");
+        // one more period from the orbit's state (its stretches and its gel temperature)
+        // repeats the solver's image: the state fed back is the state reported (to the
+        // round-off of the temperature's coordinate, which may move the adaptive steps; 1e-9
+        // of the cycle is a thousandth of the event tolerance)
+        let mut map = map;
+        let out = map
+            .apply(
+                &map.state(&p.orbit_lambda, p.gel_temperature_k),
+                p.shooting_cycle,
+                &|| false,
+            )
+            .unwrap();
+        assert!(
+            (out.duration_s - p.period_s).abs() <= 1e-9 * p.period_s,
+            "{out:?}"
+        );
+        assert!((out.gel_k.unwrap() - t0).abs() <= gel_tol, "{out:?}");
+    }
 }

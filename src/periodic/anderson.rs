@@ -109,7 +109,7 @@ pub(super) fn anderson(
             converged = true;
             break;
         }
-        let length = u.iter().sum::<f64>() * opts.dx;
+        let length = super::stretches(&u, &g).iter().sum::<f64>() * opts.dx;
         if let (Some(rtol), Some((s0, l0))) = (opts.step_rtol, last) {
             let ds = (step_here - s0).abs() / step_here.abs().max(1e-3 * opts.l0);
             let dl = (length - l0).abs() / length.abs().max(f64::MIN_POSITIVE);
@@ -151,7 +151,7 @@ pub(super) fn anderson(
         }
         us.push(u.clone());
         fs.push(f.clone());
-        gs.push(g.lambda.clone());
+        gs.push(g.state().copied().collect());
         if us.len() > opts.window + 1 {
             us.remove(0);
             fs.remove(0);
@@ -159,7 +159,7 @@ pub(super) fn anderson(
         }
         // gamma = argmin ||f_k - dF gamma||, dF_j = f_{j+1} - f_j over the window
         let m = us.len() - 1;
-        let mut next: Vec<f64> = g.lambda.clone();
+        let mut next: Vec<f64> = g.state().copied().collect();
         dim = m;
         if m > 0 {
             let df = DMatrix::from_fn(n, m, |i, j| fs[j + 1][i] - fs[j][i]);
@@ -203,7 +203,7 @@ pub(super) fn anderson(
         fs.clear();
         gs.clear();
         dim = 0;
-        u = best.1.lambda.clone();
+        u = best.1.state().copied().collect();
         g = sh.apply(&u)?;
         f = residual(&u, &g);
         res = inf_norm(&f);

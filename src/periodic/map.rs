@@ -8,7 +8,9 @@
 //! period map") a period is one protocol cycle: from the cycle-start state (the return to L0)
 //! with the cold ramp starting at t = 0, through the maximum-swelling event, to the next
 //! return to L0, located by the ordinary run's event loop ([`protocol_loop`]); the period's
-//! duration is an output of the map.
+//! duration is an output of the map. With a thermal lag the gel temperature at the cycle start
+//! is one more component of the map's state ([`GelCoordinate`]): the cycle starts at an event,
+//! where a lagging gel is not at the bath's temperature.
 //!
 //! Every application starts a fresh solver and fresh equations (warm-start history and the
 //! protocol's switch times included), so the map is a deterministic function of its input:
@@ -25,11 +27,40 @@ use crate::simulate::{
 };
 use diffsol::{OdeSolverMethod, Vector};
 
+/// The gel temperature as a component of the period map's state, under the protocol with a
+/// thermal lag (docs/periodic.md, "The protocol's period map"): the coordinate is
+/// (T_gel - T_hot) / (T_hot - T_cold) (eps_S - eps_C), the gel's offset from the hot bath as a
+/// fraction of the bath's swing times the free equilibria's strain swing (docs/model.md §3,
+/// §13), so that a unit of it moves the free equilibrium stretch by about a unit, as a unit of
+/// a stretch does: the residual's max norm, its tolerance (100 rtol) and the difference step
+/// weigh it as one more stretch.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GelCoordinate {
+    /// `schedule.temp_hot` \[K\]: the coordinate's zero (the bath at every cycle start).
+    pub hot: f64,
+    /// Kelvin per unit of the coordinate: (T_hot - T_cold) / (eps_S - eps_C).
+    pub kelvin_per_unit: f64,
+}
+
+impl GelCoordinate {
+    /// The coordinate of gel temperature `t_k` \[K\].
+    pub fn of(&self, t_k: f64) -> f64 {
+        (t_k - self.hot) / self.kelvin_per_unit
+    }
+    /// The gel temperature \[K\] of coordinate `x`.
+    pub fn kelvin(&self, x: f64) -> f64 {
+        self.hot + x * self.kelvin_per_unit
+    }
+}
+
 /// The period map of one scenario, counting its applications.
 pub struct PeriodMap {
     /// The physics of the scenario with its schedule resolved over the map's cycles.
     physics: Physics,
     period: f64,
+    /// Under the protocol with a thermal lag: the gel temperature's coordinate, the last
+    /// component of the state (None: the state is the stretches alone).
+    gel: Option<GelCoordinate>,
     /// Period integrations so far.
     pub integrations: usize,
     /// The integrator's work summed over them (steps, RHS, Jacobians, ...).
@@ -41,6 +72,11 @@ pub struct PeriodMap {
 pub struct PeriodOutcome {
     /// Stretches at the end of the period.
     pub lambda: Vec<f64>,
+    /// Under the protocol with a thermal lag: the gel temperature at the period's end (the
+    /// return to L0) \[K\] and its coordinate ([`GelCoordinate`]), the last component of the
+    /// map's image; None otherwise.
+    pub gel_k: Option<f64>,
+    pub gel_coordinate: Option<f64>,
     /// Advance of the back end x_0 over the period \[m\].
     pub back_advance_m: f64,
     /// The period's duration \[s\]: the schedule's period in fixed mode, the time of the
@@ -52,6 +88,14 @@ pub struct PeriodOutcome {
     pub hot_s: Option<f64>,
 }
 
+impl PeriodOutcome {
+    /// The map's image in its state coordinates: the stretches, then (protocol with a thermal
+    /// lag) the gel temperature's coordinate.
+    pub fn state(&self) -> impl Iterator<Item = &f64> {
+        self.lambda.iter().chain(self.gel_coordinate.iter())
+    }
+}
+
 impl PeriodMap {
     /// The map of scenario `s` over cycles up to `cycles` (the schedule is resolved for that
     /// many cycles, so that a thermal lag's start-up transient can be left behind).
@@ -60,9 +104,24 @@ impl PeriodMap {
         scenario.schedule.cycles = cycles.max(1);
         scenario.schedule.settle_rtol = None;
         let physics = Physics::new(&scenario);
+        let gel = match &scenario.schedule.waveform {
+            crate::scenario::Waveform::Square {
+                temp_cold,
+                temp_hot,
+                ..
+            } if scenario.schedule.protocol.is_some() && scenario.kinetics.thermal_lag > 0.0 => {
+                Some(GelCoordinate {
+                    hot: *temp_hot,
+                    kelvin_per_unit: (temp_hot - temp_cold)
+                        / (physics.eps_swollen() - physics.eps_collapsed()),
+                })
+            }
+            _ => None,
+        };
         PeriodMap {
             period: scenario.schedule.period(),
             physics,
+            gel,
             integrations: 0,
             counters: Counters {
                 method: s.numerics.solver.name().to_string(),
@@ -91,17 +150,41 @@ impl PeriodMap {
         self.physics.scenario().numerics.elements
     }
 
+    /// The gel temperature's coordinate when it is part of the state (the protocol with a
+    /// thermal lag), else None.
+    pub fn gel_coordinate(&self) -> Option<GelCoordinate> {
+        self.gel
+    }
+
+    /// Components of the map's state: the stretches, and the gel temperature under the
+    /// protocol with a thermal lag.
+    pub fn state_len(&self) -> usize {
+        self.elements() + usize::from(self.gel.is_some())
+    }
+
+    /// The state of stretches `lambda` with the gel at `gel_k` \[K\] (the hot bath's
+    /// temperature when None; ignored when the gel temperature is not part of the state).
+    pub fn state(&self, lambda: &[f64], gel_k: Option<f64>) -> Vec<f64> {
+        let mut u = lambda.to_vec();
+        if let Some(g) = self.gel {
+            u.push(g.of(gel_k.unwrap_or(g.hot)));
+        }
+        u
+    }
+
     /// Reference element length dX \[m\].
     pub fn dx(&self) -> f64 {
         self.physics.geom().reference_length / self.elements() as f64
     }
 
-    /// Integrate cycle `cycle` (0-based, within the map's cycles) from stretches `lambda` with
-    /// the back end at 0. `stop` is polled between steps. Under the protocol every cycle is
-    /// the same map (its forcing starts afresh at the cycle start), so `cycle` only names it.
+    /// Integrate cycle `cycle` (0-based, within the map's cycles) from state `state` with the
+    /// back end at 0: the stretches, and under the protocol with a thermal lag then the gel
+    /// temperature's coordinate at the cycle start ([`Self::state`]). `stop` is polled between
+    /// steps. Under the protocol every cycle is the same map (its forcing starts afresh at the
+    /// cycle start), so `cycle` only names it.
     pub fn apply(
         &mut self,
-        lambda: &[f64],
+        state: &[f64],
         cycle: u32,
         stop: &dyn Fn() -> bool,
     ) -> Result<PeriodOutcome, SimError> {
@@ -116,10 +199,32 @@ impl PeriodMap {
             hint: "could not set up the period integration".into(),
         };
         let setup = |e: diffsol::DiffsolError| fail(e.to_string());
+        let n = self.elements();
+        if state.len() != self.state_len() {
+            return Err(fail(format!(
+                "the period map's state has {} components, expected {} (the stretches{})",
+                state.len(),
+                self.state_len(),
+                if self.gel.is_some() {
+                    " and the gel temperature"
+                } else {
+                    ""
+                }
+            )));
+        }
+        let lambda = &state[..n];
         let problem = problem_of(&self.physics, self.physics.scenario().numerics.parameters)
             .map_err(|e| fail(e.to_string()))?;
-        // under the protocol every period starts at t = 0 with only the cold ramp's switch
-        problem.eqn.crawler.schedule().reset_protocol();
+        // under the protocol every period starts at t = 0 with only the cold ramp's switch,
+        // the gel at the state's temperature under a thermal lag
+        match self.gel {
+            Some(g) => problem
+                .eqn
+                .crawler
+                .schedule()
+                .reset_protocol_from(g.kelvin(state[n])),
+            None => problem.eqn.crawler.schedule().reset_protocol(),
+        }
         let (t0, t1) = if self.protocol() {
             (0.0, self.period)
         } else {
@@ -137,6 +242,7 @@ impl PeriodMap {
                 method: &method,
                 max_steps: s.numerics.max_steps,
                 stop,
+                gel: self.gel,
             },
         )?;
         self.integrations += 1;
@@ -167,6 +273,7 @@ struct Advance<'a, 'r> {
     method: &'r str,
     max_steps: usize,
     stop: &'r dyn Fn() -> bool,
+    gel: Option<GelCoordinate>,
 }
 
 impl<'a> SolverTask<'a> for Advance<'a, '_> {
@@ -183,6 +290,7 @@ impl<'a> SolverTask<'a> for Advance<'a, '_> {
             method,
             max_steps,
             stop,
+            gel,
         } = self;
         let eqn = &problem.eqn;
         let crawler = &eqn.crawler;
@@ -277,9 +385,14 @@ impl<'a> SolverTask<'a> for Advance<'a, '_> {
         ];
         let back = y[n];
         y.truncate(n);
+        // the gel temperature at the return event (the last switch's, computed from the hot
+        // phase's closed form before the bath switched)
+        let gel_k = gel.and(schedule.protocol_last_gel());
         Ok((
             PeriodOutcome {
                 lambda: y,
+                gel_k,
+                gel_coordinate: gel.zip(gel_k).map(|(g, t)| g.of(t)),
                 back_advance_m: back,
                 duration_s,
                 cold_s,

@@ -193,6 +193,11 @@ pub struct PeriodicResult {
     pub fallback_settle: Option<SettleEvidence>,
     /// Stretches at the period's start on the orbit.
     pub orbit_lambda: Vec<f64>,
+    /// Under the protocol with a thermal lag, the gel temperature at the orbit's cycle start
+    /// (the return to L0) \[K\]: a component of the periodic state (docs/periodic.md, "The
+    /// protocol's period map"). Absent otherwise (not written to the JSON).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub gel_temperature_k: Option<f64>,
     pub elements: usize,
     pub rtol: f64,
     /// The stick law that ran, serialised as "exact" or "regularised".
@@ -255,17 +260,16 @@ impl Shooter<'_> {
         let f = self.apply(&trial)?;
         out.clear();
         out.extend(
-            f.lambda
-                .iter()
-                .zip(&f_base.lambda)
+            f.state()
+                .zip(f_base.state())
                 .zip(v)
                 .map(|((a, b), x)| (a - b) / eps - x),
         );
         Ok(())
     }
-    /// Step (centre displacement) of a period from u to its outcome.
+    /// Step (centre displacement) of a period from state u to its outcome.
     fn step(&self, u: &[f64], out: &PeriodOutcome) -> f64 {
-        let l0: f64 = u.iter().sum::<f64>() * self.dx;
+        let l0: f64 = stretches(u, out).iter().sum::<f64>() * self.dx;
         let l1: f64 = out.lambda.iter().sum::<f64>() * self.dx;
         out.back_advance_m + 0.5 * (l1 - l0)
     }
@@ -286,8 +290,15 @@ fn l2(r: &[f64]) -> f64 {
     r.iter().map(|x| x * x).sum::<f64>().sqrt()
 }
 
+/// Phi(u) - u in the state coordinates (the stretches, then the gel temperature's under the
+/// protocol with a thermal lag, [`map::GelCoordinate`]).
 fn residual(u: &[f64], out: &PeriodOutcome) -> Vec<f64> {
-    out.lambda.iter().zip(u).map(|(a, b)| a - b).collect()
+    out.state().zip(u).map(|(a, b)| a - b).collect()
+}
+
+/// The stretches of state `u` (its first components, as many as the outcome's).
+fn stretches<'u>(u: &'u [f64], out: &PeriodOutcome) -> &'u [f64] {
+    &u[..out.lambda.len().min(u.len())]
 }
 
 /// The loosest numerics.rtol the periodic solver accepts (docs/periodic.md). Its tolerance on
@@ -361,7 +372,15 @@ pub fn solve(
     } else {
         sh.map.period()
     };
-    let length = newton.base.iter().sum::<f64>() * setup.dx;
+    let orbit_lambda = newton.base[..setup.n].to_vec();
+    let length = orbit_lambda.iter().sum::<f64>() * setup.dx;
+    // the gel temperature at the orbit's cycle start (a component of the state under the
+    // protocol with a thermal lag)
+    let gel_temperature_k = sh
+        .map
+        .gel_coordinate()
+        .zip(newton.base.get(setup.n))
+        .map(|(g, x)| g.kelvin(*x));
     let newton_iterations = newton.history.len().saturating_sub(1);
     Ok(PeriodicResult {
         scenario: s.name.clone(),
@@ -390,7 +409,8 @@ pub fn solve(
         fd_delta: setup.delta,
         history: newton.history,
         fallback_settle,
-        orbit_lambda: newton.base,
+        orbit_lambda,
+        gel_temperature_k,
         elements: setup.n,
         rtol: s.numerics.rtol,
         stick,
@@ -478,7 +498,8 @@ fn start(
     stop: &dyn Fn() -> bool,
 ) -> Result<Started, SimError> {
     let (n, dx, cycle, m0) = (setup.n, setup.dx, setup.cycle, setup.m0);
-    let mut u = vec![1.0; n];
+    // the reference state, with the gel at the hot bath's temperature (the run's start)
+    let mut u = sh.map.state(&vec![1.0; n], None);
     Ok(match opts.method {
         Method::Anderson => {
             let a = anderson::anderson(
@@ -509,7 +530,7 @@ fn start(
         Method::NewtonKrylov => {
             for k in 0..m0 - 1 {
                 let c = cycle + 1 - m0 + k;
-                u = sh.map.apply(&u, c, stop)?.lambda;
+                u = sh.map.apply(&u, c, stop)?.state().copied().collect();
             }
             let f = sh.apply(&u)?;
             Started {
@@ -747,7 +768,7 @@ fn floquet_multipliers(
         .take()
         .filter(|r| !r.is_empty() && nk.last_krylov.is_none());
     if nk.last_krylov.is_none() && anderson_ritz.is_none() && nk.converged {
-        let b: Vec<f64> = (0..setup.n).map(|e| (1.0 + e as f64).sin()).collect();
+        let b: Vec<f64> = (0..nk.base.len()).map(|e| (1.0 + e as f64).sin()).collect();
         let (base, f_base, jv) = (&nk.base, &nk.f_base, &mut nk.jv);
         let mut apply = |v: &[f64], out: &mut Vec<f64>| -> Result<(), SimError> {
             sh.jacobian_vector(base, f_base, setup.delta, v, out)?;
@@ -916,7 +937,7 @@ fn fallback_integration(
         if ev.end_cycle(&cycles, l0) {
             break;
         }
-        u = f.lambda.clone();
+        u = f.state().copied().collect();
         f = sh.apply(&u)?;
     }
     nk.base = u;
@@ -926,24 +947,31 @@ fn fallback_integration(
 }
 
 /// The dense monodromy matrix M = dPhi/du at the orbit of `r` by forward differences of
-/// period integrations, column by column with the solver's difference step (N + 1
-/// integrations: for checking the Krylov multipliers at small N).
+/// period integrations, column by column with the solver's difference step (one integration
+/// per component of the state, and one: for checking the Krylov multipliers at small N). The
+/// state is the stretches, and under the protocol with a thermal lag the gel temperature's
+/// coordinate ([`map::GelCoordinate`]).
 pub fn dense_monodromy(
     s: &Scenario,
     r: &PeriodicResult,
     stop: &dyn Fn() -> bool,
 ) -> Result<nalgebra::DMatrix<f64>, SimError> {
-    let n = r.orbit_lambda.len();
     let mut map = PeriodMap::new(s, r.shooting_cycle + 1);
-    let base = map.apply(&r.orbit_lambda, r.shooting_cycle, stop)?;
+    let orbit = map.state(&r.orbit_lambda, r.gel_temperature_k);
+    let n = orbit.len();
+    let base: Vec<f64> = map
+        .apply(&orbit, r.shooting_cycle, stop)?
+        .state()
+        .copied()
+        .collect();
     let mut m = nalgebra::DMatrix::zeros(n, n);
-    let mut u = r.orbit_lambda.clone();
+    let mut u = orbit.clone();
     for j in 0..n {
         u[j] += r.fd_delta;
         let f = map.apply(&u, r.shooting_cycle, stop)?;
-        u[j] = r.orbit_lambda[j];
-        for i in 0..n {
-            m[(i, j)] = (f.lambda[i] - base.lambda[i]) / r.fd_delta;
+        u[j] = orbit[j];
+        for (i, (a, b)) in f.state().zip(&base).enumerate() {
+            m[(i, j)] = (a - b) / r.fd_delta;
         }
     }
     Ok(m)
