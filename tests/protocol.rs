@@ -415,7 +415,7 @@ fn run_with_cycle_start_gel(
 /// the 40 s orbit stopped at a residual of 9.6e-5, just below its tolerance, and its cold
 /// phase was 2.0e-4 from the run's, at DURATION_RTOL itself.
 /// The gel temperature: the orbit's coordinate is converged to tol, which is tol times
-/// `GelCoordinate::kelvin_per_unit` in kelvin (0.6 mK here); the direct multiplier of the gel
+/// `GelCoordinate::kelvin_per_unit` in kelvin (0.37 mK here); the direct multiplier of the gel
 /// temperature is exp(-cycle / lag) < 0.02, so that bounds the orbit's error; measured
 /// differences 2.6e-7 K (11 s) and 2.6e-5 K (40 s) at rtol 1e-6, below the run's own scatter.
 #[test]
@@ -496,5 +496,64 @@ fn the_periodic_orbit_under_the_protocol_with_a_thermal_lag_is_the_long_runs_set
             "{out:?}"
         );
         assert!((out.gel_k.unwrap() - t0).abs() <= gel_tol, "{out:?}");
+        // and the temperature is fed in: the same stretches with the gel at the cold bath's
+        // temperature (swelling from the start) run another cycle, by far more than the
+        // round-off above
+        let cold_gel = map
+            .apply(
+                &map.state(&p.orbit_lambda, Some(295.15)),
+                p.shooting_cycle,
+                &|| false,
+            )
+            .unwrap();
+        assert!(
+            (cold_gel.duration_s - p.period_s).abs() > 1e-3 * p.period_s,
+            "{cold_gel:?}"
+        );
+    }
+}
+
+#[test]
+fn the_lagged_protocol_orbits_multipliers_match_its_dense_monodromy_at_n25() {
+    // the period map's state is the 25 stretches and the gel temperature's coordinate: the
+    // dense monodromy matrix (26 + 1 period integrations) has a column and a row for it, and
+    // the Krylov (Anderson) multipliers are its eigenvalues as in fixed mode
+    // (tests/periodic.rs, krylov_multipliers_match_the_dense_monodromy_at_n25, the same
+    // tolerances: the difference quotients' error plus the Ritz residual)
+    let s = common::scenario(&[
+        "schedule.mode=protocol",
+        "kinetics.thermal_lag=40 s",
+        "numerics.elements=25",
+        "numerics.rtol=1e-9",
+    ]);
+    let opts = gelcrawl::periodic::PeriodicOptions::default();
+    let r = gelcrawl::periodic::solve(&s, &opts, &|| false).unwrap();
+    assert!(r.converged, "{:?}", r.fallback_reason);
+    let m = gelcrawl::periodic::dense_monodromy(&s, &r, &|| false).unwrap();
+    assert_eq!(m.nrows(), 26);
+    let mut dense: Vec<(f64, f64)> = m
+        .complex_eigenvalues()
+        .iter()
+        .map(|z| (z.re, z.im))
+        .collect();
+    dense.sort_by(|a, b| b.0.hypot(b.1).total_cmp(&a.0.hypot(a.1)));
+    let gel_column: Vec<f64> = (0..26).map(|i| m[(i, 25)]).collect();
+    eprintln!(
+        "dense eigenvalues {:?}; Krylov {:?}; gel column {gel_column:?}; gel row {:?}",
+        &dense[..4],
+        r.multipliers,
+        (0..26).map(|j| m[(25, j)]).collect::<Vec<_>>()
+    );
+    let k = r.multipliers[0];
+    let d = dense[0];
+    let tol = 5e-3 + k.ritz_residual;
+    assert!(
+        (k.modulus - d.0.hypot(d.1)).abs() < tol,
+        "dominant multiplier: Krylov {} vs dense {d:?} (tol {tol})",
+        k.modulus
+    );
+    for z in &dense {
+        let modulus = z.0.hypot(z.1);
+        assert!(modulus.is_finite() && modulus < 1.0, "{z:?}");
     }
 }
