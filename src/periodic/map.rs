@@ -212,6 +212,11 @@ impl PeriodMap {
                 }
             )));
         }
+        if self.gel.is_some() {
+            // the coordinate's scale needs eps_S > 0 > eps_C, the protocol's own targets
+            // (refused as the ordinary run refuses them, not a NaN temperature)
+            crate::simulate::protocol_feasible(&self.physics)?;
+        }
         let lambda = &state[..n];
         let problem = problem_of(&self.physics, self.physics.scenario().numerics.parameters)
             .map_err(|e| fail(e.to_string()))?;
