@@ -84,6 +84,19 @@ pub fn check_periodic(s: &Scenario) -> crate::Result<()> {
             crate::format::approx(s.kinetics.thermal_lag)
         ));
     }
+    if let Some(p) = s.schedule.protocol
+        && p.on_timeout == crate::scenario::OnTimeout::Switch
+    {
+        // the period map's phases end at their events only (docs/periodic.md)
+        return Err(crate::error::input!(
+            "schedule.on_timeout = \"switch\" is out of range for the periodic solver: \
+             expected \"fail\". The period map is one protocol cycle whose phases end at their \
+             events, from a return to L0 to the next (docs/periodic.md); it does not end a phase \
+             at schedule.max_phase nor flag one. Run the protocol as an ordinary run (with \
+             schedule.settle_rtol to stop on the settled cycles) or set \
+             schedule.on_timeout = \"fail\""
+        ));
+    }
     crate::periodic::check_rtol(s)?;
     let need = crate::periodic::warm_up_cycles(s);
     if need <= f64::from(MAX_SHOOTING_CYCLE) {

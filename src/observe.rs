@@ -194,6 +194,9 @@ pub struct CycleRecord {
     /// (docs/model.md §13); null for a sine or a table.
     pub cold_s: Option<f64>,
     pub hot_s: Option<f64>,
+    /// Whether a phase of the cycle ended at `schedule.max_phase` without its event
+    /// (`schedule.on_timeout = "switch"`, docs/model.md §13); false in fixed mode.
+    pub timed_out: bool,
     /// Smallest length at the accepted steps of the cycle \[m\] (with the start's): the
     /// undershoot below L0 from the ramp and the thermal lag.
     pub min_length_m: f64,
@@ -348,6 +351,7 @@ impl CycleTracker {
             end_s: s.t,
             cold_s: None,
             hot_s: None,
+            timed_out: false,
             min_length_m: self.min_length,
         });
         self.min_length = s.length();

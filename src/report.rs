@@ -215,6 +215,26 @@ fn protocol_line(r: &RunResult) -> String {
     )
 }
 
+/// Under `schedule.on_timeout = "switch"` (docs/model.md §13): how many cycles had a phase end
+/// at `schedule.max_phase` without its event, and that the steady step, the speed and the
+/// settled step include them.
+fn timed_out_line(r: &RunResult, max_phase: f64) -> String {
+    let n = r.cycles.iter().filter(|c| c.timed_out).count();
+    let what = if n == 0 {
+        "every phase reached its event".to_string()
+    } else {
+        format!(
+            "a phase ended at schedule.max_phase = {} min without its event; the steady step, \
+             the speed and the settled step include these cycles",
+            crate::format::approx(max_phase / 60.0)
+        )
+    };
+    format!(
+        "timed-out cycles              {n} of {} ({what})",
+        r.cycles.len()
+    )
+}
+
 /// The settled step and the settle criterion's evidence (docs/periodic.md), on one line: the
 /// step and speed printed to the digits the settle tolerance supports.
 pub fn settle_line(r: &RunResult) -> String {
@@ -355,8 +375,11 @@ pub fn run_report(s: &Scenario, r: &RunResult) -> String {
             let _ = writeln!(o, "steady step and speed         - ({note})");
         }
     }
-    if s.schedule.protocol.is_some() {
+    if let Some(p) = s.schedule.protocol {
         let _ = writeln!(o, "{}", protocol_line(r));
+        if p.on_timeout == crate::scenario::OnTimeout::Switch {
+            let _ = writeln!(o, "{}", timed_out_line(r, p.max_phase));
+        }
     }
     let _ = writeln!(o, "{}", settle_line(r));
     let l = &r.locking;

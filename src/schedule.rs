@@ -66,7 +66,8 @@ pub struct TemperatureSchedule {
 
 /// One switch of the protocol's bath: from `t` the bath ramps linearly over `t_ramp` from
 /// `bath0` to the phase's temperature; `gel` is the gel temperature at `t` and `gel_ramp` at
-/// the ramp's end.
+/// the ramp's end. `timed_out`: the phase before it reached `schedule.max_phase` without its
+/// event and `schedule.on_timeout = "switch"` ended it there.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Switch {
     t: f64,
@@ -74,6 +75,7 @@ struct Switch {
     bath0: f64,
     gel: f64,
     gel_ramp: f64,
+    timed_out: bool,
 }
 
 /// The protocol schedule's switch times, learnt as the run's events fire (docs/model.md §13).
@@ -85,9 +87,11 @@ pub struct ProtocolClock {
     temp_cold: f64,
     temp_hot: f64,
     t_ramp: f64,
-    /// The scenario's `schedule.swell_fraction` and `schedule.max_phase` \[s\].
+    /// The scenario's `schedule.swell_fraction`, `schedule.max_phase` \[s\] and
+    /// `schedule.on_timeout`.
     pub swell_fraction: f64,
     pub max_phase: f64,
+    pub on_timeout: crate::scenario::OnTimeout,
     switches: std::sync::Mutex<Vec<Switch>>,
 }
 
@@ -107,6 +111,7 @@ impl PartialEq for ProtocolClock {
             && self.t_ramp == other.t_ramp
             && self.swell_fraction == other.swell_fraction
             && self.max_phase == other.max_phase
+            && self.on_timeout == other.on_timeout
             && self.switches_vec() == other.switches_vec()
     }
 }
@@ -143,6 +148,7 @@ impl ProtocolClock {
             bath0,
             gel,
             gel_ramp,
+            timed_out: false,
         }
     }
 
@@ -284,6 +290,7 @@ impl TemperatureSchedule {
                     t_ramp: *t_ramp,
                     swell_fraction: p.swell_fraction,
                     max_phase: p.max_phase,
+                    on_timeout: p.on_timeout,
                     switches: std::sync::Mutex::new(Vec::new()),
                 };
                 let first = clock.switch(0.0, Phase::Swell, *temp_hot, *temp_hot, lag);
@@ -320,13 +327,29 @@ impl TemperatureSchedule {
         }
     }
 
-    /// Protocol: the bath switches to `phase` at `t` (an event; docs/model.md §13). The gel
-    /// temperature is continuous through the switch.
-    pub fn switch_protocol(&self, t: f64, phase: Phase) {
+    /// Protocol: the bath switches to `phase` at `t` (an event, or with `timed_out` the guard
+    /// `schedule.max_phase` under `schedule.on_timeout = "switch"`; docs/model.md §13). The
+    /// gel temperature is continuous through the switch.
+    pub fn switch_protocol(&self, t: f64, phase: Phase, timed_out: bool) {
         if let Some(p) = &self.protocol {
             let (bath0, gel) = (self.bath(t), self.gel(t));
-            let sw = p.switch(t, phase, bath0, gel, self.lag);
+            let sw = Switch {
+                timed_out,
+                ..p.switch(t, phase, bath0, gel, self.lag)
+            };
             p.lock().push(sw);
+        }
+    }
+
+    /// Whether a phase of the 0-based cycle `k` ended at `schedule.max_phase` without its event
+    /// (`schedule.on_timeout = "switch"`, docs/model.md §13); false in fixed mode.
+    pub fn cycle_timed_out(&self, k: usize) -> bool {
+        match &self.protocol {
+            Some(p) => {
+                let v = p.lock();
+                (2 * k + 1..=2 * k + 2).any(|i| v.get(i).is_some_and(|s| s.timed_out))
+            }
+            None => false,
         }
     }
 

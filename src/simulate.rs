@@ -812,6 +812,7 @@ impl Cycles {
         if let Some(rec) = self.tracker.cycles.last_mut() {
             let waveform = &crawler.physics.scenario().schedule.waveform;
             (rec.cold_s, rec.hot_s) = ctx.schedule.phase_durations(self.done, waveform);
+            rec.timed_out = ctx.schedule.cycle_timed_out(self.done);
         }
         self.done += 1;
         // the settle criterion as a stop condition (schedule.settle_rtol)
@@ -1263,7 +1264,8 @@ fn integrate<'a, S: OdeSolverMethod<'a, CrawlerEquations>>(
 /// The one event loop of the ordinary run and of the periodic solver's period map
 /// (docs/periodic.md). Returns the end time of the last of `cycles` cycles (its return to L0),
 /// or None when the observer finished the run early; a phase that reaches its guard without
-/// its event is the guard's error.
+/// its event is the guard's error, or under `schedule.on_timeout = "switch"` ends there (the
+/// switch flagged timed out).
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn protocol_loop<'a, S, O>(
     solver: &mut S,
@@ -1282,6 +1284,7 @@ where
 {
     let schedule = setup.schedule;
     let mut search = EventSearch::new(eqn, clock, event_time_tol);
+    let switch = clock.on_timeout == crate::scenario::OnTimeout::Switch;
     let mut t0 = 0.0;
     for cycle in 0..cycles {
         for phase in [Phase::Swell, Phase::Deswell] {
@@ -1291,16 +1294,22 @@ where
             let two = [ramp_end, guard];
             let stops: &[f64] = if ramp_end > t0 { &two } else { &two[1..] };
             let mut detect = |solver: &S, t_prev: f64, t: f64, y: &mut [f64]| {
-                let te = search.detect(solver, t_prev, t, y)?;
-                if let Some(te) = te {
+                // the event, or under schedule.on_timeout = "switch" the guard itself (the
+                // integrator stops exactly there): the phase ends at max_phase, flagged
+                let te = match search.detect(solver, t_prev, t, y)? {
+                    Some(te) => Some((te, false)),
+                    None if switch && t >= guard => Some((t, true)),
+                    None => None,
+                };
+                if let Some((te, timed_out)) = te {
                     let next = match phase {
                         Phase::Swell => Phase::Deswell,
                         Phase::Deswell => Phase::Swell,
                     };
-                    schedule.switch_protocol(te, next);
+                    schedule.switch_protocol(te, next, timed_out);
                     fired.set(Some(next));
                 }
-                Ok(te)
+                Ok(te.map(|(te, _)| te))
             };
             match step_loop_events(solver, eqn, stops, t0, y, setup, &mut detect, &mut observe)? {
                 LoopEnd::Event(te) => t0 = te,

@@ -156,6 +156,106 @@ fn a_target_never_reached_ends_the_run_with_a_clear_message_and_exit_code_1() {
     );
 }
 
+/// c = 0.25, s/w = 0 (no ratchet): friction holds the gel long, so it does not come back down
+/// to L0 within the 60 min guard (docs/model.md §13, "Guards").
+const SLOW_RETURN: [&str; 4] = [
+    "schedule.mode=protocol",
+    "geometry.confinement=0.25",
+    "friction.s_over_w=0",
+    "schedule.cycles=3",
+];
+
+#[test]
+fn a_phase_that_times_out_switches_the_bath_under_on_timeout_switch() {
+    let switch = [&SLOW_RETURN[..], &["schedule.on_timeout=switch"]].concat();
+    let s = common::scenario(&switch);
+    let max_phase = s.schedule.protocol.unwrap().max_phase;
+    let r = common::simulate(&s);
+    let l0 = r.derived.reference_length_m;
+    let tol = SolverParameters::DEFAULT.event_time_tol;
+    assert_eq!(r.cycles.len(), 3, "the run completes its cycles");
+    let mut prev_end = 0.0;
+    for c in &r.cycles {
+        let (cold, hot) = (c.cold_s.unwrap(), c.hot_s.unwrap());
+        // the cold phase reaches its event; the hot one ends at the guard, flagged, with the
+        // gel still longer than L0
+        assert!(c.timed_out, "cycle {}", c.index);
+        assert!(cold < max_phase, "cycle {}: cold {cold} s", c.index);
+        assert!(
+            (hot - max_phase).abs() <= tol,
+            "cycle {}: hot {hot} s, max_phase {max_phase} s",
+            c.index
+        );
+        assert!(c.length_m > l0, "cycle {}: {} m", c.index, c.length_m);
+        assert!((prev_end + cold + hot - c.end_s).abs() <= 1e-9 * c.end_s);
+        prev_end = c.end_s;
+    }
+    // the default protocol run reaches every event: no cycle flagged
+    let r = common::simulate(&common::scenario(&[
+        "schedule.mode=protocol",
+        "schedule.cycles=3",
+    ]));
+    assert!(r.cycles.iter().all(|c| !c.timed_out));
+
+    // the command line: the JSON flag, the text report's count, and "fail" (the default) as
+    // before: exit 1 with the guard's message
+    let dir = tempfile::tempdir().unwrap();
+    let args = |extra: &[&str], json: bool| -> Vec<String> {
+        let mut a = vec!["run".to_string(), "-q".into()];
+        if json {
+            a.push("--json".into());
+        }
+        for set in SLOW_RETURN.iter().chain(extra) {
+            a.push("--set".into());
+            a.push(set.to_string());
+        }
+        a
+    };
+    let run = |a: Vec<String>| {
+        let a: Vec<&str> = a.iter().map(String::as_str).collect();
+        common::gelcrawl_in(dir.path(), &a)
+    };
+    let o = run(args(&["schedule.on_timeout=switch"], true));
+    common::ok(&o);
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let flags: Vec<bool> = j["cycles"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c["timed_out"].as_bool().unwrap())
+        .collect();
+    assert_eq!(flags, [true, true, true]);
+    let o = run(args(&["schedule.on_timeout=switch"], false));
+    common::ok(&o);
+    let text = common::stdout(&o);
+    assert!(
+        text.contains(
+            "timed-out cycles              3 of 3 (a phase ended at schedule.max_phase = 60 min"
+        ) && text.contains("include these cycles"),
+        "{text}"
+    );
+    for extra in [&[][..], &["schedule.on_timeout=fail"]] {
+        let o = run(args(extra, false));
+        assert_eq!(o.status.code(), Some(1), "{}", common::stderr(&o));
+        let e = common::stderr(&o);
+        assert!(
+            e.contains(
+                "the hot phase of cycle 1 lasted schedule.max_phase = 60.0000 min and the length \
+                 did not come back down to L0"
+            ),
+            "{e}"
+        );
+    }
+    // a bad choice is named with its choices (exit 2)
+    let o = run(args(&["schedule.on_timeout=wait"], false));
+    assert_eq!(o.status.code(), Some(2), "{}", common::stderr(&o));
+    let e = common::stderr(&o);
+    assert!(
+        e.contains("schedule.on_timeout") && e.contains("wait") && e.contains("switch"),
+        "{e}"
+    );
+}
+
 #[test]
 fn the_protocol_is_refused_with_a_sine_or_a_table() {
     let dir = tempfile::tempdir().unwrap();
@@ -295,6 +395,26 @@ fn run_periodic_reports_the_protocol_orbits_durations() {
         e.contains("kinetics.thermal_lag = 10 s") && e.contains("expected 0 s"),
         "{e}"
     );
+    // a phase ended at the guard is no part of the period map: schedule.on_timeout = "switch"
+    // is refused there (bad input), naming the key, the value and the one accepted
+    let o = common::gelcrawl_in(
+        dir.path(),
+        &[
+            "run",
+            "--periodic",
+            "--set",
+            "schedule.mode=protocol",
+            "--set",
+            "schedule.on_timeout=switch",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", common::stderr(&o));
+    let e = common::stderr(&o);
+    assert!(
+        e.contains("schedule.on_timeout = \"switch\" is out of range for the periodic solver")
+            && e.contains("expected \"fail\""),
+        "{e}"
+    );
 }
 
 #[test]
@@ -304,6 +424,7 @@ fn fixed_mode_reports_the_fixed_durations_and_step_over_period() {
     let l0 = r.derived.reference_length_m;
     for (k, c) in r.cycles.iter().enumerate() {
         assert_eq!((c.cold_s, c.hot_s), (Some(120.0), Some(360.0)));
+        assert!(!c.timed_out, "fixed mode has no guard");
         assert!((c.end_s - 480.0 * (k + 1) as f64).abs() <= 1e-9 * c.end_s);
         // the default gel ends its hot phase below L0 (docs/model.md §13): the minimum is the
         // cycle's end or before it, below L0

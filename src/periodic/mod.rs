@@ -911,6 +911,7 @@ fn fallback_integration(
             end_s: 0.0,
             cold_s: None,
             hot_s: None,
+            timed_out: false,
             min_length_m: 0.0,
         });
         if ev.end_cycle(&cycles, l0) {

@@ -169,8 +169,31 @@ pub struct Protocol {
     /// f: the cold phase ends at the first root, after the cold ramp, of
     /// dL/dt - f max(dL/dt so far in the phase).
     pub swell_fraction: f64,
-    /// The longest a phase may last before the run fails \[s\].
+    /// The longest a phase may last without its event \[s\]; then `on_timeout` applies.
     pub max_phase: f64,
+    /// What a phase lasting `max_phase` without its event does: fail the run, or switch the
+    /// bath there and go on with the cycle flagged (docs/model.md §13).
+    pub on_timeout: OnTimeout,
+}
+
+/// `schedule.on_timeout`: a protocol phase that reaches `schedule.max_phase` without its event
+/// fails the run (`SimError::Protocol`), or ends there as if its event had come (the bath
+/// switches; the cycle is flagged `timed_out`, docs/model.md §13).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum OnTimeout {
+    #[default]
+    Fail,
+    Switch,
+}
+
+impl OnTimeout {
+    pub fn name(self) -> &'static str {
+        match self {
+            OnTimeout::Fail => "fail",
+            OnTimeout::Switch => "switch",
+        }
+    }
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize)]

@@ -17,14 +17,15 @@ use std::fmt::Write as _;
 
 use super::error::{ScenarioError, fmt_num, schema, with_unit};
 use super::{
-    ChiLaw, Confinement, FrictionLaw, Protocol, Scenario, Schedule, SolverKind, StickLaw, Waveform,
+    ChiLaw, Confinement, FrictionLaw, OnTimeout, Protocol, Scenario, Schedule, SolverKind,
+    StickLaw, Waveform,
 };
 use crate::units::{Dim, parse_quantity};
 
 /// The schema version: keys added later carry their version in [`Key::since`]. The resolved
 /// TOML (and so the sweep-resume hash) omits a key with `since` > 1 while it is at its default,
 /// so adding a key does not change the hash of scenarios that do not set it.
-pub const SCHEMA_VERSION: u32 = 3;
+pub const SCHEMA_VERSION: u32 = 4;
 
 /// A value of a scenario key in SI units (the typed form of a `--set` override).
 #[derive(Debug, Clone, PartialEq)]
@@ -1213,6 +1214,7 @@ pub static KEYS: &[Key] = &[
                 s.schedule.protocol = Some(Protocol {
                     swell_fraction: NAN,
                     max_phase: NAN,
+                    on_timeout: OnTimeout::Fail,
                 })
             }
             "fixed" => s.schedule.protocol = None,
@@ -1247,7 +1249,7 @@ pub static KEYS: &[Key] = &[
         unit: "s",
         default: Default::Text("60 min"),
         range: POSITIVE,
-        doc: "Guard: a protocol phase lasting longer ends the run with an error; > t_ramp.",
+        doc: "Guard: the longest a protocol phase waits for its event (then on_timeout); > t_ramp.",
         applies: Applies::When {
             key: "mode",
             values: &["protocol"],
@@ -1257,6 +1259,30 @@ pub static KEYS: &[Key] = &[
         set: |s, v| {
             if let Some(p) = &mut s.schedule.protocol {
                 p.max_phase = v.number();
+            }
+        },
+        ..KEY
+    },
+    Key {
+        section: "schedule",
+        name: "on_timeout",
+        kind: Kind::Choice(&["fail", "switch"]),
+        default: Default::Text("fail"),
+        doc: "A protocol phase reaching max_phase without its event: fail the run, or switch \
+              the bath there and flag the cycle timed_out (docs/model.md §13).",
+        applies: Applies::When {
+            key: "mode",
+            values: &["protocol"],
+        },
+        since: 4,
+        get: |s| s.schedule.protocol.and_then(|p| text(p.on_timeout.name())),
+        set: |s, v| {
+            if let Some(p) = &mut s.schedule.protocol {
+                p.on_timeout = if v.text() == "switch" {
+                    OnTimeout::Switch
+                } else {
+                    OnTimeout::Fail
+                };
             }
         },
         ..KEY
