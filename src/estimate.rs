@@ -70,6 +70,22 @@ pub struct ErrorEstimate {
     pub method: String,
 }
 
+/// `x` times [`TIME_RATIO`] (10: one decade) as the decimal it means: the shortest decimal of `x` with its
+/// exponent raised by one (1e-6 gives exactly the f64 of 1e-5, where `1e-6 * 10.0` is
+/// 9.999999999999999e-6), so the looser run's tolerance and the reported `loose_rtol` are the
+/// value a user would type.
+pub fn looser(x: f64) -> f64 {
+    let text = format!("{x:e}");
+    match text.split_once('e') {
+        Some((mantissa, exponent)) if x.is_finite() => exponent
+            .parse::<i32>()
+            .ok()
+            .and_then(|e| format!("{mantissa}e{}", e + 1).parse().ok())
+            .unwrap_or(x * TIME_RATIO),
+        _ => x * TIME_RATIO,
+    }
+}
+
 /// Two-point estimate of the error of the finer value `fine` from `coarser`, refinement
 /// `ratio` and order `order`: F |fine - coarser| / (ratio^order - 1).
 pub fn two_point(fine: f64, coarser: f64, ratio: f64, order: f64) -> f64 {
@@ -114,7 +130,7 @@ pub fn variants(s: &Scenario) -> crate::Result<(Scenario, Scenario)> {
             ELEMENTS_RANGE.0
         )));
     }
-    let (rtol, atol) = (s.numerics.rtol * TIME_RATIO, s.numerics.atol * TIME_RATIO);
+    let (rtol, atol) = (looser(s.numerics.rtol), looser(s.numerics.atol));
     if rtol > 0.1 || atol > MAX_ATOL {
         return Err(crate::Error::input(format!(
             "--error-estimate re-runs at a {TIME_RATIO} times looser tolerance: numerics.rtol = \
@@ -162,7 +178,7 @@ pub fn combine(
         elements: s.numerics.elements,
         coarse_elements: s.numerics.elements / 2,
         rtol: s.numerics.rtol,
-        loose_rtol: s.numerics.rtol * TIME_RATIO,
+        loose_rtol: looser(s.numerics.rtol),
         space_order: SPACE_ORDER,
         space_order_source: "assumed: the scheme's order".into(),
         time_order: TIME_ORDER,
@@ -185,5 +201,28 @@ pub fn combine(
              {SAFETY_FACTOR} |Q(rtol) - Q({TIME_RATIO} rtol)| / ({TIME_RATIO}^{TIME_ORDER} - 1) \
              (rtol and atol both scaled); total = space + time"
         ),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The looser tolerance is the typed decimal ten times larger, bit for bit (the product
+    /// misses it by an ulp for the default 1e-6), and never more than an ulp or so from the
+    /// product for any other value.
+    #[test]
+    fn looser_is_the_decimal_ten_times_larger() {
+        assert_ne!(1e-6 * TIME_RATIO, 1e-5, "the product this exists for");
+        for (x, want) in [(1e-6, 1e-5), (1e-9, 1e-8), (2.5e-7, 2.5e-6), (3e-3, 3e-2)] {
+            assert_eq!(looser(x), want, "{x:e}");
+        }
+        for x in [1.234567e-7, 0.3e-4, 7.77e-11, 0.01] {
+            let (a, b) = (looser(x), x * TIME_RATIO);
+            assert!(
+                (a - b).abs() <= 2.0 * f64::EPSILON * b,
+                "{x:e}: {a:e} vs {b:e}"
+            );
+        }
     }
 }

@@ -222,69 +222,172 @@ fn steady_step_converges_as_rtol_shrinks() {
     eprintln!("{}", report.join("\n"));
 }
 
-/// The committed study of `run --error-estimate` (scripts/error-estimate-study.py, docs/model.md
-/// §11 "Error estimate"), one row per stick law, N and quantity.
-fn error_estimate_study() -> Vec<std::collections::HashMap<String, String>> {
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/docs/results/error-estimate.csv"
-    );
-    let mut r = csv::Reader::from_path(path).expect("docs/results/error-estimate.csv");
+/// The committed studies of `run --error-estimate` (scripts/error-estimate-study.py,
+/// docs/model.md §11 "Error estimate"): the default scenario, on which the safety factor was
+/// measured, and two held-out scenarios (`--set geometry.confinement=.. --set
+/// friction.s_over_w=..`), each with the number of rows it must hold (two laws x four grids x
+/// three quantities; c = 0.43, s/w = 0.3 never settles, so it has no settled-step rows).
+const STUDIES: [(&str, usize); 3] = [
+    ("error-estimate.csv", 2 * 4 * 3),
+    ("error-estimate-c0.43-sw0.3.csv", 2 * 4 * 2),
+    ("error-estimate-c0.25-sw0.5.csv", 2 * 4 * 3),
+];
+
+type Row = std::collections::HashMap<String, String>;
+
+/// One committed study (a file of `STUDIES`), one row per stick law, N and quantity.
+fn error_estimate_study_file(file: &str) -> Vec<Row> {
+    let path = format!("{}/docs/results/{file}", env!("CARGO_MANIFEST_DIR"));
+    let mut r = csv::Reader::from_path(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
     r.deserialize().map(|row| row.expect("a CSV row")).collect()
 }
 
-fn cell(row: &std::collections::HashMap<String, String>, k: &str) -> f64 {
+/// The default scenario's study.
+fn error_estimate_study() -> Vec<Row> {
+    error_estimate_study_file(STUDIES[0].0)
+}
+
+fn cell(row: &Row, k: &str) -> f64 {
     row[k]
         .parse()
         .unwrap_or_else(|_| panic!("{k} = {:?}", row[k]))
 }
 
-/// Rows of the study where the estimate is a bound but more than 10x the actual error: the
-/// regularised law's settled step at N = 200, whose actual error (8.1e-8 m, 2.5e-5 relative)
-/// is accidentally small: 1/27 of its N = 100 error, 1/9 of the spread of its last four steps
-/// (docs/model.md §11 "Error estimate").
-const NOT_USEFUL: [(&str, &str, &str); 1] = [("regularised", "200", "settled_step_m")];
+/// Rows of the studies where the estimate is a bound but more than 10x the actual error
+/// (docs/model.md §11 "Error estimate"). On the default scenario one: the regularised law's
+/// settled step at N = 200, whose actual error (8.1e-8 m, 2.5e-5 relative) is accidentally
+/// small, 1/27 of its N = 100 error. Held out (the factor was not fitted there), the errors
+/// that fall much faster than the differences the estimate sees: the steps of c = 0.25 at
+/// N = 100 (the error falls 18x from N = 50 and the space difference does not show it) and
+/// three more of c = 0.25, the regularised law's locked-like steps of c = 0.43, s/w = 0.3 at
+/// N = 200 and 400 (errors of 1.6e-9 and 2.7e-10 m beside time differences of 1.6e-8 and
+/// 1.8e-8 m). `estimate_cannot_be_useful_everywhere` shows that no estimator increasing in
+/// the differences it sees could be both a bound and within 10x on every row.
+const NOT_USEFUL: [(&str, &str, &str, &str); 9] = [
+    ("error-estimate.csv", "regularised", "200", "settled_step_m"),
+    (
+        "error-estimate-c0.43-sw0.3.csv",
+        "regularised",
+        "200",
+        "steady_step_m",
+    ),
+    (
+        "error-estimate-c0.43-sw0.3.csv",
+        "regularised",
+        "400",
+        "steady_step_m",
+    ),
+    (
+        "error-estimate-c0.25-sw0.5.csv",
+        "exact",
+        "100",
+        "steady_step_m",
+    ),
+    (
+        "error-estimate-c0.25-sw0.5.csv",
+        "exact",
+        "100",
+        "settled_step_m",
+    ),
+    (
+        "error-estimate-c0.25-sw0.5.csv",
+        "exact",
+        "400",
+        "settled_step_m",
+    ),
+    (
+        "error-estimate-c0.25-sw0.5.csv",
+        "regularised",
+        "100",
+        "steady_step_m",
+    ),
+    (
+        "error-estimate-c0.25-sw0.5.csv",
+        "regularised",
+        "100",
+        "settled_step_m",
+    ),
+    (
+        "error-estimate-c0.25-sw0.5.csv",
+        "regularised",
+        "200",
+        "steady_step_m",
+    ),
+];
 
-/// The error estimate is conservative and useful on the committed study (the criterion of issue
-/// 24): at N = 50, 100, 200 and 400, for the steady step, the settled step and eps_max, actual
-/// <= estimate <= 10 max(actual, 1e-6 |reference|), with actual the error against N = 1600,
-/// rtol 1e-10 (a bound, so no two-sided factor: the errors change sign near N = 100). Every
-/// row of the default exact law passes; of the regularised law, all are bounds and all but the
-/// `NOT_USEFUL` row within 10x.
+/// The error estimate is conservative and useful on the committed studies (the criterion of
+/// issue 24): at N = 50, 100, 200 and 400, for the steady step, the settled step and eps_max,
+/// actual <= estimate <= 10 max(actual, 1e-6 |reference|), with actual the error against
+/// N = 1600, rtol 1e-10 (a bound, so no two-sided factor: the errors change sign near N = 100).
+/// Every row of every study is a bound; every row of the default exact law is within 10x; the
+/// `NOT_USEFUL` rows, and only they, are more than 10x.
 #[test]
 fn error_estimate_study_is_conservative_and_useful() {
-    let rows = error_estimate_study();
-    assert_eq!(
-        rows.len(),
-        2 * 4 * 3,
-        "two laws x four grids x three quantities"
-    );
-    for row in &rows {
-        let (value, reference) = (cell(row, "value"), cell(row, "reference"));
-        let actual = (value - reference).abs();
-        // the CSV's actual error is the one recomputed from its full-precision columns
-        assert!((cell(row, "actual_error") - actual).abs() <= 1e-6 * actual + 1e-300);
-        let estimate = cell(row, "estimate");
-        let what = format!(
-            "{} N = {} {}",
-            row["stick"], row["elements"], row["quantity"]
-        );
-        assert!(
-            estimate >= actual,
-            "{what}: estimate {estimate:e} < actual {actual:e}"
-        );
-        let upper = 10.0 * actual.max(1e-6 * reference.abs());
-        let key = (
-            row["stick"].as_str(),
-            row["elements"].as_str(),
-            row["quantity"].as_str(),
-        );
-        assert_eq!(
-            estimate <= upper,
-            !NOT_USEFUL.contains(&key),
-            "{what}: estimate {estimate:e}, 10x bound {upper:e}"
-        );
+    for (file, count) in STUDIES {
+        let rows = error_estimate_study_file(file);
+        assert_eq!(rows.len(), count, "{file}: rows");
+        for row in &rows {
+            let (value, reference) = (cell(row, "value"), cell(row, "reference"));
+            let actual = (value - reference).abs();
+            // the CSV's actual error and differences are the ones recomputed from its
+            // full-precision columns
+            assert!((cell(row, "actual_error") - actual).abs() <= 1e-6 * actual + 1e-300);
+            for (diff, other) in [("space_diff", "coarse"), ("time_diff", "loose")] {
+                let d = value - cell(row, other);
+                assert!((cell(row, diff) - d).abs() <= 1e-6 * d.abs() + 1e-300);
+            }
+            let estimate = cell(row, "estimate");
+            let what = format!(
+                "{file}: {} N = {} {}",
+                row["stick"], row["elements"], row["quantity"]
+            );
+            assert!(
+                estimate >= actual,
+                "{what}: estimate {estimate:e} < actual {actual:e}"
+            );
+            let upper = 10.0 * actual.max(1e-6 * reference.abs());
+            let key = (
+                file,
+                row["stick"].as_str(),
+                row["elements"].as_str(),
+                row["quantity"].as_str(),
+            );
+            assert_eq!(
+                estimate <= upper,
+                !NOT_USEFUL.contains(&key),
+                "{what}: estimate {estimate:e}, 10x bound {upper:e}"
+            );
+        }
     }
+}
+
+/// Why the held-out exceptions are not the estimator's to remove (docs/model.md §11 "Error
+/// estimate"): two rows where the second sees larger differences in space and in time, so
+/// that any estimate non-decreasing in |Q(N) - Q(N/2)| and |Q(rtol) - Q(10 rtol)| is at least
+/// as large there, yet its actual error is more than 10 times smaller than the first's: an
+/// estimate that bounds the first cannot be within 10x of the second.
+#[test]
+fn estimate_cannot_be_useful_everywhere() {
+    let find = |file: &str, n: &str| {
+        error_estimate_study_file(file)
+            .into_iter()
+            .find(|r| {
+                r["stick"] == "exact" && r["elements"] == n && r["quantity"] == "steady_step_m"
+            })
+            .expect("the row")
+    };
+    let a = find("error-estimate.csv", "50");
+    let b = find("error-estimate-c0.25-sw0.5.csv", "100");
+    for k in ["space_diff", "time_diff"] {
+        assert!(cell(&b, k).abs() >= cell(&a, k).abs(), "{k}");
+    }
+    let floor_b = 1e-6 * cell(&b, "reference").abs();
+    assert!(
+        cell(&a, "actual_error") > 10.0 * cell(&b, "actual_error").max(floor_b),
+        "{} vs {}",
+        a["actual_error"],
+        b["actual_error"]
+    );
 }
 
 /// One cheap live point of the study: the default scenario at N = 50 (exact stick) re-run
@@ -346,6 +449,8 @@ fn run_error_estimate_cli() {
     }
     assert_eq!(a, b, "the run's own fields are unchanged");
     assert_eq!(e["coarse_elements"], 10);
+    // the looser tolerance is the decimal ten times the default 1e-6, not 9.999999999999999e-6
+    assert_eq!(e["loose_rtol"].as_f64(), Some(1e-5), "{}", e["loose_rtol"]);
     for q in ["steady_step_m", "settled_step_m", "eps_max"] {
         let (s, t, total) = (
             e[q]["space"].as_f64().unwrap(),
