@@ -125,9 +125,12 @@ impl Snapshot<'_> {
     pub fn stuck(&self, i: usize) -> bool {
         self.v[i].abs() <= STICK_FACTOR * self.v_eps
     }
-    /// Anchor points: sign changes between consecutive sliding nodes (stuck nodes, |v| below
-    /// STICK_FACTOR v_eps, are skipped so creep noise does not count), placed by linear
-    /// interpolation of v in X between the two sliding nodes.
+    /// Anchor points: sign changes of the velocity between consecutive sliding nodes j < i
+    /// (stuck nodes, |v| below STICK_FACTOR v_eps, are skipped so creep noise does not count;
+    /// docs/model.md §8). Between neighbours (i = j + 1) the AP is the zero of v interpolated
+    /// linearly in X. Across a stuck core (nodes j+1..i-1) it is the core's centre, its two
+    /// edges located inside their elements by [`Snapshot::core_edge`]: then alpha is the
+    /// paper's (3.6) (L+ - L-)/L0 with L+-, the lengths sliding on either side of the core.
     pub fn anchor_points(&self, out: &mut Vec<AnchorPoint>) {
         out.clear();
         let l0 = self.reference_length();
@@ -143,13 +146,23 @@ impl Snapshot<'_> {
             if let Some(j) = prev {
                 let (vj, vi) = (self.v[j], self.v[i]);
                 if vj.signum() != vi.signum() {
-                    let f = vj / (vj - vi);
-                    let xr = (j as f64 + f * (i - j) as f64) * self.dx;
-                    // current position: interpolate the node positions between j and i
                     let xj = self.x0 + self.lambda[..j].iter().sum::<f64>() * self.dx;
+                    let (xr, position) = if i == j + 1 {
+                        let f = vj / (vj - vi);
+                        // current position: interpolate the node positions between j and i
+                        ((j as f64 + f) * self.dx, xj + f * (x_cur - xj))
+                    } else {
+                        let back = self.core_edge(j, true);
+                        let front = self.core_edge(i, false);
+                        let xr = 0.5 * (back + front);
+                        // current position: along the chain's piecewise-linear x(X)
+                        let e = ((xr / self.dx) as usize).clamp(j, i - 1);
+                        let xe = xj + self.lambda[j..e].iter().sum::<f64>() * self.dx;
+                        (xr, xe + (xr - e as f64 * self.dx) * self.lambda[e])
+                    };
                     out.push(AnchorPoint {
                         reference_m: xr,
-                        position_m: xj + f * (x_cur - xj),
+                        position_m: position,
                         alpha: 1.0 - 2.0 * xr / l0,
                         extending: vj < 0.0,
                     });
@@ -157,6 +170,48 @@ impl Snapshot<'_> {
             }
             prev = Some(i);
         }
+    }
+
+    /// Reference position of the edge of a stuck core next to sliding node `j`: ahead of it
+    /// (`ahead`, the core's back edge) or behind it (the front edge), within the element
+    /// between `j` and its stuck neighbour k (docs/model.md §8). The edge is where the stuck
+    /// test's level |v| = STICK_FACTOR v_eps is crossed. Under the regularised law (a level
+    /// above 0) |v| crosses it with a non-zero slope: linear interpolation of |v| between j
+    /// and k, second order. Under the exact law the level is 0 and the velocity touches it
+    /// tangentially (F and s_eq are continuous across the edge and dv/dX = 0 in the core, so
+    /// v ~ (X - X_edge)^2): the edge is the zero of the linear extrapolation of sqrt|v| from j
+    /// and the sliding node beyond it, also second order. Clamped to the element; its midpoint
+    /// when the velocity does not fall towards the core.
+    pub fn core_edge(&self, j: usize, ahead: bool) -> f64 {
+        let level = STICK_FACTOR * self.v_eps;
+        let step = |k: usize| {
+            if ahead {
+                k.checked_add(1)
+            } else {
+                k.checked_sub(1)
+            }
+        };
+        let k = step(j).filter(|&k| k <= self.n());
+        let beyond = if ahead {
+            j.checked_sub(1)
+        } else {
+            j.checked_add(1)
+        };
+        let beyond = beyond.filter(|&b| b <= self.n() && !self.stuck(b));
+        let a = self.v[j].abs();
+        let d = match (k, beyond) {
+            (Some(k), _) if level > 0.0 && a > self.v[k].abs() => {
+                (a - level) / (a - self.v[k].abs())
+            }
+            (_, Some(b)) if level == 0.0 && self.v[b].abs() > a && self.v[b] * self.v[j] > 0.0 => {
+                let (sa, sb) = (a.sqrt(), self.v[b].abs().sqrt());
+                sa / (sb - sa)
+            }
+            _ => 0.5,
+        }
+        .clamp(0.0, 1.0);
+        let dir = if ahead { 1.0 } else { -1.0 };
+        (j as f64 + dir * d) * self.dx
     }
 }
 
@@ -244,6 +299,9 @@ pub struct CycleTracker {
     eps_ends: (f64, f64),
     max_sign_changes: usize,
     prev_length: Option<(f64, f64)>,
+    /// alpha of the extension and of the contraction AP at the last observation (the phase
+    /// means integrate alpha by the trapezoid rule over each step).
+    prev_alpha: (Option<f64>, Option<f64>),
     /// Smallest length at the observations of the cycle so far.
     min_length: f64,
     aps: Vec<AnchorPoint>,
@@ -266,13 +324,23 @@ impl CycleTracker {
             eps_ends: (0.0, 0.0),
             max_sign_changes: 0,
             prev_length: Some((initial.t, initial.length())),
+            prev_alpha: (None, None),
             min_length: initial.length(),
             aps: Vec::new(),
             cycles: Vec::new(),
         };
         t.swell.reset(n_nodes);
         t.deswell.reset(n_nodes);
+        initial.anchor_points(&mut t.aps);
+        t.prev_alpha = t.phase_alphas(initial);
         t
+    }
+
+    /// alpha of the phase anchor of a swelling and of a shrinking phase in `s`, from the
+    /// anchor points last found (`self.aps`, of `s`).
+    fn phase_alphas(&self, s: &Snapshot) -> (Option<f64>, Option<f64>) {
+        let of = |phase| phase_anchor(&self.aps, s.v, self.dx, phase).map(|a| a.alpha);
+        (of(Phase::Swell), of(Phase::Deswell))
     }
 
     /// Centres at the start of the run and at the end of every finished cycle.
@@ -289,25 +357,37 @@ impl CycleTracker {
     pub fn observe(&mut self, s: &Snapshot, phase: Phase) {
         let length = s.length();
         self.min_length = self.min_length.min(length);
-        let rate = match self.prev_length {
-            Some((t0, l0)) if s.t > t0 => ((length - l0) / (s.t - t0)).abs() * (s.t - t0),
+        // the phase means weight alpha by |dL| over each step (the rate of length change
+        // integrated over the step), alpha integrated by the trapezoid rule: the mean of the
+        // phase AP's alpha at the step's two ends, or the one end where it exists
+        let weight = match self.prev_length {
+            Some((t0, l0)) if s.t > t0 => (length - l0).abs(),
             _ => 0.0,
         };
         self.prev_length = Some((s.t, length));
         s.anchor_points(&mut self.aps);
         self.max_sign_changes = self.max_sign_changes.max(self.aps.len());
         self.eps_max = self.eps_max.max(s.eps_max());
+        let alphas = self.phase_alphas(s);
+        let (before, now) = match phase {
+            Phase::Swell => (self.prev_alpha.0, alphas.0),
+            Phase::Deswell => (self.prev_alpha.1, alphas.1),
+        };
+        self.prev_alpha = alphas;
         let acc = match phase {
             Phase::Swell => &mut self.swell,
             Phase::Deswell => &mut self.deswell,
         };
         acc.observed = true;
         // the AP of the phase: extension while swelling, contraction while shrinking; the one
-        // with the steepest velocity change if several
-        let ap = phase_anchor(&self.aps, s.v, self.dx, phase);
-        if let Some(ap) = ap {
-            acc.alpha_weighted += ap.alpha * rate;
-            acc.weight += rate;
+        // with the steepest velocity change if several (`phase_anchor`)
+        let mean = match (before, now) {
+            (Some(a), Some(b)) => Some(0.5 * (a + b)),
+            (a, b) => a.or(b),
+        };
+        if let Some(alpha) = mean {
+            acc.alpha_weighted += alpha * weight;
+            acc.weight += weight;
         }
         for (i, st) in acc.stuck_throughout.iter_mut().enumerate() {
             *st &= s.stuck(i);
@@ -362,8 +442,10 @@ impl CycleTracker {
 }
 
 /// The anchor point of a phase among `aps`: the extension AP while swelling, the contraction
-/// AP while shrinking; the one with the steepest velocity change (|v_{i+1} - v_i| across it,
-/// nodes spaced `dx` in X) if there are several.
+/// AP while shrinking; the one with the steepest velocity change if there are several: |v_hi -
+/// v_lo| between the nearest nodes either side of it (nodes spaced `dx` in X) whose velocity
+/// has the sign of that side, so a stuck core (v = 0 under the exact law) is measured between
+/// the sliding nodes that bound it.
 pub fn phase_anchor<'a>(
     aps: &'a [AnchorPoint],
     v: &[f64],
@@ -376,8 +458,17 @@ pub fn phase_anchor<'a>(
         .filter(|a| a.extending == want_extending)
         .max_by(|a, b| {
             let slope = |ap: &AnchorPoint| {
-                let i = ((ap.reference_m / dx) as usize).min(last);
-                (v[i + 1] - v[i]).abs()
+                // behind the AP v has the sign `behind`, ahead the opposite one
+                let behind = if ap.extending { -1.0 } else { 1.0 };
+                let mut lo = ((ap.reference_m / dx) as usize).min(last);
+                let mut hi = lo + 1;
+                while lo > 0 && v[lo] * behind <= 0.0 {
+                    lo -= 1;
+                }
+                while hi < v.len() - 1 && v[hi] * behind >= 0.0 {
+                    hi += 1;
+                }
+                (v[hi] - v[lo]).abs()
             };
             slope(a).total_cmp(&slope(b))
         })
@@ -547,5 +638,127 @@ mod tests {
         assert!((aps[0].alpha - 0.4).abs() < 1e-12);
         assert!(aps[0].extending);
         assert!((aps[0].position_m - 0.3).abs() < 1e-12);
+    }
+
+    /// The largest error of the contraction AP's reference position over 64 placements of a
+    /// stuck core [X_a, X_b] of a manufactured velocity field on N elements of a unit chain.
+    fn core_anchor_error(n: usize, v_eps: f64, field: &dyn Fn(f64, f64, f64) -> f64) -> f64 {
+        let dx = 1.0 / n as f64;
+        let lambda = vec![1.0; n];
+        let mut aps = Vec::new();
+        let mut worst: f64 = 0.0;
+        for k in 0..64 {
+            // core edges off the grid, moving by irrational fractions of a node
+            let xa = 0.31 + 0.2 * (k as f64 * 0.618_034).fract();
+            let xb = xa + 0.23 + 0.1 * (k as f64 * 0.414_214).fract();
+            let v: Vec<f64> = (0..=n).map(|i| field(i as f64 * dx, xa, xb)).collect();
+            let s = Snapshot {
+                t: 0.0,
+                lambda: &lambda,
+                x0: 0.0,
+                v: &v,
+                dx,
+                v_eps,
+            };
+            s.anchor_points(&mut aps);
+            assert_eq!(aps.len(), 1, "one contraction AP, N = {n}, core {xa}..{xb}");
+            assert!(!aps[0].extending);
+            // unit stretches: the current position is the reference one
+            assert!((aps[0].position_m - aps[0].reference_m).abs() < 1e-12);
+            worst = worst.max((aps[0].reference_m - 0.5 * (xa + xb)).abs());
+        }
+        worst
+    }
+
+    /// Observed orders log2(e(h) / e(h/2)) at N = 20, 40, 80.
+    fn orders(v_eps: f64, field: &dyn Fn(f64, f64, f64) -> f64) -> [f64; 2] {
+        let e: Vec<f64> = [20, 40, 80]
+            .iter()
+            .map(|&n| core_anchor_error(n, v_eps, field))
+            .collect();
+        [(e[0] / e[1]).log2(), (e[1] / e[2]).log2()]
+    }
+
+    #[test]
+    fn stuck_core_anchor_is_second_order_under_the_exact_law() {
+        // exact law: v = 0 in the core and touches 0 tangentially at its edges (docs/model.md
+        // §8); the material behind slides forward, ahead backward (a contraction)
+        let field = |x: f64, xa: f64, xb: f64| {
+            if x < xa {
+                let d = xa - x;
+                3e-6 * d * d * (1.0 + 2.0 * d)
+            } else if x > xb {
+                let d = x - xb;
+                -2e-6 * d * d * (1.0 + 3.0 * d)
+            } else {
+                0.0
+            }
+        };
+        let o = orders(0.0, &field);
+        assert!(o.iter().all(|&o| o >= 1.8), "orders {o:?}");
+        // the interpolation across the core it replaces is off by a fraction of the core
+        assert!(core_anchor_error(80, 0.0, &field) < 1e-3);
+    }
+
+    #[test]
+    fn stuck_core_anchor_is_second_order_under_the_regularised_law() {
+        // regularised law: the stuck level is 10 v_eps; the velocity is smooth (the law is) and
+        // |v| crosses the level with a non-zero slope at the core's edges (u = -1, +1), creeping
+        // below it inside and through 0 off the core's centre
+        let v_eps = 1e-8;
+        let level = STICK_FACTOR * v_eps;
+        let field = move |x: f64, xa: f64, xb: f64| {
+            let u = (2.0 * x - xa - xb) / (xb - xa);
+            level * (-0.5 * (u + u * u * u) + 0.3 * (1.0 - u * u) * (-u * u).exp())
+        };
+        let o = orders(v_eps, &field);
+        assert!(o.iter().all(|&o| o >= 1.8), "orders {o:?}");
+    }
+
+    #[test]
+    fn phase_means_integrate_alpha_by_the_trapezoid_rule() {
+        // a contraction AP moving at constant speed while the length falls at a constant rate:
+        // the |dL|-weighted mean of alpha is its mean over the phase exactly, whatever the steps
+        let n = 40;
+        let dx = 1.0 / n as f64;
+        let mut lambda = vec![1.0; n];
+        let at =
+            |x_ap: f64| -> Vec<f64> { (0..=n).map(|i| (x_ap - i as f64 * dx) * 1e-5).collect() };
+        let v0 = at(0.3);
+        let s0 = Snapshot {
+            t: 0.0,
+            lambda: &lambda,
+            x0: 0.0,
+            v: &v0,
+            dx,
+            v_eps: 0.0,
+        };
+        let mut tr = CycleTracker::new(&s0);
+        // uneven steps over t in [0, 1]: X_AP = 0.3 + 0.4 t, alpha = 0.4 - 0.8 t, mean 0
+        for &t in &[0.05, 0.3, 0.35, 0.8, 1.0] {
+            let x_ap: f64 = 0.3 + 0.4 * t;
+            let v = at(x_ap);
+            lambda.iter_mut().for_each(|l| *l = 1.0 - 0.1 * t);
+            let s = Snapshot {
+                t,
+                lambda: &lambda,
+                x0: 0.0,
+                v: &v,
+                dx,
+                v_eps: 0.0,
+            };
+            tr.observe(&s, Phase::Deswell);
+        }
+        let s1 = Snapshot {
+            t: 1.0,
+            lambda: &lambda,
+            x0: 0.0,
+            v: &v0,
+            dx,
+            v_eps: 0.0,
+        };
+        tr.end_cycle(&s1);
+        let a = tr.cycles[0].alpha_deswell.unwrap();
+        assert!(a.abs() < 1e-12, "alpha_deswell {a}");
     }
 }
