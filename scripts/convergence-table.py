@@ -7,7 +7,8 @@ Space: N = 25..800 at rtol 1e-10, atol 1e-13, against N = 1600 at the same toler
 Time:  N = 100 at rtol 1e-4..1e-9 (atol = rtol / 1000), against rtol 1e-10.
 
 Writes docs/results/convergence.csv (one row per stick, axis, grid value; signed errors
-value - reference) and prints the fitted orders. `--markdown` instead prints the tables of
+value - reference) and prints the fitted orders (space: over N = 25..800 and over the
+asymptotic range N = 100..800 alone). `--markdown` instead prints the tables of
 docs/model.md from the committed CSV, each number with its quoted-number tag. Usage:
     scripts/convergence-table.py [--bin target/release/gelcrawl] [--csv F] [--markdown]
 """
@@ -23,6 +24,7 @@ STICKS = ["exact", "regularised"]
 SPACE = [25, 50, 100, 200, 400, 800]
 TIME = [1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9]
 TIGHT = 1e-10
+FINE_FROM = 100
 QUANTITIES = {
     "steady_step_m": lambda d: d["mean_step_steady_m"],
     "settled_step_m": lambda d: d["settled_step_m"],
@@ -100,6 +102,15 @@ def main():
                 orow[k] = f"{-o:.2f}" if axis == "space" else f"{o:.2f}"
             rows.append(orow)
             print(stick, axis, "fitted order", {k: orow[k] for k in QUANTITIES})
+            if axis == "space":
+                # the asymptotic range alone: N = 25 and 50 are pre-asymptotic for some columns
+                fine = [i for i, n in enumerate(grid) if n >= FINE_FROM]
+                frow = {"stick": stick, "axis": "space-order-fine", "elements": "", "rtol": ""}
+                for k in QUANTITIES:
+                    frow[k] = f"{-order([grid[i] for i in fine], [es[k][i] for i in fine]):.2f}"
+                rows.append(frow)
+                print(stick, axis, f"fitted order N >= {FINE_FROM}",
+                      {k: frow[k] for k in QUANTITIES})
     with open(a.csv, "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=list(rows[0]))
         w.writeheader()
@@ -131,6 +142,12 @@ def markdown(path):
             v = next(x for x in rows if x["stick"] == st and x["axis"] == axis + "-order")[q]
             cells.append(v + f"<!--q:file/{path} [stick={st};axis={axis}-order]{q}-->")
         print("| fitted order | " + " | ".join(cells) + " |")
+        if axis == "space":
+            cells = []
+            for q, st in cols:
+                v = next(x for x in rows if x["stick"] == st and x["axis"] == "space-order-fine")[q]
+                cells.append(v + f"<!--q:file/{path} [stick={st};axis=space-order-fine]{q}-->")
+            print(f"| fitted order, N = {FINE_FROM}–{SPACE[-1]} | " + " | ".join(cells) + " |")
         print()
 
 

@@ -169,19 +169,21 @@ pub fn derived_report(s: &Scenario, d: &Derived) -> String {
 /// Decimals of the cycle table's columns: the digits the measured error of the default
 /// scenario at N = 100 supports (against N = 1600, rtol 1e-10, cycles 2-8; docs/model.md §11
 /// "Printed digits"): steps, centres and lengths to 1.2e-4, 3.4e-4 and 2.0e-4 cm (3 decimals
-/// of a cm), alpha_swell to 1.8e-3 (2), alpha_deswell to 1.7e-2 (1), eps_max and eps_AP to
-/// 9.6e-5 and 1.6e-4 (3). A last digit is printed when the error is at most half its unit.
+/// of a cm), alpha_swell and alpha_deswell to 5.1e-4 and 5.7e-4 (2; alpha_deswell's was 1.7e-2
+/// before the AP across a stuck core was reconstructed, issue 24), eps_max to 9.6e-5 (3, the
+/// cm's decimals) and eps_AP to 4.8e-5 (4). A last digit is printed when the error is at most
+/// half its unit.
 struct CycleDecimals {
     cm: usize,
     alpha_swell: usize,
     alpha_deswell: usize,
-    strain: usize,
+    eps_ap: usize,
 }
 const CYCLE_DECIMALS: CycleDecimals = CycleDecimals {
     cm: 3,
     alpha_swell: 2,
-    alpha_deswell: 1,
-    strain: 3,
+    alpha_deswell: 2,
+    eps_ap: 4,
 };
 
 /// Decimals of a value known to `err`: the last digit's half unit is at least `err`.
@@ -318,7 +320,7 @@ pub fn run_report(s: &Scenario, r: &RunResult) -> String {
             opt(c.alpha_swell, CYCLE_DECIMALS.alpha_swell),
             opt(c.alpha_deswell, CYCLE_DECIMALS.alpha_deswell),
             c.eps_max,
-            opt(c.eps_ap, CYCLE_DECIMALS.strain),
+            opt(c.eps_ap, CYCLE_DECIMALS.eps_ap),
             cm(c.stuck_length_m),
             d = CYCLE_DECIMALS.cm
         );

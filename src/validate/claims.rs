@@ -11,8 +11,12 @@ use crate::simulate::RunResult;
 
 /// Resolution of a step \[m\]: half a unit of the last digit of the paper's 0.32 cm (§2.2).
 pub const STEP_RESOLUTION_M: f64 = 5e-5;
-/// Tolerance on the anchor-point position alpha: three times its measured discretisation
-/// error at N = 100 (alpha_deswell -0.543 against -0.559 at N = 1600, issue 24; docs/model.md).
+/// Tolerance on the anchor-point position alpha: set at three times alpha_deswell's measured
+/// discretisation error at N = 100 when that was 0.016 (-0.543 against -0.559 at N = 1600).
+/// Since issue 24's reconstruction of the AP across a stuck core the largest error of alpha at
+/// N = 100 is 4.6e-4 (alpha_deswell, exact law, against -0.6911 at N = 1600; alpha_swell
+/// 1.6e-4; docs/model.md §11), so the band is now a hundred times the error; kept, so the
+/// claims' rules do not change.
 pub const ALPHA_TOL: f64 = 0.05;
 /// Relative tolerance of eps_AP against (3.11): the paper fits an exponential to its
 /// numerical symbols (fig. 6c) and gives no error; 10 % is a generous band for such a fit.
