@@ -98,16 +98,19 @@ fn write_mesh_reference() {
 }
 
 /// Smallest fitted order over N = 25..200 for each output (measured, docs/model.md §11:
-/// step 1.97 exact / 1.78 regularised, eps_max 2.20 / 2.20 since its second-order
-/// reconstruction (it was 1.02 as the largest element strain), alpha_swell 2.33 / 1.69,
-/// eps_ap 2.94 / 2.37): about three quarters of the smaller measured value, so eps_max must
+/// step 1.97 exact / 1.78 regularised, eps_max 2.23 / 2.23 since its second-order
+/// reconstruction (it was 1.02 as the largest element strain), alpha_swell 1.71 / 2.02 and
+/// eps_ap 4.22 / 3.61 since the AP across a stuck core is reconstructed (issue 24; they were
+/// 2.33 / 1.69 and 2.94 / 2.37 over larger errors at every N but 200)): about three
+/// quarters of the smaller measured value, so eps_max must
 /// stay clearly above first order. The N = 1600 reference's own error biases the fit little
 /// (for a second-order output e_1600 ~ e_200 / 64) and the time-integration error at rtol 1e-9
 /// (~1e-9 m on the step, the table of §11) is two decades below e_200.
 const ORDER_MIN: [f64; 4] = [1.5, 1.6, 1.3, 1.8];
 /// Largest error at the default N = 100 (measured largest of both laws: 5.8e-7 m, 8.1e-5,
-/// 5.3e-4, 4.7e-5): about twice the measured value, rounded up.
-const ERROR_AT_100_MAX: [f64; 4] = [1.2e-6, 2.0e-4, 1.1e-3, 1.0e-4];
+/// 2.2e-4, 1.7e-5; alpha_swell's was 5.3e-4 and eps_ap's 4.7e-5 before issue 24's
+/// reconstruction of the AP): about twice the measured value, rounded up.
+const ERROR_AT_100_MAX: [f64; 4] = [1.2e-6, 2.0e-4, 5.0e-4, 4.0e-5];
 
 /// Spatial convergence of the headline outputs for both stick laws: the errors on
 /// N = 25..200 against the committed N = 1600 reference fall with the fitted order of
