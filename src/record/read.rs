@@ -289,8 +289,12 @@ fn read_from<R: Read + Seek>(
     src.seek(SeekFrom::Start(0)).map_err(bad)?;
     let stream = mcap::io::MessageReader::new_with_options(
         std::io::BufReader::with_capacity(1 << 16, &mut src),
+        // a chunk's records are parsed only once its CRC matched (a chunk written without one,
+        // CRC 0, is not checked): corrupt compressed data could otherwise decompress into a
+        // record whose string length field asks the parser for gigabytes (tests/fuzz.rs)
         mcap::sans_io::LinearReaderOptions::default()
-            .with_record_length_limit(usize::try_from(largest).map_err(bad)?),
+            .with_record_length_limit(usize::try_from(largest).map_err(bad)?)
+            .with_prevalidate_chunk_crcs(true),
     );
     for m in stream {
         let m = m.map_err(bad)?;
