@@ -507,6 +507,16 @@ fn anchor_sides(modes: &[ModeRuns]) -> Claim {
     )
 }
 
+/// The larger of two values, NaN if either is (`f64::max` would drop a NaN, and a missing alpha
+/// must fail the rule, not vanish from it).
+fn max_or_nan(m: f64, x: f64) -> f64 {
+    if m.is_nan() || x.is_nan() {
+        f64::NAN
+    } else {
+        m.max(x)
+    }
+}
+
 /// Per crawling grid point: (alpha of (3.6), alpha_swell, alpha_deswell).
 fn alphas(m: &ModeRuns) -> Vec<(f64, f64, f64)> {
     crawling(m)
@@ -527,7 +537,7 @@ fn alpha_formula(modes: &[ModeRuns]) -> Claim {
         let worst = a
             .iter()
             .map(|(f, s, _)| (s - f).abs())
-            .fold(f64::NEG_INFINITY, f64::max);
+            .fold(f64::NEG_INFINITY, max_or_nan);
         let ok = !a.is_empty() && worst <= ALPHA_TOL;
         let reference = m.reference()?;
         let r = reference.derived.mu_plus / reference.derived.mu_minus;
@@ -543,7 +553,8 @@ fn alpha_formula(modes: &[ModeRuns]) -> Claim {
             vec![q("largest deviation", worst, "1")],
             Verdict::of(ok),
             format!(
-                "every deviation <= {ALPHA_TOL} (three times alpha's discretisation error): {}",
+                "every deviation <= {ALPHA_TOL} (a band well above alpha's discretisation error, \
+                 docs/model.md §11): {}",
                 yes(ok)
             ),
         ))
@@ -565,7 +576,7 @@ fn symmetric_cycle(modes: &[ModeRuns]) -> Claim {
         let worst = a
             .iter()
             .map(|(_, s, d)| (s + d).abs())
-            .fold(f64::NEG_INFINITY, f64::max);
+            .fold(f64::NEG_INFINITY, max_or_nan);
         let ok = !a.is_empty() && worst <= ALPHA_TOL;
         let reference = m.reference()?;
         Ok(value(
@@ -879,5 +890,14 @@ mod tests {
             durations_value("m", &[(120.0, 360.0)]).verdict,
             Verdict::Disagrees
         );
+    }
+
+    #[test]
+    fn a_missing_alpha_fails_the_band_instead_of_vanishing() {
+        // f64::max(0.01, NaN) is 0.01: the rule would pass with a point that has no alpha
+        let worst = [0.01, f64::NAN, 0.02].into_iter().fold(f64::NEG_INFINITY, max_or_nan);
+        assert!(worst.is_nan() && !(worst <= ALPHA_TOL));
+        let worst = [0.01, 0.03, 0.02].into_iter().fold(f64::NEG_INFINITY, max_or_nan);
+        assert_eq!(worst, 0.03);
     }
 }
