@@ -197,6 +197,55 @@ pub struct CycleRecord {
     /// Smallest length at the accepted steps of the cycle \[m\] (with the start's): the
     /// undershoot below L0 from the ramp and the thermal lag.
     pub min_length_m: f64,
+    /// Time from the start of the cold phase (its ramp) to 0.9 of the phase's largest length
+    /// rise \[s\], and from the start of the hot phase to 0.9 of its largest fall, located on
+    /// the cubic Hermite interpolant of (L, dL/dt) between accepted steps (docs/model.md §8,
+    /// "Swell and deswell times"); null when the length did not rise (fall), or for a sine or
+    /// a table. Under short fixed phases this times a truncated rise.
+    pub swell_time_s: Option<f64>,
+    pub deswell_time_s: Option<f64>,
+}
+
+/// The fraction of a phase's largest length change whose first crossing times the phase
+/// (`CycleRecord::swell_time_s`, `deswell_time_s`).
+pub const PHASE_TIME_FRACTION: f64 = 0.9;
+
+/// The time, from the first point, at which `sign` (L - L_first) first reaches `fraction` of
+/// its largest value over `points` = (t, L, dL/dt) in time order (`sign` = +1: a rise, -1: a
+/// fall); None when it never rises above zero. The crossing is bracketed by the first point at
+/// or above the threshold and the one before, and located on the cubic Hermite interpolant of L
+/// and dL/dt between them (interpolation error h^4 max|L''''| / 384 over a step h) to 1e-9 of
+/// the step by Brent's method (docs/model.md §8).
+pub fn crossing_time(points: &[[f64; 3]], sign: f64, fraction: f64) -> Option<f64> {
+    let first = points.first()?;
+    let (t_start, l_start) = (first[0], first[1]);
+    let rise = |p: &[f64; 3]| sign * (p[1] - l_start);
+    let top = points.iter().map(rise).fold(f64::NEG_INFINITY, f64::max);
+    if !(top > 0.0) {
+        return None;
+    }
+    let target = fraction * top;
+    let i = points.iter().position(|p| rise(p) >= target)?;
+    if i == 0 {
+        return Some(0.0);
+    }
+    let (a, b) = (&points[i - 1], &points[i]);
+    let h = b[0] - a[0];
+    if !(h > 0.0) {
+        return Some(b[0] - t_start);
+    }
+    let (u0, u1) = (rise(a), rise(b));
+    let (d0, d1) = (sign * a[2] * h, sign * b[2] * h);
+    let hermite = |s: f64| {
+        let (s2, s3) = (s * s, s * s * s);
+        (2.0 * s3 - 3.0 * s2 + 1.0) * u0
+            + (s3 - 2.0 * s2 + s) * d0
+            + (-2.0 * s3 + 3.0 * s2) * u1
+            + (s3 - s2) * d1
+            - target
+    };
+    let s = crate::optim1d::brent_root(hermite, 0.0, 1.0, 1e-9).unwrap_or(1.0);
+    Some(a[0] + s * h - t_start)
 }
 
 #[derive(Debug, Clone, Default)]
@@ -247,6 +296,12 @@ pub struct CycleTracker {
     /// Smallest length at the observations of the cycle so far.
     min_length: f64,
     aps: Vec<AnchorPoint>,
+    /// (t, L, dL/dt) of the current phase's observations from its start (the observation
+    /// before its first step), for its swell or deswell time; cleared, not freed, per phase.
+    phase_log: Vec<[f64; 3]>,
+    log_phase: Option<Phase>,
+    last_point: [f64; 3],
+    phase_times: (Option<f64>, Option<f64>),
     pub cycles: Vec<CycleRecord>,
 }
 
@@ -268,6 +323,10 @@ impl CycleTracker {
             prev_length: Some((initial.t, initial.length())),
             min_length: initial.length(),
             aps: Vec::new(),
+            phase_log: Vec::new(),
+            log_phase: None,
+            last_point: point(initial),
+            phase_times: (None, None),
             cycles: Vec::new(),
         };
         t.swell.reset(n_nodes);
@@ -287,6 +346,15 @@ impl CycleTracker {
 
     /// Observe an accepted step ending at `s.t`; `phase` is that of the step's interval.
     pub fn observe(&mut self, s: &Snapshot, phase: Phase) {
+        if self.log_phase != Some(phase) {
+            // the phase began at the previous observation (phases switch at breakpoints or
+            // events, where an accepted step ends)
+            self.close_phase();
+            self.log_phase = Some(phase);
+            self.phase_log.push(self.last_point);
+        }
+        self.last_point = point(s);
+        self.phase_log.push(self.last_point);
         let length = s.length();
         self.min_length = self.min_length.min(length);
         let rate = match self.prev_length {
@@ -322,8 +390,24 @@ impl CycleTracker {
         }
     }
 
+    /// Times the phase logged so far (if any) and starts an empty log.
+    fn close_phase(&mut self) {
+        match self.log_phase.take() {
+            Some(Phase::Swell) => {
+                self.phase_times.0 = crossing_time(&self.phase_log, 1.0, PHASE_TIME_FRACTION)
+            }
+            Some(Phase::Deswell) => {
+                self.phase_times.1 = crossing_time(&self.phase_log, -1.0, PHASE_TIME_FRACTION)
+            }
+            None => {}
+        }
+        self.phase_log.clear();
+    }
+
     /// Close the cycle that ends at snapshot `s` (the state at the cycle's end time).
     pub fn end_cycle(&mut self, s: &Snapshot) {
+        self.close_phase();
+        let (swell_time_s, deswell_time_s) = std::mem::take(&mut self.phase_times);
         let centre = s.centre();
         let stuck_nodes = if self.swell.observed {
             self.swell.longest_stuck_run()
@@ -349,6 +433,8 @@ impl CycleTracker {
             cold_s: None,
             hot_s: None,
             min_length_m: self.min_length,
+            swell_time_s,
+            deswell_time_s,
         });
         self.min_length = s.length();
         self.centre_history.push(centre);
@@ -359,6 +445,15 @@ impl CycleTracker {
         self.eps_ap = None;
         self.max_sign_changes = 0;
     }
+}
+
+/// (t, L, dL/dt) of a snapshot: dL/dt = v_N - v_0.
+fn point(s: &Snapshot) -> [f64; 3] {
+    let rate = match (s.v.first(), s.v.last()) {
+        (Some(back), Some(front)) => front - back,
+        _ => 0.0,
+    };
+    [s.t, s.length(), rate]
 }
 
 /// The anchor point of a phase among `aps`: the extension AP while swelling, the contraction
@@ -517,6 +612,58 @@ mod tests {
             .collect();
         assert!((least_squares_slope_xy(&pts).unwrap() - 2e-5).abs() < 1e-18);
         assert_eq!(least_squares_slope_xy(&[(1.0, 2.0), (1.0, 3.0)]), None);
+    }
+
+    /// L = 1 - exp(-t/tau) sampled every h: the 0.9 crossing is tau ln 10, and the Hermite
+    /// locator's error is within its bound h^4 max|L''''| / (384 |L'(t*)|) = h^4 / (38.4 tau^3)
+    /// (|L''''| <= 1/tau^4, L'(t*) = 0.1/tau); linear interpolation between the same samples
+    /// misses by far more (second order), so the test sees the cubic. A fall (sign -1) and
+    /// uneven steps time the same.
+    #[test]
+    fn crossing_locator_times_an_exponential_to_its_interpolation_bound() {
+        let tau: f64 = 40.0;
+        for h in [20.0f64, 10.0, 5.0] {
+            // the largest rise is the last sample's, 1 - exp(-40 h / tau): 0.9 of it (tau ln 10
+            // when the samples run long enough)
+            let top = 1.0 - (-40.0 * h / tau).exp();
+            let exact = -tau * (1.0 - 0.9 * top).ln();
+            let pts: Vec<[f64; 3]> = (0..=40)
+                .map(|k| {
+                    let t = k as f64 * h;
+                    [t, 1.0 - (-t / tau).exp(), (-t / tau).exp() / tau]
+                })
+                .collect();
+            let got = crossing_time(&pts, 1.0, 0.9).unwrap();
+            let bound = h.powi(4) / (38.4 * tau.powi(3));
+            assert!(
+                (got - exact).abs() <= bound,
+                "h = {h}: {got} vs {exact}, bound {bound:e}"
+            );
+            // the linear interpolation's error at the same h, for contrast
+            let i = pts.iter().position(|p| p[1] >= 0.9 * top).unwrap();
+            let (a, b) = (pts[i - 1], pts[i]);
+            let linear = a[0] + (0.9 * top - a[1]) / (b[1] - a[1]) * h;
+            assert!((linear - exact).abs() > 10.0 * (got - exact).abs());
+            let falling: Vec<[f64; 3]> = pts
+                .iter()
+                .map(|p| [p[0] + 7.0, 2.0 - p[1], -p[2]])
+                .collect();
+            let fall = crossing_time(&falling, -1.0, 0.9).unwrap();
+            assert!((fall - got).abs() < 1e-9 * exact);
+        }
+        // uneven steps: the crossing between t = 80 and 100 s
+        let ts = [0.0, 3.0, 30.0, 80.0, 100.0, 400.0];
+        let pts: Vec<[f64; 3]> = ts
+            .iter()
+            .map(|&t| [t, 1.0 - (-t / tau).exp(), (-t / tau).exp() / tau])
+            .collect();
+        let got = crossing_time(&pts, 1.0, 0.9).unwrap();
+        // the largest rise is at 400 s, 1 - exp(-10): the target is 0.9 of it
+        let exact = -tau * (1.0 - 0.9 * (1.0 - (-10.0f64).exp())).ln();
+        assert!((got - exact).abs() <= 20f64.powi(4) / (38.4 * tau.powi(3)));
+        // no rise: no time
+        assert_eq!(crossing_time(&pts, -1.0, 0.9), None);
+        assert_eq!(crossing_time(&[], 1.0, 0.9), None);
     }
 
     #[test]

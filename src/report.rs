@@ -215,6 +215,28 @@ fn protocol_line(r: &RunResult) -> String {
     )
 }
 
+/// The last cycle's swell and deswell times (docs/model.md §8), to three significant digits
+/// (they move by about 1e-4 relative from N = 100 to 400 on the default scenario); None for a
+/// sine or a table, or when neither was timed.
+fn phase_times_line(r: &RunResult) -> Option<String> {
+    let c = r.cycles.last()?;
+    if c.swell_time_s.is_none() && c.deswell_time_s.is_none() {
+        return None;
+    }
+    let t = |x: Option<f64>| match x {
+        Some(x) => {
+            let decimals = (2 - x.abs().max(1e-300).log10().floor() as i32).max(0) as usize;
+            format!("{x:.decimals$} s")
+        }
+        None => "-".to_string(),
+    };
+    Some(format!(
+        "swell / deswell time          {} / {} (last cycle, from each phase's start to 0.9 of its length rise / fall)",
+        t(c.swell_time_s),
+        t(c.deswell_time_s)
+    ))
+}
+
 /// The settled step and the settle criterion's evidence (docs/periodic.md), on one line: the
 /// step and speed printed to the digits the settle tolerance supports.
 pub fn settle_line(r: &RunResult) -> String {
@@ -357,6 +379,9 @@ pub fn run_report(s: &Scenario, r: &RunResult) -> String {
     }
     if s.schedule.protocol.is_some() {
         let _ = writeln!(o, "{}", protocol_line(r));
+    }
+    if let Some(line) = phase_times_line(r) {
+        let _ = writeln!(o, "{line}");
     }
     let _ = writeln!(o, "{}", settle_line(r));
     let l = &r.locking;

@@ -812,6 +812,11 @@ impl Cycles {
         if let Some(rec) = self.tracker.cycles.last_mut() {
             let waveform = &crawler.physics.scenario().schedule.waveform;
             (rec.cold_s, rec.hot_s) = ctx.schedule.phase_durations(self.done, waveform);
+            if !matches!(waveform, crate::scenario::Waveform::Square { .. }) {
+                // a sine's or a table's phases follow the bath, not a schedule's cold and hot
+                // phases from a cycle's start: not timed (docs/model.md §8)
+                (rec.swell_time_s, rec.deswell_time_s) = (None, None);
+            }
         }
         self.done += 1;
         // the settle criterion as a stop condition (schedule.settle_rtol)

@@ -912,6 +912,8 @@ fn fallback_integration(
             cold_s: None,
             hot_s: None,
             min_length_m: 0.0,
+            swell_time_s: None,
+            deswell_time_s: None,
         });
         if ev.end_cycle(&cycles, l0) {
             break;
