@@ -97,6 +97,7 @@ pub mod friction;
 pub mod geometry;
 // grid axes and points (compare, sweep, fit, optimize, plot)
 pub mod grid;
+pub mod heat;
 pub mod limits;
 pub mod linsolve;
 pub mod material;

@@ -84,6 +84,18 @@ pub fn check_periodic(s: &Scenario) -> crate::Result<()> {
             crate::format::approx(s.kinetics.thermal_lag)
         ));
     }
+    if s.schedule.protocol.is_some() && s.kinetics.conduction.is_some() {
+        // as the lag's: the modes' temperatures at the event would join the periodic state
+        return Err(crate::error::input!(
+            "kinetics.heat = \"conduction\" is out of range for the periodic solver under \
+             schedule.mode = \"protocol\": expected \"lag\" with kinetics.thermal_lag = 0. The \
+             protocol's cycle starts at the return to L0, an event, where the conducting gel's \
+             temperature modes differ from the bath's, so they would be part of the periodic \
+             state, which the period map (stretches only) does not carry (docs/periodic.md); run \
+             the protocol as an ordinary run (with schedule.settle_rtol to stop on the settled \
+             orbit)"
+        ));
+    }
     crate::periodic::check_rtol(s)?;
     let need = crate::periodic::warm_up_cycles(s);
     if need <= f64::from(MAX_SHOOTING_CYCLE) {

@@ -221,7 +221,7 @@ pub fn crossing_time(points: &[[f64; 3]], sign: f64, fraction: f64) -> Option<f6
     let (t_start, l_start) = (first[0], first[1]);
     let rise = |p: &[f64; 3]| sign * (p[1] - l_start);
     let top = points.iter().map(rise).fold(f64::NEG_INFINITY, f64::max);
-    if !(top > 0.0) {
+    if top.is_nan() || top <= 0.0 {
         return None;
     }
     let target = fraction * top;
@@ -231,7 +231,7 @@ pub fn crossing_time(points: &[[f64; 3]], sign: f64, fraction: f64) -> Option<f6
     }
     let (a, b) = (&points[i - 1], &points[i]);
     let h = b[0] - a[0];
-    if !(h > 0.0) {
+    if h.is_nan() || h <= 0.0 {
         return Some(b[0] - t_start);
     }
     let (u0, u1) = (rise(a), rise(b));

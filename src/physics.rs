@@ -111,7 +111,12 @@ impl Physics {
             gel,
             wall,
             relaxation: Relaxation::new(&s.kinetics),
-            schedule: TemperatureSchedule::new(&s.schedule, s.kinetics.thermal_lag),
+            // the gel fills the channel: it conducts heat as a cylinder of the channel's
+            // radius (docs/model.md §4, "Heat conduction")
+            schedule: TemperatureSchedule::with_modes(
+                &s.schedule,
+                crate::heat::HeatModes::of(&s.kinetics, geom.channel_radius),
+            ),
             temp_cold,
             temp_hot,
             phi_s,

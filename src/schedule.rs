@@ -4,6 +4,7 @@
 //! (dT_gel/dt = (T_bath - T_gel)/tau_T) of a linear input has a closed-form solution, so the gel
 //! temperature is exact on every segment and needs no extra state in the ODE.
 
+use crate::heat::{HEAT_MODES, HeatModes};
 use crate::scenario::{Schedule, Waveform};
 use serde::Serialize;
 
@@ -33,14 +34,17 @@ impl Phase {
     }
 }
 
-/// One linear piece of the bath temperature, with the gel temperature at its start.
+/// The lagged temperatures y_n of the heat modes (docs/model.md §4), one per mode.
+type Lagged = [f64; HEAT_MODES];
+
+/// One linear piece of the bath temperature, with the modes' lagged temperatures at its start.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Segment {
     t0: f64,
     t1: f64,
     bath0: f64,
     slope: f64,
-    gel0: f64,
+    gel0: Lagged,
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -54,7 +58,9 @@ enum Shape {
 pub struct TemperatureSchedule {
     period: f64,
     cycles: u32,
-    lag: f64,
+    /// The gel's temperature as lags of the bath: one of weight 1 (`kinetics.heat = "lag"`)
+    /// or the conduction modes (docs/model.md §4).
+    modes: HeatModes,
     shape: Shape,
     /// Square wave: length of the cold phase; otherwise phases follow the bath temperature.
     cold_phase: Option<f64>,
@@ -65,15 +71,15 @@ pub struct TemperatureSchedule {
 }
 
 /// One switch of the protocol's bath: from `t` the bath ramps linearly over `t_ramp` from
-/// `bath0` to the phase's temperature; `gel` is the gel temperature at `t` and `gel_ramp` at
-/// the ramp's end.
+/// `bath0` to the phase's temperature; `gel` holds the modes' lagged temperatures at `t` and
+/// `gel_ramp` at the ramp's end.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Switch {
     t: f64,
     phase: Phase,
     bath0: f64,
-    gel: f64,
-    gel_ramp: f64,
+    gel: Lagged,
+    gel_ramp: Lagged,
 }
 
 /// The protocol schedule's switch times, learnt as the run's events fire (docs/model.md §13).
@@ -128,12 +134,12 @@ impl ProtocolClock {
         }
     }
 
-    /// The switch of a phase starting at `t` from bath `bath0` and gel `gel`.
-    fn switch(&self, t: f64, phase: Phase, bath0: f64, gel: f64, lag: f64) -> Switch {
+    /// The switch of a phase starting at `t` from bath `bath0` and lagged temperatures `gel`.
+    fn switch(&self, t: f64, phase: Phase, bath0: f64, gel: Lagged, modes: &HeatModes) -> Switch {
         let target = self.target(phase);
         let gel_ramp = if self.t_ramp > 0.0 {
             let slope = (target - bath0) / self.t_ramp;
-            lagged(bath0, slope, gel, lag, self.t_ramp)
+            advance(modes, bath0, slope, &gel, self.t_ramp)
         } else {
             gel
         };
@@ -167,16 +173,57 @@ impl ProtocolClock {
         }
     }
 
-    fn gel_of(&self, sw: &Switch, t: f64, lag: f64) -> f64 {
+    fn gel_of(&self, sw: &Switch, t: f64, modes: &HeatModes) -> f64 {
         let target = self.target(sw.phase);
         let dt = (t - sw.t).max(0.0);
         if dt >= self.t_ramp {
-            lagged(target, 0.0, sw.gel_ramp, lag, dt - self.t_ramp)
+            mean(modes, target, 0.0, &sw.gel_ramp, dt - self.t_ramp)
         } else {
             let slope = (target - sw.bath0) / self.t_ramp;
-            lagged(sw.bath0, slope, sw.gel, lag, dt)
+            mean(modes, sw.bath0, slope, &sw.gel, dt)
         }
     }
+
+    /// The modes' lagged temperatures at t.
+    fn lagged_of(&self, sw: &Switch, t: f64, modes: &HeatModes) -> Lagged {
+        let target = self.target(sw.phase);
+        let dt = (t - sw.t).max(0.0);
+        if dt >= self.t_ramp {
+            advance(modes, target, 0.0, &sw.gel_ramp, dt - self.t_ramp)
+        } else {
+            let slope = (target - sw.bath0) / self.t_ramp;
+            advance(modes, sw.bath0, slope, &sw.gel, dt)
+        }
+    }
+}
+
+/// Every mode's lagged temperature after `dt` on a linear bath ramp from `bath0` with `slope`.
+#[inline]
+fn advance(modes: &HeatModes, bath0: f64, slope: f64, gel0: &Lagged, dt: f64) -> Lagged {
+    let mut out = *gel0;
+    for (i, y) in out.iter_mut().enumerate().take(modes.n) {
+        *y = lagged(bath0, slope, gel0[i], modes.tau[i], dt);
+    }
+    out
+}
+
+/// The gel's mean temperature after `dt` on a linear bath ramp: rest x bath + sum_n w_n y_n
+/// (docs/model.md §4); one lag of weight 1 is that lag, bit for bit.
+#[inline]
+fn mean(modes: &HeatModes, bath0: f64, slope: f64, gel0: &Lagged, dt: f64) -> f64 {
+    if modes.n == 1 && modes.weight[0] == 1.0 {
+        return lagged(bath0, slope, gel0[0], modes.tau[0], dt);
+    }
+    let mut t = modes.rest * (bath0 + slope * dt);
+    for i in 0..modes.n {
+        t += modes.weight[i] * lagged(bath0, slope, gel0[i], modes.tau[i], dt);
+    }
+    t
+}
+
+/// Every mode at the temperature `t` (the gel at rest in a bath at `t`).
+fn uniform(t: f64) -> Lagged {
+    [t; HEAT_MODES]
 }
 
 /// Gel temperature after `dt` on a linear bath ramp starting at `bath0` with `slope`, from gel
@@ -191,7 +238,13 @@ fn lagged(bath0: f64, slope: f64, gel0: f64, tau: f64, dt: f64) -> f64 {
 }
 
 impl TemperatureSchedule {
+    /// The schedule of a gel that lags the bath by `lag` \[s\] (`kinetics.heat = "lag"`).
     pub fn new(s: &Schedule, lag: f64) -> TemperatureSchedule {
+        TemperatureSchedule::with_modes(s, HeatModes::lag(lag))
+    }
+
+    /// The schedule of a gel whose mean temperature is the weighted lags `modes`.
+    pub fn with_modes(s: &Schedule, modes: HeatModes) -> TemperatureSchedule {
         let period = s.period();
         let end = period * s.cycles as f64;
         // knots of one period as (time, temperature), jumps allowed (repeated times)
@@ -229,7 +282,7 @@ impl TemperatureSchedule {
                 return TemperatureSchedule {
                     period: *period,
                     cycles: s.cycles,
-                    lag,
+                    modes,
                     shape: Shape::Sine {
                         mid,
                         amp: 0.5 * (temp_hot - temp_cold),
@@ -243,7 +296,7 @@ impl TemperatureSchedule {
             }
         };
         let mut segments = Vec::new();
-        let mut gel = knots[0].1;
+        let mut gel = uniform(knots[0].1);
         let mut breakpoints = Vec::new();
         for k in 0..s.cycles {
             let offset = k as f64 * period;
@@ -260,7 +313,7 @@ impl TemperatureSchedule {
                     slope,
                     gel0: gel,
                 });
-                gel = lagged(w[0].1, slope, gel, lag, tb - ta);
+                gel = advance(&modes, w[0].1, slope, &gel, tb - ta);
                 breakpoints.push(tb);
             }
         }
@@ -286,7 +339,7 @@ impl TemperatureSchedule {
                     max_phase: p.max_phase,
                     switches: std::sync::Mutex::new(Vec::new()),
                 };
-                let first = clock.switch(0.0, Phase::Swell, *temp_hot, *temp_hot, lag);
+                let first = clock.switch(0.0, Phase::Swell, *temp_hot, uniform(*temp_hot), &modes);
                 {
                     let mut v = clock.lock();
                     v.reserve_exact(2 * s.cycles as usize + 1);
@@ -299,7 +352,7 @@ impl TemperatureSchedule {
         TemperatureSchedule {
             period,
             cycles: s.cycles,
-            lag,
+            modes,
             shape: Shape::Linear(segments),
             cold_phase,
             mid,
@@ -324,8 +377,9 @@ impl TemperatureSchedule {
     /// temperature is continuous through the switch.
     pub fn switch_protocol(&self, t: f64, phase: Phase) {
         if let Some(p) = &self.protocol {
-            let (bath0, gel) = (self.bath(t), self.gel(t));
-            let sw = p.switch(t, phase, bath0, gel, self.lag);
+            let bath0 = self.bath(t);
+            let gel = p.lagged_of(&ProtocolClock::at(&p.lock(), t), t, &self.modes);
+            let sw = p.switch(t, phase, bath0, gel, &self.modes);
             p.lock().push(sw);
         }
     }
@@ -404,29 +458,40 @@ impl TemperatureSchedule {
     pub fn gel(&self, t: f64) -> f64 {
         if let Some(p) = &self.protocol {
             let sw = ProtocolClock::at(&p.lock(), t);
-            return p.gel_of(&sw, t, self.lag);
+            return p.gel_of(&sw, t, &self.modes);
         }
         match &self.shape {
             Shape::Linear(segs) => {
                 if t <= 0.0 {
-                    return segs[0].gel0;
+                    return mean(&self.modes, segs[0].bath0, 0.0, &segs[0].gel0, 0.0);
                 }
                 let s = Self::segment(segs, t);
-                lagged(s.bath0, s.slope, s.gel0, self.lag, t.min(s.t1) - s.t0)
+                mean(&self.modes, s.bath0, s.slope, &s.gel0, t.min(s.t1) - s.t0)
             }
             Shape::Sine { mid, amp, omega } => {
-                let tau = self.lag;
-                if tau <= 0.0 {
-                    return mid + amp * (omega * t).cos();
+                let m = &self.modes;
+                if m.n == 1 && m.weight[0] == 1.0 {
+                    return Self::sine_lag(*mid, *amp, *omega, m.tau[0], t);
                 }
-                // periodic response of the lag to amp cos(wt), plus the decaying transient that
-                // starts the gel at the bath temperature
-                let d = 1.0 + (omega * tau).powi(2);
-                let periodic =
-                    |t: f64| amp * ((omega * t).cos() + omega * tau * (omega * t).sin()) / d;
-                mid + periodic(t) + (amp - periodic(0.0)) * (-t / tau).exp()
+                let mut temp = m.rest * (mid + amp * (omega * t).cos());
+                for i in 0..m.n {
+                    temp += m.weight[i] * Self::sine_lag(*mid, *amp, *omega, m.tau[i], t);
+                }
+                temp
             }
         }
+    }
+
+    /// A lag `tau` of the sine bath mid + amp cos(omega t) that starts at the bath temperature.
+    fn sine_lag(mid: f64, amp: f64, omega: f64, tau: f64, t: f64) -> f64 {
+        if tau <= 0.0 {
+            return mid + amp * (omega * t).cos();
+        }
+        // periodic response of the lag to amp cos(wt), plus the decaying transient that
+        // starts the gel at the bath temperature
+        let d = 1.0 + (omega * tau).powi(2);
+        let periodic = |t: f64| amp * ((omega * t).cos() + omega * tau * (omega * t).sin()) / d;
+        mid + periodic(t) + (amp - periodic(0.0)) * (-t / tau).exp()
     }
 
     /// Index (0-based) of the cycle containing t; t exactly at a cycle end belongs to the

@@ -221,7 +221,7 @@ pub fn shooting_cycle(s: &Scenario, initial_cycles: u32) -> u32 {
 /// The cycles the thermal lag's start-up transient takes to fall below 1e-14 of the swing,
 /// 14 ln(10) thermal_lag / period (0 without a lag; not rounded, not capped).
 pub fn warm_up_cycles(s: &Scenario) -> f64 {
-    let lag = s.kinetics.thermal_lag;
+    let lag = crate::heat::slowest_time(&s.kinetics, s.geometry.confinement_and_radius().1);
     if lag > 0.0 {
         lag * 14.0 * std::f64::consts::LN_10 / s.schedule.period()
     } else {

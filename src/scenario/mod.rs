@@ -90,6 +90,27 @@ pub struct Kinetics {
     pub tau_deswell: f64,
     /// First-order lag of the gel temperature behind the bath \[s\]; 0 = none.
     pub thermal_lag: f64,
+    /// `kinetics.heat = "conduction"`: radial heat conduction through the gel and the channel
+    /// wall (docs/model.md §4, "Heat conduction"); None: `"lag"` (`thermal_lag`).
+    pub conduction: Option<Conduction>,
+}
+
+/// The composite cylinder of `kinetics.heat = "conduction"` (docs/model.md §4): the channel
+/// wall around the gel and the convection to the bath. SI units.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Conduction {
+    /// Thickness of the channel wall \[m\].
+    pub wall_thickness: f64,
+    /// Thermal conductivity of the wall \[W/m/K\].
+    pub wall_conductivity: f64,
+    /// Volumetric heat capacity of the wall \[J/m^3/K\].
+    pub wall_heat_capacity: f64,
+    /// Thermal conductivity of the gel \[W/m/K\].
+    pub gel_conductivity: f64,
+    /// Volumetric heat capacity of the gel \[J/m^3/K\].
+    pub gel_heat_capacity: f64,
+    /// Heat transfer coefficient from the wall's outer surface to the bath \[W/m^2/K\].
+    pub bath_h: f64,
 }
 
 #[derive(Debug, Clone, Default, PartialEq, Serialize)]

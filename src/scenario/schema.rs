@@ -17,14 +17,15 @@ use std::fmt::Write as _;
 
 use super::error::{ScenarioError, fmt_num, schema, with_unit};
 use super::{
-    ChiLaw, Confinement, FrictionLaw, Protocol, Scenario, Schedule, SolverKind, StickLaw, Waveform,
+    ChiLaw, Conduction, Confinement, FrictionLaw, Protocol, Scenario, Schedule, SolverKind,
+    StickLaw, Waveform,
 };
 use crate::units::{Dim, parse_quantity};
 
 /// The schema version: keys added later carry their version in [`Key::since`]. The resolved
 /// TOML (and so the sweep-resume hash) omits a key with `since` > 1 while it is at its default,
 /// so adding a key does not change the hash of scenarios that do not set it.
-pub const SCHEMA_VERSION: u32 = 3;
+pub const SCHEMA_VERSION: u32 = 4;
 
 /// A value of a scenario key in SI units (the typed form of a `--set` override).
 #[derive(Debug, Clone, PartialEq)]
@@ -1037,6 +1038,166 @@ pub static KEYS: &[Key] = &[
         doc: "First-order lag of the gel temperature behind the bath; 0 = none.",
         get: |s| num(s.kinetics.thermal_lag),
         set: |s, v| s.kinetics.thermal_lag = v.number(),
+        ..KEY
+    },
+    Key {
+        section: "kinetics",
+        name: "heat",
+        kind: Kind::Choice(&["lag", "conduction"]),
+        default: Default::Text("lag"),
+        doc: "lag: the gel temperature lags the bath by thermal_lag; conduction: radial \
+              conduction through the gel and the channel wall into the bath (docs/model.md §4).",
+        since: 4,
+        get: |s| {
+            text(if s.kinetics.conduction.is_some() {
+                "conduction"
+            } else {
+                "lag"
+            })
+        },
+        set: |s, v| match v.text() {
+            "conduction" if s.kinetics.conduction.is_none() => {
+                s.kinetics.conduction = Some(Conduction {
+                    wall_thickness: NAN,
+                    wall_conductivity: NAN,
+                    wall_heat_capacity: NAN,
+                    gel_conductivity: NAN,
+                    gel_heat_capacity: NAN,
+                    bath_h: NAN,
+                })
+            }
+            "lag" => s.kinetics.conduction = None,
+            _ => {}
+        },
+        ..KEY
+    },
+    Key {
+        section: "kinetics",
+        name: "wall_thickness",
+        kind: Kind::Number(Dim::Length),
+        unit: "m",
+        default: Default::Text("1.5 mm"),
+        range: POSITIVE,
+        doc: "Channel wall thickness: the printed wall carries the 0.8 mm ridges (paper §2.2); 1.5 mm is the \
+              project's choice (the paper gives none).",
+        applies: Applies::When {
+            key: "heat",
+            values: &["conduction"],
+        },
+        since: 4,
+        get: |s| s.kinetics.conduction.and_then(|c| num(c.wall_thickness)),
+        set: |s, v| {
+            if let Some(c) = &mut s.kinetics.conduction {
+                c.wall_thickness = v.number();
+            }
+        },
+        ..KEY
+    },
+    Key {
+        section: "kinetics",
+        name: "wall_conductivity",
+        unit: "W/m/K",
+        default: Default::Number(0.2),
+        range: POSITIVE,
+        doc: "Wall thermal conductivity: a printed photopolymer or PLA, 0.13-0.25 W/m/K (manufacturers' \
+              data sheets).",
+        applies: Applies::When {
+            key: "heat",
+            values: &["conduction"],
+        },
+        since: 4,
+        get: |s| s.kinetics.conduction.and_then(|c| num(c.wall_conductivity)),
+        set: |s, v| {
+            if let Some(c) = &mut s.kinetics.conduction {
+                c.wall_conductivity = v.number();
+            }
+        },
+        ..KEY
+    },
+    Key {
+        section: "kinetics",
+        name: "wall_heat_capacity",
+        unit: "J/m^3/K",
+        default: Default::Number(2.2e6),
+        range: POSITIVE,
+        doc: "Wall volumetric heat capacity rho c_p: PLA, 1240 kg/m^3 x 1800 J/kg/K.",
+        applies: Applies::When {
+            key: "heat",
+            values: &["conduction"],
+        },
+        since: 4,
+        get: |s| {
+            s.kinetics
+                .conduction
+                .and_then(|c| num(c.wall_heat_capacity))
+        },
+        set: |s, v| {
+            if let Some(c) = &mut s.kinetics.conduction {
+                c.wall_heat_capacity = v.number();
+            }
+        },
+        ..KEY
+    },
+    Key {
+        section: "kinetics",
+        name: "gel_conductivity",
+        unit: "W/m/K",
+        default: Default::Number(0.6),
+        range: POSITIVE,
+        doc: "Gel thermal conductivity: water at 25 degC, 0.607 W/m/K (Incropera & DeWitt, table A.6).",
+        applies: Applies::When {
+            key: "heat",
+            values: &["conduction"],
+        },
+        since: 4,
+        get: |s| s.kinetics.conduction.and_then(|c| num(c.gel_conductivity)),
+        set: |s, v| {
+            if let Some(c) = &mut s.kinetics.conduction {
+                c.gel_conductivity = v.number();
+            }
+        },
+        ..KEY
+    },
+    Key {
+        section: "kinetics",
+        name: "gel_heat_capacity",
+        unit: "J/m^3/K",
+        default: Default::Number(4.18e6),
+        range: POSITIVE,
+        doc: "Gel volumetric heat capacity: water, 997 kg/m^3 x 4180 J/kg/K (Incropera & DeWitt, table \
+              A.6); with 0.6 W/m/K, alpha = 1.44e-7 m^2/s.",
+        applies: Applies::When {
+            key: "heat",
+            values: &["conduction"],
+        },
+        since: 4,
+        get: |s| s.kinetics.conduction.and_then(|c| num(c.gel_heat_capacity)),
+        set: |s, v| {
+            if let Some(c) = &mut s.kinetics.conduction {
+                c.gel_heat_capacity = v.number();
+            }
+        },
+        ..KEY
+    },
+    Key {
+        section: "kinetics",
+        name: "bath_h",
+        unit: "W/m^2/K",
+        default: Default::Number(500.0),
+        range: POSITIVE,
+        doc: "Heat transfer coefficient to the bath: liquids 50-1000 free, 100-20000 forced (Incropera & \
+              DeWitt, table 1.1); 500 for a gently stirred water bath.",
+        applies: Applies::When {
+            key: "heat",
+            values: &["conduction"],
+        },
+        since: 4,
+        get: |s| s.kinetics.conduction.and_then(|c| num(c.bath_h)),
+        set: |s, v| {
+            if let Some(c) = &mut s.kinetics.conduction {
+                c.bath_h = v.number();
+            }
+        },
         ..KEY
     },
     // --- friction ---

@@ -445,7 +445,21 @@ fn material(s: &Scenario) -> Result<(), ScenarioError> {
 }
 
 fn kinetics(s: &Scenario) -> Result<(), ScenarioError> {
-    section(s, "kinetics", |_| Ok(()))
+    let k = &s.kinetics;
+    section(s, "kinetics", |name| {
+        if name == "heat" && k.conduction.is_some() && k.thermal_lag != 0.0 {
+            // the conduction modes replace the lag: both set is a contradiction
+            return Err(invalid(
+                "kinetics.thermal_lag",
+                k.thermal_lag,
+                "s",
+                "must be 0 s with kinetics.heat = \"conduction\", whose modes replace the lag \
+                 (docs/model.md §4)"
+                    .to_string(),
+            ));
+        }
+        Ok(())
+    })
 }
 
 fn friction(s: &Scenario) -> Result<(), ScenarioError> {
