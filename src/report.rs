@@ -143,6 +143,16 @@ pub fn derived_report(s: &Scenario, d: &Derived) -> String {
         d.zeta_cold_pa_s,
         d.zeta_hot_pa_s
     );
+    if s.kinetics.conduction.is_some() {
+        // only under conduction: the default's report is unchanged
+        let (_, radius) = s.geometry.confinement_and_radius();
+        let m = crate::heat::HeatModes::of(&s.kinetics, radius);
+        let _ = writeln!(
+            o,
+            "heat           conduction through gel and wall (docs/model.md §4): slowest mode {:.1} s (weight {:.2}), {} modes",
+            m.tau[0], m.weight[0], m.n
+        );
+    }
     let _ = writeln!(
         o,
         "friction       mu+ = {:.4}, mu- = {:.4}, {}",
