@@ -86,6 +86,19 @@ pub fn check_periodic(s: &Scenario) -> crate::Result<()> {
              schedule.on_timeout = \"fail\""
         ));
     }
+    if s.schedule.protocol.is_some() && s.kinetics.conduction.is_some() {
+        // a single lag's temperature at the event is one more component of the periodic state
+        // (docs/periodic.md); conduction's modes would be several, which the map does not carry
+        return Err(crate::error::input!(
+            "kinetics.heat = \"conduction\" is out of range for the periodic solver under \
+             schedule.mode = \"protocol\": expected \"lag\". The protocol's cycle starts at the \
+             return to L0, an event, where the conducting gel's temperature modes differ from \
+             the bath's, so each would be a component of the periodic state; the period map \
+             carries one lagged temperature, not the modes (docs/periodic.md). Use \
+             kinetics.heat = \"lag\" (kinetics.thermal_lag may be > 0), or run the protocol as an \
+             ordinary run (with schedule.settle_rtol to stop on the settled orbit)"
+        ));
+    }
     crate::periodic::check_rtol(s)?;
     let need = crate::periodic::warm_up_cycles(s);
     if need <= f64::from(MAX_SHOOTING_CYCLE) {

@@ -143,6 +143,16 @@ pub fn derived_report(s: &Scenario, d: &Derived) -> String {
         d.zeta_cold_pa_s,
         d.zeta_hot_pa_s
     );
+    if s.kinetics.conduction.is_some() {
+        // only under conduction: the default's report is unchanged
+        let (_, radius) = s.geometry.confinement_and_radius();
+        let m = crate::heat::HeatModes::of(&s.kinetics, radius);
+        let _ = writeln!(
+            o,
+            "heat           conduction through gel and wall (docs/model.md §4): slowest mode {:.1} s (weight {:.2}), {} modes",
+            m.tau[0], m.weight[0], m.n
+        );
+    }
     let _ = writeln!(
         o,
         "friction       mu+ = {:.4}, mu- = {:.4}, {}",
@@ -235,6 +245,28 @@ fn timed_out_line(r: &RunResult, max_phase: f64) -> String {
         "timed-out cycles              {n} of {} ({what})",
         r.cycles.len()
     )
+}
+
+/// The last cycle's swell and deswell times (docs/model.md §8), to three significant digits
+/// (they move by about 1e-4 relative from N = 100 to 400 on the default scenario); None for a
+/// sine or a table, or when neither was timed.
+fn phase_times_line(r: &RunResult) -> Option<String> {
+    let c = r.cycles.last()?;
+    if c.swell_time_s.is_none() && c.deswell_time_s.is_none() {
+        return None;
+    }
+    let t = |x: Option<f64>| match x {
+        Some(x) => {
+            let decimals = (2 - x.abs().max(1e-300).log10().floor() as i32).max(0) as usize;
+            format!("{x:.decimals$} s")
+        }
+        None => "-".to_string(),
+    };
+    Some(format!(
+        "swell / deswell time          {} / {} (last cycle, from each phase's start to 0.9 of its length rise / fall)",
+        t(c.swell_time_s),
+        t(c.deswell_time_s)
+    ))
 }
 
 /// The settled step and the settle criterion's evidence (docs/periodic.md), on one line: the
@@ -382,6 +414,9 @@ pub fn run_report(s: &Scenario, r: &RunResult) -> String {
         if p.on_timeout == crate::scenario::OnTimeout::Switch {
             let _ = writeln!(o, "{}", timed_out_line(r, p.max_phase));
         }
+    }
+    if let Some(line) = phase_times_line(r) {
+        let _ = writeln!(o, "{line}");
     }
     let _ = writeln!(o, "{}", settle_line(r));
     let l = &r.locking;

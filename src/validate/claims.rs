@@ -895,9 +895,13 @@ mod tests {
     #[test]
     fn a_missing_alpha_fails_the_band_instead_of_vanishing() {
         // f64::max(0.01, NaN) is 0.01: the rule would pass with a point that has no alpha
-        let worst = [0.01, f64::NAN, 0.02].into_iter().fold(f64::NEG_INFINITY, max_or_nan);
+        let worst = [0.01, f64::NAN, 0.02]
+            .into_iter()
+            .fold(f64::NEG_INFINITY, max_or_nan);
         assert!(worst.is_nan() && !(worst <= ALPHA_TOL));
-        let worst = [0.01, 0.03, 0.02].into_iter().fold(f64::NEG_INFINITY, max_or_nan);
+        let worst = [0.01, 0.03, 0.02]
+            .into_iter()
+            .fold(f64::NEG_INFINITY, max_or_nan);
         assert_eq!(worst, 0.03);
     }
 }
