@@ -157,3 +157,30 @@ def test_protocol_run_equals_cli_json_and_reports_the_phase_durations(cli_json):
     assert np.all(r.cycles["min_length_m"] <= r.cycles["length_m"])
     ends = np.cumsum(r.cycles["cold_s"] + r.cycles["hot_s"])
     assert np.allclose(ends, r.cycles["end_s"], rtol=1e-12)
+
+
+def test_protocol_phase_that_times_out_switches_and_is_flagged():
+    # schedule.on_timeout = "switch" (docs/model.md §13): at c = 0.25, s/w = 0 the gel never
+    # returns to L0 (symmetric friction holds it), so each hot phase ends at schedule.max_phase
+    # (here 10 min, to keep the test short), flagged; "fail" (the default) raises SolverError
+    base = {"schedule.mode": "protocol", "geometry.confinement": 0.25, "friction.s_over_w": 0,
+            "schedule.cycles": 2, "schedule.max_phase": "10 min"}
+    r = gelcrawl.run(gelcrawl.Scenario(overrides={**base, "schedule.on_timeout": "switch"}), samples=False)
+    assert list(r.cycles["timed_out"]) == [True, True]
+    assert np.allclose(r.cycles["hot_s"], 600.0, rtol=0, atol=1e-6)
+    assert np.all(r.cycles["cold_s"] < 600.0)
+    with pytest.raises(gelcrawl.SolverError, match="schedule.max_phase"):
+        gelcrawl.run(gelcrawl.Scenario(overrides=base), samples=False)
+    with pytest.raises(ValueError, match="schedule.on_timeout"):
+        gelcrawl.Scenario(overrides={**base, "schedule.on_timeout": "wait"})
+
+
+def test_periodic_orbit_under_the_protocol_with_a_thermal_lag():
+    # the lagging gel's temperature at the cycle start is part of the periodic state
+    # (docs/periodic.md, "The protocol's period map"): the orbit reports it, between the cold
+    # and the hot bath, and its cycle is the sum of its phase durations
+    d = gelcrawl.periodic(overrides={"schedule.mode": "protocol", "kinetics.thermal_lag": "11 s"})
+    assert d["converged"]
+    s = gelcrawl.Scenario()
+    assert s.get("schedule.temp_cold") < d["gel_temperature_k"] < s.get("schedule.temp_hot")
+    assert abs(d["cold_s"] + d["hot_s"] - d["period_s"]) <= 1e-9 * d["period_s"]

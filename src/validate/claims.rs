@@ -898,7 +898,8 @@ mod tests {
         let worst = [0.01, f64::NAN, 0.02]
             .into_iter()
             .fold(f64::NEG_INFINITY, max_or_nan);
-        assert!(worst.is_nan() && !(worst <= ALPHA_TOL));
+        // and the rule `worst <= ALPHA_TOL` is then false
+        assert!(worst.is_nan() && worst.partial_cmp(&ALPHA_TOL).is_none());
         let worst = [0.01, 0.03, 0.02]
             .into_iter()
             .fold(f64::NEG_INFINITY, max_or_nan);
