@@ -47,12 +47,7 @@ fn krylov_multipliers_match_the_dense_monodromy_at_n25() {
     assert!(r.converged, "{:?}", r.fallback_reason);
     assert!(r.step_m.is_finite() && r.step_m > 0.0);
     let m = periodic::dense_monodromy(&s, &r, &|| false).unwrap();
-    let mut dense: Vec<(f64, f64)> = m
-        .complex_eigenvalues()
-        .iter()
-        .map(|z| (z.re, z.im))
-        .collect();
-    dense.sort_by(|a, b| b.0.hypot(b.1).total_cmp(&a.0.hypot(a.1)));
+    let dense = common::eigenvalues_by_modulus(&m);
     eprintln!(
         "dense monodromy eigenvalues (largest first): {:?}",
         &dense[..6]

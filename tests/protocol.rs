@@ -652,12 +652,7 @@ fn the_lagged_protocol_orbits_multipliers_match_its_dense_monodromy_at_n25() {
     assert!(r.converged, "{:?}", r.fallback_reason);
     let m = gelcrawl::periodic::dense_monodromy(&s, &r, &|| false).unwrap();
     assert_eq!(m.nrows(), 26);
-    let mut dense: Vec<(f64, f64)> = m
-        .complex_eigenvalues()
-        .iter()
-        .map(|z| (z.re, z.im))
-        .collect();
-    dense.sort_by(|a, b| b.0.hypot(b.1).total_cmp(&a.0.hypot(a.1)));
+    let dense = common::eigenvalues_by_modulus(&m);
     let gel_column: Vec<f64> = (0..26).map(|i| m[(i, 25)]).collect();
     eprintln!(
         "dense eigenvalues {:?}; Krylov {:?}; gel column {gel_column:?}; gel row {:?}",

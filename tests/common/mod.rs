@@ -107,3 +107,15 @@ pub fn simulate(s: &gelcrawl::scenario::Scenario) -> gelcrawl::simulate::RunResu
     let mut obs = |_: &gelcrawl::simulate::StepEvent| -> gelcrawl::Result<()> { Ok(()) };
     gelcrawl::simulate::run(s, &mut obs, &|| false).expect("run succeeds")
 }
+
+/// The eigenvalues of a dense matrix (a monodromy, `periodic::dense_monodromy`) as (re, im),
+/// largest modulus first.
+pub fn eigenvalues_by_modulus(m: &nalgebra::DMatrix<f64>) -> Vec<(f64, f64)> {
+    let mut z: Vec<(f64, f64)> = m
+        .complex_eigenvalues()
+        .iter()
+        .map(|z| (z.re, z.im))
+        .collect();
+    z.sort_by(|a, b| b.0.hypot(b.1).total_cmp(&a.0.hypot(a.1)));
+    z
+}
