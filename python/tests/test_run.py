@@ -184,3 +184,19 @@ def test_periodic_orbit_under_the_protocol_with_a_thermal_lag():
     s = gelcrawl.Scenario()
     assert s.get("schedule.temp_cold") < d["gel_temperature_k"] < s.get("schedule.temp_hot")
     assert abs(d["cold_s"] + d["hot_s"] - d["period_s"]) <= 1e-9 * d["period_s"]
+
+
+def test_heat_conduction_run_equals_cli_json_and_times_each_phase(cli_json):
+    # kinetics.heat = "conduction" (docs/model.md §4): the gel's mean temperature follows the
+    # radial modes of gel + wall + bath, so the gel lags the bath; the run reaches Python as the
+    # CLI's document, and every cycle's swell and deswell times (docs/model.md §8) lie inside
+    # their phases
+    overrides = {"kinetics.heat": "conduction", "schedule.cycles": 3}
+    expected = without_wall_clock(cli_json(*[a for k, v in overrides.items() for a in ("--set", f"{k}={v}")]))
+    r = gelcrawl.run(gelcrawl.Scenario(overrides=overrides), samples=False)
+    assert without_wall_clock(r.to_dict()) == expected
+    c = r.cycles
+    assert np.all((c["swell_time_s"] > 0) & (c["swell_time_s"] < c["cold_s"]))
+    assert np.all((c["deswell_time_s"] > 0) & (c["deswell_time_s"] < c["hot_s"]))
+    with pytest.raises(ValueError, match="kinetics.wall_thickness"):
+        gelcrawl.Scenario(overrides={"kinetics.heat": "conduction", "kinetics.wall_thickness": 0})
