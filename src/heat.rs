@@ -75,7 +75,10 @@ impl HeatModes {
 
     /// The slowest time constant \[s\] (the lag-equivalent time).
     pub fn slowest(&self) -> f64 {
-        self.tau[..self.n].iter().copied().fold(0.0, f64::max)
+        self.tau[..self.n]
+            .iter()
+            .copied()
+            .fold(0.0, crate::observe::max_or_nan)
     }
 
     /// The mean gel temperature rise after a unit step of the bath at t = 0, from rest.

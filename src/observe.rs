@@ -268,6 +268,19 @@ pub struct CycleRecord {
 /// (`CycleRecord::swell_time_s`, `deswell_time_s`).
 pub const PHASE_TIME_FRACTION: f64 = 0.9;
 
+/// The larger of two values, NaN if either is (`f64::max` drops a NaN, so a maximum over
+/// values one of which is NaN would look valid).
+/// Accepted steps per phase the swell/deswell-time log holds before it grows.
+const PHASE_LOG_CAPACITY: usize = 4096;
+
+pub fn max_or_nan(m: f64, x: f64) -> f64 {
+    if m.is_nan() || x.is_nan() {
+        f64::NAN
+    } else {
+        m.max(x)
+    }
+}
+
 /// The time, from the first point, at which `sign` (L - L_first) first reaches `fraction` of
 /// its largest value over `points` = (t, L, dL/dt) in time order (`sign` = +1: a rise, -1: a
 /// fall); None when it never rises above zero. The crossing is bracketed by the first point at
@@ -278,7 +291,7 @@ pub fn crossing_time(points: &[[f64; 3]], sign: f64, fraction: f64) -> Option<f6
     let first = points.first()?;
     let (t_start, l_start) = (first[0], first[1]);
     let rise = |p: &[f64; 3]| sign * (p[1] - l_start);
-    let top = points.iter().map(rise).fold(f64::NEG_INFINITY, f64::max);
+    let top = points.iter().map(rise).fold(f64::NEG_INFINITY, max_or_nan);
     if top.is_nan() || top <= 0.0 {
         return None;
     }
@@ -385,7 +398,10 @@ impl CycleTracker {
             prev_alpha: (None, None),
             min_length: initial.length(),
             aps: Vec::new(),
-            phase_log: Vec::new(),
+            // room for a phase of PHASE_LOG_CAPACITY accepted steps (the default run takes
+            // about 100 per phase); the log is cleared, not freed, between phases, so it
+            // reallocates only when a phase is longer than every earlier one
+            phase_log: Vec::with_capacity(PHASE_LOG_CAPACITY),
             log_phase: None,
             last_point: point(initial),
             phase_times: (None, None),

@@ -277,13 +277,8 @@ impl Shooter<'_> {
 
 fn inf_norm(r: &[f64]) -> f64 {
     // NaN-propagating (f64::max would drop it)
-    r.iter().fold(0.0f64, |m, x| {
-        if x.is_nan() || m.is_nan() {
-            f64::NAN
-        } else {
-            m.max(x.abs())
-        }
-    })
+    r.iter()
+        .fold(0.0f64, |m, x| crate::observe::max_or_nan(m, x.abs()))
 }
 
 fn l2(r: &[f64]) -> f64 {

@@ -6,6 +6,7 @@ use super::{
     REF_L, REF_SW, S_OVER_W, Theory, Verdict,
 };
 use crate::compare::optimum::Optimum;
+use crate::observe::max_or_nan;
 use crate::scenario::Scenario;
 use crate::simulate::RunResult;
 
@@ -505,16 +506,6 @@ fn anchor_sides(modes: &[ModeRuns]) -> Claim {
         "alpha = 1 - 2 X_AP/L0 (docs/model.md §8), +1 at the back; steady cycles 2..n of the points that \
          crawl (s/w > 0, not locked, step above 0.005 cm)".into(),
     )
-}
-
-/// The larger of two values, NaN if either is (`f64::max` would drop a NaN, and a missing alpha
-/// must fail the rule, not vanish from it).
-fn max_or_nan(m: f64, x: f64) -> f64 {
-    if m.is_nan() || x.is_nan() {
-        f64::NAN
-    } else {
-        m.max(x)
-    }
 }
 
 /// Per crawling grid point: (alpha of (3.6), alpha_swell, alpha_deswell).
