@@ -714,6 +714,18 @@ pub fn least_squares_slope_xy(points: &[(f64, f64)]) -> Option<f64> {
 mod tests {
     use super::*;
 
+    /// A snapshot at time `t` of a chain starting at x = 0.
+    fn snapshot<'a>(t: f64, lambda: &'a [f64], v: &'a [f64], dx: f64, v_eps: f64) -> Snapshot<'a> {
+        Snapshot {
+            t,
+            lambda,
+            x0: 0.0,
+            v,
+            dx,
+            v_eps,
+        }
+    }
+
     #[test]
     fn slope_against_time_of_a_line_is_exact() {
         // uneven times: the slope of centre = 0.1 + 2e-5 t is 2e-5 to round-off
@@ -791,14 +803,7 @@ mod tests {
         let lambda = vec![1.0; n];
         let dx = 0.1;
         let v: Vec<f64> = (0..=n).map(|i| (i as f64 * dx - 0.3) * 1e-5).collect();
-        let s = Snapshot {
-            t: 0.0,
-            lambda: &lambda,
-            x0: 0.0,
-            v: &v,
-            dx,
-            v_eps: 1e-8,
-        };
+        let s = snapshot(0.0, &lambda, &v, dx, 1e-8);
         let mut aps = Vec::new();
         s.anchor_points(&mut aps);
         assert_eq!(aps.len(), 1);
@@ -819,14 +824,7 @@ mod tests {
             let xa = 0.31 + 0.2 * (k as f64 * 0.618_034).fract();
             let xb = xa + 0.23 + 0.1 * (k as f64 * 0.414_214).fract();
             let v: Vec<f64> = (0..=n).map(|i| field(i as f64 * dx, xa, xb)).collect();
-            let s = Snapshot {
-                t: 0.0,
-                lambda: &lambda,
-                x0: 0.0,
-                v: &v,
-                dx,
-                v_eps,
-            };
+            let s = snapshot(0.0, &lambda, &v, dx, v_eps);
             s.anchor_points(&mut aps);
             assert_eq!(aps.len(), 1, "one contraction AP, N = {n}, core {xa}..{xb}");
             assert!(!aps[0].extending);
@@ -906,14 +904,7 @@ mod tests {
             let x_ap: f64 = 0.3 + 0.4 * t;
             let v = at(x_ap);
             lambda.iter_mut().for_each(|l| *l = 1.0 - 0.1 * t);
-            let s = Snapshot {
-                t,
-                lambda: &lambda,
-                x0: 0.0,
-                v: &v,
-                dx,
-                v_eps: 0.0,
-            };
+            let s = snapshot(t, &lambda, &v, dx, 0.0);
             tr.observe(&s, Phase::Deswell);
         }
         let s1 = Snapshot {
